@@ -1,0 +1,1 @@
+//! Hand-written ndarray neural networks (being written).
