@@ -1,7 +1,18 @@
 //! uavcj: a research harness for the UAV swarm confrontation-jamming Markov
 //! game of He et al. (Drones 2024), with exact equilibrium ground truth.
+//!
+//! - [`game`]: the game itself (SPEC §1), scenarios as data;
+//! - [`lp`]: the matrix-game LP with interchangeable backends (SPEC §2);
+//! - [`exact`]: backward-induction equilibrium, exact evaluation, best
+//!   response and exploitability (SPEC §1.5–1.6);
+//! - [`nn`]: hand-written ndarray networks for the learners;
+//! - [`cli`]: one module per subcommand of the `uavcj` binary.
 
+pub mod cli;
+pub mod config;
 pub mod error;
+pub mod exact;
+pub mod game;
 pub mod lp;
 pub mod nn;
 

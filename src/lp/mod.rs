@@ -53,6 +53,15 @@ impl Backend {
             Backend::Clarabel => "clarabel",
         }
     }
+    pub fn method(&self) -> LpMethod {
+        match self {
+            Backend::Microlp => LpMethod::Ds,
+            Backend::Clarabel => LpMethod::Ipm,
+        }
+    }
+    pub fn compiled() -> &'static [Backend] {
+        &[Backend::Microlp, Backend::Clarabel]
+    }
     pub fn solve(&self, _g: ArrayView2<f64>) -> Result<GameSolution> {
         unimplemented!("LP backends are being written")
     }

@@ -1,0 +1,51 @@
+//! The `uavcj` command line: one module per subcommand. `main.rs` only
+//! parses, calls [`run`], prints errors with their causes and sets the exit
+//! code.
+
+pub mod solve;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use crate::lp::LpMethod;
+
+/// Research harness for UAV swarm confrontation jamming: the two-swarm
+/// Markov game of He et al. (Drones 2024), its exact Markov perfect
+/// equilibrium, and the learners that approximate it.
+#[derive(Debug, Parser)]
+#[command(name = "uavcj", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Solve a scenario exactly: the Markov perfect equilibrium by backward
+    /// induction with one matrix-game LP per state (T·N LPs).
+    Solve(solve::SolveArgs),
+}
+
+/// The LP method (config key `lp`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LpArg {
+    /// Dual simplex (microlp by default; HiGHS dual simplex with --features highs).
+    Ds,
+    /// Interior point (clarabel by default; HiGHS IPM with --features highs).
+    Ipm,
+}
+
+impl From<LpArg> for LpMethod {
+    fn from(a: LpArg) -> LpMethod {
+        match a {
+            LpArg::Ds => LpMethod::Ds,
+            LpArg::Ipm => LpMethod::Ipm,
+        }
+    }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> crate::Result<()> {
+    match cli.command {
+        Command::Solve(args) => solve::run(&args),
+    }
+}

@@ -1,0 +1,219 @@
+//! Configuration types with their defaults, `--set key=value` overrides, and
+//! validation into checked values before any work starts.
+//!
+//! Every physical parameter of the game (SPEC §1.2–1.4) is a key of
+//! [`GameParams`]; the defaults are the SPEC's. A scenario file may set any of
+//! them in a `[params]` table, and the command line may override them with
+//! `--set key=value` (applied after the file, so the command line wins).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// The physical and game parameters of SPEC §1.2–1.5.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GameParams {
+    /// UAV speed in metres per second (paper Table 1).
+    pub speed_mps: f64,
+    /// Seconds of flight per decision step.
+    pub step_s: f64,
+    /// P_jam / P_signal: jammer power over Blue's link power.
+    pub power_ratio: f64,
+    /// Path-loss exponent: received power ∝ P / d^alpha.
+    pub alpha: f64,
+    /// Weight ω of the cluster head in the reward.
+    pub w_head: f64,
+    /// Weight ω of every other Blue node.
+    pub w_member: f64,
+    /// Reward to Red when Blue changes its cluster head (b ≠ h).
+    pub switch_cost: f64,
+    /// Discount factor.
+    pub gamma: f64,
+    /// Blue's cluster head in the initial state s_0 = (0, initial_head).
+    pub initial_head: usize,
+}
+
+impl Default for GameParams {
+    fn default() -> Self {
+        GameParams {
+            speed_mps: 5.0,
+            step_s: 20.0,
+            power_ratio: 100.0,
+            alpha: 2.0,
+            w_head: 1.0,
+            w_member: 0.5,
+            switch_cost: 0.5,
+            gamma: 0.99,
+            initial_head: 0,
+        }
+    }
+}
+
+/// What each key means, for error messages and `--help`.
+pub const GAME_PARAM_KEYS: &[(&str, &str)] = &[
+    ("speed_mps", "UAV speed, m/s (> 0; default 5)"),
+    ("step_s", "seconds per decision step (> 0; default 20)"),
+    ("power_ratio", "jammer-to-signal power ratio (> 0; default 100)"),
+    ("alpha", "path-loss exponent (> 0; default 2)"),
+    ("w_head", "reward weight of Blue's cluster head (>= 0; default 1.0)"),
+    ("w_member", "reward weight of every other Blue node (>= 0; default 0.5)"),
+    ("switch_cost", "reward to Red when Blue changes head (finite; default 0.5)"),
+    ("gamma", "discount factor (in [0, 1); default 0.99)"),
+    ("initial_head", "Blue's head in s_0 (integer in [0, N); default 0)"),
+];
+
+/// The valid keys as one comma-separated list, for messages.
+pub fn game_param_key_list() -> String {
+    GAME_PARAM_KEYS.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
+}
+
+impl GameParams {
+    /// Applies one `key=value` override (the text after `--set`). The value
+    /// is read as a TOML value, so `gamma=0.9` and `initial_head=2` work.
+    pub fn apply_override(&mut self, assignment: &str) -> Result<()> {
+        let origin = format!("--set {assignment}");
+        let (key, value) = assignment.split_once('=').ok_or_else(|| {
+            Error::input(&origin, "expected key=value, e.g. --set gamma=0.95")
+        })?;
+        let key = key.trim();
+        let value = value.trim();
+        if !GAME_PARAM_KEYS.iter().any(|(k, _)| *k == key) {
+            return Err(Error::input(
+                &origin,
+                format!("unknown key `{key}`; valid keys are {}", game_param_key_list()),
+            ));
+        }
+        let parsed: toml::Value = toml::from_str(&format!("v = {value}"))
+            .map_err(|_| Error::input(&origin, format!("`{value}` is not a number")))
+            .and_then(|t: toml::Table| {
+                t.get("v").cloned().ok_or_else(|| Error::input(&origin, "missing value"))
+            })?;
+        let mut table = toml::Table::try_from(&*self).map_err(|e| {
+            Error::input(&origin, format!("could not represent the parameters: {e}"))
+        })?;
+        // Integers are accepted where a float is expected (`speed_mps=5`).
+        let is_float_key = key != "initial_head";
+        let parsed = match parsed {
+            toml::Value::Integer(i) if is_float_key => toml::Value::Float(i as f64),
+            other => other,
+        };
+        table.insert(key.to_string(), parsed);
+        let updated: GameParams = table.try_into().map_err(|_| {
+            let expected = if is_float_key { "a number" } else { "a non-negative integer" };
+            Error::input(&origin, format!("key `{key}` expects {expected}, got `{value}`"))
+        })?;
+        *self = updated;
+        Ok(())
+    }
+
+    /// Checks every value against its range. `blue_nodes` is N, for
+    /// `initial_head`; `origin` names where the values came from.
+    pub fn validate(&self, blue_nodes: usize, origin: &str) -> Result<()> {
+        let positive = [
+            ("speed_mps", self.speed_mps),
+            ("step_s", self.step_s),
+            ("power_ratio", self.power_ratio),
+            ("alpha", self.alpha),
+        ];
+        for (key, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::input(
+                    origin,
+                    format!("key `{key}` must be a finite number > 0, got {v}"),
+                ));
+            }
+        }
+        for (key, v) in [("w_head", self.w_head), ("w_member", self.w_member)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::input(
+                    origin,
+                    format!("key `{key}` must be a finite number >= 0, got {v}"),
+                ));
+            }
+        }
+        if !self.switch_cost.is_finite() {
+            return Err(Error::input(
+                origin,
+                format!("key `switch_cost` must be finite, got {}", self.switch_cost),
+            ));
+        }
+        if !(self.gamma.is_finite() && (0.0..1.0).contains(&self.gamma)) {
+            return Err(Error::input(
+                origin,
+                format!("key `gamma` must be in [0, 1), got {}", self.gamma),
+            ));
+        }
+        if self.initial_head >= blue_nodes {
+            return Err(Error::input(
+                origin,
+                format!(
+                    "key `initial_head` must be a Blue node index in [0, {blue_nodes}), got {}",
+                    self.initial_head
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Reads a whole file, naming it in the error.
+pub fn read_file(path: &std::path::Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+}
+
+/// Turns a TOML deserialisation error into one paragraph: toml's messages
+/// span several lines (a source excerpt with a caret); keep the line/column
+/// and the reason.
+pub fn toml_error_paragraph(err: &toml::de::Error, text: &str) -> String {
+    let reason = err.message().trim().to_string();
+    match err.span() {
+        Some(span) => {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            let col = text[..span.start.min(text.len())]
+                .rsplit('\n')
+                .next()
+                .map_or(1, |s| s.chars().count() + 1);
+            format!("line {line}, column {col}: {reason}")
+        }
+        None => reason,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overrides_parse_and_validate() {
+        let mut p = GameParams::default();
+        p.apply_override("gamma=0.9").unwrap();
+        p.apply_override("speed_mps=7").unwrap();
+        p.apply_override("initial_head=2").unwrap();
+        assert_eq!((p.gamma, p.speed_mps, p.initial_head), (0.9, 7.0, 2));
+        assert!(p.validate(3, "x").is_ok());
+        assert!(p.validate(2, "x").unwrap_err().to_string().contains("initial_head"));
+    }
+
+    #[test]
+    fn bad_overrides_name_the_key() {
+        let mut p = GameParams::default();
+        let e = p.apply_override("gama=0.9").unwrap_err().to_string();
+        assert!(e.contains("unknown key `gama`") && e.contains("gamma"), "{e}");
+        let e = p.apply_override("gamma=fast").unwrap_err().to_string();
+        assert!(e.contains("gamma"), "{e}");
+        let e = p.apply_override("initial_head=1.5").unwrap_err().to_string();
+        assert!(e.contains("initial_head"), "{e}");
+        let e = p.apply_override("gamma").unwrap_err().to_string();
+        assert!(e.contains("key=value"), "{e}");
+        p.apply_override("gamma=1.0").unwrap();
+        assert!(p.validate(3, "x").unwrap_err().to_string().contains("gamma"));
+        let mut p = GameParams::default();
+        p.apply_override("speed_mps=-1").unwrap();
+        assert!(p.validate(3, "x").unwrap_err().to_string().contains("speed_mps"));
+        // Failed overrides leave the parameters as they were.
+        let mut p = GameParams::default();
+        let _ = p.apply_override("initial_head=-1");
+        assert_eq!(p, GameParams::default());
+    }
+}

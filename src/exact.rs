@@ -1,0 +1,297 @@
+//! Exact ground truth (SPEC §1.5–1.6): the Markov perfect equilibrium by
+//! backward induction, exact evaluation of any stationary policy pair, best
+//! responses and exploitability.
+//!
+//! The state space is the finite set {(t, h)}, and time only moves forward,
+//! so everything is one backward sweep over t:
+//!
+//! - Equilibrium: V*_T ≡ 0, and for t < T and every head h
+//!   V*_t(h) = val[G],  G_ab = r(t, h, a, b) + γ·V*_{t+1}(b),
+//!   one matrix-game LP per state (T·N LPs in all).
+//! - Evaluation of (π, μ): J_t(h) = Σ_a Σ_b π_t,h(a)·μ_t,h(b)·G^J_ab, where
+//!   G^J uses J_{t+1} in place of V*_{t+1}.
+//! - Blue's best response to π: BR_t(h) = min_b Σ_a π_t,h(a)·(r + γ·BR_{t+1}(b));
+//!   Red's best response to μ: max_a Σ_b μ_t,h(b)·(r + γ·BR_{t+1}(b)).
+//! - Exploitability of π: V*_0(s_0) − min_μ J(π, μ) ≥ 0; of μ:
+//!   max_π J(π, μ) − V*_0(s_0) ≥ 0. Both are 0 exactly at minimax policies.
+//!
+//! Ties in best responses go to the lowest action index, so results are
+//! deterministic.
+
+use ndarray::{Array2, ArrayView1};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::game::{Game, State};
+use crate::lp::{Backend, LpMethod};
+
+/// Tolerance on a strategy's sum and sign when a policy is checked.
+const PROB_TOL: f64 = 1e-6;
+
+/// A stationary policy as a table over states: for each (t, h) with t < T a
+/// probability vector of length `width` (|A| for Red, N for Blue).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolicyTable {
+    width: usize,
+    heads: usize,
+    probs: Vec<f64>,
+}
+
+impl PolicyTable {
+    fn check(game: &Game, width: usize, side: &str, probs: Vec<f64>) -> Result<PolicyTable> {
+        let heads = game.blue_count();
+        debug_assert_eq!(probs.len(), game.steps() * heads * width);
+        for (k, p) in probs.chunks(width).enumerate() {
+            let (t, h) = (k / heads, k % heads);
+            let sum: f64 = p.iter().sum();
+            if p.iter().any(|v| !v.is_finite() || *v < -PROB_TOL) || (sum - 1.0).abs() > PROB_TOL {
+                return Err(Error::Model {
+                    what: format!("{side} policy at (t={t}, h={h})"),
+                    message: format!(
+                        "not a probability vector over {width} actions (sum {sum}, min {})",
+                        p.iter().cloned().fold(f64::INFINITY, f64::min)
+                    ),
+                });
+            }
+        }
+        Ok(PolicyTable { width, heads, probs })
+    }
+
+    fn tabulate(
+        game: &Game,
+        width: usize,
+        side: &str,
+        f: impl Fn(State) -> Vec<f64>,
+    ) -> Result<PolicyTable> {
+        let mut probs = Vec::with_capacity(game.steps() * game.blue_count() * width);
+        for t in 0..game.steps() {
+            for head in 0..game.blue_count() {
+                let p = f(State { t, head });
+                if p.len() != width {
+                    return Err(Error::Model {
+                        what: format!("{side} policy at (t={t}, h={head})"),
+                        message: format!("has {} probabilities, expected {width}", p.len()),
+                    });
+                }
+                probs.extend_from_slice(&p);
+            }
+        }
+        PolicyTable::check(game, width, side, probs)
+    }
+
+    /// Red's policy from a function of the state returning x over |A|.
+    pub fn red_from_fn(game: &Game, f: impl Fn(State) -> Vec<f64>) -> Result<PolicyTable> {
+        PolicyTable::tabulate(game, game.num_actions(), "Red", f)
+    }
+
+    /// Blue's policy from a function of the state returning y over N.
+    pub fn blue_from_fn(game: &Game, f: impl Fn(State) -> Vec<f64>) -> Result<PolicyTable> {
+        PolicyTable::tabulate(game, game.blue_count(), "Blue", f)
+    }
+
+    /// A deterministic policy: `f(s)` is the action taken at s.
+    pub fn pure(game: &Game, width: usize, f: impl Fn(State) -> usize) -> Result<PolicyTable> {
+        let side = if width == game.blue_count() { "Blue" } else { "Red" };
+        PolicyTable::tabulate(game, width, side, |s| {
+            let mut p = vec![0.0; width];
+            if let Some(slot) = p.get_mut(f(s)) {
+                *slot = 1.0;
+            }
+            p
+        })
+    }
+
+    /// The uniform policy over `width` actions.
+    pub fn uniform(game: &Game, width: usize) -> PolicyTable {
+        let len = game.steps() * game.blue_count() * width;
+        PolicyTable { width, heads: game.blue_count(), probs: vec![1.0 / width as f64; len] }
+    }
+
+    /// The strategy at state s (t < T).
+    pub fn at(&self, s: State) -> &[f64] {
+        let k = s.t * self.heads + s.head;
+        &self.probs[k * self.width..(k + 1) * self.width]
+    }
+
+    /// Number of actions each strategy ranges over.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+}
+
+/// The Markov perfect equilibrium of a game.
+#[derive(Debug, Clone)]
+pub struct Equilibrium {
+    /// V*_t(h) for t = 0..=T (row T is zero), shape (T+1)×N.
+    pub values: Array2<f64>,
+    /// Red's equilibrium strategy x at every state.
+    pub red: PolicyTable,
+    /// Blue's equilibrium strategy y at every state.
+    pub blue: PolicyTable,
+    /// The LP method and the solver that actually ran.
+    pub lp_method: LpMethod,
+    pub lp_solver: &'static str,
+}
+
+impl Equilibrium {
+    /// V*_t(h).
+    pub fn value(&self, s: State) -> f64 {
+        self.values[[s.t, s.head]]
+    }
+}
+
+/// Turns `g`, holding the jamming part of the reward at t, into the stage
+/// matrix G_ab = r(t, h, a, b) + γ·next(b).
+fn add_continuation(game: &Game, h: usize, next: ArrayView1<f64>, g: &mut Array2<f64>) {
+    let gamma = game.gamma();
+    let tail: Vec<f64> =
+        (0..game.blue_count()).map(|b| game.switch_term(h, b) + gamma * next[b]).collect();
+    for mut row in g.rows_mut() {
+        for (v, add) in row.iter_mut().zip(&tail) {
+            *v += add;
+        }
+    }
+}
+
+/// Solves the game by backward induction with one LP per state; the N
+/// states of each step are solved in parallel (results do not depend on
+/// the number of threads: every LP is deterministic and its own).
+pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<Equilibrium> {
+    let (steps, n, actions) = (game.steps(), game.blue_count(), game.num_actions());
+    let mut values = Array2::zeros((steps + 1, n));
+    let mut red = vec![0.0; steps * n * actions];
+    let mut blue = vec![0.0; steps * n * n];
+    let mut jam = Array2::zeros((actions, n));
+    for t in (0..steps).rev() {
+        game.jam_matrix_into(t, &mut jam);
+        let next = values.row(t + 1).to_owned();
+        let solved: Vec<_> = (0..n)
+            .into_par_iter()
+            .map(|h| {
+                let mut g = jam.clone();
+                add_continuation(game, h, next.view(), &mut g);
+                backend.solve(g.view())
+            })
+            .collect::<Result<_>>()?;
+        for (h, sol) in solved.into_iter().enumerate() {
+            values[[t, h]] = sol.value;
+            let k = t * n + h;
+            red[k * actions..(k + 1) * actions].copy_from_slice(&sol.x);
+            blue[k * n..(k + 1) * n].copy_from_slice(&sol.y);
+        }
+    }
+    Ok(Equilibrium {
+        values,
+        red: PolicyTable::check(game, actions, "Red equilibrium", red)?,
+        blue: PolicyTable::check(game, n, "Blue equilibrium", blue)?,
+        lp_method: backend.method(),
+        lp_solver: backend.name(),
+    })
+}
+
+fn check_width(p: &PolicyTable, width: usize, side: &str) -> Result<()> {
+    if p.width != width {
+        return Err(Error::Model {
+            what: format!("{side} policy"),
+            message: format!("ranges over {} actions, the game has {width}", p.width),
+        });
+    }
+    Ok(())
+}
+
+/// One backward sweep: at each (t, h), `stage(s, G)` reduces the stage
+/// matrix G (built on the values already found for t+1) to a value.
+fn backward(game: &Game, mut stage: impl FnMut(State, &Array2<f64>) -> f64) -> Array2<f64> {
+    let (steps, n, actions) = (game.steps(), game.blue_count(), game.num_actions());
+    let mut values = Array2::zeros((steps + 1, n));
+    let mut jam = Array2::zeros((actions, n));
+    let mut g = Array2::zeros((actions, n));
+    for t in (0..steps).rev() {
+        game.jam_matrix_into(t, &mut jam);
+        let next = values.row(t + 1).to_owned();
+        for h in 0..n {
+            g.assign(&jam);
+            add_continuation(game, h, next.view(), &mut g);
+            values[[t, h]] = stage(State { t, head: h }, &g);
+        }
+    }
+    values
+}
+
+/// xᵀG: Red's mixed strategy against each Blue action.
+fn red_mix(x: &[f64], g: &Array2<f64>) -> Vec<f64> {
+    let mut out = vec![0.0; g.ncols()];
+    for (xa, row) in x.iter().zip(g.rows()) {
+        if *xa != 0.0 {
+            for (o, v) in out.iter_mut().zip(row) {
+                *o += xa * v;
+            }
+        }
+    }
+    out
+}
+
+/// Exact J_t(h) of the pair (π, μ) at every state, shape (T+1)×N.
+pub fn evaluate(game: &Game, red: &PolicyTable, blue: &PolicyTable) -> Result<Array2<f64>> {
+    check_width(red, game.num_actions(), "Red")?;
+    check_width(blue, game.blue_count(), "Blue")?;
+    Ok(backward(game, |s, g| {
+        red_mix(red.at(s), g).iter().zip(blue.at(s)).map(|(v, y)| v * y).sum()
+    }))
+}
+
+/// Blue's best response to π: its values (T+1)×N and a pure policy.
+pub fn blue_best_response(game: &Game, red: &PolicyTable) -> Result<(Array2<f64>, PolicyTable)> {
+    check_width(red, game.num_actions(), "Red")?;
+    let mut choice = vec![0usize; game.steps() * game.blue_count()];
+    let values = backward(game, |s, g| {
+        let mix = red_mix(red.at(s), g);
+        let (b, v) = argbest(&mix, |a, b| a < b);
+        choice[s.t * game.blue_count() + s.head] = b;
+        v
+    });
+    let n = game.blue_count();
+    let policy = PolicyTable::pure(game, n, |s| choice[s.t * n + s.head])?;
+    Ok((values, policy))
+}
+
+/// Red's best response to μ: its values (T+1)×N and a pure policy.
+pub fn red_best_response(game: &Game, blue: &PolicyTable) -> Result<(Array2<f64>, PolicyTable)> {
+    check_width(blue, game.blue_count(), "Blue")?;
+    let mut choice = vec![0usize; game.steps() * game.blue_count()];
+    let values = backward(game, |s, g| {
+        let y = blue.at(s);
+        let against: Vec<f64> = g.rows().into_iter().map(|row| row.dot(&ArrayView1::from(y))).collect();
+        let (a, v) = argbest(&against, |a, b| a > b);
+        choice[s.t * game.blue_count() + s.head] = a;
+        v
+    });
+    let n = game.blue_count();
+    let policy = PolicyTable::pure(game, game.num_actions(), |s| choice[s.t * n + s.head])?;
+    Ok((values, policy))
+}
+
+/// Index and value of the best entry under `better`; ties keep the lowest index.
+fn argbest(v: &[f64], better: impl Fn(f64, f64) -> bool) -> (usize, f64) {
+    let mut best = (0, v[0]);
+    for (i, &x) in v.iter().enumerate().skip(1) {
+        if better(x, best.1) {
+            best = (i, x);
+        }
+    }
+    best
+}
+
+/// Red's exploitability V*_0(s_0) − min_μ J(π, μ) (≥ 0).
+pub fn red_exploitability(game: &Game, eq: &Equilibrium, red: &PolicyTable) -> Result<f64> {
+    let s0 = game.initial_state();
+    let (br, _) = blue_best_response(game, red)?;
+    Ok(eq.value(s0) - br[[s0.t, s0.head]])
+}
+
+/// Blue's exploitability max_π J(π, μ) − V*_0(s_0) (≥ 0).
+pub fn blue_exploitability(game: &Game, eq: &Equilibrium, blue: &PolicyTable) -> Result<f64> {
+    let s0 = game.initial_state();
+    let (br, _) = red_best_response(game, blue)?;
+    Ok(br[[s0.t, s0.head]] - eq.value(s0))
+}

@@ -1,0 +1,405 @@
+//! The UAVs-CJ Markov game, exactly as SPEC §1.2–1.4.
+//!
+//! Two swarms fly straight lines; Red (M jammers, the maximiser) jams, Blue
+//! (N nodes) re-forms its star network around a new cluster head each step.
+//!
+//! - Motion: step length ℓ = speed_mps·step_s/1000 km; a UAV with track
+//!   length L is at `start + (end − start)·min(ℓ·t, L)/L` at step t (L = 0:
+//!   it stays). Horizon T = round(max L/ℓ); decisions at t = 0..T−1, t = T is
+//!   terminal.
+//! - State s_t = (t, h), h = Blue's current head; s_0 = (0, initial_head).
+//! - Blue action b ∈ 0..N: the new head; the star C_jk = 1 iff j ≠ k and
+//!   (j = b or k = b).
+//! - Red action: jammer i puts all its power on target a_i ∈ 0..N; the joint
+//!   index is a = Σ_i a_i·N^i (jammer 0 is the least significant digit).
+//! - Transition: (t, h) --a,b--> (t+1, b), deterministic.
+//! - Reward (paper Eq. 1): with d_ij = |Red_i − Blue_j|, e_jk = |Blue_j − Blue_k|,
+//!   signal distance d^sig_j = e_jb (j ≠ b), d^sig_b = max_k e_bk,
+//!   JSR_j = power_ratio·Σ_{i: a_i = j} (d^sig_j/d_ij)^alpha,
+//!   ω_j = w_head if j = b else w_member,
+//!   r(t, h, a, b) = Σ_j ω_j·JSR_j + switch_cost·[b ≠ h].
+//!
+//! The reward is a sum over jammers, r = Σ_i c_t(i, a_i, b) + switch term with
+//! c_t(i, j, b) = ω_j(b)·power_ratio·(d^sig_j(b)/d_ij)^alpha, so the game
+//! precomputes the T·M·N·N table c and builds any stage matrix from it.
+//!
+//! The game knows nothing of the algorithms that play it.
+
+pub mod scenario;
+
+use ndarray::Array2;
+
+use crate::config::GameParams;
+use crate::error::{Error, Result};
+pub use scenario::{Point, Scenario};
+
+/// Scale of x coordinates in observations (the paper's field is 15 km wide).
+pub const OBS_X_SCALE_KM: f64 = 15.0;
+
+/// A game state (t, h): the step and Blue's current cluster head.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct State {
+    pub t: usize,
+    pub head: usize,
+}
+
+/// The result of one transition.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    pub reward: f64,
+    pub next: State,
+    /// True when `next` is the terminal step T.
+    pub done: bool,
+}
+
+/// The UAVs-CJ game built from a validated scenario.
+#[derive(Debug, Clone)]
+pub struct Game {
+    scenario: Scenario,
+    m: usize,
+    n: usize,
+    steps: usize,
+    actions: usize,
+    /// Positions at t = 0..=T: `red_pos[t][i]`, `blue_pos[t][j]`.
+    red_pos: Vec<Vec<Point>>,
+    blue_pos: Vec<Vec<Point>>,
+    /// c_t(i, j, b) at index ((t·M + i)·N + j)·N + b.
+    jam: Vec<f64>,
+}
+
+fn distance(p: Point, q: Point) -> f64 {
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+}
+
+/// Where a UAV flying `start → end` with step length `ell` is at step t.
+fn position(start: Point, end: Point, ell: f64, t: usize) -> Point {
+    let len = distance(start, end);
+    if len == 0.0 {
+        return start;
+    }
+    let f = (ell * t as f64).min(len) / len;
+    [start[0] + (end[0] - start[0]) * f, start[1] + (end[1] - start[1]) * f]
+}
+
+impl Game {
+    /// Builds the game; the scenario (and any overrides) must be valid.
+    pub fn new(scenario: Scenario) -> Result<Game> {
+        let origin = format!("scenario `{}`", scenario.name);
+        scenario.validate(&origin)?;
+        let p = &scenario.params;
+        let m = scenario.red_count();
+        let n = scenario.blue_count();
+        let ell = p.speed_mps * p.step_s / 1000.0;
+        let longest = scenario
+            .red_start
+            .iter()
+            .zip(&scenario.red_end)
+            .chain(scenario.blue_start.iter().zip(&scenario.blue_end))
+            .map(|(s, e)| distance(*s, *e))
+            .fold(0.0, f64::max);
+        let steps_f = (longest / ell).round();
+        if steps_f < 1.0 {
+            return Err(Error::input(
+                origin,
+                format!(
+                    "horizon T = round(max track length / step length) = round({longest} km / {ell} km) is 0; the UAVs must move at least half a step"
+                ),
+            ));
+        }
+        if steps_f > 100_000.0 {
+            return Err(Error::input(
+                origin,
+                format!("horizon T = {steps_f} steps is too long (at most 100000)"),
+            ));
+        }
+        let steps = steps_f as usize;
+        let track = |s: &[Point], e: &[Point], t| -> Vec<Point> {
+            s.iter().zip(e).map(|(s, e)| position(*s, *e, ell, t)).collect()
+        };
+        let red_pos: Vec<_> =
+            (0..=steps).map(|t| track(&scenario.red_start, &scenario.red_end, t)).collect();
+        let blue_pos: Vec<_> =
+            (0..=steps).map(|t| track(&scenario.blue_start, &scenario.blue_end, t)).collect();
+
+        let mut jam = vec![0.0; steps * m * n * n];
+        for t in 0..steps {
+            let (red, blue) = (&red_pos[t], &blue_pos[t]);
+            for b in 0..n {
+                for j in 0..n {
+                    let sig = if j == b {
+                        (0..n).filter(|&k| k != b).map(|k| distance(blue[b], blue[k])).fold(0.0, f64::max)
+                    } else {
+                        distance(blue[j], blue[b])
+                    };
+                    let weight = if j == b { p.w_head } else { p.w_member };
+                    for i in 0..m {
+                        let d = distance(red[i], blue[j]);
+                        if d == 0.0 {
+                            return Err(Error::input(
+                                origin,
+                                format!("jammer {i} and Blue node {j} are at the same point at step {t}; the JSR would be infinite"),
+                            ));
+                        }
+                        jam[((t * m + i) * n + j) * n + b] =
+                            weight * p.power_ratio * (sig / d).powf(p.alpha);
+                    }
+                }
+            }
+        }
+        let actions = n.pow(m as u32);
+        Ok(Game { scenario, m, n, steps, actions, red_pos, blue_pos, jam })
+    }
+
+    /// A built-in scenario or TOML file, with `--set` overrides applied.
+    pub fn from_spec(name_or_path: &str, overrides: &[String]) -> Result<Game> {
+        let mut scenario = Scenario::load(name_or_path)?;
+        for o in overrides {
+            scenario.params.apply_override(o)?;
+        }
+        let n = scenario.blue_count();
+        if !overrides.is_empty() {
+            scenario.params.validate(n, &format!("--set {}", overrides.join(" --set ")))?;
+        }
+        Game::new(scenario)
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    pub fn name(&self) -> &str {
+        &self.scenario.name
+    }
+    pub fn params(&self) -> &GameParams {
+        &self.scenario.params
+    }
+    /// M, the number of Red jammers.
+    pub fn red_count(&self) -> usize {
+        self.m
+    }
+    /// N, the number of Blue nodes (and Blue actions).
+    pub fn blue_count(&self) -> usize {
+        self.n
+    }
+    /// The horizon T: decisions at t = 0..T−1.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+    /// |A| = N^M, the number of joint Red actions.
+    pub fn num_actions(&self) -> usize {
+        self.actions
+    }
+    pub fn gamma(&self) -> f64 {
+        self.scenario.params.gamma
+    }
+    pub fn initial_state(&self) -> State {
+        State { t: 0, head: self.scenario.params.initial_head }
+    }
+
+    /// Per-jammer targets of joint action `a` (jammer 0 first).
+    pub fn decode(&self, mut a: usize) -> Vec<usize> {
+        (0..self.m)
+            .map(|_| {
+                let d = a % self.n;
+                a /= self.n;
+                d
+            })
+            .collect()
+    }
+
+    /// Joint index of per-jammer targets: a = Σ_i a_i·N^i.
+    pub fn encode(&self, targets: &[usize]) -> usize {
+        targets.iter().rev().fold(0, |acc, &d| acc * self.n + d)
+    }
+
+    /// Red positions at step t (t ≤ T).
+    pub fn red_positions(&self, t: usize) -> &[Point] {
+        &self.red_pos[t]
+    }
+    /// Blue positions at step t (t ≤ T).
+    pub fn blue_positions(&self, t: usize) -> &[Point] {
+        &self.blue_pos[t]
+    }
+
+    /// c_t(i, j, b): jammer i's contribution to the reward when it targets j
+    /// and Blue's head is b (t < T).
+    pub fn jam_term(&self, t: usize, i: usize, j: usize, b: usize) -> f64 {
+        self.jam[((t * self.m + i) * self.n + j) * self.n + b]
+    }
+
+    /// r(t, h, a, b) of SPEC §1.4 (t < T).
+    pub fn reward(&self, t: usize, h: usize, a: usize, b: usize) -> f64 {
+        let mut rest = a;
+        let mut r = 0.0;
+        for i in 0..self.m {
+            r += self.jam_term(t, i, rest % self.n, b);
+            rest /= self.n;
+        }
+        r + self.switch_term(h, b)
+    }
+
+    /// switch_cost·[b ≠ h].
+    pub fn switch_term(&self, h: usize, b: usize) -> f64 {
+        if b != h { self.scenario.params.switch_cost } else { 0.0 }
+    }
+
+    /// Fills `out` (|A|×N) with the jamming part of the reward at step t,
+    /// Σ_i c_t(i, a_i, b), i.e. r(t, h, a, b) without the switch term.
+    pub fn jam_matrix_into(&self, t: usize, out: &mut Array2<f64>) {
+        let (m, n) = (self.m, self.n);
+        assert_eq!(out.dim(), (self.actions, n), "jam matrix shape");
+        let base = &self.jam[t * m * n * n..(t + 1) * m * n * n];
+        let mut digits = vec![0usize; m];
+        for (a, mut row) in out.rows_mut().into_iter().enumerate() {
+            if a > 0 {
+                // Increment the base-N counter of per-jammer targets.
+                for d in digits.iter_mut() {
+                    *d += 1;
+                    if *d < n {
+                        break;
+                    }
+                    *d = 0;
+                }
+            }
+            for b in 0..n {
+                row[b] = (0..m).map(|i| base[(i * n + digits[i]) * n + b]).sum();
+            }
+        }
+    }
+
+    /// The reward matrix r(t, h, ·, ·) as |A|×N.
+    pub fn reward_matrix(&self, t: usize, h: usize) -> Array2<f64> {
+        let mut g = Array2::zeros((self.actions, self.n));
+        self.jam_matrix_into(t, &mut g);
+        for mut row in g.rows_mut() {
+            for b in 0..self.n {
+                row[b] += self.switch_term(h, b);
+            }
+        }
+        g
+    }
+
+    /// One deterministic transition from a non-terminal state.
+    pub fn step(&self, s: State, a: usize, b: usize) -> Step {
+        debug_assert!(s.t < self.steps && a < self.actions && b < self.n);
+        let next = State { t: s.t + 1, head: b };
+        Step { reward: self.reward(s.t, s.head, a, b), next, done: next.t == self.steps }
+    }
+
+    /// Length of the observation vector: 2(M+N) + N² + M² + 1.
+    pub fn obs_dim(&self) -> usize {
+        2 * (self.m + self.n) + self.n * self.n + self.m * self.m + 1
+    }
+
+    /// Writes the observation of state (t, h) into `out` (len = `obs_dim`),
+    /// t ≤ T. Layout, in order:
+    /// 1. Red positions at t, jammer 0 first, as (x/15, y) pairs: 2M values;
+    /// 2. Blue positions at t, node 0 first, (x/15, y): 2N values;
+    /// 3. Blue's connectivity for head h, row-major N×N (star around h);
+    /// 4. Red's fixed connectivity, row-major M×M (star around jammer 0);
+    /// 5. t/T.
+    pub fn observe_into(&self, s: State, out: &mut [f32]) {
+        assert_eq!(out.len(), self.obs_dim(), "observation buffer length");
+        let mut k = 0;
+        let mut push = |v: f64| {
+            out[k] = v as f32;
+            k += 1;
+        };
+        for p in self.red_pos[s.t].iter().chain(&self.blue_pos[s.t]) {
+            push(p[0] / OBS_X_SCALE_KM);
+            push(p[1]);
+        }
+        for (size, head) in [(self.n, s.head), (self.m, 0)] {
+            for j in 0..size {
+                for l in 0..size {
+                    push(if j != l && (j == head || l == head) { 1.0 } else { 0.0 });
+                }
+            }
+        }
+        push(s.t as f64 / self.steps as f64);
+    }
+
+    /// The observation of state (t, h) as a new vector.
+    pub fn observe(&self, s: State) -> Vec<f32> {
+        let mut v = vec![0.0; self.obs_dim()];
+        self.observe_into(s, &mut v);
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn toy() -> Game {
+        Game::from_spec("2v2-toy", &[]).unwrap()
+    }
+
+    #[test]
+    fn horizons_match_the_spec() {
+        for name in ["3v3", "4v4", "5v5"] {
+            let g = Game::from_spec(name, &[]).unwrap();
+            assert_eq!(g.steps(), 50, "{name}");
+        }
+        assert_eq!(toy().steps(), 5);
+        assert_eq!(Game::from_spec("5v5", &[]).unwrap().num_actions(), 3125);
+    }
+
+    #[test]
+    fn motion_stops_at_the_end() {
+        let g = toy();
+        assert_eq!(g.red_positions(0)[1], [0.0, 1.0]);
+        let p = g.red_positions(3)[0];
+        assert!((p[0] - 0.3).abs() < 1e-12 && p[1] == 0.0);
+        assert_eq!(g.red_positions(5)[0], [0.5, 0.0]);
+        // Longer steps overshoot the track: the UAV waits at its end.
+        let g = Game::from_spec("2v2-toy", &["speed_mps=9".into()]).unwrap();
+        assert_eq!(g.steps(), 3); // round(0.5 km / 0.18 km) = 3, and 3·0.18 > 0.5
+        assert_eq!(g.blue_positions(3)[1], [2.5, 0.8]);
+    }
+
+    #[test]
+    fn spec_worked_example_rewards() {
+        // SPEC §1.7, r(0, 0, a, b).
+        let want = [
+            [13.511111, 7.255556],
+            [9.719502, 10.339004],
+            [10.650934, 11.135202],
+            [6.859325, 14.218650],
+        ];
+        let g = toy();
+        let r = g.reward_matrix(0, 0);
+        for a in 0..4 {
+            for b in 0..2 {
+                assert!((r[[a, b]] - want[a][b]).abs() < 1e-5, "a={a} b={b}: {}", r[[a, b]]);
+                assert_eq!(r[[a, b]], g.reward(0, 0, a, b));
+            }
+        }
+        // Hand check of one entry: both jam B0, head B0, d^sig_0 = 0.8,
+        // d_00 = 3, d_10 = √10: 100·(0.64/9 + 0.64/10) = 13.5111…
+        assert!((r[[0, 0]] - 100.0 * (0.64 / 9.0 + 0.064)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn joint_index_round_trips() {
+        let g = Game::from_spec("4v4", &[]).unwrap();
+        for a in [0, 1, 5, 77, 255] {
+            assert_eq!(g.encode(&g.decode(a)), a);
+        }
+        assert_eq!(g.decode(1), vec![1, 0, 0, 0]);
+        assert_eq!(g.decode(4), vec![0, 1, 0, 0]);
+    }
+
+    #[test]
+    fn transition_and_observation() {
+        let g = Game::from_spec("3v3", &[]).unwrap();
+        let st = g.step(State { t: 49, head: 0 }, 0, 2);
+        assert_eq!(st.next, State { t: 50, head: 2 });
+        assert!(st.done);
+        let o = g.observe(State { t: 25, head: 1 });
+        assert_eq!(o.len(), 31);
+        assert!((o[0] - 2.5 / 15.0).abs() < 1e-6);
+        // Blue star around node 1: row 0 = [0,1,0], row 1 = [1,0,1].
+        assert_eq!(&o[12..18], &[0.0, 1.0, 0.0, 1.0, 0.0, 1.0]);
+        assert_eq!(o[30], 0.5);
+    }
+}

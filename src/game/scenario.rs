@@ -1,0 +1,182 @@
+//! Scenarios are data: a TOML file names the swarms' start and end points
+//! and may set any game parameter in a `[params]` table. The four built-in
+//! scenarios are the files in `experiments/scenarios/`, compiled in.
+//!
+//! ```toml
+//! name = "3v3"
+//! description = "optional free text"
+//! red_start  = [[0.0, 1.0], [0.3, 0.5], [0.0, 0.0]]   # km, jammer 0 first
+//! red_end    = [[5.0, 1.0], [5.3, 0.5], [5.0, 0.0]]
+//! blue_start = [[15.0, 1.0], [14.7, 0.5], [15.0, 0.0]]
+//! blue_end   = [[10.0, 1.0], [9.7, 0.5], [10.0, 0.0]]
+//! [params]                                             # optional
+//! gamma = 0.99
+//! ```
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{GameParams, read_file, toml_error_paragraph};
+use crate::error::{Error, Result};
+
+/// The built-in scenarios: (name, TOML text).
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("3v3", include_str!("../../experiments/scenarios/3v3.toml")),
+    ("4v4", include_str!("../../experiments/scenarios/4v4.toml")),
+    ("5v5", include_str!("../../experiments/scenarios/5v5.toml")),
+    ("2v2-toy", include_str!("../../experiments/scenarios/2v2-toy.toml")),
+];
+
+/// Largest joint Red action space the harness accepts (N^M): beyond this a
+/// single stage game no longer fits comfortably in memory.
+pub const MAX_JOINT_ACTIONS: usize = 1 << 20;
+
+/// A 2-D point in km.
+pub type Point = [f64; 2];
+
+/// A scenario: both swarms' straight-line tracks plus the game parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub red_start: Vec<Point>,
+    pub red_end: Vec<Point>,
+    pub blue_start: Vec<Point>,
+    pub blue_end: Vec<Point>,
+    #[serde(default)]
+    pub params: GameParams,
+}
+
+impl Scenario {
+    /// A built-in scenario by name, or a TOML file if `name_or_path` is not
+    /// one (a path is anything ending in `.toml` or naming an existing file).
+    pub fn load(name_or_path: &str) -> Result<Scenario> {
+        if let Some((_, text)) = BUILTIN.iter().find(|(n, _)| *n == name_or_path) {
+            return Scenario::from_toml(text, &format!("built-in scenario `{name_or_path}`"));
+        }
+        let path = Path::new(name_or_path);
+        if name_or_path.ends_with(".toml") || path.exists() {
+            if !path.is_file() {
+                return Err(Error::input(
+                    format!("--scenario {name_or_path}"),
+                    "no such scenario file",
+                ));
+            }
+            let text = read_file(path)?;
+            return Scenario::from_toml(&text, &path.display().to_string());
+        }
+        let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+        Err(Error::input(
+            format!("--scenario {name_or_path}"),
+            format!(
+                "unknown scenario; expected a built-in name ({}) or a path to a .toml file",
+                names.join(", ")
+            ),
+        ))
+    }
+
+    /// Parses and validates a scenario; `origin` names the file in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Scenario> {
+        let scenario: Scenario = toml::from_str(text)
+            .map_err(|e| Error::input(origin, toml_error_paragraph(&e, text)))?;
+        scenario.validate(origin)?;
+        Ok(scenario)
+    }
+
+    /// Number of Red jammers M.
+    pub fn red_count(&self) -> usize {
+        self.red_start.len()
+    }
+
+    /// Number of Blue nodes N.
+    pub fn blue_count(&self) -> usize {
+        self.blue_start.len()
+    }
+
+    /// Checks shapes, coordinates and parameters.
+    pub fn validate(&self, origin: &str) -> Result<()> {
+        let m = self.red_start.len();
+        let n = self.blue_start.len();
+        if m == 0 {
+            return Err(Error::input(origin, "key `red_start` must list at least one jammer"));
+        }
+        if n < 2 {
+            return Err(Error::input(
+                origin,
+                "key `blue_start` must list at least two Blue nodes (a star network needs a head and a member)",
+            ));
+        }
+        if self.red_end.len() != m {
+            return Err(Error::input(
+                origin,
+                format!("key `red_end` has {} points but `red_start` has {m}", self.red_end.len()),
+            ));
+        }
+        if self.blue_end.len() != n {
+            return Err(Error::input(
+                origin,
+                format!("key `blue_end` has {} points but `blue_start` has {n}", self.blue_end.len()),
+            ));
+        }
+        for (key, points) in [
+            ("red_start", &self.red_start),
+            ("red_end", &self.red_end),
+            ("blue_start", &self.blue_start),
+            ("blue_end", &self.blue_end),
+        ] {
+            if let Some(i) = points.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+                return Err(Error::input(
+                    origin,
+                    format!("key `{key}`: point {i} is not finite"),
+                ));
+            }
+        }
+        let actions = (n as u128).checked_pow(m as u32).unwrap_or(u128::MAX);
+        if actions > MAX_JOINT_ACTIONS as u128 {
+            return Err(Error::input(
+                origin,
+                format!(
+                    "{m} jammers against {n} nodes gives N^M = {n}^{m} joint Red actions; at most {MAX_JOINT_ACTIONS} are supported"
+                ),
+            ));
+        }
+        self.params.validate(n, &format!("{origin}, [params]"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtins_parse() {
+        for (name, _) in BUILTIN {
+            let s = Scenario::load(name).unwrap();
+            assert_eq!(&s.name, name);
+            assert_eq!(s.params, GameParams::default());
+        }
+        let s = Scenario::load("5v5").unwrap();
+        assert_eq!((s.red_count(), s.blue_count()), (5, 5));
+        assert_eq!(s.blue_start[1], [14.7, 0.7]);
+    }
+
+    #[test]
+    fn bad_scenarios_are_input_errors() {
+        let base = "name='x'\nred_start=[[0,0]]\nred_end=[[1,0]]\nblue_start=[[5,0],[5,1]]\nblue_end=[[4,0],[4,1]]\n";
+        assert!(Scenario::from_toml(base, "f.toml").is_ok());
+        let e = Scenario::from_toml(&format!("{base}colour='red'\n"), "f.toml").unwrap_err();
+        assert!(e.is_input() && e.to_string().contains("colour"), "{e}");
+        let e = Scenario::from_toml(&format!("{base}[params]\ngamma=1.0\n"), "f.toml").unwrap_err();
+        assert!(e.to_string().contains("gamma"), "{e}");
+        let e = Scenario::from_toml(&base.replace("red_end=[[1,0]]", "red_end=[]"), "f.toml")
+            .unwrap_err();
+        assert!(e.to_string().contains("red_end"), "{e}");
+        let e = Scenario::from_toml("name='x'\nred_start=[[0,0]\n", "f.toml").unwrap_err();
+        assert!(e.to_string().contains("f.toml: line 2"), "{e}");
+        let e = Scenario::load("6v6").unwrap_err();
+        assert!(e.is_input() && e.to_string().contains("3v3"), "{e}");
+    }
+}
