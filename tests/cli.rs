@@ -1,0 +1,145 @@
+//! End-to-end tests of the `uavcj` binary: output shape, and every kind of
+//! bad input giving a one-paragraph message, exit code 2 and no files.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn uavcj(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_uavcj"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run uavcj")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Runs a command that must fail on input: exit 2, a message on stderr
+/// containing every `needle`, nothing on stdout, nothing written.
+fn rejects(args: &[&str], needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text) in FILES {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
+    let o = uavcj(dir.path(), args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: exit {:?}, stderr {err}", o.status);
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: stderr lacks {n:?}: {err}");
+    }
+    assert!(o.stdout.is_empty(), "{args:?} printed to stdout");
+    let mut left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    left.sort();
+    let mut want: Vec<_> = FILES.iter().map(|(n, _)| n.to_string()).collect();
+    want.sort();
+    assert_eq!(left, want, "{args:?} wrote files");
+}
+
+const GOOD: &str = "name = 'mine'\nred_start = [[0, 0], [0, 1]]\nred_end = [[0.5, 0], [0.5, 1]]\nblue_start = [[3, 0], [3, 0.8], [3, 1.6]]\nblue_end = [[2.5, 0], [2.5, 0.8], [2.5, 1.6]]\n";
+
+const FILES: &[(&str, &str)] = &[
+    ("good.toml", GOOD),
+    ("broken.toml", "name = 'x'\nred_start = [[0, 0]\nred_end = []\n"),
+    ("extra.toml", "name = 'x'\nred_start = [[0, 0]]\nred_end = [[1, 0]]\nblue_start = [[5, 0], [5, 1]]\nblue_end = [[4, 0], [4, 1]]\nwind_speed = 3\n"),
+    ("badparam.toml", "name = 'x'\nred_start = [[0, 0]]\nred_end = [[1, 0]]\nblue_start = [[5, 0], [5, 1]]\nblue_end = [[4, 0], [4, 1]]\n[params]\ngamma = 1.5\n"),
+];
+
+#[test]
+fn solve_json_has_the_documented_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = uavcj(dir.path(), &["solve", "--scenario", "2v2-toy", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert_eq!(v["scenario"], "2v2-toy");
+    assert_eq!(v["steps"], 5);
+    assert_eq!(v["actions"], 4);
+    assert_eq!(v["lp_method"], "ds");
+    assert!(v["lp_solver"].is_string());
+    assert!(v["solve_seconds"].as_f64().unwrap() >= 0.0);
+    let values = v["values"].as_array().unwrap();
+    assert_eq!(values.len(), 5, "values[t] for t = 0..T-1");
+    assert_eq!(values[0].as_array().unwrap().len(), 2);
+    // SPEC §1.7.
+    assert!((v["value_s0"].as_f64().unwrap() - 72.714689).abs() < 1e-5);
+    assert!((values[0][1].as_f64().unwrap() - 72.726326).abs() < 1e-5);
+    assert!((values[4][0].as_f64().unwrap() - 19.943536).abs() < 1e-5);
+    let marg = v["red_marginals_s0"].as_array().unwrap();
+    assert_eq!(marg.len(), 2);
+    for row in marg {
+        let s: f64 = row.as_array().unwrap().iter().map(|p| p.as_f64().unwrap()).sum();
+        assert!((s - 1.0).abs() < 1e-9);
+    }
+    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none(), "solve wrote files");
+}
+
+#[test]
+fn solve_text_from_a_file_with_overrides() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("good.toml"), GOOD).unwrap();
+    let o = uavcj(
+        dir.path(),
+        &["solve", "--scenario", "good.toml", "--lp", "ipm", "--set", "gamma=0.9", "--set", "initial_head=2"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    for needle in ["scenario mine: 2 jammers vs 3 Blue nodes", "V*_0(s_0) =", "h=2", "top joint actions", "J1→B"] {
+        assert!(out.contains(needle), "output lacks {needle:?}:\n{out}");
+    }
+}
+
+#[test]
+fn help_lists_every_option() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = uavcj(dir.path(), &["--help"]);
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(o.status.success() && out.contains("solve"), "{out}");
+    let o = uavcj(dir.path(), &["solve", "--help"]);
+    let out = String::from_utf8(o.stdout).unwrap();
+    for flag in ["--scenario", "--lp", "--set", "--json", "gamma", "initial_head", "switch_cost"] {
+        assert!(out.contains(flag), "solve --help lacks {flag}:\n{out}");
+    }
+}
+
+#[test]
+fn unknown_scenario() {
+    rejects(&["solve", "--scenario", "6v6"], &["6v6", "unknown scenario", "3v3"]);
+    rejects(&["solve", "--scenario", "missing.toml"], &["missing.toml", "no such scenario file"]);
+}
+
+#[test]
+fn malformed_toml_names_file_and_line() {
+    rejects(&["solve", "--scenario", "broken.toml"], &["broken.toml", "line 2"]);
+}
+
+#[test]
+fn unknown_key_in_a_file() {
+    rejects(&["solve", "--scenario", "extra.toml"], &["extra.toml", "wind_speed"]);
+}
+
+#[test]
+fn out_of_range_parameter_in_a_file() {
+    rejects(&["solve", "--scenario", "badparam.toml"], &["badparam.toml", "gamma", "[0, 1)"]);
+}
+
+#[test]
+fn bad_set_overrides() {
+    let s = |kv: &'static str| ["solve", "--scenario", "3v3", "--set", kv];
+    rejects(&s("wind=3"), &["--set wind=3", "unknown key `wind`", "speed_mps"]);
+    rejects(&s("gamma=fast"), &["gamma", "number"]);
+    rejects(&s("initial_head=0.5"), &["initial_head", "integer"]);
+    rejects(&s("speed_mps=-5"), &["speed_mps", "> 0"]);
+    rejects(&s("gamma=1"), &["gamma", "[0, 1)"]);
+    rejects(&s("initial_head=3"), &["initial_head", "[0, 3)"]);
+    rejects(&s("gamma"), &["key=value"]);
+}
+
+#[test]
+fn bad_flags() {
+    rejects(&["solve", "--scenario", "3v3", "--lp", "simplex"], &["simplex", "ds", "ipm"]);
+    rejects(&["solve"], &["--scenario"]);
+}
