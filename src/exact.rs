@@ -153,6 +153,15 @@ fn add_continuation(game: &Game, h: usize, next: ArrayView1<f64>, g: &mut Array2
     }
 }
 
+/// The stage matrix G_ab = r(t, h, a, b) + γ·next(b) of state (t, h),
+/// where `next` holds the values at t+1 (length N).
+pub fn stage_matrix(game: &Game, s: State, next: &[f64]) -> Array2<f64> {
+    let mut g = Array2::zeros((game.num_actions(), game.blue_count()));
+    game.jam_matrix_into(s.t, &mut g);
+    add_continuation(game, s.head, ArrayView1::from(next), &mut g);
+    g
+}
+
 /// Solves the game by backward induction with one LP per state; the N
 /// states of each step are solved in parallel (results do not depend on
 /// the number of threads: every LP is deterministic and its own).
