@@ -13,7 +13,11 @@ fn main() -> ExitCode {
             let mut message = format!("error: {err}");
             let mut source = std::error::Error::source(&err);
             while let Some(cause) = source {
-                message.push_str(&format!("\n  caused by: {cause}"));
+                let cause_text = cause.to_string();
+                // Some messages already include their cause; say it once.
+                if !message.contains(&cause_text) {
+                    message.push_str(&format!("\n  caused by: {cause_text}"));
+                }
                 source = cause.source();
             }
             eprintln!("{message}");
