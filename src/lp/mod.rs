@@ -1,19 +1,73 @@
-//! Matrix-game LP (SPEC §2, the paper's operator L).
+//! Matrix-game LP (SPEC §2, the paper's operator L, paper Eq. 6).
 //!
-//! PUBLIC API CONTRACT (kept by every backend):
-//! - `LpMethod` {Ds, Ipm}: the method named by config key `lp` ("ds"/"ipm").
-//! - `Backend`: which solver actually runs; `Backend::for_method(m)` picks
-//!   HiGHS when the `highs` feature is compiled, else microlp (ds) / clarabel (ipm).
-//!   `Backend::name()` is the recorded solver name: "microlp", "clarabel",
-//!   "highs-ds", "highs-ipm". `Backend::compiled()` lists every compiled backend.
-//! - `Backend::solve(&self, g: ArrayView2<f64>) -> Result<GameSolution>` and
-//!   the free function `solve(g, method)`.
-//! - `GameSolution { value, x (Red, len = rows), y (Blue, len = cols) }`.
+//! For a payoff matrix G of shape M×N (rows a: Red's actions, Red maximises;
+//! columns b: Blue's actions, Blue minimises) the value and Red's maximin
+//! strategy x solve
+//!
+//! ```text
+//!     maximise    v
+//!     over        x ∈ R^M, v ∈ R (free)
+//!     subject to  v − Σ_a x_a G_ab ≤ 0      for every column b   (dual y_b)
+//!                 Σ_a x_a = 1
+//!                 x_a ≥ 0                    for every row a
+//! ```
+//!
+//! and by LP duality Blue's minimax strategy y is the vector of duals of the
+//! N column constraints, which is the solution of the transposed game
+//!
+//! ```text
+//!     minimise    u
+//!     over        y ∈ R^N, u ∈ R (free)
+//!     subject to  Σ_b G_ab y_b − u ≤ 0      for every row a      (dual x_a)
+//!                 Σ_b y_b = 1
+//!                 y_b ≥ 0                    for every column b
+//! ```
+//!
+//! with u* = v*. Written this way the Red LP has only N + 1 rows (N ≤ 5 in the
+//! real games), which is what keeps a 3125×5 game cheap.
+//!
+//! Every backend runs the same pipeline in [`Backend::solve`]:
+//! 1. refuse empty matrices and non-finite entries ([`Error::Lp`]);
+//! 2. pure-strategy pre-check: if max_a min_b G_ab == min_b max_a G_ab the
+//!    game has a saddle point, and the pure strategies are returned without
+//!    an LP (exact, and common in the UAV game);
+//! 3. the solver sees Ĝ = (G − min G) / (max G − min G) ∈ [0, 1]. A positive
+//!    affine map changes neither x nor y and maps the value the same way, but
+//!    solver tolerances are absolute: on the unit range they mean "relative to
+//!    the game's spread", and removing the common offset (payoffs of order
+//!    1000 that differ by a few units) stops v − Σ x G from cancelling digits;
+//! 4. x and y are cleaned (negatives from solver round-off clamped to 0, then
+//!    renormalised to sum 1);
+//! 5. both strategies are certified on the original G: lower = min_b (xᵀG)_b,
+//!    upper = max_a (Gy)_a, so lower ≤ val G ≤ upper. A gap above
+//!    [`CERTIFICATE_TOL`]·(max G − min G) is an error, never a silent wrong
+//!    answer; otherwise the reported value is the midpoint, within half the
+//!    gap of the true value.
+//!
+//! The result depends only on G: every step is sequential with fixed
+//! summation order, HiGHS runs on one thread, so the same G gives the same
+//! bits from whatever thread calls it.
 
-use ndarray::ArrayView2;
+mod clarabel;
+#[cfg(feature = "highs")]
+mod highs;
+mod microlp;
+
+use std::fmt;
+use std::str::FromStr;
+
+use good_lp::constraint::ConstraintReference;
+use good_lp::variable::UnsolvedProblem;
+use good_lp::{Expression, ProblemVariables, SolverModel, Variable, variable};
+use ndarray::{Array2, ArrayView2};
 use serde::{Deserialize, Serialize};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
+
+/// Largest accepted gap between the two certificates, relative to the
+/// payoff range max G − min G. Simplex backends are exact to round-off
+/// (~1e-13); the interior-point backends are tuned to stay well below this.
+pub const CERTIFICATE_TOL: f64 = 1e-8;
 
 /// The LP method named by config key `lp`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -25,39 +79,312 @@ pub enum LpMethod {
     Ipm,
 }
 
+impl LpMethod {
+    /// Every method, in config order.
+    pub const ALL: [LpMethod; 2] = [LpMethod::Ds, LpMethod::Ipm];
+
+    /// The config spelling ("ds" or "ipm").
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            LpMethod::Ds => "ds",
+            LpMethod::Ipm => "ipm",
+        }
+    }
+}
+
+impl fmt::Display for LpMethod {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for LpMethod {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        LpMethod::ALL
+            .into_iter()
+            .find(|m| m.as_str() == s)
+            .ok_or_else(|| format!("unknown LP method {s:?}: expected one of \"ds\", \"ipm\""))
+    }
+}
+
 /// A solved matrix game.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GameSolution {
+    /// The game value val G (Red's guaranteed expected payoff).
     pub value: f64,
+    /// Red's maximin mixed strategy, one probability per row.
     pub x: Vec<f64>,
+    /// Blue's minimax mixed strategy, one probability per column.
     pub y: Vec<f64>,
 }
 
 /// Which solver actually runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Backend {
+    /// microlp simplex (pure Rust); the default for `ds`.
     Microlp,
+    /// Clarabel interior point (pure Rust); the default for `ipm`.
     Clarabel,
+    /// HiGHS dual simplex.
+    #[cfg(feature = "highs")]
+    HighsDs,
+    /// HiGHS interior point.
+    #[cfg(feature = "highs")]
+    HighsIpm,
 }
 
 impl Backend {
+    /// The backend that runs for `method`: HiGHS when the `highs` feature is
+    /// compiled in, else microlp (`ds`) or Clarabel (`ipm`).
     pub fn for_method(method: LpMethod) -> Backend {
-        match method {
-            LpMethod::Ds => Backend::Microlp,
-            LpMethod::Ipm => Backend::Clarabel,
+        #[cfg(feature = "highs")]
+        {
+            match method {
+                LpMethod::Ds => Backend::HighsDs,
+                LpMethod::Ipm => Backend::HighsIpm,
+            }
+        }
+        #[cfg(not(feature = "highs"))]
+        {
+            match method {
+                LpMethod::Ds => Backend::Microlp,
+                LpMethod::Ipm => Backend::Clarabel,
+            }
         }
     }
+
+    /// Every backend compiled into this build.
+    pub fn compiled() -> &'static [Backend] {
+        #[cfg(feature = "highs")]
+        {
+            &[Backend::Microlp, Backend::Clarabel, Backend::HighsDs, Backend::HighsIpm]
+        }
+        #[cfg(not(feature = "highs"))]
+        {
+            &[Backend::Microlp, Backend::Clarabel]
+        }
+    }
+
+    /// The recorded solver name.
     pub fn name(&self) -> &'static str {
         match self {
             Backend::Microlp => "microlp",
             Backend::Clarabel => "clarabel",
+            #[cfg(feature = "highs")]
+            Backend::HighsDs => "highs-ds",
+            #[cfg(feature = "highs")]
+            Backend::HighsIpm => "highs-ipm",
         }
     }
-    pub fn solve(&self, _g: ArrayView2<f64>) -> Result<GameSolution> {
-        unimplemented!("LP backends are being written")
+
+    /// The LP method this backend implements.
+    pub fn method(&self) -> LpMethod {
+        match self {
+            Backend::Microlp => LpMethod::Ds,
+            Backend::Clarabel => LpMethod::Ipm,
+            #[cfg(feature = "highs")]
+            Backend::HighsDs => LpMethod::Ds,
+            #[cfg(feature = "highs")]
+            Backend::HighsIpm => LpMethod::Ipm,
+        }
+    }
+
+    /// Solves the matrix game G (rows: Red, the maximiser).
+    pub fn solve(&self, g: ArrayView2<f64>) -> Result<GameSolution> {
+        validate(g, self.name())?;
+        if let Some(saddle) = saddle_point(g) {
+            return Ok(saddle);
+        }
+        let lo = g.fold(f64::INFINITY, |m, &e| m.min(e));
+        let hi = g.fold(f64::NEG_INFINITY, |m, &e| m.max(e));
+        // No saddle point ⇒ G is not constant ⇒ hi > lo.
+        let range = hi - lo;
+        let unit = g.mapv(|e| (e - lo) / range);
+        let (x, y) = self.solve_unit(&unit).map_err(|message| self.error(message))?;
+        let x = clean_strategy(x, g.nrows()).map_err(|m| self.error(format!("Red strategy: {m}")))?;
+        let y = clean_strategy(y, g.ncols()).map_err(|m| self.error(format!("Blue strategy: {m}")))?;
+        let (lower, upper) = certificates(g, &x, &y);
+        let gap = upper - lower;
+        if !(gap <= CERTIFICATE_TOL * range) {
+            return Err(self.error(format!(
+                "strategies do not certify the value: min_b (xᵀG)_b = {lower}, \
+                 max_a (Gy)_a = {upper}, gap {gap:e} exceeds {CERTIFICATE_TOL:e} × range {range}"
+            )));
+        }
+        Ok(GameSolution { value: 0.5 * (lower + upper), x, y })
+    }
+
+    /// Raw (x, y) of the game `unit` (entries in [0, 1], no saddle point).
+    fn solve_unit(&self, unit: &Array2<f64>) -> std::result::Result<(Vec<f64>, Vec<f64>), String> {
+        match self {
+            Backend::Microlp => microlp::solve(unit.view()),
+            Backend::Clarabel => clarabel::solve(unit.view()),
+            #[cfg(feature = "highs")]
+            Backend::HighsDs => highs::solve(unit.view(), LpMethod::Ds),
+            #[cfg(feature = "highs")]
+            Backend::HighsIpm => highs::solve(unit.view(), LpMethod::Ipm),
+        }
+    }
+
+    fn error(&self, message: impl Into<String>) -> Error {
+        Error::Lp { solver: self.name(), message: message.into() }
     }
 }
 
+impl fmt::Display for Backend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Solves G with the backend [`Backend::for_method`] picks for `method`.
 pub fn solve(g: ArrayView2<f64>, method: LpMethod) -> Result<GameSolution> {
     Backend::for_method(method).solve(g)
+}
+
+/// Refuses games no LP can answer.
+fn validate(g: ArrayView2<f64>, solver: &'static str) -> Result<()> {
+    let (m, n) = g.dim();
+    if m == 0 || n == 0 {
+        return Err(Error::Lp {
+            solver,
+            message: format!("empty payoff matrix ({m}×{n}): each player needs at least one action"),
+        });
+    }
+    if let Some(((a, b), e)) = g.indexed_iter().find(|(_, e)| !e.is_finite()) {
+        return Err(Error::Lp {
+            solver,
+            message: format!("payoff G[{a}, {b}] = {e} is not finite ({m}×{n} matrix)"),
+        });
+    }
+    Ok(())
+}
+
+/// The pure-strategy solution when max_a min_b G_ab == min_b max_a G_ab.
+/// Ties go to the lowest index, so the answer is deterministic.
+fn saddle_point(g: ArrayView2<f64>) -> Option<GameSolution> {
+    let (m, n) = g.dim();
+    let mut best_row = (0, f64::NEG_INFINITY);
+    for (a, row) in g.outer_iter().enumerate() {
+        let row_min = row.fold(f64::INFINITY, |acc, &e| acc.min(e));
+        if row_min > best_row.1 {
+            best_row = (a, row_min);
+        }
+    }
+    let mut best_col = (0, f64::INFINITY);
+    for (b, col) in g.columns().into_iter().enumerate() {
+        let col_max = col.fold(f64::NEG_INFINITY, |acc, &e| acc.max(e));
+        if col_max < best_col.1 {
+            best_col = (b, col_max);
+        }
+    }
+    if best_row.1 != best_col.1 {
+        return None;
+    }
+    let mut x = vec![0.0; m];
+    x[best_row.0] = 1.0;
+    let mut y = vec![0.0; n];
+    y[best_col.0] = 1.0;
+    Some(GameSolution { value: best_row.1, x, y })
+}
+
+/// Clamps round-off negatives to 0 and renormalises to a probability vector.
+fn clean_strategy(mut p: Vec<f64>, len: usize) -> std::result::Result<Vec<f64>, String> {
+    if p.len() != len {
+        return Err(format!("solver returned {} probabilities, expected {len}", p.len()));
+    }
+    if let Some(bad) = p.iter().find(|q| !q.is_finite()) {
+        return Err(format!("solver returned a non-finite probability {bad}"));
+    }
+    for q in &mut p {
+        *q = q.max(0.0);
+    }
+    let total: f64 = p.iter().sum();
+    // A correct solution sums to 1 up to solver tolerance; far from it means
+    // the solver (or a sign convention) failed.
+    if !(total > 0.5 && total < 1.5) {
+        return Err(format!("solver probabilities sum to {total}, expected 1"));
+    }
+    for q in &mut p {
+        *q /= total;
+    }
+    Ok(p)
+}
+
+/// (min_b (xᵀG)_b, max_a (Gy)_a): lower and upper bounds on val G.
+fn certificates(g: ArrayView2<f64>, x: &[f64], y: &[f64]) -> (f64, f64) {
+    let mut lower = f64::INFINITY;
+    for col in g.columns() {
+        let payoff: f64 = col.iter().zip(x).map(|(e, p)| e * p).sum();
+        lower = lower.min(payoff);
+    }
+    let mut upper = f64::NEG_INFINITY;
+    for row in g.outer_iter() {
+        let payoff: f64 = row.iter().zip(y).map(|(e, p)| e * p).sum();
+        upper = upper.max(payoff);
+    }
+    (lower, upper)
+}
+
+/// Red's LP (module docs) in good_lp form, for any solver: the model, the
+/// x variables, and the references of the N column constraints (whose duals
+/// are Blue's y).
+fn red_lp<S: SolverModel>(
+    g: ArrayView2<f64>,
+    using: impl FnOnce(UnsolvedProblem) -> S,
+) -> (S, Vec<Variable>, Variable, Vec<ConstraintReference>) {
+    let (m, n) = g.dim();
+    let mut vars = ProblemVariables::new();
+    let x = vars.add_vector(variable().min(0.0), m);
+    let v = vars.add(variable());
+    let mut model = using(vars.maximise(v));
+    let mut columns = Vec::with_capacity(n);
+    for col in g.columns() {
+        let mut expr = Expression::with_capacity(m + 1);
+        expr.add_mul(1.0, v);
+        for (&xa, &e) in x.iter().zip(col) {
+            // Exact zeros carry no information and only cost the solver.
+            if e != 0.0 {
+                expr.add_mul(-e, xa);
+            }
+        }
+        columns.push(model.add_constraint(expr.leq(0.0)));
+    }
+    let mut total = Expression::with_capacity(m);
+    for &xa in &x {
+        total.add_mul(1.0, xa);
+    }
+    model.add_constraint(total.eq(1.0));
+    (model, x, v, columns)
+}
+
+/// Blue's LP (the transposed game, module docs) in good_lp form: the model
+/// and the y variables.
+fn blue_lp<S: SolverModel>(
+    g: ArrayView2<f64>,
+    using: impl FnOnce(UnsolvedProblem) -> S,
+) -> (S, Vec<Variable>, Variable) {
+    let n = g.ncols();
+    let mut vars = ProblemVariables::new();
+    let y = vars.add_vector(variable().min(0.0), n);
+    let u = vars.add(variable());
+    let mut model = using(vars.minimise(u));
+    for row in g.outer_iter() {
+        let mut expr = Expression::with_capacity(n + 1);
+        expr.add_mul(-1.0, u);
+        for (&yb, &e) in y.iter().zip(row) {
+            if e != 0.0 {
+                expr.add_mul(e, yb);
+            }
+        }
+        model.add_constraint(expr.leq(0.0));
+    }
+    let mut total = Expression::with_capacity(n);
+    for &yb in &y {
+        total.add_mul(1.0, yb);
+    }
+    model.add_constraint(total.eq(1.0));
+    (model, y, u)
 }
