@@ -18,7 +18,12 @@ fn tol(g: ArrayView2<f64>) -> f64 {
 fn solve_with(backend: Backend, g: ArrayView2<f64>) -> GameSolution {
     match backend.solve(g) {
         Ok(s) => s,
-        Err(e) => panic!("{}: {e} on a {}×{} game", backend.name(), g.nrows(), g.ncols()),
+        Err(e) => panic!(
+            "{}: {e} on a {}×{} game",
+            backend.name(),
+            g.nrows(),
+            g.ncols()
+        ),
     }
 }
 
@@ -30,9 +35,15 @@ fn assert_certified(backend: Backend, g: ArrayView2<f64>, s: &GameSolution) {
     assert_eq!(s.x.len(), g.nrows(), "{name}: x length");
     assert_eq!(s.y.len(), g.ncols(), "{name}: y length");
     for p in [&s.x, &s.y] {
-        assert!(p.iter().all(|&q| q >= 0.0 && q <= 1.0), "{name}: not a probability vector {p:?}");
+        assert!(
+            p.iter().all(|&q| q >= 0.0 && q <= 1.0),
+            "{name}: not a probability vector {p:?}"
+        );
         let total: f64 = p.iter().sum();
-        assert!((total - 1.0).abs() <= 1e-12, "{name}: probabilities sum to {total}");
+        assert!(
+            (total - 1.0).abs() <= 1e-12,
+            "{name}: probabilities sum to {total}"
+        );
     }
     let red_guarantee = g
         .columns()
@@ -58,7 +69,10 @@ fn assert_certified(backend: Backend, g: ArrayView2<f64>, s: &GameSolution) {
 fn assert_close(what: &str, got: &[f64], want: &[f64], tol: f64) {
     assert_eq!(got.len(), want.len(), "{what}: length");
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
-        assert!((g - w).abs() <= tol, "{what}[{i}] = {g}, expected {w} (tol {tol:e}); got {got:?}");
+        assert!(
+            (g - w).abs() <= tol,
+            "{what}[{i}] = {g}, expected {w} (tol {tol:e}); got {got:?}"
+        );
     }
 }
 
@@ -72,7 +86,11 @@ fn check_closed_form(g: ArrayView2<f64>, value: f64, x: &[f64], y: &[f64]) {
         let s = solve_with(backend, g);
         assert_certified(backend, g, &s);
         let name = backend.name();
-        assert!((s.value - value).abs() <= tol(g), "{name}: value {} expected {value}", s.value);
+        assert!(
+            (s.value - value).abs() <= tol(g),
+            "{name}: value {} expected {value}",
+            s.value
+        );
         assert_close(&format!("{name} x"), &s.x, x, strategy_tol);
         assert_close(&format!("{name} y"), &s.y, y, strategy_tol);
     }
@@ -105,7 +123,12 @@ fn two_by_two_closed_form_on_large_payoffs() {
     let g = array![[a, b], [c, d]];
     let x0 = (d - c) / den;
     let y0 = (d - b) / den;
-    check_closed_form(g.view(), (a * d - b * c) / den, &[x0, 1.0 - x0], &[y0, 1.0 - y0]);
+    check_closed_form(
+        g.view(),
+        (a * d - b * c) / den,
+        &[x0, 1.0 - x0],
+        &[y0, 1.0 - y0],
+    );
 }
 
 #[test]
@@ -158,7 +181,9 @@ fn random_game(rng: &mut Xoshiro256PlusPlus, i: usize) -> Array2<f64> {
     let scale = [1.0, 10.0, 100.0, 1000.0][i % 4];
     match (i / 4) % 3 {
         0 => Array2::from_shape_fn((m, n), |_| rng.random_range(0.0..scale)),
-        1 => Array2::from_shape_fn((m, n), |_| f64::from(rng.random_range(0..5_i32)) * scale / 4.0),
+        1 => Array2::from_shape_fn((m, n), |_| {
+            f64::from(rng.random_range(0..5_i32)) * scale / 4.0
+        }),
         _ => Array2::from_shape_fn((m, n), |_| scale - rng.random_range(0.0..scale / 100.0)),
     }
 }
@@ -202,10 +227,18 @@ fn same_game_gives_the_same_bits_on_any_thread() {
             let handles: Vec<_> = (0..3)
                 .map(|_| scope.spawn(|| bits(&solve_with(backend, g.view()))))
                 .collect();
-            handles.into_iter().map(|h| h.join().expect("solver thread panicked")).collect()
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("solver thread panicked"))
+                .collect()
         });
         for other in there {
-            assert_eq!(here, other, "{}: result differs between threads", backend.name());
+            assert_eq!(
+                here,
+                other,
+                "{}: result differs between threads",
+                backend.name()
+            );
         }
     }
 }
@@ -217,7 +250,10 @@ fn assert_refused(g: ArrayView2<f64>, what: &str) {
                 assert_eq!(solver, backend.name());
                 assert!(!message.is_empty());
             }
-            other => panic!("{}: {what} should be an Error::Lp, got {other:?}", backend.name()),
+            other => panic!(
+                "{}: {what} should be an Error::Lp, got {other:?}",
+                backend.name()
+            ),
         }
     }
 }
@@ -245,8 +281,18 @@ fn degenerate_shapes_work() {
     // 1×1: the entry. 1×N: Red has no choice, Blue picks the smallest entry.
     // M×1: Blue has no choice, Red picks the largest entry.
     check_closed_form(array![[42.5]].view(), 42.5, &[1.0], &[1.0]);
-    check_closed_form(array![[5.0, 2.0, 9.0, 3.0]].view(), 2.0, &[1.0], &[0.0, 1.0, 0.0, 0.0]);
-    check_closed_form(array![[5.0], [2.0], [9.0], [3.0]].view(), 9.0, &[0.0, 0.0, 1.0, 0.0], &[1.0]);
+    check_closed_form(
+        array![[5.0, 2.0, 9.0, 3.0]].view(),
+        2.0,
+        &[1.0],
+        &[0.0, 1.0, 0.0, 0.0],
+    );
+    check_closed_form(
+        array![[5.0], [2.0], [9.0], [3.0]].view(),
+        9.0,
+        &[0.0, 0.0, 1.0, 0.0],
+        &[1.0],
+    );
     // A constant game: every strategy is optimal; the answer must certify.
     let g = Array2::from_elem((4, 3), 7.0);
     for &backend in Backend::compiled() {
@@ -262,11 +308,17 @@ fn lp_method_parses_and_prints_its_config_names() {
     assert_eq!("ipm".parse::<LpMethod>(), Ok(LpMethod::Ipm));
     for m in [LpMethod::Ds, LpMethod::Ipm] {
         assert_eq!(m.to_string().parse::<LpMethod>(), Ok(m));
-        assert_eq!(serde_json::to_string(&m).expect("serialise"), format!("\"{m}\""));
+        assert_eq!(
+            serde_json::to_string(&m).expect("serialise"),
+            format!("\"{m}\"")
+        );
     }
     for bad in ["", "DS", "simplex", "highs-ds", "ipm "] {
         let err = bad.parse::<LpMethod>().expect_err(bad);
-        assert!(err.contains("\"ds\"") && err.contains("\"ipm\""), "message {err:?} lists the valid values");
+        assert!(
+            err.contains("\"ds\"") && err.contains("\"ipm\""),
+            "message {err:?} lists the valid values"
+        );
     }
 }
 

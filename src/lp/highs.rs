@@ -19,14 +19,19 @@ pub(super) fn solve(g: ArrayView2<f64>, method: LpMethod) -> Result<(Vec<f64>, V
         .set_option("log_to_console", false)
         .set_option("threads", 1);
     let model = match method {
-        LpMethod::Ds => model.set_option("solver", "simplex").set_option("simplex_strategy", 1),
+        LpMethod::Ds => model
+            .set_option("solver", "simplex")
+            .set_option("simplex_strategy", 1),
         LpMethod::Ipm => model.set_option("solver", "ipm"),
     };
     let mut solution = model.solve().map_err(|e| format!("HiGHS failed: {e}"))?;
     let x = x.iter().map(|&xa| solution.value(xa)).collect();
     let duals = solution.compute_dual();
     // The sign is fixed by the convention check in tests/lp.rs.
-    let y = columns.into_iter().map(|c| DUAL_SIGN * duals.dual(c)).collect();
+    let y = columns
+        .into_iter()
+        .map(|c| DUAL_SIGN * duals.dual(c))
+        .collect();
     Ok((x, y))
 }
 

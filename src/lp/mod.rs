@@ -159,7 +159,12 @@ impl Backend {
     pub fn compiled() -> &'static [Backend] {
         #[cfg(feature = "highs")]
         {
-            &[Backend::Microlp, Backend::Clarabel, Backend::HighsDs, Backend::HighsIpm]
+            &[
+                Backend::Microlp,
+                Backend::Clarabel,
+                Backend::HighsDs,
+                Backend::HighsIpm,
+            ]
         }
         #[cfg(not(feature = "highs"))]
         {
@@ -202,9 +207,13 @@ impl Backend {
         // No saddle point ⇒ G is not constant ⇒ hi > lo.
         let range = hi - lo;
         let unit = g.mapv(|e| (e - lo) / range);
-        let (x, y) = self.solve_unit(&unit).map_err(|message| self.error(message))?;
-        let x = clean_strategy(x, g.nrows()).map_err(|m| self.error(format!("Red strategy: {m}")))?;
-        let y = clean_strategy(y, g.ncols()).map_err(|m| self.error(format!("Blue strategy: {m}")))?;
+        let (x, y) = self
+            .solve_unit(&unit)
+            .map_err(|message| self.error(message))?;
+        let x =
+            clean_strategy(x, g.nrows()).map_err(|m| self.error(format!("Red strategy: {m}")))?;
+        let y =
+            clean_strategy(y, g.ncols()).map_err(|m| self.error(format!("Blue strategy: {m}")))?;
         let (lower, upper) = certificates(g, &x, &y);
         let gap = upper - lower;
         if !(gap <= CERTIFICATE_TOL * range) {
@@ -213,7 +222,11 @@ impl Backend {
                  max_a (Gy)_a = {upper}, gap {gap:e} exceeds {CERTIFICATE_TOL:e} × range {range}"
             )));
         }
-        Ok(GameSolution { value: 0.5 * (lower + upper), x, y })
+        Ok(GameSolution {
+            value: 0.5 * (lower + upper),
+            x,
+            y,
+        })
     }
 
     /// Raw (x, y) of the game `unit` (entries in [0, 1], no saddle point).
@@ -229,7 +242,10 @@ impl Backend {
     }
 
     fn error(&self, message: impl Into<String>) -> Error {
-        Error::Lp { solver: self.name(), message: message.into() }
+        Error::Lp {
+            solver: self.name(),
+            message: message.into(),
+        }
     }
 }
 
@@ -250,7 +266,9 @@ fn validate(g: ArrayView2<f64>, solver: &'static str) -> Result<()> {
     if m == 0 || n == 0 {
         return Err(Error::Lp {
             solver,
-            message: format!("empty payoff matrix ({m}×{n}): each player needs at least one action"),
+            message: format!(
+                "empty payoff matrix ({m}×{n}): each player needs at least one action"
+            ),
         });
     }
     if let Some(((a, b), e)) = g.indexed_iter().find(|(_, e)| !e.is_finite()) {
@@ -287,13 +305,20 @@ fn saddle_point(g: ArrayView2<f64>) -> Option<GameSolution> {
     x[best_row.0] = 1.0;
     let mut y = vec![0.0; n];
     y[best_col.0] = 1.0;
-    Some(GameSolution { value: best_row.1, x, y })
+    Some(GameSolution {
+        value: best_row.1,
+        x,
+        y,
+    })
 }
 
 /// Clamps round-off negatives to 0 and renormalises to a probability vector.
 fn clean_strategy(mut p: Vec<f64>, len: usize) -> std::result::Result<Vec<f64>, String> {
     if p.len() != len {
-        return Err(format!("solver returned {} probabilities, expected {len}", p.len()));
+        return Err(format!(
+            "solver returned {} probabilities, expected {len}",
+            p.len()
+        ));
     }
     if let Some(bad) = p.iter().find(|q| !q.is_finite()) {
         return Err(format!("solver returned a non-finite probability {bad}"));
@@ -360,17 +385,19 @@ fn red_lp<S: SolverModel>(
     (model, x, v, columns)
 }
 
-/// Blue's LP (the transposed game, module docs) in good_lp form: the model
-/// and the y variables.
+/// Blue's LP (the transposed game, module docs) in good_lp form: the model,
+/// the y variables, and the references of the M row constraints (whose duals
+/// are Red's x).
 fn blue_lp<S: SolverModel>(
     g: ArrayView2<f64>,
     using: impl FnOnce(UnsolvedProblem) -> S,
-) -> (S, Vec<Variable>, Variable) {
+) -> (S, Vec<Variable>, Variable, Vec<ConstraintReference>) {
     let n = g.ncols();
     let mut vars = ProblemVariables::new();
     let y = vars.add_vector(variable().min(0.0), n);
     let u = vars.add(variable());
     let mut model = using(vars.minimise(u));
+    let mut rows = Vec::with_capacity(g.nrows());
     for row in g.outer_iter() {
         let mut expr = Expression::with_capacity(n + 1);
         expr.add_mul(-1.0, u);
@@ -379,12 +406,12 @@ fn blue_lp<S: SolverModel>(
                 expr.add_mul(e, yb);
             }
         }
-        model.add_constraint(expr.leq(0.0));
+        rows.push(model.add_constraint(expr.leq(0.0)));
     }
     let mut total = Expression::with_capacity(n);
     for &yb in &y {
         total.add_mul(1.0, yb);
     }
     model.add_constraint(total.eq(1.0));
-    (model, y, u)
+    (model, y, u, rows)
 }
