@@ -169,8 +169,9 @@ fn value_shifts_and_scales_with_the_payoffs() {
 }
 
 /// One random game: shapes of the real games and small ones; entry scales
-/// from 1 to 1000; continuous, integer (many ties and degeneracy) and
-/// offset-dominated (order 1000 with small spread) entries.
+/// from 1 to 1000; continuous, integer (many ties and degeneracy),
+/// offset-dominated (order 1000 with small spread) and skewed (most entries
+/// within a hair of the minimum) entries.
 fn random_game(rng: &mut Xoshiro256PlusPlus, i: usize) -> Array2<f64> {
     let (m, n) = match i {
         0..=29 => (27, 3),
@@ -179,12 +180,13 @@ fn random_game(rng: &mut Xoshiro256PlusPlus, i: usize) -> Array2<f64> {
         _ => (rng.random_range(1..=9), rng.random_range(1..=6)),
     };
     let scale = [1.0, 10.0, 100.0, 1000.0][i % 4];
-    match (i / 4) % 3 {
+    match (i / 4) % 4 {
         0 => Array2::from_shape_fn((m, n), |_| rng.random_range(0.0..scale)),
         1 => Array2::from_shape_fn((m, n), |_| {
             f64::from(rng.random_range(0..5_i32)) * scale / 4.0
         }),
-        _ => Array2::from_shape_fn((m, n), |_| scale - rng.random_range(0.0..scale / 100.0)),
+        2 => Array2::from_shape_fn((m, n), |_| scale - rng.random_range(0.0..scale / 100.0)),
+        _ => Array2::from_shape_fn((m, n), |_| scale * rng.random_range(0.0..1.0_f64).powi(8)),
     }
 }
 

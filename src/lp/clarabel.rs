@@ -12,7 +12,7 @@
 //!
 //! Clarabel's defaults stop at a relative gap of 1e-8; the certificate check
 //! in `lp` asks for better, so the gap and feasibility tolerances are
-//! tightened to 1e-10 (on the unit-range game the solver sees). Clarabel
+//! tightened to 1e-12 (on the unit-range game the solver sees). Clarabel
 //! runs single-threaded (`max_threads = 1`).
 
 use good_lp::solvers::clarabel::ClarabelProblem;
@@ -20,9 +20,9 @@ use good_lp::{DualValues, Solution, SolutionWithDual, SolverModel};
 use ndarray::ArrayView2;
 
 /// Clarabel's stopping tolerances (gap absolute and relative, feasibility).
-const TOL: f64 = 1e-10;
+const TOL: f64 = 1e-12;
 
-/// Raw (x, y) for a game with entries in [0, 1].
+/// Raw (x, y) for a game with entries in [1, 2].
 pub(super) fn solve(g: ArrayView2<f64>) -> Result<(Vec<f64>, Vec<f64>), String> {
     let (mut model, y, _u, rows): (ClarabelProblem, _, _, _) = super::blue_lp(g, good_lp::clarabel);
     model

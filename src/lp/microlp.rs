@@ -19,10 +19,10 @@ use good_lp::{Solution, SolverModel};
 use ndarray::{ArrayView2, Axis};
 
 /// A row counts as violated above u_R + this (the game has entries in
-/// [0, 1]); smaller excesses are simplex round-off, not a better reply.
+/// [1, 2]); smaller excesses are simplex round-off, not a better reply.
 const VIOLATION: f64 = 1e-12;
 
-/// Raw (x, y) for a game with entries in [0, 1].
+/// Raw (x, y) for a game with entries in [1, 2].
 pub(super) fn solve(g: ArrayView2<f64>) -> Result<(Vec<f64>, Vec<f64>), String> {
     let (red, x, _v, _columns) = super::red_lp(g, good_lp::microlp);
     let red = red.solve().map_err(|e| format!("Red's LP failed: {e}"))?;

@@ -31,11 +31,15 @@
 //! 2. pure-strategy pre-check: if max_a min_b G_ab == min_b max_a G_ab the
 //!    game has a saddle point, and the pure strategies are returned without
 //!    an LP (exact, and common in the UAV game);
-//! 3. the solver sees Ĝ = (G − min G) / (max G − min G) ∈ [0, 1]. A positive
-//!    affine map changes neither x nor y and maps the value the same way, but
-//!    solver tolerances are absolute: on the unit range they mean "relative to
-//!    the game's spread", and removing the common offset (payoffs of order
-//!    1000 that differ by a few units) stops v − Σ x G from cancelling digits;
+//! 3. the solver sees Ĝ = 1 + (G − min G) / (max G − min G) ∈ [1, 2]. A
+//!    positive affine map changes neither x nor y and maps the value the same
+//!    way, but solver tolerances are absolute: on a unit range they mean
+//!    "relative to the game's spread", and removing the common offset
+//!    (payoffs of order 1000 that differ by a few units) stops v − Σ x G from
+//!    cancelling digits. The floor of 1 rather than 0 keeps every entry away
+//!    from zero: HiGHS silently drops matrix entries of magnitude ≤ 1e-9 when
+//!    a model is loaded, which on [0, 1] turned near-minimal payoffs into
+//!    zeros and cost 1e-10 of accuracy;
 //! 4. x and y are cleaned (negatives from solver round-off clamped to 0, then
 //!    renormalised to sum 1);
 //! 5. both strategies are certified on the original G: lower = min_b (xᵀG)_b,
@@ -206,9 +210,9 @@ impl Backend {
         let hi = g.fold(f64::NEG_INFINITY, |m, &e| m.max(e));
         // No saddle point ⇒ G is not constant ⇒ hi > lo.
         let range = hi - lo;
-        let unit = g.mapv(|e| (e - lo) / range);
+        let scaled = g.mapv(|e| 1.0 + (e - lo) / range);
         let (x, y) = self
-            .solve_unit(&unit)
+            .solve_scaled(&scaled)
             .map_err(|message| self.error(message))?;
         let x =
             clean_strategy(x, g.nrows()).map_err(|m| self.error(format!("Red strategy: {m}")))?;
@@ -229,15 +233,18 @@ impl Backend {
         })
     }
 
-    /// Raw (x, y) of the game `unit` (entries in [0, 1], no saddle point).
-    fn solve_unit(&self, unit: &Array2<f64>) -> std::result::Result<(Vec<f64>, Vec<f64>), String> {
+    /// Raw (x, y) of the game `scaled` (entries in [1, 2], no saddle point).
+    fn solve_scaled(
+        &self,
+        scaled: &Array2<f64>,
+    ) -> std::result::Result<(Vec<f64>, Vec<f64>), String> {
         match self {
-            Backend::Microlp => microlp::solve(unit.view()),
-            Backend::Clarabel => clarabel::solve(unit.view()),
+            Backend::Microlp => microlp::solve(scaled.view()),
+            Backend::Clarabel => clarabel::solve(scaled.view()),
             #[cfg(feature = "highs")]
-            Backend::HighsDs => highs::solve(unit.view(), LpMethod::Ds),
+            Backend::HighsDs => highs::solve(scaled.view(), LpMethod::Ds),
             #[cfg(feature = "highs")]
-            Backend::HighsIpm => highs::solve(unit.view(), LpMethod::Ipm),
+            Backend::HighsIpm => highs::solve(scaled.view(), LpMethod::Ipm),
         }
     }
 
