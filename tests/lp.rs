@@ -36,7 +36,7 @@ fn assert_certified(backend: Backend, g: ArrayView2<f64>, s: &GameSolution) {
     assert_eq!(s.y.len(), g.ncols(), "{name}: y length");
     for p in [&s.x, &s.y] {
         assert!(
-            p.iter().all(|&q| q >= 0.0 && q <= 1.0),
+            p.iter().all(|q| (0.0..=1.0).contains(q)),
             "{name}: not a probability vector {p:?}"
         );
         let total: f64 = p.iter().sum();
@@ -268,6 +268,15 @@ fn non_finite_entries_are_refused() {
         assert_refused(g.view(), &format!("an entry {bad}"));
     }
     assert_refused(array![[f64::NAN]].view(), "a 1×1 NaN game");
+}
+
+#[test]
+fn overflowing_payoff_range_is_refused() {
+    // Finite entries whose difference is not: no rescaling can represent it.
+    assert_refused(
+        array![[f64::MAX, -f64::MAX], [-f64::MAX, f64::MAX]].view(),
+        "a range overflow",
+    );
 }
 
 #[test]

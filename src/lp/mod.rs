@@ -23,11 +23,17 @@
 //!                 y_b ≥ 0                    for every column b
 //! ```
 //!
-//! with u* = v*. Written this way the Red LP has only N + 1 rows (N ≤ 5 in the
-//! real games), which is what keeps a 3125×5 game cheap.
+//! with u* = v*. Red's LP has only N + 1 rows (N ≤ 5 in the real games);
+//! Blue's has N + 1 variables. Which one a backend runs, and how it gets the
+//! other player's strategy, is chosen for speed (3125×5 games):
+//! - `microlp` (simplex, no duals): Red's LP for x, then Blue's LP by row
+//!   generation seeded with the support of x for y (see `microlp.rs`);
+//! - `clarabel` (interior point): Blue's LP, x from its row duals;
+//! - `highs-ds`, `highs-ipm`: Red's LP, y from its row duals.
 //!
 //! Every backend runs the same pipeline in [`Backend::solve`]:
-//! 1. refuse empty matrices and non-finite entries ([`Error::Lp`]);
+//! 1. refuse empty matrices, non-finite entries and payoff ranges that
+//!    overflow ([`Error::Lp`]);
 //! 2. pure-strategy pre-check: if max_a min_b G_ab == min_b max_a G_ab the
 //!    game has a saddle point, and the pure strategies are returned without
 //!    an LP (exact, and common in the UAV game);
@@ -69,8 +75,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 
 /// Largest accepted gap between the two certificates, relative to the
-/// payoff range max G − min G. Simplex backends are exact to round-off
-/// (~1e-13); the interior-point backends are tuned to stay well below this.
+/// payoff range max G − min G. The simplex backends (and HiGHS's IPM, which
+/// crosses over to a basis) land at ~1e-12; Clarabel at ≤ ~1e-10 on
+/// degenerate games. Above this something failed and the solve is an error.
 pub const CERTIFICATE_TOL: f64 = 1e-8;
 
 /// The LP method named by config key `lp`.
@@ -210,6 +217,11 @@ impl Backend {
         let hi = g.fold(f64::NEG_INFINITY, |m, &e| m.max(e));
         // No saddle point ⇒ G is not constant ⇒ hi > lo.
         let range = hi - lo;
+        if !range.is_finite() {
+            return Err(self.error(format!(
+                "payoff range max G − min G = {hi} − {lo} overflows f64"
+            )));
+        }
         let scaled = g.mapv(|e| 1.0 + (e - lo) / range);
         let (x, y) = self
             .solve_scaled(&scaled)
@@ -220,7 +232,8 @@ impl Backend {
             clean_strategy(y, g.ncols()).map_err(|m| self.error(format!("Blue strategy: {m}")))?;
         let (lower, upper) = certificates(g, &x, &y);
         let gap = upper - lower;
-        if !(gap <= CERTIFICATE_TOL * range) {
+        // gap is finite: G, x and y are.
+        if gap > CERTIFICATE_TOL * range {
             return Err(self.error(format!(
                 "strategies do not certify the value: min_b (xᵀG)_b = {lower}, \
                  max_a (Gy)_a = {upper}, gap {gap:e} exceeds {CERTIFICATE_TOL:e} × range {range}"
