@@ -44,7 +44,7 @@ const GOOD: &str = "name = 'mine'\nred_start = [[0, 0], [0, 1]]\nred_end = [[0.5
 
 const FILES: &[(&str, &str)] = &[
     ("good.toml", GOOD),
-    ("broken.toml", "name = 'x'\nred_start = [[0, 0]\nred_end = []\n"),
+    ("broken.toml", "name = 'x'\nred_start = = [[0, 0]]\nred_end = []\n"),
     ("extra.toml", "name = 'x'\nred_start = [[0, 0]]\nred_end = [[1, 0]]\nblue_start = [[5, 0], [5, 1]]\nblue_end = [[4, 0], [4, 1]]\nwind_speed = 3\n"),
     ("badparam.toml", "name = 'x'\nred_start = [[0, 0]]\nred_end = [[1, 0]]\nblue_start = [[5, 0], [5, 1]]\nblue_end = [[4, 0], [4, 1]]\n[params]\ngamma = 1.5\n"),
 ];

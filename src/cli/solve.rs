@@ -121,7 +121,7 @@ fn to_text(game: &Game, eq: &Equilibrium, seconds: f64) -> String {
     let _ = writeln!(
         o,
         "LP {} ({}): {} matrix games solved in {seconds:.3} s\n",
-        serde_json::to_value(eq.lp_method).map(|v| v.as_str().unwrap_or("").to_string()).unwrap_or_default(),
+        eq.lp_method,
         eq.lp_solver,
         game.steps() * n
     );
