@@ -143,3 +143,18 @@ fn bad_flags() {
     rejects(&["solve", "--scenario", "3v3", "--lp", "simplex"], &["simplex", "ds", "ipm"]);
     rejects(&["solve"], &["--scenario"]);
 }
+
+#[test]
+fn solve_5v5_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = uavcj(dir.path(), &["solve", "--scenario", "5v5", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert_eq!((v["steps"].as_u64(), v["actions"].as_u64()), (Some(50), Some(3125)));
+    let values = v["values"].as_array().unwrap();
+    assert_eq!(values.len(), 50);
+    assert!(values.iter().all(|row| row.as_array().unwrap().len() == 5));
+    assert_eq!(v["value_s0"], values[0][0]);
+    // Values fall towards the end of the horizon: fewer rewards remain.
+    assert!(values[49][0].as_f64().unwrap() < values[0][0].as_f64().unwrap());
+}
