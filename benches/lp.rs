@@ -13,7 +13,10 @@ use uavcj::lp::{Backend, LpMethod};
 
 fn stage_games(c: &mut Criterion) {
     let mut group = c.benchmark_group("lp-game");
-    group.sample_size(20).measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_secs(1));
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_secs(1));
     for name in ["3v3", "4v4", "5v5"] {
         let game = Game::from_spec(name, &[]).expect("built-in scenario");
         // The real stage game at s_0: rewards plus γ·V*_1 from the equilibrium.
@@ -32,7 +35,10 @@ fn stage_games(c: &mut Criterion) {
 
 fn exact_5v5(c: &mut Criterion) {
     let mut group = c.benchmark_group("exact-5v5");
-    group.sample_size(10).measurement_time(Duration::from_secs(10)).warm_up_time(Duration::from_secs(1));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(10))
+        .warm_up_time(Duration::from_secs(1));
     let game = Game::from_spec("5v5", &[]).expect("built-in scenario");
     for &backend in Backend::compiled() {
         group.bench_function(backend.name(), |bench| {

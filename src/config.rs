@@ -54,18 +54,37 @@ impl Default for GameParams {
 pub const GAME_PARAM_KEYS: &[(&str, &str)] = &[
     ("speed_mps", "UAV speed, m/s (> 0; default 5)"),
     ("step_s", "seconds per decision step (> 0; default 20)"),
-    ("power_ratio", "jammer-to-signal power ratio (> 0; default 100)"),
+    (
+        "power_ratio",
+        "jammer-to-signal power ratio (> 0; default 100)",
+    ),
     ("alpha", "path-loss exponent (> 0; default 2)"),
-    ("w_head", "reward weight of Blue's cluster head (>= 0; default 1.0)"),
-    ("w_member", "reward weight of every other Blue node (>= 0; default 0.5)"),
-    ("switch_cost", "reward to Red when Blue changes head (finite; default 0.5)"),
+    (
+        "w_head",
+        "reward weight of Blue's cluster head (>= 0; default 1.0)",
+    ),
+    (
+        "w_member",
+        "reward weight of every other Blue node (>= 0; default 0.5)",
+    ),
+    (
+        "switch_cost",
+        "reward to Red when Blue changes head (finite; default 0.5)",
+    ),
     ("gamma", "discount factor (in [0, 1); default 0.99)"),
-    ("initial_head", "Blue's head in s_0 (integer in [0, N); default 0)"),
+    (
+        "initial_head",
+        "Blue's head in s_0 (integer in [0, N); default 0)",
+    ),
 ];
 
 /// The valid keys as one comma-separated list, for messages.
 pub fn game_param_key_list() -> String {
-    GAME_PARAM_KEYS.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
+    GAME_PARAM_KEYS
+        .iter()
+        .map(|(k, _)| *k)
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 impl GameParams {
@@ -73,21 +92,26 @@ impl GameParams {
     /// is read as a TOML value, so `gamma=0.9` and `initial_head=2` work.
     pub fn apply_override(&mut self, assignment: &str) -> Result<()> {
         let origin = format!("--set {assignment}");
-        let (key, value) = assignment.split_once('=').ok_or_else(|| {
-            Error::input(&origin, "expected key=value, e.g. --set gamma=0.95")
-        })?;
+        let (key, value) = assignment
+            .split_once('=')
+            .ok_or_else(|| Error::input(&origin, "expected key=value, e.g. --set gamma=0.95"))?;
         let key = key.trim();
         let value = value.trim();
         if !GAME_PARAM_KEYS.iter().any(|(k, _)| *k == key) {
             return Err(Error::input(
                 &origin,
-                format!("unknown key `{key}`; valid keys are {}", game_param_key_list()),
+                format!(
+                    "unknown key `{key}`; valid keys are {}",
+                    game_param_key_list()
+                ),
             ));
         }
         let parsed: toml::Value = toml::from_str(&format!("v = {value}"))
             .map_err(|_| Error::input(&origin, format!("`{value}` is not a number")))
             .and_then(|t: toml::Table| {
-                t.get("v").cloned().ok_or_else(|| Error::input(&origin, "missing value"))
+                t.get("v")
+                    .cloned()
+                    .ok_or_else(|| Error::input(&origin, "missing value"))
             })?;
         let mut table = toml::Table::try_from(&*self).map_err(|e| {
             Error::input(&origin, format!("could not represent the parameters: {e}"))
@@ -100,8 +124,15 @@ impl GameParams {
         };
         table.insert(key.to_string(), parsed);
         let updated: GameParams = table.try_into().map_err(|_| {
-            let expected = if is_float_key { "a number" } else { "a non-negative integer" };
-            Error::input(&origin, format!("key `{key}` expects {expected}, got `{value}`"))
+            let expected = if is_float_key {
+                "a number"
+            } else {
+                "a non-negative integer"
+            };
+            Error::input(
+                &origin,
+                format!("key `{key}` expects {expected}, got `{value}`"),
+            )
         })?;
         *self = updated;
         Ok(())
@@ -159,7 +190,10 @@ impl GameParams {
 
 /// Reads a whole file, naming it in the error.
 pub fn read_file(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+    std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Turns a TOML deserialisation error into one paragraph: toml's messages
@@ -192,25 +226,46 @@ mod tests {
         p.apply_override("initial_head=2").unwrap();
         assert_eq!((p.gamma, p.speed_mps, p.initial_head), (0.9, 7.0, 2));
         assert!(p.validate(3, "x").is_ok());
-        assert!(p.validate(2, "x").unwrap_err().to_string().contains("initial_head"));
+        assert!(
+            p.validate(2, "x")
+                .unwrap_err()
+                .to_string()
+                .contains("initial_head")
+        );
     }
 
     #[test]
     fn bad_overrides_name_the_key() {
         let mut p = GameParams::default();
         let e = p.apply_override("gama=0.9").unwrap_err().to_string();
-        assert!(e.contains("unknown key `gama`") && e.contains("gamma"), "{e}");
+        assert!(
+            e.contains("unknown key `gama`") && e.contains("gamma"),
+            "{e}"
+        );
         let e = p.apply_override("gamma=fast").unwrap_err().to_string();
         assert!(e.contains("gamma"), "{e}");
-        let e = p.apply_override("initial_head=1.5").unwrap_err().to_string();
+        let e = p
+            .apply_override("initial_head=1.5")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("initial_head"), "{e}");
         let e = p.apply_override("gamma").unwrap_err().to_string();
         assert!(e.contains("key=value"), "{e}");
         p.apply_override("gamma=1.0").unwrap();
-        assert!(p.validate(3, "x").unwrap_err().to_string().contains("gamma"));
+        assert!(
+            p.validate(3, "x")
+                .unwrap_err()
+                .to_string()
+                .contains("gamma")
+        );
         let mut p = GameParams::default();
         p.apply_override("speed_mps=-1").unwrap();
-        assert!(p.validate(3, "x").unwrap_err().to_string().contains("speed_mps"));
+        assert!(
+            p.validate(3, "x")
+                .unwrap_err()
+                .to_string()
+                .contains("speed_mps")
+        );
         // Failed overrides leave the parameters as they were.
         let mut p = GameParams::default();
         let _ = p.apply_override("initial_head=-1");

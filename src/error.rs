@@ -15,7 +15,10 @@ pub enum Error {
     /// A matrix game the LP layer refuses (NaN/inf entries, empty matrix) or
     /// could not solve. `solver` is the backend's recorded name.
     #[error("matrix-game LP ({solver}): {message}")]
-    Lp { solver: &'static str, message: String },
+    Lp {
+        solver: &'static str,
+        message: String,
+    },
 
     /// A neural-network or model operation failed (shape mismatch, a saved
     /// model that does not match, an unreadable model file).
@@ -34,7 +37,10 @@ pub enum Error {
 impl Error {
     /// An input error about `origin` (a file, a flag, a key).
     pub fn input(origin: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Input { origin: origin.into(), message: message.into() }
+        Error::Input {
+            origin: origin.into(),
+            message: message.into(),
+        }
     }
 
     /// True for errors the user caused and can fix by changing the input.

@@ -54,7 +54,11 @@ impl PolicyTable {
                 });
             }
         }
-        Ok(PolicyTable { width, heads, probs })
+        Ok(PolicyTable {
+            width,
+            heads,
+            probs,
+        })
     }
 
     fn tabulate(
@@ -91,7 +95,11 @@ impl PolicyTable {
 
     /// A deterministic policy: `f(s)` is the action taken at s.
     pub fn pure(game: &Game, width: usize, f: impl Fn(State) -> usize) -> Result<PolicyTable> {
-        let side = if width == game.blue_count() { "Blue" } else { "Red" };
+        let side = if width == game.blue_count() {
+            "Blue"
+        } else {
+            "Red"
+        };
         PolicyTable::tabulate(game, width, side, |s| {
             let mut p = vec![0.0; width];
             if let Some(slot) = p.get_mut(f(s)) {
@@ -104,7 +112,11 @@ impl PolicyTable {
     /// The uniform policy over `width` actions.
     pub fn uniform(game: &Game, width: usize) -> PolicyTable {
         let len = game.steps() * game.blue_count() * width;
-        PolicyTable { width, heads: game.blue_count(), probs: vec![1.0 / width as f64; len] }
+        PolicyTable {
+            width,
+            heads: game.blue_count(),
+            probs: vec![1.0 / width as f64; len],
+        }
     }
 
     /// The strategy at state s (t < T).
@@ -144,8 +156,9 @@ impl Equilibrium {
 /// matrix G_ab = r(t, h, a, b) + γ·next(b).
 fn add_continuation(game: &Game, h: usize, next: ArrayView1<f64>, g: &mut Array2<f64>) {
     let gamma = game.gamma();
-    let tail: Vec<f64> =
-        (0..game.blue_count()).map(|b| game.switch_term(h, b) + gamma * next[b]).collect();
+    let tail: Vec<f64> = (0..game.blue_count())
+        .map(|b| game.switch_term(h, b) + gamma * next[b])
+        .collect();
     for mut row in g.rows_mut() {
         for (v, add) in row.iter_mut().zip(&tail) {
             *v += add;
@@ -245,7 +258,11 @@ pub fn evaluate(game: &Game, red: &PolicyTable, blue: &PolicyTable) -> Result<Ar
     check_width(red, game.num_actions(), "Red")?;
     check_width(blue, game.blue_count(), "Blue")?;
     Ok(backward(game, |s, g| {
-        red_mix(red.at(s), g).iter().zip(blue.at(s)).map(|(v, y)| v * y).sum()
+        red_mix(red.at(s), g)
+            .iter()
+            .zip(blue.at(s))
+            .map(|(v, y)| v * y)
+            .sum()
     }))
 }
 
@@ -270,7 +287,11 @@ pub fn red_best_response(game: &Game, blue: &PolicyTable) -> Result<(Array2<f64>
     let mut choice = vec![0usize; game.steps() * game.blue_count()];
     let values = backward(game, |s, g| {
         let y = blue.at(s);
-        let against: Vec<f64> = g.rows().into_iter().map(|row| row.dot(&ArrayView1::from(y))).collect();
+        let against: Vec<f64> = g
+            .rows()
+            .into_iter()
+            .map(|row| row.dot(&ArrayView1::from(y)))
+            .collect();
         let (a, v) = argbest(&against, |a, b| a > b);
         choice[s.t * game.blue_count() + s.head] = a;
         v

@@ -25,7 +25,12 @@ fn rejects(args: &[&str], needles: &[&str]) {
     }
     let o = uavcj(dir.path(), args);
     let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: exit {:?}, stderr {err}", o.status);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{args:?}: exit {:?}, stderr {err}",
+        o.status
+    );
     for n in needles {
         assert!(err.contains(n), "{args:?}: stderr lacks {n:?}: {err}");
     }
@@ -44,9 +49,18 @@ const GOOD: &str = "name = 'mine'\nred_start = [[0, 0], [0, 1]]\nred_end = [[0.5
 
 const FILES: &[(&str, &str)] = &[
     ("good.toml", GOOD),
-    ("broken.toml", "name = 'x'\nred_start = = [[0, 0]]\nred_end = []\n"),
-    ("extra.toml", "name = 'x'\nred_start = [[0, 0]]\nred_end = [[1, 0]]\nblue_start = [[5, 0], [5, 1]]\nblue_end = [[4, 0], [4, 1]]\nwind_speed = 3\n"),
-    ("badparam.toml", "name = 'x'\nred_start = [[0, 0]]\nred_end = [[1, 0]]\nblue_start = [[5, 0], [5, 1]]\nblue_end = [[4, 0], [4, 1]]\n[params]\ngamma = 1.5\n"),
+    (
+        "broken.toml",
+        "name = 'x'\nred_start = = [[0, 0]]\nred_end = []\n",
+    ),
+    (
+        "extra.toml",
+        "name = 'x'\nred_start = [[0, 0]]\nred_end = [[1, 0]]\nblue_start = [[5, 0], [5, 1]]\nblue_end = [[4, 0], [4, 1]]\nwind_speed = 3\n",
+    ),
+    (
+        "badparam.toml",
+        "name = 'x'\nred_start = [[0, 0]]\nred_end = [[1, 0]]\nblue_start = [[5, 0], [5, 1]]\nblue_end = [[4, 0], [4, 1]]\n[params]\ngamma = 1.5\n",
+    ),
 ];
 
 #[test]
@@ -71,10 +85,18 @@ fn solve_json_has_the_documented_fields() {
     let marg = v["red_marginals_s0"].as_array().unwrap();
     assert_eq!(marg.len(), 2);
     for row in marg {
-        let s: f64 = row.as_array().unwrap().iter().map(|p| p.as_f64().unwrap()).sum();
+        let s: f64 = row
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p.as_f64().unwrap())
+            .sum();
         assert!((s - 1.0).abs() < 1e-9);
     }
-    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none(), "solve wrote files");
+    assert!(
+        std::fs::read_dir(dir.path()).unwrap().next().is_none(),
+        "solve wrote files"
+    );
 }
 
 #[test]
@@ -83,11 +105,27 @@ fn solve_text_from_a_file_with_overrides() {
     std::fs::write(dir.path().join("good.toml"), GOOD).unwrap();
     let o = uavcj(
         dir.path(),
-        &["solve", "--scenario", "good.toml", "--lp", "ipm", "--set", "gamma=0.9", "--set", "initial_head=2"],
+        &[
+            "solve",
+            "--scenario",
+            "good.toml",
+            "--lp",
+            "ipm",
+            "--set",
+            "gamma=0.9",
+            "--set",
+            "initial_head=2",
+        ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8(o.stdout).unwrap();
-    for needle in ["scenario mine: 2 jammers vs 3 Blue nodes", "V*_0(s_0) =", "h=2", "top joint actions", "J1→B"] {
+    for needle in [
+        "scenario mine: 2 jammers vs 3 Blue nodes",
+        "V*_0(s_0) =",
+        "h=2",
+        "top joint actions",
+        "J1→B",
+    ] {
         assert!(out.contains(needle), "output lacks {needle:?}:\n{out}");
     }
 }
@@ -100,36 +138,62 @@ fn help_lists_every_option() {
     assert!(o.status.success() && out.contains("solve"), "{out}");
     let o = uavcj(dir.path(), &["solve", "--help"]);
     let out = String::from_utf8(o.stdout).unwrap();
-    for flag in ["--scenario", "--lp", "--set", "--json", "gamma", "initial_head", "switch_cost"] {
+    for flag in [
+        "--scenario",
+        "--lp",
+        "--set",
+        "--json",
+        "gamma",
+        "initial_head",
+        "switch_cost",
+    ] {
         assert!(out.contains(flag), "solve --help lacks {flag}:\n{out}");
     }
 }
 
 #[test]
 fn unknown_scenario() {
-    rejects(&["solve", "--scenario", "6v6"], &["6v6", "unknown scenario", "3v3"]);
-    rejects(&["solve", "--scenario", "missing.toml"], &["missing.toml", "no such scenario file"]);
+    rejects(
+        &["solve", "--scenario", "6v6"],
+        &["6v6", "unknown scenario", "3v3"],
+    );
+    rejects(
+        &["solve", "--scenario", "missing.toml"],
+        &["missing.toml", "no such scenario file"],
+    );
 }
 
 #[test]
 fn malformed_toml_names_file_and_line() {
-    rejects(&["solve", "--scenario", "broken.toml"], &["broken.toml", "line 2"]);
+    rejects(
+        &["solve", "--scenario", "broken.toml"],
+        &["broken.toml", "line 2"],
+    );
 }
 
 #[test]
 fn unknown_key_in_a_file() {
-    rejects(&["solve", "--scenario", "extra.toml"], &["extra.toml", "wind_speed"]);
+    rejects(
+        &["solve", "--scenario", "extra.toml"],
+        &["extra.toml", "wind_speed"],
+    );
 }
 
 #[test]
 fn out_of_range_parameter_in_a_file() {
-    rejects(&["solve", "--scenario", "badparam.toml"], &["badparam.toml", "gamma", "[0, 1)"]);
+    rejects(
+        &["solve", "--scenario", "badparam.toml"],
+        &["badparam.toml", "gamma", "[0, 1)"],
+    );
 }
 
 #[test]
 fn bad_set_overrides() {
     let s = |kv: &'static str| ["solve", "--scenario", "3v3", "--set", kv];
-    rejects(&s("wind=3"), &["--set wind=3", "unknown key `wind`", "speed_mps"]);
+    rejects(
+        &s("wind=3"),
+        &["--set wind=3", "unknown key `wind`", "speed_mps"],
+    );
     rejects(&s("gamma=fast"), &["gamma", "number"]);
     rejects(&s("initial_head=0.5"), &["initial_head", "integer"]);
     rejects(&s("speed_mps=-5"), &["speed_mps", "> 0"]);
@@ -140,7 +204,10 @@ fn bad_set_overrides() {
 
 #[test]
 fn bad_flags() {
-    rejects(&["solve", "--scenario", "3v3", "--lp", "simplex"], &["simplex", "ds", "ipm"]);
+    rejects(
+        &["solve", "--scenario", "3v3", "--lp", "simplex"],
+        &["simplex", "ds", "ipm"],
+    );
     rejects(&["solve"], &["--scenario"]);
 }
 
@@ -150,7 +217,10 @@ fn solve_5v5_json() {
     let o = uavcj(dir.path(), &["solve", "--scenario", "5v5", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
-    assert_eq!((v["steps"].as_u64(), v["actions"].as_u64()), (Some(50), Some(3125)));
+    assert_eq!(
+        (v["steps"].as_u64(), v["actions"].as_u64()),
+        (Some(50), Some(3125))
+    );
     let values = v["values"].as_array().unwrap();
     assert_eq!(values.len(), 50);
     assert!(values.iter().all(|row| row.as_array().unwrap().len() == 5));

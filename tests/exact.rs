@@ -19,7 +19,9 @@ fn game(name: &str) -> Game {
 /// A 2-jammer, 3-node scenario and its mirror (M ≠ N both ways).
 fn uneven(m: usize, n: usize) -> Game {
     let pts = |x: f64, k: usize| -> String {
-        let v: Vec<String> = (0..k).map(|i| format!("[{x}, {}]", 0.4 * i as f64)).collect();
+        let v: Vec<String> = (0..k)
+            .map(|i| format!("[{x}, {}]", 0.4 * i as f64))
+            .collect();
         format!("[{}]", v.join(", "))
     };
     let text = format!(
@@ -43,8 +45,12 @@ fn random_policy(game: &Game, width: usize, seed: u64) -> PolicyTable {
         .collect();
     let n = game.blue_count();
     let f = |s: State| table[s.t * n + s.head].clone();
-    if width == n { PolicyTable::blue_from_fn(game, f) } else { PolicyTable::red_from_fn(game, f) }
-        .unwrap()
+    if width == n {
+        PolicyTable::blue_from_fn(game, f)
+    } else {
+        PolicyTable::red_from_fn(game, f)
+    }
+    .unwrap()
 }
 
 #[test]
@@ -53,9 +59,24 @@ fn worked_example_values_on_every_backend() {
     for &backend in Backend::compiled() {
         let eq = solve_equilibrium(&g, backend).unwrap();
         let v = |t, head| eq.value(State { t, head });
-        assert!((v(0, 0) - 72.714689).abs() < 1e-5, "{}: V*_0(0) = {}", backend.name(), v(0, 0));
-        assert!((v(0, 1) - 72.726326).abs() < 1e-5, "{}: V*_0(1) = {}", backend.name(), v(0, 1));
-        assert!((v(4, 0) - 19.943536).abs() < 1e-5, "{}: V*_4(0) = {}", backend.name(), v(4, 0));
+        assert!(
+            (v(0, 0) - 72.714689).abs() < 1e-5,
+            "{}: V*_0(0) = {}",
+            backend.name(),
+            v(0, 0)
+        );
+        assert!(
+            (v(0, 1) - 72.726326).abs() < 1e-5,
+            "{}: V*_0(1) = {}",
+            backend.name(),
+            v(0, 1)
+        );
+        assert!(
+            (v(4, 0) - 19.943536).abs() < 1e-5,
+            "{}: V*_4(0) = {}",
+            backend.name(),
+            v(4, 0)
+        );
         assert_eq!(eq.values.row(5).to_vec(), vec![0.0, 0.0]);
         assert_eq!(eq.lp_solver, backend.name());
     }
@@ -64,11 +85,18 @@ fn worked_example_values_on_every_backend() {
 #[test]
 fn backends_agree_on_the_3v3_value_table() {
     let g = game("3v3");
-    let tables: Vec<_> =
-        Backend::compiled().iter().map(|&b| solve_equilibrium(&g, b).unwrap().values).collect();
+    let tables: Vec<_> = Backend::compiled()
+        .iter()
+        .map(|&b| solve_equilibrium(&g, b).unwrap().values)
+        .collect();
     for t in &tables[1..] {
-        let diff = (t - &tables[0]).mapv(f64::abs).fold(0.0f64, |a, &b| a.max(b));
-        assert!(diff < 1e-6 * tables[0][[0, 0]].abs().max(1.0), "max difference {diff}");
+        let diff = (t - &tables[0])
+            .mapv(f64::abs)
+            .fold(0.0f64, |a, &b| a.max(b));
+        assert!(
+            diff < 1e-6 * tables[0][[0, 0]].abs().max(1.0),
+            "max difference {diff}"
+        );
     }
 }
 
@@ -81,12 +109,26 @@ fn equilibrium_is_unexploitable_and_consistent() {
             let scale = eq.value(s0).abs().max(1.0);
             let er = red_exploitability(&g, &eq, &eq.red).unwrap();
             let eb = blue_exploitability(&g, &eq, &eq.blue).unwrap();
-            assert!(er.abs() < 1e-6 * scale, "{} {method:?}: Red exploitability {er}", g.name());
-            assert!(eb.abs() < 1e-6 * scale, "{} {method:?}: Blue exploitability {eb}", g.name());
+            assert!(
+                er.abs() < 1e-6 * scale,
+                "{} {method:?}: Red exploitability {er}",
+                g.name()
+            );
+            assert!(
+                eb.abs() < 1e-6 * scale,
+                "{} {method:?}: Blue exploitability {eb}",
+                g.name()
+            );
             // Playing the pair exactly gives the game value at every state.
             let j = evaluate(&g, &eq.red, &eq.blue).unwrap();
-            let diff = (&j - &eq.values).mapv(f64::abs).fold(0.0f64, |a, &b| a.max(b));
-            assert!(diff < 1e-6 * scale, "{}: J(π*, μ*) differs from V* by {diff}", g.name());
+            let diff = (&j - &eq.values)
+                .mapv(f64::abs)
+                .fold(0.0f64, |a, &b| a.max(b));
+            assert!(
+                diff < 1e-6 * scale,
+                "{}: J(π*, μ*) differs from V* by {diff}",
+                g.name()
+            );
         }
     }
 }
@@ -110,7 +152,10 @@ fn other_policies_are_exploitable() {
     // moves its head elsewhere and Red loses a clear margin.
     let jam0 = PolicyTable::pure(&g, g.num_actions(), |_| 0).unwrap();
     let e = red_exploitability(&g, &eq, &jam0).unwrap();
-    assert!(e > 1e-3 * scale, "always-jam-B0 exploitability {e} (value {scale})");
+    assert!(
+        e > 1e-3 * scale,
+        "always-jam-B0 exploitability {e} (value {scale})"
+    );
 }
 
 #[test]

@@ -61,7 +61,11 @@ pub fn red_marginals(game: &Game, x: &[f64]) -> Vec<Vec<f64>> {
 pub fn top_actions(x: &[f64], k: usize) -> Vec<(usize, f64)> {
     let mut idx: Vec<usize> = (0..x.len()).collect();
     idx.sort_by(|&a, &b| x[b].total_cmp(&x[a]).then(a.cmp(&b)));
-    idx.into_iter().take(k).filter(|&a| x[a] > 0.0).map(|a| (a, x[a])).collect()
+    idx.into_iter()
+        .take(k)
+        .filter(|&a| x[a] > 0.0)
+        .map(|a| (a, x[a]))
+        .collect()
 }
 
 pub fn run(args: &SolveArgs) -> crate::Result<()> {
@@ -81,8 +85,9 @@ pub fn run(args: &SolveArgs) -> crate::Result<()> {
 fn to_json(game: &Game, eq: &Equilibrium, seconds: f64) -> serde_json::Value {
     let s0 = game.initial_state();
     let x = eq.red.at(s0);
-    let values: Vec<Vec<f64>> =
-        (0..game.steps()).map(|t| eq.values.row(t).to_vec()).collect();
+    let values: Vec<Vec<f64>> = (0..game.steps())
+        .map(|t| eq.values.row(t).to_vec())
+        .collect();
     let top: Vec<_> = top_actions(x, TOP_ACTIONS)
         .into_iter()
         .map(|(a, p)| json!({"action": a, "targets": game.decode(a), "probability": p}))
@@ -125,7 +130,12 @@ fn to_text(game: &Game, eq: &Equilibrium, seconds: f64) -> String {
         eq.lp_solver,
         game.steps() * n
     );
-    let _ = writeln!(o, "V*_0(s_0) = {:.6}   (s_0 = (t=0, h={}))\n", eq.value(s0), s0.head);
+    let _ = writeln!(
+        o,
+        "V*_0(s_0) = {:.6}   (s_0 = (t=0, h={}))\n",
+        eq.value(s0),
+        s0.head
+    );
     let _ = writeln!(o, "value table V*_t(h):");
     let _ = write!(o, "{:>4}", "t");
     for h in 0..n {
@@ -139,12 +149,18 @@ fn to_text(game: &Game, eq: &Equilibrium, seconds: f64) -> String {
         }
         o.push('\n');
     }
-    let _ = writeln!(o, "\nBlue equilibrium strategy at s_0 (probability of each new head):");
+    let _ = writeln!(
+        o,
+        "\nBlue equilibrium strategy at s_0 (probability of each new head):"
+    );
     for (b, p) in eq.blue.at(s0).iter().enumerate() {
         let _ = write!(o, "  B{b} {p:.4}");
     }
     let x = eq.red.at(s0);
-    let _ = writeln!(o, "\n\nRed equilibrium strategy at s_0, per-jammer target marginals P(a_i = j):");
+    let _ = writeln!(
+        o,
+        "\n\nRed equilibrium strategy at s_0, per-jammer target marginals P(a_i = j):"
+    );
     let _ = write!(o, "{:>6}", "");
     for j in 0..n {
         let _ = write!(o, " {:>7}", format!("B{j}"));
@@ -159,8 +175,12 @@ fn to_text(game: &Game, eq: &Equilibrium, seconds: f64) -> String {
     }
     let _ = writeln!(o, "top joint actions:");
     for (a, p) in top_actions(x, TOP_ACTIONS) {
-        let targets: Vec<String> =
-            game.decode(a).iter().enumerate().map(|(i, j)| format!("J{i}→B{j}")).collect();
+        let targets: Vec<String> = game
+            .decode(a)
+            .iter()
+            .enumerate()
+            .map(|(i, j)| format!("J{i}→B{j}"))
+            .collect();
         let _ = writeln!(o, "  p = {p:.4}  a = {a:<5} ({})", targets.join(", "));
     }
     o

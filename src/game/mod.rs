@@ -78,7 +78,10 @@ fn position(start: Point, end: Point, ell: f64, t: usize) -> Point {
         return start;
     }
     let f = (ell * t as f64).min(len) / len;
-    [start[0] + (end[0] - start[0]) * f, start[1] + (end[1] - start[1]) * f]
+    [
+        start[0] + (end[0] - start[0]) * f,
+        start[1] + (end[1] - start[1]) * f,
+    ]
 }
 
 impl Game {
@@ -114,12 +117,17 @@ impl Game {
         }
         let steps = steps_f as usize;
         let track = |s: &[Point], e: &[Point], t| -> Vec<Point> {
-            s.iter().zip(e).map(|(s, e)| position(*s, *e, ell, t)).collect()
+            s.iter()
+                .zip(e)
+                .map(|(s, e)| position(*s, *e, ell, t))
+                .collect()
         };
-        let red_pos: Vec<_> =
-            (0..=steps).map(|t| track(&scenario.red_start, &scenario.red_end, t)).collect();
-        let blue_pos: Vec<_> =
-            (0..=steps).map(|t| track(&scenario.blue_start, &scenario.blue_end, t)).collect();
+        let red_pos: Vec<_> = (0..=steps)
+            .map(|t| track(&scenario.red_start, &scenario.red_end, t))
+            .collect();
+        let blue_pos: Vec<_> = (0..=steps)
+            .map(|t| track(&scenario.blue_start, &scenario.blue_end, t))
+            .collect();
 
         let mut jam = vec![0.0; steps * m * n * n];
         for t in 0..steps {
@@ -127,7 +135,10 @@ impl Game {
             for b in 0..n {
                 for j in 0..n {
                     let sig = if j == b {
-                        (0..n).filter(|&k| k != b).map(|k| distance(blue[b], blue[k])).fold(0.0, f64::max)
+                        (0..n)
+                            .filter(|&k| k != b)
+                            .map(|k| distance(blue[b], blue[k]))
+                            .fold(0.0, f64::max)
                     } else {
                         distance(blue[j], blue[b])
                     };
@@ -137,7 +148,9 @@ impl Game {
                         if d == 0.0 {
                             return Err(Error::input(
                                 origin,
-                                format!("jammer {i} and Blue node {j} are at the same point at step {t}; the JSR would be infinite"),
+                                format!(
+                                    "jammer {i} and Blue node {j} are at the same point at step {t}; the JSR would be infinite"
+                                ),
                             ));
                         }
                         jam[((t * m + i) * n + j) * n + b] =
@@ -147,7 +160,16 @@ impl Game {
             }
         }
         let actions = n.pow(m as u32);
-        Ok(Game { scenario, m, n, steps, actions, red_pos, blue_pos, jam })
+        Ok(Game {
+            scenario,
+            m,
+            n,
+            steps,
+            actions,
+            red_pos,
+            blue_pos,
+            jam,
+        })
     }
 
     /// A built-in scenario or TOML file, with `--set` overrides applied.
@@ -158,7 +180,9 @@ impl Game {
         }
         let n = scenario.blue_count();
         if !overrides.is_empty() {
-            scenario.params.validate(n, &format!("--set {}", overrides.join(" --set ")))?;
+            scenario
+                .params
+                .validate(n, &format!("--set {}", overrides.join(" --set ")))?;
         }
         Game::new(scenario)
     }
@@ -192,7 +216,10 @@ impl Game {
         self.scenario.params.gamma
     }
     pub fn initial_state(&self) -> State {
-        State { t: 0, head: self.scenario.params.initial_head }
+        State {
+            t: 0,
+            head: self.scenario.params.initial_head,
+        }
     }
 
     /// Per-jammer targets of joint action `a` (jammer 0 first).
@@ -239,7 +266,11 @@ impl Game {
 
     /// switch_cost·[b ≠ h].
     pub fn switch_term(&self, h: usize, b: usize) -> f64 {
-        if b != h { self.scenario.params.switch_cost } else { 0.0 }
+        if b != h {
+            self.scenario.params.switch_cost
+        } else {
+            0.0
+        }
     }
 
     /// Fills `out` (|A|×N) with the jamming part of the reward at step t,
@@ -281,8 +312,15 @@ impl Game {
     /// One deterministic transition from a non-terminal state.
     pub fn step(&self, s: State, a: usize, b: usize) -> Step {
         debug_assert!(s.t < self.steps && a < self.actions && b < self.n);
-        let next = State { t: s.t + 1, head: b };
-        Step { reward: self.reward(s.t, s.head, a, b), next, done: next.t == self.steps }
+        let next = State {
+            t: s.t + 1,
+            head: b,
+        };
+        Step {
+            reward: self.reward(s.t, s.head, a, b),
+            next,
+            done: next.t == self.steps,
+        }
     }
 
     /// Length of the observation vector: 2(M+N) + N² + M² + 1.
@@ -311,7 +349,11 @@ impl Game {
         for (size, head) in [(self.n, s.head), (self.m, 0)] {
             for j in 0..size {
                 for l in 0..size {
-                    push(if j != l && (j == head || l == head) { 1.0 } else { 0.0 });
+                    push(if j != l && (j == head || l == head) {
+                        1.0
+                    } else {
+                        0.0
+                    });
                 }
             }
         }
@@ -370,7 +412,11 @@ mod tests {
         let r = g.reward_matrix(0, 0);
         for a in 0..4 {
             for b in 0..2 {
-                assert!((r[[a, b]] - want[a][b]).abs() < 1e-5, "a={a} b={b}: {}", r[[a, b]]);
+                assert!(
+                    (r[[a, b]] - want[a][b]).abs() < 1e-5,
+                    "a={a} b={b}: {}",
+                    r[[a, b]]
+                );
                 assert_eq!(r[[a, b]], g.reward(0, 0, a, b));
             }
         }

@@ -25,7 +25,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("3v3", include_str!("../../experiments/scenarios/3v3.toml")),
     ("4v4", include_str!("../../experiments/scenarios/4v4.toml")),
     ("5v5", include_str!("../../experiments/scenarios/5v5.toml")),
-    ("2v2-toy", include_str!("../../experiments/scenarios/2v2-toy.toml")),
+    (
+        "2v2-toy",
+        include_str!("../../experiments/scenarios/2v2-toy.toml"),
+    ),
 ];
 
 /// Largest joint Red action space the harness accepts (N^M): beyond this a
@@ -101,7 +104,10 @@ impl Scenario {
         let m = self.red_start.len();
         let n = self.blue_start.len();
         if m == 0 {
-            return Err(Error::input(origin, "key `red_start` must list at least one jammer"));
+            return Err(Error::input(
+                origin,
+                "key `red_start` must list at least one jammer",
+            ));
         }
         if n < 2 {
             return Err(Error::input(
@@ -112,13 +118,19 @@ impl Scenario {
         if self.red_end.len() != m {
             return Err(Error::input(
                 origin,
-                format!("key `red_end` has {} points but `red_start` has {m}", self.red_end.len()),
+                format!(
+                    "key `red_end` has {} points but `red_start` has {m}",
+                    self.red_end.len()
+                ),
             ));
         }
         if self.blue_end.len() != n {
             return Err(Error::input(
                 origin,
-                format!("key `blue_end` has {} points but `blue_start` has {n}", self.blue_end.len()),
+                format!(
+                    "key `blue_end` has {} points but `blue_start` has {n}",
+                    self.blue_end.len()
+                ),
             ));
         }
         for (key, points) in [
@@ -127,7 +139,10 @@ impl Scenario {
             ("blue_start", &self.blue_start),
             ("blue_end", &self.blue_end),
         ] {
-            if let Some(i) = points.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+            if let Some(i) = points
+                .iter()
+                .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+            {
                 return Err(Error::input(
                     origin,
                     format!("key `{key}`: point {i} is not finite"),
