@@ -1,0 +1,318 @@
+//! Output heads: how the learners read an MLP's linear output.
+//!
+//! - **Value** (M2AC critic): one output, V(s) = y_0; see [`values`].
+//! - **Q-values** (M2DQN): |A|·N outputs, |A| = N^M joint Red actions, N Blue
+//!   actions; Q(s, a, b) is output index a·N + b, so one output row reshaped
+//!   row-major to |A| × N is the matrix game G_ab of SPEC §2 ([`QLayout`]).
+//! - **Factorised policy** (M2AC actor): M·N logits, jammer i's logits at
+//!   indices i·N … i·N+N−1. Each jammer has its own softmax,
+//!   π_i(k|s) = exp(z_{i,k}) / Σ_j exp(z_{i,j}), and the joint Red action
+//!   a = Σ_i a_i·N^i (jammer 0 is the least significant digit, SPEC §1.3) has
+//!   π(a|s) = Π_i π_i(a_i|s). Hence
+//!   ln π(a|s) = Σ_i (z_{i,a_i} − lse_i), lse_i = ln Σ_j exp z_{i,j},
+//!   ∂ln π(a|s)/∂z_{i,k} = 1[k = a_i] − π_i(k|s),
+//!   H(π(·|s)) = Σ_i H_i = −Σ_i Σ_k π_i(k) ln π_i(k)  (the jammers are independent),
+//!   ∂H/∂z_{i,k} = −π_i(k)·(ln π_i(k) + H_i).
+//!   lse_i is computed as m + ln Σ exp(z − m) with m = max_j z_{i,j}, so
+//!   logits of ±1e4 give finite log-probabilities (exp underflows to 0 for
+//!   the losers, never overflows).
+
+use ndarray::{Array1, ArrayView1, ArrayView2, ArrayViewMut1, Axis};
+use rand::Rng;
+
+use super::{model_err, Scalar};
+use crate::Result;
+
+/// The critic's value column V(s_k) of a B × 1 output.
+pub fn values<'a, T>(out: ArrayView2<'a, T>) -> ArrayView1<'a, T> {
+    out.index_axis_move(Axis(1), 0)
+}
+
+/// Layout of the M2DQN Q-network output: index a·N + b.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct QLayout {
+    red: usize,
+    blue: usize,
+}
+
+impl QLayout {
+    /// `red_joint` = |A| = N^M joint Red actions, `blue` = N Blue actions.
+    pub fn new(red_joint: usize, blue: usize) -> Result<Self> {
+        if red_joint == 0 || blue == 0 || red_joint.checked_mul(blue).is_none() {
+            return Err(model_err("Q layout", format!("|A| = {red_joint}, N = {blue}")));
+        }
+        Ok(QLayout { red: red_joint, blue })
+    }
+    pub fn red_actions(&self) -> usize {
+        self.red
+    }
+    pub fn blue_actions(&self) -> usize {
+        self.blue
+    }
+    /// Network output size |A|·N.
+    pub fn n_outputs(&self) -> usize {
+        self.red * self.blue
+    }
+    /// Output index of Q(s, a, b). Panics if a ≥ |A| or b ≥ N (a logic error).
+    pub fn index(&self, a: usize, b: usize) -> usize {
+        assert!(a < self.red && b < self.blue, "Q index ({a}, {b}) outside {}×{}", self.red, self.blue);
+        a * self.blue + b
+    }
+    /// One output row as the |A| × N matrix game (a view, no copy).
+    pub fn matrix<'a, T>(&self, row: ArrayView1<'a, T>) -> Result<ArrayView2<'a, T>> {
+        row.into_shape_with_order((self.red, self.blue))
+            .map_err(|e| model_err("Q layout", format!("row of {} outputs as {}×{}: {e}", self.n_outputs(), self.red, self.blue)))
+    }
+    /// out[k] = Q(s_k, a[k], b[k]) for every row k of the B × |A|N output.
+    pub fn gather<T: Scalar>(&self, q: ArrayView2<T>, a: &[usize], b: &[usize], out: &mut [T]) -> Result<()> {
+        let bsz = q.nrows();
+        if q.ncols() != self.n_outputs() || a.len() != bsz || b.len() != bsz || out.len() != bsz {
+            return Err(model_err(
+                "Q gather",
+                format!("Q is {:?}, {} a, {} b, {} out slots", q.dim(), a.len(), b.len(), out.len()),
+            ));
+        }
+        for k in 0..bsz {
+            if a[k] >= self.red || b[k] >= self.blue {
+                return Err(model_err("Q gather", format!("action ({}, {}) out of range", a[k], b[k])));
+            }
+            out[k] = q[[k, a[k] * self.blue + b[k]]];
+        }
+        Ok(())
+    }
+}
+
+/// M independent softmax groups of N logits each (one per jammer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FactorisedPolicy {
+    m: usize,
+    n: usize,
+    n_joint: usize,
+}
+
+/// ln Σ_j exp z_j, stable: m + ln Σ exp(z_j − m).
+fn log_sum_exp<T: Scalar>(z: ArrayView1<T>) -> T {
+    let m = z.iter().fold(T::neg_infinity(), |m, &v| if v > m { v } else { m });
+    let s = z.iter().fold(T::zero(), |s, &v| s + (v - m).exp());
+    m + s.ln()
+}
+
+impl FactorisedPolicy {
+    /// `jammers` = M softmax groups over `targets` = N choices each.
+    pub fn new(jammers: usize, targets: usize) -> Result<Self> {
+        let n_joint = u32::try_from(jammers).ok().and_then(|m| targets.checked_pow(m));
+        match n_joint {
+            Some(n_joint) if jammers > 0 && targets > 0 => Ok(FactorisedPolicy { m: jammers, n: targets, n_joint }),
+            _ => Err(model_err("policy head", format!("M = {jammers}, N = {targets} (need ≥ 1 each, N^M must fit)"))),
+        }
+    }
+    pub fn jammers(&self) -> usize {
+        self.m
+    }
+    pub fn targets(&self) -> usize {
+        self.n
+    }
+    /// Network output size M·N.
+    pub fn n_logits(&self) -> usize {
+        self.m * self.n
+    }
+    /// Number of joint Red actions N^M.
+    pub fn n_joint(&self) -> usize {
+        self.n_joint
+    }
+
+    /// a = Σ_i a_i·N^i.
+    pub fn encode(&self, targets: &[usize]) -> Result<usize> {
+        if targets.len() != self.m || targets.iter().any(|&t| t >= self.n) {
+            return Err(model_err("policy encode", format!("{targets:?} is not {} targets < {}", self.m, self.n)));
+        }
+        Ok(targets.iter().rev().fold(0, |a, &t| a * self.n + t))
+    }
+
+    /// Writes the per-jammer targets a_i of joint action `a` into `out` (len M).
+    pub fn decode_into(&self, a: usize, out: &mut [usize]) -> Result<()> {
+        if a >= self.n_joint || out.len() != self.m {
+            return Err(model_err("policy decode", format!("action {a} of {}, {} slots", self.n_joint, out.len())));
+        }
+        let mut rest = a;
+        for t in out.iter_mut() {
+            *t = rest % self.n;
+            rest /= self.n;
+        }
+        Ok(())
+    }
+
+    /// The per-jammer targets of joint action `a`.
+    pub fn decode(&self, a: usize) -> Result<Vec<usize>> {
+        let mut out = vec![0; self.m];
+        self.decode_into(a, &mut out)?;
+        Ok(out)
+    }
+
+    fn check_row<T>(&self, logits: &ArrayView1<T>) -> Result<()> {
+        if logits.len() == self.n_logits() {
+            Ok(())
+        } else {
+            Err(model_err("policy head", format!("{} logits, expected M·N = {}", logits.len(), self.n_logits())))
+        }
+    }
+
+    fn group<'a, T>(&self, logits: &ArrayView1<'a, T>, i: usize) -> ArrayView1<'a, T> {
+        logits.slice_move(ndarray::s![i * self.n..(i + 1) * self.n])
+    }
+
+    /// Per-jammer log-probabilities ln π_i(k) at index i·N + k.
+    pub fn log_marginals<T: Scalar>(&self, logits: ArrayView1<T>, mut out: ArrayViewMut1<T>) -> Result<()> {
+        self.check_row(&logits)?;
+        if out.len() != self.n_logits() {
+            return Err(model_err("policy head", format!("output has {} slots", out.len())));
+        }
+        for i in 0..self.m {
+            let z = self.group(&logits, i);
+            let lse = log_sum_exp(z);
+            for k in 0..self.n {
+                out[i * self.n + k] = z[k] - lse;
+            }
+        }
+        Ok(())
+    }
+
+    /// Per-jammer probabilities π_i(k) at index i·N + k (each group sums to 1).
+    pub fn marginals<T: Scalar>(&self, logits: ArrayView1<T>, mut out: ArrayViewMut1<T>) -> Result<()> {
+        self.log_marginals(logits, out.view_mut())?;
+        out.mapv_inplace(|v| v.exp());
+        Ok(())
+    }
+
+    /// ln π(a|s) = Σ_i (z_{i,a_i} − lse_i).
+    pub fn log_prob<T: Scalar>(&self, logits: ArrayView1<T>, a: usize) -> Result<T> {
+        self.check_row(&logits)?;
+        if a >= self.n_joint {
+            return Err(model_err("policy head", format!("joint action {a} ≥ {}", self.n_joint)));
+        }
+        let mut rest = a;
+        let mut lp = T::zero();
+        for i in 0..self.m {
+            let z = self.group(&logits, i);
+            lp += z[rest % self.n] - log_sum_exp(z);
+            rest /= self.n;
+        }
+        Ok(lp)
+    }
+
+    /// Writes ∂ln π(a|s)/∂z_{i,k} = 1[k = a_i] − π_i(k) into `grad`; returns ln π(a|s).
+    pub fn log_prob_grad<T: Scalar>(&self, logits: ArrayView1<T>, a: usize, mut grad: ArrayViewMut1<T>) -> Result<T> {
+        let lp = self.log_prob(logits.view(), a)?;
+        self.marginals(logits, grad.view_mut())?;
+        grad.mapv_inplace(|p| -p);
+        let mut rest = a;
+        for i in 0..self.m {
+            grad[i * self.n + rest % self.n] += T::one();
+            rest /= self.n;
+        }
+        Ok(lp)
+    }
+
+    /// Entropy of the joint policy, Σ_i H_i (natural log).
+    pub fn entropy<T: Scalar>(&self, logits: ArrayView1<T>) -> Result<T> {
+        self.check_row(&logits)?;
+        let mut h = T::zero();
+        for i in 0..self.m {
+            let z = self.group(&logits, i);
+            let lse = log_sum_exp(z);
+            for &v in z.iter() {
+                let lp = v - lse;
+                h -= lp.exp() * lp; // exp(−2e4)·(−2e4) = 0·finite: no NaN
+            }
+        }
+        Ok(h)
+    }
+
+    /// Writes ∂H/∂z_{i,k} = −π_i(k)(ln π_i(k) + H_i) into `grad`; returns H.
+    pub fn entropy_grad<T: Scalar>(&self, logits: ArrayView1<T>, mut grad: ArrayViewMut1<T>) -> Result<T> {
+        self.log_marginals(logits, grad.view_mut())?;
+        let mut total = T::zero();
+        for i in 0..self.m {
+            let mut g = grad.slice_mut(ndarray::s![i * self.n..(i + 1) * self.n]);
+            let h_i = g.iter().fold(T::zero(), |h, &lp| h - lp.exp() * lp);
+            g.mapv_inplace(|lp| -lp.exp() * (lp + h_i));
+            total += h_i;
+        }
+        Ok(total)
+    }
+
+    /// The full joint distribution π(a|s) over all N^M actions (small M only).
+    pub fn joint_probs<T: Scalar>(&self, logits: ArrayView1<T>) -> Result<Array1<T>> {
+        let mut p = Array1::zeros(self.n_logits());
+        self.marginals(logits, p.view_mut())?;
+        let mut out = Array1::zeros(self.n_joint);
+        out[0] = T::one();
+        // Extend the distribution over jammers 0..i by jammer i: index a + k·N^i.
+        // k descends so out[0..len] is read before k = 0 overwrites it in place.
+        let mut len = 1;
+        for i in 0..self.m {
+            for k in (0..self.n).rev() {
+                let pk = p[i * self.n + k];
+                for a in 0..len {
+                    out[k * len + a] = out[a] * pk;
+                }
+            }
+            len *= self.n;
+        }
+        Ok(out)
+    }
+
+    /// The joint action taking every jammer's most probable target (ties: lowest index).
+    pub fn greedy<T: Scalar>(&self, logits: ArrayView1<T>) -> Result<usize> {
+        self.check_row(&logits)?;
+        let mut a = 0;
+        for i in (0..self.m).rev() {
+            let z = self.group(&logits, i);
+            let best = (0..self.n).fold(0, |b, k| if z[k] > z[b] { k } else { b });
+            a = a * self.n + best;
+        }
+        Ok(a)
+    }
+
+    /// Samples a ~ π(·|s): each jammer draws its target independently (one
+    /// `f64` uniform per jammer, jammer 0 first).
+    pub fn sample<T: Scalar, R: Rng + ?Sized>(&self, logits: ArrayView1<T>, rng: &mut R) -> Result<usize> {
+        self.check_row(&logits)?;
+        let mut a = 0;
+        let mut place = 1;
+        for i in 0..self.m {
+            let z = self.group(&logits, i);
+            let lse = log_sum_exp(z).as_f64();
+            let u: f64 = rng.random();
+            let mut cum = 0.0;
+            let mut pick = self.n - 1; // if rounding leaves cum < u
+            for k in 0..self.n {
+                cum += (z[k].as_f64() - lse).exp();
+                if u < cum {
+                    pick = k;
+                    break;
+                }
+            }
+            a += pick * place;
+            place *= self.n;
+        }
+        Ok(a)
+    }
+
+    /// Samples from the behaviour policy β = (1−ε)π + ε·uniform over the N^M
+    /// joint actions and returns (a, β(a|s)) for the importance ratio.
+    pub fn sample_behaviour<T: Scalar, R: Rng + ?Sized>(
+        &self,
+        logits: ArrayView1<T>,
+        epsilon: f64,
+        rng: &mut R,
+    ) -> Result<(usize, f64)> {
+        if !(0.0..=1.0).contains(&epsilon) {
+            return Err(model_err("behaviour policy", format!("epsilon = {epsilon} outside [0, 1]")));
+        }
+        let explore = rng.random::<f64>() < epsilon;
+        let a = if explore { rng.random_range(0..self.n_joint) } else { self.sample(logits.view(), rng)? };
+        let pi = self.log_prob(logits, a)?.as_f64().exp();
+        Ok((a, (1.0 - epsilon) * pi + epsilon / self.n_joint as f64))
+    }
+}
