@@ -397,6 +397,24 @@ fn adam_applies_clipping_and_refuses_non_finite_gradients() {
     assert_eq!(adam, state);
 }
 
+#[test]
+fn adam_flushes_subnormal_moments_to_zero() {
+    // One step with g = 1 then 900 steps with g = 0: m = 0.1·0.9^900 ≈ 5e-43,
+    // a subnormal f32 (below 1.18e-38) unless flushed.
+    let mut net = Mlp::<f32>::new(1, &[], 1, Activation::Relu, &mut rng(0)).unwrap();
+    let mut adam = Adam::new(&net, 1e-3, None);
+    let mut g = net.zero_grads();
+    g.fill(1.0);
+    adam.step(&mut net, &mut g).unwrap();
+    for _ in 0..900 {
+        let mut zero = net.zero_grads();
+        adam.step(&mut net, &mut zero).unwrap();
+    }
+    assert!(0.1f64 * 0.9f64.powi(900) < f32::MIN_POSITIVE as f64);
+    assert!(adam.first_moment().to_vec().iter().all(|&m| m == 0.0));
+    assert!(adam.second_moment().to_vec().iter().all(|&v| v > 0.0 && v.is_normal()));
+}
+
 // ---------------------------------------------------------------- learning
 
 #[test]

@@ -9,6 +9,10 @@
 //! β1 = 0.9, β2 = 0.999, ε = 1e-8 (the paper's Adam; its defaults);
 //! lr from the config (paper: 0.0005).
 //!
+//! Moments that fall below the smallest normal float are stored as 0 (see
+//! the comment in [`Adam::step`]: subnormals are slow and that small a
+//! moment changes no weight).
+//!
 //! Clipping (if `clip_norm = c`): with ‖g‖ the L2 norm over *all* parameters,
 //! g ← g·c/‖g‖ when ‖g‖ > c, so the direction is kept and the norm becomes c.
 
@@ -109,9 +113,16 @@ impl<T: Scalar> Adam<T> {
         let c1 = T::cast_from(1.0 / (1.0 - h.beta1.powi(t)));
         let c2 = T::cast_from(1.0 / (1.0 - h.beta2.powi(t)));
         let (lr, eps) = (T::cast_from(h.lr), T::cast_from(h.eps));
+        // Moments below the smallest normal float are flushed to zero: the
+        // moments of dead ReLU units decay geometrically through the subnormal
+        // range, where x86 arithmetic is ~100× slower (measured: the 3v3 critic
+        // step went from ~30 µs to ~120 µs). The change is < 1.2e-38 in f32.
+        let tiny = T::min_positive_value();
         let update = |p: &mut T, m: &mut T, v: &mut T, &g: &T| {
-            *m = b1 * *m + k1 * g;
-            *v = b2 * *v + k2 * g * g;
+            let m_new = b1 * *m + k1 * g;
+            let v_new = b2 * *v + k2 * g * g;
+            *m = if m_new.abs() < tiny { T::zero() } else { m_new };
+            *v = if v_new < tiny { T::zero() } else { v_new };
             *p -= lr * (*m * c1) / ((*v * c2).sqrt() + eps);
         };
         let params = net.params_mut();
