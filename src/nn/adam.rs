@@ -125,10 +125,28 @@ impl<T: Scalar> Adam<T> {
             *v = if v_new < tiny { T::zero() } else { v_new };
             *p -= lr * (*m * c1) / ((*v * c2).sqrt() + eps);
         };
+        // Plain zipped slices vectorise; `Zip` over the (always contiguous)
+        // arrays is the fallback for any other layout.
+        fn apply<T: Scalar, D: ndarray::Dimension>(
+            p: &mut ndarray::Array<T, D>,
+            m: &mut ndarray::Array<T, D>,
+            v: &mut ndarray::Array<T, D>,
+            g: &ndarray::Array<T, D>,
+            f: impl Fn(&mut T, &mut T, &mut T, &T),
+        ) {
+            match (p.as_slice_mut(), m.as_slice_mut(), v.as_slice_mut(), g.as_slice()) {
+                (Some(p), Some(m), Some(v), Some(g)) => {
+                    for (((p, m), v), g) in p.iter_mut().zip(m).zip(v).zip(g) {
+                        f(p, m, v, g);
+                    }
+                }
+                _ => Zip::from(p).and(m).and(v).and(g).for_each(f),
+            }
+        }
         let params = net.params_mut();
         for l in 0..params.w.len() {
-            Zip::from(&mut params.w[l]).and(&mut self.m.w[l]).and(&mut self.v.w[l]).and(&grads.w[l]).for_each(update);
-            Zip::from(&mut params.b[l]).and(&mut self.m.b[l]).and(&mut self.v.b[l]).and(&grads.b[l]).for_each(update);
+            apply(&mut params.w[l], &mut self.m.w[l], &mut self.v.w[l], &grads.w[l], update);
+            apply(&mut params.b[l], &mut self.m.b[l], &mut self.v.b[l], &grads.b[l], update);
         }
         Ok(norm)
     }

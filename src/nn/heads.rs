@@ -202,13 +202,22 @@ impl FactorisedPolicy {
 
     /// Writes ∂ln π(a|s)/∂z_{i,k} = 1[k = a_i] − π_i(k) into `grad`; returns ln π(a|s).
     pub fn log_prob_grad<T: Scalar>(&self, logits: ArrayView1<T>, a: usize, mut grad: ArrayViewMut1<T>) -> Result<T> {
-        let lp = self.log_prob(logits.view(), a)?;
-        self.marginals(logits, grad.view_mut())?;
-        grad.mapv_inplace(|p| -p);
-        let mut rest = a;
+        self.check_row(&logits)?;
+        if a >= self.n_joint || grad.len() != self.n_logits() {
+            return Err(model_err("policy head", format!("joint action {a} of {}, {} gradient slots", self.n_joint, grad.len())));
+        }
+        // One log-sum-exp per group serves both ln π and π (the actor's hot loop).
+        let (mut rest, mut lp) = (a, T::zero());
         for i in 0..self.m {
-            grad[i * self.n + rest % self.n] += T::one();
+            let z = self.group(&logits, i);
+            let lse = log_sum_exp(z);
+            let ai = rest % self.n;
             rest /= self.n;
+            lp += z[ai] - lse;
+            for k in 0..self.n {
+                grad[i * self.n + k] = -(z[k] - lse).exp();
+            }
+            grad[i * self.n + ai] += T::one();
         }
         Ok(lp)
     }

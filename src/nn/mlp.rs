@@ -127,9 +127,8 @@ impl<T: Scalar> Params<T> {
 
     /// Global L2 norm over all entries, accumulated in `f64`.
     pub fn norm(&self) -> f64 {
-        let sq = |s: f64, &v: &T| s + v.as_f64() * v.as_f64();
-        let w: f64 = self.w.iter().map(|w| w.iter().fold(0.0, sq)).sum();
-        let b: f64 = self.b.iter().map(|b| b.iter().fold(0.0, sq)).sum();
+        let w: f64 = self.w.iter().map(|w| sum_sq(w.as_slice(), || w.iter())).sum();
+        let b: f64 = self.b.iter().map(|b| sum_sq(b.as_slice(), || b.iter())).sum();
         (w + b).sqrt()
     }
 
@@ -186,6 +185,25 @@ impl<T: Scalar> Params<T> {
     /// Shapes as (rows, cols) of each W_l followed by the layer sizes.
     fn shapes(&self) -> Vec<(usize, usize)> {
         self.w.iter().map(|w| w.dim()).collect()
+    }
+}
+
+/// Σ v² in `f64`. Eight independent accumulators let the compiler vectorise
+/// a contiguous slice (a single running sum is a serial dependency chain).
+fn sum_sq<'a, T: Scalar, I: Iterator<Item = &'a T>>(slice: Option<&[T]>, iter: impl FnOnce() -> I) -> f64 {
+    match slice {
+        Some(s) => {
+            let mut acc = [0.0f64; 8];
+            let chunks = s.chunks_exact(8);
+            let rest: f64 = chunks.remainder().iter().map(|v| v.as_f64() * v.as_f64()).sum();
+            for c in chunks {
+                for (a, v) in acc.iter_mut().zip(c) {
+                    *a += v.as_f64() * v.as_f64();
+                }
+            }
+            acc.iter().sum::<f64>() + rest
+        }
+        None => iter().map(|v| v.as_f64() * v.as_f64()).sum(),
     }
 }
 
