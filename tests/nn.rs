@@ -497,6 +497,11 @@ fn policy_marginals_sum_to_one_and_log_prob_factorises() {
         assert!((lp - expect).abs() < 1e-12, "a = {a}");
         assert!((joint[a] - expect.exp()).abs() < 1e-14);
     }
+    // The joint entropy −Σ_a π(a) ln π(a) over all 64 actions equals the sum
+    // of the per-jammer entropies the head computes.
+    let h_joint: f64 = -joint.iter().map(|&p| p * p.ln()).sum::<f64>();
+    assert!((pol.entropy(z.row(0)).unwrap() - h_joint).abs() < 1e-12);
+    assert!(h_joint > 0.5);
 }
 
 #[test]

@@ -10,7 +10,7 @@
 //!   a = Σ_i a_i·N^i (jammer 0 is the least significant digit, SPEC §1.3) has
 //!   π(a|s) = Π_i π_i(a_i|s). Hence
 //!   ln π(a|s) = Σ_i (z_{i,a_i} − lse_i), lse_i = ln Σ_j exp z_{i,j},
-//!   ∂ln π(a|s)/∂z_{i,k} = 1[k = a_i] − π_i(k|s),
+//!   ∂ln π(a|s)/∂z_{i,k} = 1\[k = a_i\] − π_i(k|s),
 //!   H(π(·|s)) = Σ_i H_i = −Σ_i Σ_k π_i(k) ln π_i(k)  (the jammers are independent),
 //!   ∂H/∂z_{i,k} = −π_i(k)·(ln π_i(k) + H_i).
 //!   lse_i is computed as m + ln Σ exp(z − m) with m = max_j z_{i,j}, so
@@ -63,7 +63,7 @@ impl QLayout {
         row.into_shape_with_order((self.red, self.blue))
             .map_err(|e| model_err("Q layout", format!("row of {} outputs as {}×{}: {e}", self.n_outputs(), self.red, self.blue)))
     }
-    /// out[k] = Q(s_k, a[k], b[k]) for every row k of the B × |A|N output.
+    /// `out[k] = Q(s_k, a[k], b[k])` for every row k of the B × |A|·N output.
     pub fn gather<T: Scalar>(&self, q: ArrayView2<T>, a: &[usize], b: &[usize], out: &mut [T]) -> Result<()> {
         let bsz = q.nrows();
         if q.ncols() != self.n_outputs() || a.len() != bsz || b.len() != bsz || out.len() != bsz {
@@ -200,7 +200,7 @@ impl FactorisedPolicy {
         Ok(lp)
     }
 
-    /// Writes ∂ln π(a|s)/∂z_{i,k} = 1[k = a_i] − π_i(k) into `grad`; returns ln π(a|s).
+    /// Writes ∂ln π(a|s)/∂z_{i,k} = 1\[k = a_i\] − π_i(k) into `grad`; returns ln π(a|s).
     pub fn log_prob_grad<T: Scalar>(&self, logits: ArrayView1<T>, a: usize, mut grad: ArrayViewMut1<T>) -> Result<T> {
         self.check_row(&logits)?;
         if a >= self.n_joint || grad.len() != self.n_logits() {

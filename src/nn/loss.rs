@@ -13,7 +13,7 @@
 //!   ∂ℒ/∂V(s_k) = −ρ_k δ_k / B.
 //! - [`actor_loss`] (M2AC): the actor ascends ρ·δ·∇ln π(a|s) with δ constant,
 //!   i.e. minimises ℒ = −(1/B) Σ_k c_k ln π(a_k|s_k), c_k = ρ_k δ_k, so
-//!   ∂ℒ/∂z_{k,i,j} = −c_k (1[j = a_{k,i}] − π_i(j|s_k)) / B.
+//!   ∂ℒ/∂z_{k,i,j} = −c_k (1\[j = a_{k,i}\] − π_i(j|s_k)) / B.
 //! - [`add_entropy_bonus`]: adds −β·H to ℒ (optional exploration bonus),
 //!   i.e. d_logits −= β ∂H/∂z / B.
 //!

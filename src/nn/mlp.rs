@@ -9,7 +9,7 @@
 //! - backward, given G_{L−1} = ∂ℒ/∂Y (the loss already averaged over the
 //!   batch): ∂ℒ/∂W_l = A_lᵀ G_l, ∂ℒ/∂b_l = Σ_rows G_l,
 //!   G_{l−1} = (G_l W_lᵀ) ⊙ f′(Z_{l−1}).
-//! - f = ReLU: f′(z) = 1[z > 0], read off the cached A = f(Z) as 1[a > 0];
+//! - f = ReLU: f′(z) = 1\[z > 0\], read off the cached A = f(Z) as 1\[a > 0\];
 //!   f = tanh: f′(z) = 1 − a². So only the post-activations are cached.
 //!
 //! A [`Workspace`] holds the cached A_l and the G_l buffers for one batch

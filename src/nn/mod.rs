@@ -7,7 +7,7 @@
 //! |---|---|
 //! | [`config`] | [`NetConfig`]: hidden widths, activation, learning rate, clip norm; `validate()` |
 //! | [`mlp`] | [`Mlp`], [`Params`], [`Workspace`], [`Activation`]: batched forward/backward, Xavier/He init, hard/soft target updates |
-//! | [`heads`] | [`QLayout`] (|A|·N Q-values, gather), [`FactorisedPolicy`] (M softmax groups), value head |
+//! | [`heads`] | [`QLayout`] (N^M·N Q-values, gather), [`FactorisedPolicy`] (M softmax groups), value head |
 //! | [`loss`] | squared error on selected outputs (optionally weighted), the M2AC critic and actor losses, entropy bonus |
 //! | [`adam`] | [`Adam`] with optional global-norm clipping, [`clip_global_norm`] |
 //! | [`checkpoint`] | atomic JSON save/load of weights and optimiser state, bit-exact |
@@ -15,10 +15,12 @@
 //! # Float type
 //!
 //! Everything is generic over [`Scalar`] (`f32` or `f64`). The learners use
-//! `f32`: `matrixmultiply`'s sgemm is about twice as fast as dgemm, the 5v5
-//! Q-network has a million output weights whose Adam moments are streamed
-//! every step (half the memory traffic), and the noise of stochastic RL
-//! updates dwarfs `f32` rounding. The gradient checks run in `f64`, where
+//! `f32`: a SIMD register holds twice as many `f32` as `f64` values, so the
+//! matrix products (`matrixmultiply`'s sgemm) and the element-wise Adam loop
+//! do twice the work per instruction; the 5v5 Q-network has a million output
+//! weights whose parameters and Adam moments are streamed every step, at half
+//! the memory traffic; and the noise of stochastic RL updates dwarfs `f32`
+//! rounding. The gradient checks run in `f64`, where
 //! central differences reach ~1e-10 accuracy and a relative tolerance of
 //! 1e-5 is meaningful; `f32` cannot resolve a finite difference that finely.
 //! The same seed gives the same weights in both types (up to `f32` rounding):
@@ -56,7 +58,7 @@ pub mod heads;
 pub mod loss;
 pub mod mlp;
 
-pub use adam::{clip_global_norm, Adam};
+pub use adam::{clip_global_norm, Adam, AdamHyper};
 pub use checkpoint::{load, load_matching, save};
 pub use config::NetConfig;
 pub use heads::{values, FactorisedPolicy, QLayout};
