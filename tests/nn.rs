@@ -469,6 +469,41 @@ fn mlp_learns_xor() {
     }
 }
 
+#[test]
+fn actor_loss_ascent_learns_a_bandit() {
+    // One state, M = 2 jammers × N = 3 targets, reward r(a) = 1 for the joint
+    // action a* = encode([2, 1]) = 5 and 0 otherwise. Sampling a ~ π and
+    // ascending (r − b)·∇ln π(a) with the baseline b = π(a*) (its expected
+    // reward) must drive π(a*) above 0.9 in 400 batches of 32, seed 17.
+    let pol = FactorisedPolicy::new(2, 3).unwrap();
+    let a_star = pol.encode(&[2, 1]).unwrap();
+    assert_eq!(a_star, 5);
+    let mut r = rng(17);
+    let mut net = Mlp::<f32>::new(3, &[16, 16], pol.n_logits(), Activation::Tanh, &mut r).unwrap();
+    let mut adam = Adam::new(&net, 0.01, None);
+    let x = Array2::from_elem((32, 3), 0.5f32);
+    let mut ws = net.workspace(32);
+    let mut g = net.zero_grads();
+    let mut d = Array2::zeros((32, pol.n_logits()));
+    let p_star = |n: &Mlp<f32>| {
+        let out = n.predict(x.slice(ndarray::s![0..1, ..])).unwrap();
+        pol.log_prob(out.row(0), a_star).unwrap().exp()
+    };
+    let start = p_star(&net);
+    for _ in 0..400 {
+        let base = p_star(&net);
+        let out = net.forward(x.view(), &mut ws).unwrap();
+        let actions: Vec<usize> = (0..32).map(|k| pol.sample(out.row(k), &mut r).unwrap()).collect();
+        let coef: Vec<f32> = actions.iter().map(|&a| if a == a_star { 1.0 } else { 0.0 } - base).collect();
+        loss::actor_loss(&pol, out, &actions, &coef, &mut d).unwrap();
+        net.backward(&mut ws, d.view(), &mut g).unwrap();
+        adam.step(&mut net, &mut g).unwrap();
+    }
+    let end = p_star(&net);
+    eprintln!("bandit: π(a*) {start:.3} → {end:.3}");
+    assert!(start < 0.3 && end > 0.9, "π(a*) {start} → {end}");
+}
+
 // ---------------------------------------------------------------- heads
 
 fn naive_log_softmax(z: &[f64]) -> Vec<f64> {
