@@ -25,6 +25,18 @@ use crate::error::{Error, Result};
 use crate::game::{Game, State};
 use crate::lp::{Backend, LpMethod};
 
+/// A pure strategy as a probability vector (all zeros, hence rejected, when
+/// the action is out of range).
+fn one_hot(width: usize, f: impl Fn(State) -> usize) -> impl Fn(State) -> Vec<f64> {
+    move |s| {
+        let mut p = vec![0.0; width];
+        if let Some(slot) = p.get_mut(f(s)) {
+            *slot = 1.0;
+        }
+        p
+    }
+}
+
 /// Tolerance on a strategy's sum and sign when a policy is checked.
 const PROB_TOL: f64 = 1e-6;
 
@@ -93,20 +105,24 @@ impl PolicyTable {
         PolicyTable::tabulate(game, game.blue_count(), "Blue", f)
     }
 
-    /// A deterministic policy: `f(s)` is the action taken at s.
-    pub fn pure(game: &Game, width: usize, f: impl Fn(State) -> usize) -> Result<PolicyTable> {
-        let side = if width == game.blue_count() {
-            "Blue"
-        } else {
-            "Red"
-        };
-        PolicyTable::tabulate(game, width, side, |s| {
-            let mut p = vec![0.0; width];
-            if let Some(slot) = p.get_mut(f(s)) {
-                *slot = 1.0;
-            }
-            p
-        })
+    /// Red's deterministic policy: `f(s)` is the joint action taken at s.
+    pub fn red_pure(game: &Game, f: impl Fn(State) -> usize) -> Result<PolicyTable> {
+        PolicyTable::tabulate(
+            game,
+            game.num_actions(),
+            "Red",
+            one_hot(game.num_actions(), f),
+        )
+    }
+
+    /// Blue's deterministic policy: `f(s)` is the new head chosen at s.
+    pub fn blue_pure(game: &Game, f: impl Fn(State) -> usize) -> Result<PolicyTable> {
+        PolicyTable::tabulate(
+            game,
+            game.blue_count(),
+            "Blue",
+            one_hot(game.blue_count(), f),
+        )
     }
 
     /// The uniform policy over `width` actions.
@@ -277,7 +293,7 @@ pub fn blue_best_response(game: &Game, red: &PolicyTable) -> Result<(Array2<f64>
         v
     });
     let n = game.blue_count();
-    let policy = PolicyTable::pure(game, n, |s| choice[s.t * n + s.head])?;
+    let policy = PolicyTable::blue_pure(game, |s| choice[s.t * n + s.head])?;
     Ok((values, policy))
 }
 
@@ -297,7 +313,7 @@ pub fn red_best_response(game: &Game, blue: &PolicyTable) -> Result<(Array2<f64>
         v
     });
     let n = game.blue_count();
-    let policy = PolicyTable::pure(game, game.num_actions(), |s| choice[s.t * n + s.head])?;
+    let policy = PolicyTable::red_pure(game, |s| choice[s.t * n + s.head])?;
     Ok((values, policy))
 }
 

@@ -150,7 +150,7 @@ fn other_policies_are_exploitable() {
     assert!(blue_exploitability(&g, &eq, &uniform_blue).unwrap() > 0.0);
     // Always jamming Blue node 0 (every jammer targets B0, a = 0): Blue
     // moves its head elsewhere and Red loses a clear margin.
-    let jam0 = PolicyTable::pure(&g, g.num_actions(), |_| 0).unwrap();
+    let jam0 = PolicyTable::red_pure(&g, |_| 0).unwrap();
     let e = red_exploitability(&g, &eq, &jam0).unwrap();
     assert!(
         e > 1e-3 * scale,
