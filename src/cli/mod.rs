@@ -9,10 +9,10 @@ use clap::{Parser, Subcommand, ValueEnum};
 use crate::lp::LpMethod;
 
 /// Research harness for UAV swarm confrontation jamming: the two-swarm
-/// Markov game of He et al. (Drones 2024), its exact Markov perfect
-/// equilibrium, and the learners that approximate it.
+/// Markov game of He et al. (Drones 2024) and its exact Markov perfect
+/// equilibrium.
 #[derive(Debug, Parser)]
-#[command(name = "uavcj", version, about, long_about = None)]
+#[command(name = "uavcj", version)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
