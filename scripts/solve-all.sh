@@ -14,6 +14,7 @@ for scenario in 2v2-toy 3v3 4v4 5v5; do
   for lp in ds ipm; do
     tmp=$(mktemp "$out/.$scenario-$lp.XXXXXX")
     target/release/uavcj solve --scenario "$scenario" --lp "$lp" --json > "$tmp"
+    chmod 644 "$tmp"   # mktemp makes it private
     mv "$tmp" "$out/$scenario-$lp.json"
     echo "$out/$scenario-$lp.json"
   done

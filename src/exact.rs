@@ -6,7 +6,7 @@
 //! so everything is one backward sweep over t:
 //!
 //! - Equilibrium: V*_T ≡ 0, and for t < T and every head h
-//!   V*_t(h) = val[G],  G_ab = r(t, h, a, b) + γ·V*_{t+1}(b),
+//!   V*_t(h) = `val[G]`,  G_ab = r(t, h, a, b) + γ·V*_{t+1}(b),
 //!   one matrix-game LP per state (T·N LPs in all).
 //! - Evaluation of (π, μ): J_t(h) = Σ_a Σ_b π_t,h(a)·μ_t,h(b)·G^J_ab, where
 //!   G^J uses J_{t+1} in place of V*_{t+1}.

@@ -43,7 +43,7 @@ pub struct SolveArgs {
     pub json: bool,
 }
 
-/// Red's per-jammer target marginals at a strategy x: marg[i][j] = P(a_i = j).
+/// Red's per-jammer target marginals at a strategy x: `marg[i][j]` = P(a_i = j).
 pub fn red_marginals(game: &Game, x: &[f64]) -> Vec<Vec<f64>> {
     let (m, n) = (game.red_count(), game.blue_count());
     let mut marg = vec![vec![0.0; n]; m];
