@@ -6,11 +6,11 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{Criterion, criterion_group, criterion_main};
 use ndarray::Array2;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use uavcj::nn::{loss, Adam, FactorisedPolicy, Mlp, NetConfig, QLayout};
+use uavcj::nn::{Adam, FactorisedPolicy, Mlp, NetConfig, QLayout, loss};
 
 const BATCH: usize = 32;
 const N_BATCHES: usize = 64;
@@ -39,23 +39,40 @@ fn bench_step(c: &mut Criterion, name: &str, obs_dim: usize, head: Head) {
     let batches: Vec<(Array2<f32>, Vec<f32>)> = (0..N_BATCHES)
         .map(|_| {
             let x = Array2::from_shape_fn((BATCH, obs_dim), |_| rng.random::<f32>());
-            let t = (0..BATCH).map(|_| 10.0 * rng.random::<f32>() - 5.0).collect();
+            let t = (0..BATCH)
+                .map(|_| 10.0 * rng.random::<f32>() - 5.0)
+                .collect();
             (x, t)
         })
         .collect();
-    let rho: Vec<f32> = (0..BATCH).map(|_| 2.0 * rng.random::<f32>() - 1.0).collect();
+    let rho: Vec<f32> = (0..BATCH)
+        .map(|_| 2.0 * rng.random::<f32>() - 1.0)
+        .collect();
     let (index, actions): (Vec<usize>, Vec<usize>) = match &head {
         Head::Q(q) => {
             let idx = (0..BATCH)
-                .map(|_| q.index(rng.random_range(0..q.red_actions()), rng.random_range(0..q.blue_actions())))
+                .map(|_| {
+                    q.index(
+                        rng.random_range(0..q.red_actions()),
+                        rng.random_range(0..q.blue_actions()),
+                    )
+                })
                 .collect();
             (idx, vec![])
         }
-        Head::Actor(p) => (vec![], (0..BATCH).map(|_| rng.random_range(0..p.n_joint())).collect()),
+        Head::Actor(p) => (
+            vec![],
+            (0..BATCH)
+                .map(|_| rng.random_range(0..p.n_joint()))
+                .collect(),
+        ),
         Head::Critic => (vec![], vec![]),
     };
     let mut group = c.benchmark_group("train_step_b32");
-    group.sample_size(20).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    group
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
     let mut next = 0;
     group.bench_function(name, |b| {
         b.iter(|| {
@@ -68,7 +85,8 @@ fn bench_step(c: &mut Criterion, name: &str, obs_dim: usize, head: Head) {
                 Head::Critic => loss::critic_loss(out, target, &rho, &mut d_out),
             }
             .expect("shapes");
-            net.backward(&mut ws, d_out.view(), &mut grads).expect("shapes");
+            net.backward(&mut ws, d_out.view(), &mut grads)
+                .expect("shapes");
             adam.step(&mut net, &mut grads).expect("finite gradients");
             black_box(l)
         })
@@ -82,7 +100,12 @@ fn train_steps(c: &mut Criterion) {
         let obs_dim = 2 * (m + n) + n * n + m * m + 1;
         let joint = n.pow(m as u32);
         let size = format!("{m}v{n}");
-        bench_step(c, &format!("q_net_{size}_{}out", joint * n), obs_dim, Head::Q(QLayout::new(joint, n).expect("layout")));
+        bench_step(
+            c,
+            &format!("q_net_{size}_{}out", joint * n),
+            obs_dim,
+            Head::Q(QLayout::new(joint, n).expect("layout")),
+        );
         bench_step(
             c,
             &format!("actor_{size}_{}out", m * n),

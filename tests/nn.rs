@@ -10,8 +10,10 @@
 use ndarray::{Array1, Array2};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use uavcj::nn::{self, clip_global_norm, loss, Activation, Adam, FactorisedPolicy, Mlp, Params, QLayout};
 use uavcj::Error;
+use uavcj::nn::{
+    self, Activation, Adam, FactorisedPolicy, Mlp, Params, QLayout, clip_global_norm, loss,
+};
 
 fn rng(seed: u64) -> Xoshiro256PlusPlus {
     Xoshiro256PlusPlus::seed_from_u64(seed)
@@ -29,14 +31,20 @@ fn assert_grad_close(what: &str, analytic: &[f64], numeric: &[f64]) {
     for (i, (&a, &n)) in analytic.iter().zip(numeric).enumerate() {
         let err = (a - n).abs();
         let scale = a.abs().max(n.abs());
-        assert!(err <= 1e-5 * scale + 1e-9, "{what}[{i}]: analytic {a:e}, numeric {n:e}");
+        assert!(
+            err <= 1e-5 * scale + 1e-9,
+            "{what}[{i}]: analytic {a:e}, numeric {n:e}"
+        );
         if scale > 1e-6 {
             worst = worst.max(err / scale);
         }
     }
     // A check of all-zero gradients would pass vacuously.
     let max = analytic.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    assert!(max > 1e-3, "{what}: gradient is ~0 (max {max:e}); the check would be vacuous");
+    assert!(
+        max > 1e-3,
+        "{what}: gradient is ~0 (max {max:e}); the check would be vacuous"
+    );
     eprintln!("{what}: worst relative error {worst:.2e}");
 }
 
@@ -132,10 +140,16 @@ fn mlp_parameter_gradients_match_finite_differences() {
             let c = uniform(&mut r, (5, 3), 1.0);
             let (y_ref, pre) = naive_forward(&net, &x);
             let y = net.predict(x.view()).unwrap();
-            assert!((&y - &y_ref).iter().all(|d| d.abs() < 1e-12), "forward differs from naive loops");
+            assert!(
+                (&y - &y_ref).iter().all(|d| d.abs() < 1e-12),
+                "forward differs from naive loops"
+            );
             if act == Activation::Relu {
                 let closest = pre.iter().fold(f64::INFINITY, |m, v| m.min(v.abs()));
-                assert!(closest > 1e-3, "seed puts a ReLU input at {closest:e}, too near the kink");
+                assert!(
+                    closest > 1e-3,
+                    "seed puts a ReLU input at {closest:e}, too near the kink"
+                );
             }
             // ℒ = Σ C ⊙ Y, so ∂ℒ/∂Y = C.
             let f = |n: &Mlp<f64>| (&n.predict(x.view()).unwrap() * &c).sum();
@@ -163,11 +177,16 @@ fn f32_gradients_agree_with_f64() {
     let mut ws = net32.workspace(32);
     let mut g32 = net32.zero_grads();
     net32.forward(x.mapv(|v| v as f32).view(), &mut ws).unwrap();
-    net32.backward(&mut ws, c.mapv(|v| v as f32).view(), &mut g32).unwrap();
+    net32
+        .backward(&mut ws, c.mapv(|v| v as f32).view(), &mut g32)
+        .unwrap();
     for l in 0..3 {
         let scale = g64.w[l].iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for (a, b) in g64.w[l].iter().zip(g32.w[l].iter()) {
-            assert!((a - *b as f64).abs() <= 1e-3 * scale, "layer {l}: {a} vs {b}");
+            assert!(
+                (a - *b as f64).abs() <= 1e-3 * scale,
+                "layer {l}: {a} vs {b}"
+            );
         }
     }
 }
@@ -192,7 +211,11 @@ fn squared_error_gradients_match_finite_differences() {
             let mut s = Array2::zeros((6, 5));
             loss::squared_error_selected(o.view(), &index, &target, w, &mut s).unwrap()
         };
-        assert_grad_close("squared error", &d.iter().copied().collect::<Vec<_>>(), &fd_array(&out, &f));
+        assert_grad_close(
+            "squared error",
+            &d.iter().copied().collect::<Vec<_>>(),
+            &fd_array(&out, &f),
+        );
     }
 }
 
@@ -204,14 +227,21 @@ fn critic_loss_is_rho_delta_squared_over_two_with_its_gradient() {
     let rho: Vec<f64> = (0..7).map(|k| 0.2 + 0.3 * k as f64).collect();
     let mut d = Array2::zeros((7, 1));
     let l = loss::critic_loss(v.view(), &target, &rho, &mut d).unwrap();
-    let closed: f64 = (0..7).map(|k| rho[k] * (target[k] - v[[k, 0]]).powi(2) / 2.0).sum::<f64>() / 7.0;
+    let closed: f64 = (0..7)
+        .map(|k| rho[k] * (target[k] - v[[k, 0]]).powi(2) / 2.0)
+        .sum::<f64>()
+        / 7.0;
     assert!((l - closed).abs() < 1e-14);
     // ∂ℒ/∂V = −ρδ/B, checked numerically.
     let f = |o: &Array2<f64>| {
         let mut s = Array2::zeros((7, 1));
         loss::critic_loss(o.view(), &target, &rho, &mut s).unwrap()
     };
-    assert_grad_close("critic", &d.iter().copied().collect::<Vec<_>>(), &fd_array(&v, &f));
+    assert_grad_close(
+        "critic",
+        &d.iter().copied().collect::<Vec<_>>(),
+        &fd_array(&v, &f),
+    );
 }
 
 #[test]
@@ -227,7 +257,11 @@ fn actor_loss_and_entropy_gradients_match_finite_differences() {
         let mut s = Array2::zeros((5, 12));
         loss::actor_loss(&pol, o.view(), &actions, &coef, &mut s).unwrap()
     };
-    assert_grad_close("actor", &d.iter().copied().collect::<Vec<_>>(), &fd_array(&z, &f));
+    assert_grad_close(
+        "actor",
+        &d.iter().copied().collect::<Vec<_>>(),
+        &fd_array(&z, &f),
+    );
 
     // Entropy bonus: ℒ' = actor − β·mean H.
     let beta = 0.7;
@@ -238,7 +272,11 @@ fn actor_loss_and_entropy_gradients_match_finite_differences() {
         let mean_h: f64 = (0..5).map(|k| pol.entropy(o.row(k)).unwrap()).sum::<f64>() / 5.0;
         a - beta * mean_h
     };
-    assert_grad_close("actor + entropy", &d.iter().copied().collect::<Vec<_>>(), &fd_array(&z, &f2));
+    assert_grad_close(
+        "actor + entropy",
+        &d.iter().copied().collect::<Vec<_>>(),
+        &fd_array(&z, &f2),
+    );
     let mean_h: f64 = (0..5).map(|k| pol.entropy(z.row(k)).unwrap()).sum::<f64>() / 5.0;
     assert!((h - mean_h).abs() < 1e-14);
 }
@@ -277,7 +315,11 @@ fn heads_backpropagate_through_the_network() {
     let out = actor.predict(x.view()).unwrap();
     let mut d = Array2::zeros(out.raw_dim());
     loss::actor_loss(&pol, out.view(), &actions, &coef, &mut d).unwrap();
-    assert_grad_close("actor net", &backward_of(&actor, &x, &d), &fd_params(&actor, &f));
+    assert_grad_close(
+        "actor net",
+        &backward_of(&actor, &x, &d),
+        &fd_params(&actor, &f),
+    );
 
     // Q-network: squared error on the taken (a, b) entries, index a·N + b.
     let q = QLayout::new(9, 3).unwrap();
@@ -308,7 +350,11 @@ fn heads_backpropagate_through_the_network() {
     let out = critic.predict(x.view()).unwrap();
     let mut d = Array2::zeros(out.raw_dim());
     loss::critic_loss(out.view(), &tg, &rho, &mut d).unwrap();
-    assert_grad_close("critic net", &backward_of(&critic, &x, &d), &fd_params(&critic, &f));
+    assert_grad_close(
+        "critic net",
+        &backward_of(&critic, &x, &d),
+        &fd_params(&critic, &f),
+    );
 }
 
 // ---------------------------------------------------------------- Adam
@@ -348,8 +394,16 @@ fn adam_three_steps_match_hand_arithmetic() {
         g.w[0][[0, 0]] = g_w;
         g.b[0][0] = -0.3;
         adam.step(&mut net, &mut g).unwrap();
-        assert!((net.params().w[0][[0, 0]] - expect_w[t]).abs() < 1e-14, "w at step {}", t + 1);
-        assert!((net.params().b[0][0] - expect_b[t]).abs() < 1e-14, "b at step {}", t + 1);
+        assert!(
+            (net.params().w[0][[0, 0]] - expect_w[t]).abs() < 1e-14,
+            "w at step {}",
+            t + 1
+        );
+        assert!(
+            (net.params().b[0][0] - expect_b[t]).abs() < 1e-14,
+            "b at step {}",
+            t + 1
+        );
         assert!((adam.first_moment().w[0][[0, 0]] - expect_m[t]).abs() < 1e-15);
         assert!((adam.second_moment().w[0][[0, 0]] - expect_v[t]).abs() < 1e-15);
         assert_eq!(adam.steps(), t as u64 + 1);
@@ -367,7 +421,11 @@ fn clipping_scales_the_global_norm_to_the_limit() {
     assert!((before - n.sqrt()).abs() < 1e-12);
     assert!((g.norm() - 2.0).abs() < 1e-12);
     // Direction kept: every entry 2/√26.
-    assert!(g.to_vec().iter().all(|&v| (v - 2.0 / n.sqrt()).abs() < 1e-14));
+    assert!(
+        g.to_vec()
+            .iter()
+            .all(|&v| (v - 2.0 / n.sqrt()).abs() < 1e-14)
+    );
     // Below the limit: untouched.
     let snapshot = g.clone();
     assert!((clip_global_norm(&mut g, 10.0) - 2.0).abs() < 1e-12);
@@ -392,7 +450,10 @@ fn adam_applies_clipping_and_refuses_non_finite_gradients() {
     let state = adam.clone();
     let mut bad = net.zero_grads();
     bad.b[0][0] = f64::NAN;
-    assert!(matches!(adam.step(&mut net, &mut bad), Err(Error::Model { .. })));
+    assert!(matches!(
+        adam.step(&mut net, &mut bad),
+        Err(Error::Model { .. })
+    ));
     assert_eq!(net, before);
     assert_eq!(adam, state);
 }
@@ -412,7 +473,12 @@ fn adam_flushes_subnormal_moments_to_zero() {
     }
     assert!(0.1f64 * 0.9f64.powi(900) < f32::MIN_POSITIVE as f64);
     assert!(adam.first_moment().to_vec().iter().all(|&m| m == 0.0));
-    assert!(adam.second_moment().to_vec().iter().all(|&v| v > 0.0 && v.is_normal()));
+    assert!(
+        adam.second_moment()
+            .to_vec()
+            .iter()
+            .all(|&v| v > 0.0 && v.is_normal())
+    );
 }
 
 // ---------------------------------------------------------------- learning
@@ -423,7 +489,9 @@ fn mlp_fits_sine_on_a_grid() {
     // Adam lr 0.01, 3000 steps from seed 7: mean ½e² must fall below 1e-4
     // (the initial loss is ~0.77).
     let n = 64;
-    let x = Array2::from_shape_fn((n, 1), |(k, _)| -std::f32::consts::PI + 2.0 * std::f32::consts::PI * k as f32 / (n - 1) as f32);
+    let x = Array2::from_shape_fn((n, 1), |(k, _)| {
+        -std::f32::consts::PI + 2.0 * std::f32::consts::PI * k as f32 / (n - 1) as f32
+    });
     let y: Vec<f32> = x.iter().map(|v| v.sin()).collect();
     let idx = vec![0usize; n];
     let mut net = Mlp::<f32>::new(1, &[32, 32], 1, Activation::Tanh, &mut rng(7)).unwrap();
@@ -465,7 +533,11 @@ fn mlp_learns_xor() {
     }
     let out = net.predict(x.view()).unwrap();
     for k in 0..4 {
-        assert!((out[[k, 0]] - y[k]).abs() < 0.05, "xor {k}: {}", out[[k, 0]]);
+        assert!(
+            (out[[k, 0]] - y[k]).abs() < 0.05,
+            "xor {k}: {}",
+            out[[k, 0]]
+        );
     }
 }
 
@@ -493,8 +565,13 @@ fn actor_loss_ascent_learns_a_bandit() {
     for _ in 0..400 {
         let base = p_star(&net);
         let out = net.forward(x.view(), &mut ws).unwrap();
-        let actions: Vec<usize> = (0..32).map(|k| pol.sample(out.row(k), &mut r).unwrap()).collect();
-        let coef: Vec<f32> = actions.iter().map(|&a| if a == a_star { 1.0 } else { 0.0 } - base).collect();
+        let actions: Vec<usize> = (0..32)
+            .map(|k| pol.sample(out.row(k), &mut r).unwrap())
+            .collect();
+        let coef: Vec<f32> = actions
+            .iter()
+            .map(|&a| if a == a_star { 1.0 } else { 0.0 } - base)
+            .collect();
         loss::actor_loss(&pol, out, &actions, &coef, &mut d).unwrap();
         net.backward(&mut ws, d.view(), &mut g).unwrap();
         adam.step(&mut net, &mut g).unwrap();
@@ -521,7 +598,9 @@ fn policy_marginals_sum_to_one_and_log_prob_factorises() {
         let s: f64 = p.slice(ndarray::s![i * 4..i * 4 + 4]).sum();
         assert!((s - 1.0).abs() < 1e-14, "jammer {i}: {s}");
     }
-    let per: Vec<Vec<f64>> = (0..3).map(|i| naive_log_softmax(&z.as_slice().unwrap()[i * 4..i * 4 + 4])).collect();
+    let per: Vec<Vec<f64>> = (0..3)
+        .map(|i| naive_log_softmax(&z.as_slice().unwrap()[i * 4..i * 4 + 4]))
+        .collect();
     let joint = pol.joint_probs(z.row(0)).unwrap();
     assert_eq!(joint.len(), 64);
     assert!((joint.sum() - 1.0).abs() < 1e-13);
@@ -556,8 +635,13 @@ fn joint_index_encoding_has_jammer_zero_least_significant() {
     assert!(FactorisedPolicy::new(0, 3).is_err());
     assert!(FactorisedPolicy::new(64, 5).is_err()); // 5^64 overflows
     // Greedy takes each jammer's argmax.
-    let z = ndarray::arr1(&[0.0, 2.0, 1.0, 0.0, 0.0, 5.0, 0.0, 0.0, 3.0, -1.0, 0.0, 9.0, 0.0, 0.0, 0.0]);
-    assert_eq!(pol.greedy(z.view()).unwrap(), pol.encode(&[1, 0, 1]).unwrap());
+    let z = ndarray::arr1(&[
+        0.0, 2.0, 1.0, 0.0, 0.0, 5.0, 0.0, 0.0, 3.0, -1.0, 0.0, 9.0, 0.0, 0.0, 0.0,
+    ]);
+    assert_eq!(
+        pol.greedy(z.view()).unwrap(),
+        pol.encode(&[1, 0, 1]).unwrap()
+    );
 }
 
 #[test]
@@ -577,7 +661,9 @@ fn policy_is_stable_for_huge_logits() {
         assert!(g.iter().all(|v| v.is_finite()));
     }
     // ln π(target 1 | jammer 0) = −1e4 − lse, lse = 1e4 + ln(1 + 2e^{−1e4}) = 1e4.
-    let lp = pol.log_prob(z64.view(), pol.encode(&[1, 2]).unwrap()).unwrap();
+    let lp = pol
+        .log_prob(z64.view(), pol.encode(&[1, 2]).unwrap())
+        .unwrap();
     assert_eq!(lp, -2e4);
     let mut p = Array1::zeros(6);
     pol.marginals(z32.view(), p.view_mut()).unwrap();
@@ -586,9 +672,21 @@ fn policy_is_stable_for_huge_logits() {
     let mut g = Array1::zeros(6);
     pol.entropy_grad(z32.view(), g.view_mut()).unwrap();
     assert!(g.iter().all(|v| v.is_finite()));
-    assert!(pol.joint_probs(z32.view()).unwrap().iter().all(|v| v.is_finite()));
+    assert!(
+        pol.joint_probs(z32.view())
+            .unwrap()
+            .iter()
+            .all(|v| v.is_finite())
+    );
     let mut d = Array2::zeros((1, 6));
-    let l = loss::actor_loss(&pol, z32.view().insert_axis(ndarray::Axis(0)), &[4], &[1.0], &mut d).unwrap();
+    let l = loss::actor_loss(
+        &pol,
+        z32.view().insert_axis(ndarray::Axis(0)),
+        &[4],
+        &[1.0],
+        &mut d,
+    )
+    .unwrap();
     assert!(l.is_finite() && d.iter().all(|v| v.is_finite()));
 }
 
@@ -611,7 +709,9 @@ fn sampling_follows_the_joint_distribution_and_is_seeded() {
     }
     let draw = |seed| {
         let mut r = rng(seed);
-        (0..50).map(|_| pol.sample(z.view(), &mut r).unwrap()).collect::<Vec<_>>()
+        (0..50)
+            .map(|_| pol.sample(z.view(), &mut r).unwrap())
+            .collect::<Vec<_>>()
     };
     assert_eq!(draw(4), draw(4));
     assert_ne!(draw(4), draw(5));
@@ -627,7 +727,11 @@ fn sampling_follows_the_joint_distribution_and_is_seeded() {
         counts[pol.sample_behaviour(z.view(), 1.0, &mut r).unwrap().0] += 1;
     }
     let sigma = ((1.0 / 9.0) * (8.0 / 9.0) / n as f64).sqrt();
-    assert!(counts.iter().all(|&c| (c as f64 / n as f64 - 1.0 / 9.0).abs() < 5.0 * sigma));
+    assert!(
+        counts
+            .iter()
+            .all(|&c| (c as f64 / n as f64 - 1.0 / 9.0).abs() < 5.0 * sigma)
+    );
 }
 
 #[test]
@@ -655,14 +759,26 @@ fn q_layout_is_a_times_n_plus_b() {
 #[test]
 fn same_seed_same_weights_bit_for_bit() {
     let make = |seed| Mlp::<f32>::new(31, &[64, 64], 81, Activation::Relu, &mut rng(seed)).unwrap();
-    let bits = |n: &Mlp<f32>| n.params().to_vec().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    let bits = |n: &Mlp<f32>| {
+        n.params()
+            .to_vec()
+            .iter()
+            .map(|v| v.to_bits())
+            .collect::<Vec<_>>()
+    };
     assert_eq!(bits(&make(42)), bits(&make(42)));
     assert_ne!(bits(&make(42)), bits(&make(43)));
     // f32 weights are the f64 draws rounded.
     let n64 = Mlp::<f64>::new(31, &[64, 64], 81, Activation::Relu, &mut rng(42)).unwrap();
     assert_eq!(bits(&n64.cast::<f32>()), bits(&make(42)));
     // Biases start at zero.
-    assert!(make(1).params().b.iter().all(|b| b.iter().all(|&v| v == 0.0)));
+    assert!(
+        make(1)
+            .params()
+            .b
+            .iter()
+            .all(|b| b.iter().all(|&v| v == 0.0))
+    );
 }
 
 #[test]
@@ -671,13 +787,21 @@ fn init_uses_he_for_relu_and_xavier_otherwise() {
     for act in [Activation::Relu, Activation::Tanh] {
         let net = Mlp::<f64>::new(200, &[300], 100, act, &mut rng(13)).unwrap();
         let limits = [
-            if act == Activation::Relu { (6.0f64 / 200.0).sqrt() } else { (6.0f64 / 500.0).sqrt() },
+            if act == Activation::Relu {
+                (6.0f64 / 200.0).sqrt()
+            } else {
+                (6.0f64 / 500.0).sqrt()
+            },
             (6.0f64 / 400.0).sqrt(),
         ];
         for (w, lim) in net.params().w.iter().zip(limits) {
             assert!(w.iter().all(|v| v.abs() <= lim));
             let var = w.iter().map(|v| v * v).sum::<f64>() / w.len() as f64;
-            assert!((var / (lim * lim / 3.0) - 1.0).abs() < 0.02, "{} var {var}", act.name());
+            assert!(
+                (var / (lim * lim / 3.0) - 1.0).abs() < 0.02,
+                "{} var {var}",
+                act.name()
+            );
         }
     }
 }
@@ -701,9 +825,20 @@ fn soft_update_endpoints_and_midpoint() {
 
     let mut tq = target0.clone();
     tq.soft_update_from(&online, 0.25).unwrap();
-    let expect: Vec<f64> =
-        online.params().to_vec().iter().zip(target0.params().to_vec()).map(|(o, t)| 0.25 * o + 0.75 * t).collect();
-    assert!(tq.params().to_vec().iter().zip(&expect).all(|(a, b)| (a - b).abs() < 1e-15));
+    let expect: Vec<f64> = online
+        .params()
+        .to_vec()
+        .iter()
+        .zip(target0.params().to_vec())
+        .map(|(o, t)| 0.25 * o + 0.75 * t)
+        .collect();
+    assert!(
+        tq.params()
+            .to_vec()
+            .iter()
+            .zip(&expect)
+            .all(|(a, b)| (a - b).abs() < 1e-15)
+    );
 
     assert!(tq.soft_update_from(&online, 1.5).is_err());
     let other = Mlp::<f64>::new(4, &[6, 5], 3, Activation::Relu, &mut rng(1)).unwrap();
@@ -717,16 +852,45 @@ fn shape_errors_are_model_errors() {
     let net = Mlp::<f32>::new(3, &[4], 2, Activation::Relu, &mut rng(1)).unwrap();
     let mut ws = net.workspace(2);
     let mut g = net.zero_grads();
-    assert!(matches!(net.backward(&mut ws, Array2::zeros((2, 2)).view(), &mut g), Err(Error::Model { .. })));
-    assert!(matches!(net.forward(Array2::zeros((2, 4)).view(), &mut ws), Err(Error::Model { .. })));
+    assert!(matches!(
+        net.backward(&mut ws, Array2::zeros((2, 2)).view(), &mut g),
+        Err(Error::Model { .. })
+    ));
+    assert!(matches!(
+        net.forward(Array2::zeros((2, 4)).view(), &mut ws),
+        Err(Error::Model { .. })
+    ));
     net.forward(Array2::zeros((2, 3)).view(), &mut ws).unwrap();
-    assert!(matches!(net.backward(&mut ws, Array2::zeros((2, 3)).view(), &mut g), Err(Error::Model { .. })));
+    assert!(matches!(
+        net.backward(&mut ws, Array2::zeros((2, 3)).view(), &mut g),
+        Err(Error::Model { .. })
+    ));
     let mut wrong = Params::<f32>::zeros(&[3, 5, 2]);
-    assert!(net.backward(&mut ws, Array2::zeros((2, 2)).view(), &mut wrong).is_err());
+    assert!(
+        net.backward(&mut ws, Array2::zeros((2, 2)).view(), &mut wrong)
+            .is_err()
+    );
     assert!(Mlp::<f32>::new(3, &[0], 2, Activation::Relu, &mut rng(1)).is_err());
     let mut d = Array2::zeros((2, 2));
-    assert!(loss::squared_error_selected(Array2::<f32>::zeros((2, 2)).view(), &[0, 2], &[0.0, 0.0], None, &mut d).is_err());
-    assert!(loss::critic_loss(Array2::<f32>::zeros((2, 2)).view(), &[0.0; 2], &[1.0; 2], &mut d).is_err());
+    assert!(
+        loss::squared_error_selected(
+            Array2::<f32>::zeros((2, 2)).view(),
+            &[0, 2],
+            &[0.0, 0.0],
+            None,
+            &mut d
+        )
+        .is_err()
+    );
+    assert!(
+        loss::critic_loss(
+            Array2::<f32>::zeros((2, 2)).view(),
+            &[0.0; 2],
+            &[1.0; 2],
+            &mut d
+        )
+        .is_err()
+    );
 }
 
 #[test]
@@ -757,7 +921,8 @@ fn trained_pair<T: nn::Scalar>(seed: u64) -> (Mlp<T>, Adam<T>, Array2<T>) {
     let target: Vec<T> = (0..8).map(|k| T::cast_from(k as f64 * 0.1)).collect();
     for _ in 0..5 {
         let out = net.forward(x.view(), &mut ws).unwrap();
-        loss::squared_error_selected(out, &[0, 1, 2, 3, 0, 1, 2, 3], &target, None, &mut d).unwrap();
+        loss::squared_error_selected(out, &[0, 1, 2, 3, 0, 1, 2, 3], &target, None, &mut d)
+            .unwrap();
         net.backward(&mut ws, d.view(), &mut g).unwrap();
         adam.step(&mut net, &mut g).unwrap();
     }
@@ -777,7 +942,11 @@ fn roundtrip<T: nn::Scalar + Bits>() {
     assert_eq!(adam2, adam);
     let a = net.predict(x.view()).unwrap();
     let b = net2.predict(x.view()).unwrap();
-    assert!(a.iter().zip(b.iter()).all(|(p, q)| (*p).to_f64_bits() == (*q).to_f64_bits()));
+    assert!(
+        a.iter()
+            .zip(b.iter())
+            .all(|(p, q)| (*p).to_f64_bits() == (*q).to_f64_bits())
+    );
     // Training continues identically after a reload.
     let (mut n1, mut a1, mut n2, mut a2) = (net.clone(), adam.clone(), net2, adam2);
     let mut g = n1.zero_grads();
@@ -821,9 +990,15 @@ fn loading_a_mismatched_or_broken_file_is_an_error_not_a_panic() {
     nn::save(&path, &net, Some(&adam)).unwrap();
 
     let other = Mlp::<f32>::new(7, &[16, 8], 4, Activation::Relu, &mut rng(0)).unwrap();
-    assert!(matches!(nn::load_matching::<f32>(&path, &other), Err(Error::Model { .. })));
+    assert!(matches!(
+        nn::load_matching::<f32>(&path, &other),
+        Err(Error::Model { .. })
+    ));
     let tanh = Mlp::<f32>::new(7, &[16, 16], 4, Activation::Tanh, &mut rng(0)).unwrap();
-    assert!(matches!(nn::load_matching::<f32>(&path, &tanh), Err(Error::Model { .. })));
+    assert!(matches!(
+        nn::load_matching::<f32>(&path, &tanh),
+        Err(Error::Model { .. })
+    ));
     assert!(matches!(nn::load::<f64>(&path), Err(Error::Model { .. })));
 
     let text = std::fs::read_to_string(&path).unwrap();

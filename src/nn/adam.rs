@@ -19,7 +19,7 @@
 use ndarray::Zip;
 use serde::{Deserialize, Serialize};
 
-use super::{model_err, Mlp, NetConfig, Params, Scalar};
+use super::{Mlp, NetConfig, Params, Scalar, model_err};
 use crate::Result;
 
 /// Adam's first-moment decay.
@@ -61,8 +61,19 @@ pub struct Adam<T> {
 impl<T: Scalar> Adam<T> {
     /// Fresh state (t = 0, zero moments) for `net`.
     pub fn new(net: &Mlp<T>, lr: f64, clip_norm: Option<f64>) -> Self {
-        let hyper = AdamHyper { lr, beta1: BETA1, beta2: BETA2, eps: EPSILON, clip_norm };
-        Adam { hyper, t: 0, m: net.zero_grads(), v: net.zero_grads() }
+        let hyper = AdamHyper {
+            lr,
+            beta1: BETA1,
+            beta2: BETA2,
+            eps: EPSILON,
+            clip_norm,
+        };
+        Adam {
+            hyper,
+            t: 0,
+            m: net.zero_grads(),
+            v: net.zero_grads(),
+        }
     }
 
     /// Learning rate and clipping from `cfg`.
@@ -97,7 +108,10 @@ impl<T: Scalar> Adam<T> {
         net.params().check_same(&self.m, "Adam parameters")?;
         let norm = grads.norm();
         if !norm.is_finite() {
-            return Err(model_err("Adam", format!("gradient norm is {norm}; update skipped")));
+            return Err(model_err(
+                "Adam",
+                format!("gradient norm is {norm}; update skipped"),
+            ));
         }
         if let Some(c) = self.hyper.clip_norm
             && norm > c
@@ -134,7 +148,12 @@ impl<T: Scalar> Adam<T> {
             g: &ndarray::Array<T, D>,
             f: impl Fn(&mut T, &mut T, &mut T, &T),
         ) {
-            match (p.as_slice_mut(), m.as_slice_mut(), v.as_slice_mut(), g.as_slice()) {
+            match (
+                p.as_slice_mut(),
+                m.as_slice_mut(),
+                v.as_slice_mut(),
+                g.as_slice(),
+            ) {
                 (Some(p), Some(m), Some(v), Some(g)) => {
                     for (((p, m), v), g) in p.iter_mut().zip(m).zip(v).zip(g) {
                         f(p, m, v, g);
@@ -145,8 +164,20 @@ impl<T: Scalar> Adam<T> {
         }
         let params = net.params_mut();
         for l in 0..params.w.len() {
-            apply(&mut params.w[l], &mut self.m.w[l], &mut self.v.w[l], &grads.w[l], update);
-            apply(&mut params.b[l], &mut self.m.b[l], &mut self.v.b[l], &grads.b[l], update);
+            apply(
+                &mut params.w[l],
+                &mut self.m.w[l],
+                &mut self.v.w[l],
+                &grads.w[l],
+                update,
+            );
+            apply(
+                &mut params.b[l],
+                &mut self.m.b[l],
+                &mut self.v.b[l],
+                &grads.b[l],
+                update,
+            );
         }
         Ok(norm)
     }

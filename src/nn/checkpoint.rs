@@ -20,7 +20,7 @@ use ndarray::{Array1, Array2};
 use serde::{Deserialize, Serialize};
 
 use super::adam::AdamHyper;
-use super::{model_err, Activation, Adam, Mlp, Params, Scalar};
+use super::{Activation, Adam, Mlp, Params, Scalar, model_err};
 use crate::{Error, Result};
 
 const FORMAT: &str = "uavcj-nn-checkpoint/1";
@@ -64,7 +64,10 @@ fn num_str<T: std::fmt::LowerExp>(x: T) -> String {
 fn arrays_out<T: Scalar>(p: &Params<T>) -> Vec<ArrayRec> {
     let rec = |shape: &[usize], it: &mut dyn Iterator<Item = &T>| {
         let data = it.map(|&v| num_str(v)).collect::<Vec<_>>().join(" ");
-        ArrayRec { shape: shape.to_vec(), data }
+        ArrayRec {
+            shape: shape.to_vec(),
+            data,
+        }
     };
     let mut out = Vec::with_capacity(2 * p.n_layers());
     for (w, b) in p.w.iter().zip(&p.b) {
@@ -107,7 +110,10 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         let p: PathBuf = p.to_path_buf();
         move |source| Error::Io { path: p, source }
     };
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_else(|| "model".into());
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_else(|| "model".into());
     name.push(format!(".tmp{}", std::process::id()));
     let tmp = path.with_file_name(name);
     let result = (|| {
@@ -124,31 +130,50 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// Reads a network and its optimiser state (if saved) from `path`.
 pub fn load<T: Scalar>(path: &Path) -> Result<(Mlp<T>, Option<Adam<T>>)> {
-    let text = fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let text = fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let w = what(path);
     let err = |m: String| model_err(w.clone(), m);
-    let rec: FileRec = serde_json::from_str(&text).map_err(|e| err(format!("not a checkpoint: {e}")))?;
+    let rec: FileRec =
+        serde_json::from_str(&text).map_err(|e| err(format!("not a checkpoint: {e}")))?;
     if rec.format != FORMAT {
         return Err(err(format!("format `{}`, expected `{FORMAT}`", rec.format)));
     }
     if rec.float != T::NAME {
-        return Err(err(format!("saved as {}, loading as {}", rec.float, T::NAME)));
+        return Err(err(format!(
+            "saved as {}, loading as {}",
+            rec.float,
+            T::NAME
+        )));
     }
     if rec.sizes.len() < 2 {
-        return Err(err(format!("layer sizes {:?}: need input and output", rec.sizes)));
+        return Err(err(format!(
+            "layer sizes {:?}: need input and output",
+            rec.sizes
+        )));
     }
-    let params = arrays_in::<T>(&rec.params, &rec.sizes).map_err(|m| err(format!("weights: {m}")))?;
+    let params =
+        arrays_in::<T>(&rec.params, &rec.sizes).map_err(|m| err(format!("weights: {m}")))?;
     let net = Mlp::from_params(rec.activation, params).map_err(|e| err(e.to_string()))?;
     let adam = match rec.adam {
         None => None,
         Some(a) => {
-            let f = |s: &str, key: &str| s.parse::<f64>().map_err(|e| err(format!("adam {key} `{s}`: {e}")));
+            let f = |s: &str, key: &str| {
+                s.parse::<f64>()
+                    .map_err(|e| err(format!("adam {key} `{s}`: {e}")))
+            };
             let hyper = AdamHyper {
                 lr: f(&a.lr, "lr")?,
                 beta1: f(&a.beta1, "beta1")?,
                 beta2: f(&a.beta2, "beta2")?,
                 eps: f(&a.eps, "eps")?,
-                clip_norm: a.clip_norm.as_deref().map(|c| f(c, "clip_norm")).transpose()?,
+                clip_norm: a
+                    .clip_norm
+                    .as_deref()
+                    .map(|c| f(c, "clip_norm"))
+                    .transpose()?,
             };
             let m = arrays_in::<T>(&a.m, &rec.sizes).map_err(|m| err(format!("adam m: {m}")))?;
             let v = arrays_in::<T>(&a.v, &rec.sizes).map_err(|m| err(format!("adam v: {m}")))?;
@@ -160,7 +185,10 @@ pub fn load<T: Scalar>(path: &Path) -> Result<(Mlp<T>, Option<Adam<T>>)> {
 
 /// Like [`load`], but the saved network must have `template`'s layer sizes
 /// and activation (e.g. the network a learner was configured to build).
-pub fn load_matching<T: Scalar>(path: &Path, template: &Mlp<T>) -> Result<(Mlp<T>, Option<Adam<T>>)> {
+pub fn load_matching<T: Scalar>(
+    path: &Path,
+    template: &Mlp<T>,
+) -> Result<(Mlp<T>, Option<Adam<T>>)> {
     let (net, adam) = load::<T>(path)?;
     if net.sizes() != template.sizes() || net.activation() != template.activation() {
         return Err(model_err(
@@ -177,14 +205,25 @@ pub fn load_matching<T: Scalar>(path: &Path, template: &Mlp<T>) -> Result<(Mlp<T
     Ok((net, adam))
 }
 
-fn arrays_in<T: Scalar>(recs: &[ArrayRec], sizes: &[usize]) -> std::result::Result<Params<T>, String> {
+fn arrays_in<T: Scalar>(
+    recs: &[ArrayRec],
+    sizes: &[usize],
+) -> std::result::Result<Params<T>, String> {
     let n_layers = sizes.len() - 1;
     if recs.len() != 2 * n_layers {
-        return Err(format!("{} arrays for {} layers (expected {})", recs.len(), n_layers, 2 * n_layers));
+        return Err(format!(
+            "{} arrays for {} layers (expected {})",
+            recs.len(),
+            n_layers,
+            2 * n_layers
+        ));
     }
     let values = |r: &ArrayRec, expect: &[usize]| -> std::result::Result<Vec<T>, String> {
         if r.shape != expect {
-            return Err(format!("array of shape {:?}, expected {:?}", r.shape, expect));
+            return Err(format!(
+                "array of shape {:?}, expected {:?}",
+                r.shape, expect
+            ));
         }
         let v = r
             .data
@@ -193,11 +232,17 @@ fn arrays_in<T: Scalar>(recs: &[ArrayRec], sizes: &[usize]) -> std::result::Resu
             .collect::<std::result::Result<Vec<T>, String>>()?;
         let n: usize = expect.iter().product();
         if v.len() != n {
-            return Err(format!("array of shape {expect:?} has {} values, expected {n}", v.len()));
+            return Err(format!(
+                "array of shape {expect:?} has {} values, expected {n}",
+                v.len()
+            ));
         }
         Ok(v)
     };
-    let mut p = Params { w: Vec::with_capacity(n_layers), b: Vec::with_capacity(n_layers) };
+    let mut p = Params {
+        w: Vec::with_capacity(n_layers),
+        b: Vec::with_capacity(n_layers),
+    };
     for l in 0..n_layers {
         let (din, dout) = (sizes[l], sizes[l + 1]);
         let w = values(&recs[2 * l], &[din, dout])?;

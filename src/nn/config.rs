@@ -33,7 +33,12 @@ pub struct NetConfig {
 
 impl Default for NetConfig {
     fn default() -> Self {
-        NetConfig { hidden: vec![64, 64], activation: Activation::Relu, lr: 5e-4, clip_norm: None }
+        NetConfig {
+            hidden: vec![64, 64],
+            activation: Activation::Relu,
+            lr: 5e-4,
+            clip_norm: None,
+        }
     }
 }
 
@@ -81,12 +86,48 @@ mod tests {
     #[test]
     fn rejects_impossible_values_naming_the_key() {
         let bad = [
-            (NetConfig { hidden: vec![64, 0], ..Default::default() }, "hidden"),
-            (NetConfig { lr: 0.0, ..Default::default() }, "lr"),
-            (NetConfig { lr: -1.0, ..Default::default() }, "lr"),
-            (NetConfig { lr: f64::NAN, ..Default::default() }, "lr"),
-            (NetConfig { clip_norm: Some(f64::INFINITY), ..Default::default() }, "clip_norm"),
-            (NetConfig { clip_norm: Some(0.0), ..Default::default() }, "clip_norm"),
+            (
+                NetConfig {
+                    hidden: vec![64, 0],
+                    ..Default::default()
+                },
+                "hidden",
+            ),
+            (
+                NetConfig {
+                    lr: 0.0,
+                    ..Default::default()
+                },
+                "lr",
+            ),
+            (
+                NetConfig {
+                    lr: -1.0,
+                    ..Default::default()
+                },
+                "lr",
+            ),
+            (
+                NetConfig {
+                    lr: f64::NAN,
+                    ..Default::default()
+                },
+                "lr",
+            ),
+            (
+                NetConfig {
+                    clip_norm: Some(f64::INFINITY),
+                    ..Default::default()
+                },
+                "clip_norm",
+            ),
+            (
+                NetConfig {
+                    clip_norm: Some(0.0),
+                    ..Default::default()
+                },
+                "clip_norm",
+            ),
         ];
         for (cfg, key) in bad {
             let e = cfg.validate("file.toml [net]").unwrap_err();

@@ -20,7 +20,7 @@
 use ndarray::{Array1, ArrayView1, ArrayView2, ArrayViewMut1, Axis};
 use rand::Rng;
 
-use super::{model_err, Scalar};
+use super::{Scalar, model_err};
 use crate::Result;
 
 /// The critic's value column V(s_k) of a B × 1 output.
@@ -39,9 +39,15 @@ impl QLayout {
     /// `red_joint` = |A| = N^M joint Red actions, `blue` = N Blue actions.
     pub fn new(red_joint: usize, blue: usize) -> Result<Self> {
         if red_joint == 0 || blue == 0 || red_joint.checked_mul(blue).is_none() {
-            return Err(model_err("Q layout", format!("|A| = {red_joint}, N = {blue}")));
+            return Err(model_err(
+                "Q layout",
+                format!("|A| = {red_joint}, N = {blue}"),
+            ));
         }
-        Ok(QLayout { red: red_joint, blue })
+        Ok(QLayout {
+            red: red_joint,
+            blue,
+        })
     }
     pub fn red_actions(&self) -> usize {
         self.red
@@ -55,26 +61,56 @@ impl QLayout {
     }
     /// Output index of Q(s, a, b). Panics if a ≥ |A| or b ≥ N (a logic error).
     pub fn index(&self, a: usize, b: usize) -> usize {
-        assert!(a < self.red && b < self.blue, "Q index ({a}, {b}) outside {}×{}", self.red, self.blue);
+        assert!(
+            a < self.red && b < self.blue,
+            "Q index ({a}, {b}) outside {}×{}",
+            self.red,
+            self.blue
+        );
         a * self.blue + b
     }
     /// One output row as the |A| × N matrix game (a view, no copy).
     pub fn matrix<'a, T>(&self, row: ArrayView1<'a, T>) -> Result<ArrayView2<'a, T>> {
         row.into_shape_with_order((self.red, self.blue))
-            .map_err(|e| model_err("Q layout", format!("row of {} outputs as {}×{}: {e}", self.n_outputs(), self.red, self.blue)))
+            .map_err(|e| {
+                model_err(
+                    "Q layout",
+                    format!(
+                        "row of {} outputs as {}×{}: {e}",
+                        self.n_outputs(),
+                        self.red,
+                        self.blue
+                    ),
+                )
+            })
     }
     /// `out[k] = Q(s_k, a[k], b[k])` for every row k of the B × |A|·N output.
-    pub fn gather<T: Scalar>(&self, q: ArrayView2<T>, a: &[usize], b: &[usize], out: &mut [T]) -> Result<()> {
+    pub fn gather<T: Scalar>(
+        &self,
+        q: ArrayView2<T>,
+        a: &[usize],
+        b: &[usize],
+        out: &mut [T],
+    ) -> Result<()> {
         let bsz = q.nrows();
         if q.ncols() != self.n_outputs() || a.len() != bsz || b.len() != bsz || out.len() != bsz {
             return Err(model_err(
                 "Q gather",
-                format!("Q is {:?}, {} a, {} b, {} out slots", q.dim(), a.len(), b.len(), out.len()),
+                format!(
+                    "Q is {:?}, {} a, {} b, {} out slots",
+                    q.dim(),
+                    a.len(),
+                    b.len(),
+                    out.len()
+                ),
             ));
         }
         for k in 0..bsz {
             if a[k] >= self.red || b[k] >= self.blue {
-                return Err(model_err("Q gather", format!("action ({}, {}) out of range", a[k], b[k])));
+                return Err(model_err(
+                    "Q gather",
+                    format!("action ({}, {}) out of range", a[k], b[k]),
+                ));
             }
             out[k] = q[[k, a[k] * self.blue + b[k]]];
         }
@@ -92,7 +128,9 @@ pub struct FactorisedPolicy {
 
 /// ln Σ_j exp z_j, stable: m + ln Σ exp(z_j − m).
 fn log_sum_exp<T: Scalar>(z: ArrayView1<T>) -> T {
-    let m = z.iter().fold(T::neg_infinity(), |m, &v| if v > m { v } else { m });
+    let m = z
+        .iter()
+        .fold(T::neg_infinity(), |m, &v| if v > m { v } else { m });
     let s = z.iter().fold(T::zero(), |s, &v| s + (v - m).exp());
     m + s.ln()
 }
@@ -100,10 +138,19 @@ fn log_sum_exp<T: Scalar>(z: ArrayView1<T>) -> T {
 impl FactorisedPolicy {
     /// `jammers` = M softmax groups over `targets` = N choices each.
     pub fn new(jammers: usize, targets: usize) -> Result<Self> {
-        let n_joint = u32::try_from(jammers).ok().and_then(|m| targets.checked_pow(m));
+        let n_joint = u32::try_from(jammers)
+            .ok()
+            .and_then(|m| targets.checked_pow(m));
         match n_joint {
-            Some(n_joint) if jammers > 0 && targets > 0 => Ok(FactorisedPolicy { m: jammers, n: targets, n_joint }),
-            _ => Err(model_err("policy head", format!("M = {jammers}, N = {targets} (need ≥ 1 each, N^M must fit)"))),
+            Some(n_joint) if jammers > 0 && targets > 0 => Ok(FactorisedPolicy {
+                m: jammers,
+                n: targets,
+                n_joint,
+            }),
+            _ => Err(model_err(
+                "policy head",
+                format!("M = {jammers}, N = {targets} (need ≥ 1 each, N^M must fit)"),
+            )),
         }
     }
     pub fn jammers(&self) -> usize {
@@ -124,7 +171,10 @@ impl FactorisedPolicy {
     /// a = Σ_i a_i·N^i.
     pub fn encode(&self, targets: &[usize]) -> Result<usize> {
         if targets.len() != self.m || targets.iter().any(|&t| t >= self.n) {
-            return Err(model_err("policy encode", format!("{targets:?} is not {} targets < {}", self.m, self.n)));
+            return Err(model_err(
+                "policy encode",
+                format!("{targets:?} is not {} targets < {}", self.m, self.n),
+            ));
         }
         Ok(targets.iter().rev().fold(0, |a, &t| a * self.n + t))
     }
@@ -132,7 +182,10 @@ impl FactorisedPolicy {
     /// Writes the per-jammer targets a_i of joint action `a` into `out` (len M).
     pub fn decode_into(&self, a: usize, out: &mut [usize]) -> Result<()> {
         if a >= self.n_joint || out.len() != self.m {
-            return Err(model_err("policy decode", format!("action {a} of {}, {} slots", self.n_joint, out.len())));
+            return Err(model_err(
+                "policy decode",
+                format!("action {a} of {}, {} slots", self.n_joint, out.len()),
+            ));
         }
         let mut rest = a;
         for t in out.iter_mut() {
@@ -153,7 +206,14 @@ impl FactorisedPolicy {
         if logits.len() == self.n_logits() {
             Ok(())
         } else {
-            Err(model_err("policy head", format!("{} logits, expected M·N = {}", logits.len(), self.n_logits())))
+            Err(model_err(
+                "policy head",
+                format!(
+                    "{} logits, expected M·N = {}",
+                    logits.len(),
+                    self.n_logits()
+                ),
+            ))
         }
     }
 
@@ -162,10 +222,17 @@ impl FactorisedPolicy {
     }
 
     /// Per-jammer log-probabilities ln π_i(k) at index i·N + k.
-    pub fn log_marginals<T: Scalar>(&self, logits: ArrayView1<T>, mut out: ArrayViewMut1<T>) -> Result<()> {
+    pub fn log_marginals<T: Scalar>(
+        &self,
+        logits: ArrayView1<T>,
+        mut out: ArrayViewMut1<T>,
+    ) -> Result<()> {
         self.check_row(&logits)?;
         if out.len() != self.n_logits() {
-            return Err(model_err("policy head", format!("output has {} slots", out.len())));
+            return Err(model_err(
+                "policy head",
+                format!("output has {} slots", out.len()),
+            ));
         }
         for i in 0..self.m {
             let z = self.group(&logits, i);
@@ -178,7 +245,11 @@ impl FactorisedPolicy {
     }
 
     /// Per-jammer probabilities π_i(k) at index i·N + k (each group sums to 1).
-    pub fn marginals<T: Scalar>(&self, logits: ArrayView1<T>, mut out: ArrayViewMut1<T>) -> Result<()> {
+    pub fn marginals<T: Scalar>(
+        &self,
+        logits: ArrayView1<T>,
+        mut out: ArrayViewMut1<T>,
+    ) -> Result<()> {
         self.log_marginals(logits, out.view_mut())?;
         out.mapv_inplace(|v| v.exp());
         Ok(())
@@ -188,7 +259,10 @@ impl FactorisedPolicy {
     pub fn log_prob<T: Scalar>(&self, logits: ArrayView1<T>, a: usize) -> Result<T> {
         self.check_row(&logits)?;
         if a >= self.n_joint {
-            return Err(model_err("policy head", format!("joint action {a} ≥ {}", self.n_joint)));
+            return Err(model_err(
+                "policy head",
+                format!("joint action {a} ≥ {}", self.n_joint),
+            ));
         }
         let mut rest = a;
         let mut lp = T::zero();
@@ -201,10 +275,22 @@ impl FactorisedPolicy {
     }
 
     /// Writes ∂ln π(a|s)/∂z_{i,k} = 1\[k = a_i\] − π_i(k) into `grad`; returns ln π(a|s).
-    pub fn log_prob_grad<T: Scalar>(&self, logits: ArrayView1<T>, a: usize, mut grad: ArrayViewMut1<T>) -> Result<T> {
+    pub fn log_prob_grad<T: Scalar>(
+        &self,
+        logits: ArrayView1<T>,
+        a: usize,
+        mut grad: ArrayViewMut1<T>,
+    ) -> Result<T> {
         self.check_row(&logits)?;
         if a >= self.n_joint || grad.len() != self.n_logits() {
-            return Err(model_err("policy head", format!("joint action {a} of {}, {} gradient slots", self.n_joint, grad.len())));
+            return Err(model_err(
+                "policy head",
+                format!(
+                    "joint action {a} of {}, {} gradient slots",
+                    self.n_joint,
+                    grad.len()
+                ),
+            ));
         }
         // One log-sum-exp per group serves both ln π and π (the actor's hot loop).
         let (mut rest, mut lp) = (a, T::zero());
@@ -238,7 +324,11 @@ impl FactorisedPolicy {
     }
 
     /// Writes ∂H/∂z_{i,k} = −π_i(k)(ln π_i(k) + H_i) into `grad`; returns H.
-    pub fn entropy_grad<T: Scalar>(&self, logits: ArrayView1<T>, mut grad: ArrayViewMut1<T>) -> Result<T> {
+    pub fn entropy_grad<T: Scalar>(
+        &self,
+        logits: ArrayView1<T>,
+        mut grad: ArrayViewMut1<T>,
+    ) -> Result<T> {
         self.log_marginals(logits, grad.view_mut())?;
         let mut total = T::zero();
         for i in 0..self.m {
@@ -285,7 +375,11 @@ impl FactorisedPolicy {
 
     /// Samples a ~ π(·|s): each jammer draws its target independently (one
     /// `f64` uniform per jammer, jammer 0 first).
-    pub fn sample<T: Scalar, R: Rng + ?Sized>(&self, logits: ArrayView1<T>, rng: &mut R) -> Result<usize> {
+    pub fn sample<T: Scalar, R: Rng + ?Sized>(
+        &self,
+        logits: ArrayView1<T>,
+        rng: &mut R,
+    ) -> Result<usize> {
         self.check_row(&logits)?;
         let mut a = 0;
         let mut place = 1;
@@ -317,10 +411,17 @@ impl FactorisedPolicy {
         rng: &mut R,
     ) -> Result<(usize, f64)> {
         if !(0.0..=1.0).contains(&epsilon) {
-            return Err(model_err("behaviour policy", format!("epsilon = {epsilon} outside [0, 1]")));
+            return Err(model_err(
+                "behaviour policy",
+                format!("epsilon = {epsilon} outside [0, 1]"),
+            ));
         }
         let explore = rng.random::<f64>() < epsilon;
-        let a = if explore { rng.random_range(0..self.n_joint) } else { self.sample(logits.view(), rng)? };
+        let a = if explore {
+            rng.random_range(0..self.n_joint)
+        } else {
+            self.sample(logits.view(), rng)?
+        };
         let pi = self.log_prob(logits, a)?.as_f64().exp();
         Ok((a, (1.0 - epsilon) * pi + epsilon / self.n_joint as f64))
     }

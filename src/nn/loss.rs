@@ -21,15 +21,24 @@
 
 use ndarray::{Array2, ArrayView2};
 
-use super::{model_err, FactorisedPolicy, Scalar};
+use super::{FactorisedPolicy, Scalar, model_err};
 use crate::Result;
 
-fn check_batch<T>(what: &str, out: &ArrayView2<T>, d_out: &Array2<T>, lens: &[usize]) -> Result<()> {
+fn check_batch<T>(
+    what: &str,
+    out: &ArrayView2<T>,
+    d_out: &Array2<T>,
+    lens: &[usize],
+) -> Result<()> {
     let b = out.nrows();
     if d_out.dim() != out.dim() || lens.iter().any(|&l| l != b) {
         return Err(model_err(
             what,
-            format!("output {:?}, gradient buffer {:?}, per-sample lengths {lens:?}", out.dim(), d_out.dim()),
+            format!(
+                "output {:?}, gradient buffer {:?}, per-sample lengths {lens:?}",
+                out.dim(),
+                d_out.dim()
+            ),
         ));
     }
     if b == 0 {
@@ -47,9 +56,17 @@ pub fn squared_error_selected<T: Scalar>(
     d_out: &mut Array2<T>,
 ) -> Result<T> {
     let w_len = weight.map_or(index.len(), |w| w.len());
-    check_batch("squared-error loss", &out, d_out, &[index.len(), target.len(), w_len])?;
+    check_batch(
+        "squared-error loss",
+        &out,
+        d_out,
+        &[index.len(), target.len(), w_len],
+    )?;
     if let Some(&j) = index.iter().find(|&&j| j >= out.ncols()) {
-        return Err(model_err("squared-error loss", format!("output index {j} ≥ {}", out.ncols())));
+        return Err(model_err(
+            "squared-error loss",
+            format!("output index {j} ≥ {}", out.ncols()),
+        ));
     }
     let inv_b = T::one() / T::cast_from(out.nrows() as f64);
     let half = T::cast_from(0.5);
@@ -65,9 +82,17 @@ pub fn squared_error_selected<T: Scalar>(
 }
 
 /// M2AC critic loss (1/B) Σ ρ_k δ_k²/2 on a B × 1 value output.
-pub fn critic_loss<T: Scalar>(values: ArrayView2<T>, target: &[T], rho: &[T], d_out: &mut Array2<T>) -> Result<T> {
+pub fn critic_loss<T: Scalar>(
+    values: ArrayView2<T>,
+    target: &[T],
+    rho: &[T],
+    d_out: &mut Array2<T>,
+) -> Result<T> {
     if values.ncols() != 1 {
-        return Err(model_err("critic loss", format!("value output has {} columns, expected 1", values.ncols())));
+        return Err(model_err(
+            "critic loss",
+            format!("value output has {} columns, expected 1", values.ncols()),
+        ));
     }
     check_batch("critic loss", &values, d_out, &[target.len(), rho.len()])?;
     let inv_b = T::one() / T::cast_from(values.nrows() as f64);
@@ -89,9 +114,17 @@ pub fn actor_loss<T: Scalar>(
     coef: &[T],
     d_logits: &mut Array2<T>,
 ) -> Result<T> {
-    check_batch("actor loss", &logits, d_logits, &[actions.len(), coef.len()])?;
+    check_batch(
+        "actor loss",
+        &logits,
+        d_logits,
+        &[actions.len(), coef.len()],
+    )?;
     if logits.ncols() != policy.n_logits() {
-        return Err(model_err("actor loss", format!("{} logits, expected {}", logits.ncols(), policy.n_logits())));
+        return Err(model_err(
+            "actor loss",
+            format!("{} logits, expected {}", logits.ncols(), policy.n_logits()),
+        ));
     }
     let inv_b = T::one() / T::cast_from(logits.nrows() as f64);
     let mut loss = T::zero();

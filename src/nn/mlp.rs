@@ -22,11 +22,11 @@
 //! are 0. Weights are drawn layer by layer in row-major order, one `f64`
 //! uniform each, then cast — so the same seed gives the same weights.
 
-use ndarray::{linalg::general_mat_mul, Array1, Array2, ArrayView2, Zip};
+use ndarray::{Array1, Array2, ArrayView2, Zip, linalg::general_mat_mul};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{model_err, NetConfig, Scalar};
+use super::{NetConfig, Scalar, model_err};
 use crate::Result;
 
 /// Hidden-layer activation.
@@ -65,9 +65,9 @@ impl Activation {
                     *d = T::zero();
                 }
             }),
-            Activation::Tanh => {
-                Zip::from(delta).and(a).for_each(|d, &a| *d *= T::one() - a * a)
-            }
+            Activation::Tanh => Zip::from(delta)
+                .and(a)
+                .for_each(|d, &a| *d *= T::one() - a * a),
         }
     }
 }
@@ -83,7 +83,10 @@ pub struct Params<T> {
 impl<T: Scalar> Params<T> {
     /// All-zero parameters for layer sizes `sizes` (input, hidden…, output).
     pub fn zeros(sizes: &[usize]) -> Self {
-        let w = sizes.windows(2).map(|p| Array2::zeros((p[0], p[1]))).collect();
+        let w = sizes
+            .windows(2)
+            .map(|p| Array2::zeros((p[0], p[1])))
+            .collect();
         let b = sizes.windows(2).map(|p| Array1::zeros(p[1])).collect();
         Params { w, b }
     }
@@ -103,7 +106,8 @@ impl<T: Scalar> Params<T> {
 
     /// Total number of scalars.
     pub fn len(&self) -> usize {
-        self.w.iter().map(|w| w.len()).sum::<usize>() + self.b.iter().map(|b| b.len()).sum::<usize>()
+        self.w.iter().map(|w| w.len()).sum::<usize>()
+            + self.b.iter().map(|b| b.len()).sum::<usize>()
     }
 
     /// True if there are no scalars at all.
@@ -127,8 +131,16 @@ impl<T: Scalar> Params<T> {
 
     /// Global L2 norm over all entries, accumulated in `f64`.
     pub fn norm(&self) -> f64 {
-        let w: f64 = self.w.iter().map(|w| sum_sq(w.as_slice(), || w.iter())).sum();
-        let b: f64 = self.b.iter().map(|b| sum_sq(b.as_slice(), || b.iter())).sum();
+        let w: f64 = self
+            .w
+            .iter()
+            .map(|w| sum_sq(w.as_slice(), || w.iter()))
+            .sum();
+        let b: f64 = self
+            .b
+            .iter()
+            .map(|b| sum_sq(b.as_slice(), || b.iter()))
+            .sum();
         (w + b).sqrt()
     }
 
@@ -158,7 +170,10 @@ impl<T: Scalar> Params<T> {
         }
         let mut it = flat.iter();
         for (w, b) in self.w.iter_mut().zip(self.b.iter_mut()) {
-            w.iter_mut().chain(b.iter_mut()).zip(&mut it).for_each(|(d, &s)| *d = s);
+            w.iter_mut()
+                .chain(b.iter_mut())
+                .zip(&mut it)
+                .for_each(|(d, &s)| *d = s);
         }
         Ok(())
     }
@@ -166,8 +181,14 @@ impl<T: Scalar> Params<T> {
     /// Copies `other` into `self`; `Error::Model` if the shapes differ.
     pub fn assign(&mut self, other: &Params<T>) -> Result<()> {
         self.check_same(other, "parameters")?;
-        self.w.iter_mut().zip(&other.w).for_each(|(d, s)| d.assign(s));
-        self.b.iter_mut().zip(&other.b).for_each(|(d, s)| d.assign(s));
+        self.w
+            .iter_mut()
+            .zip(&other.w)
+            .for_each(|(d, s)| d.assign(s));
+        self.b
+            .iter_mut()
+            .zip(&other.b)
+            .for_each(|(d, s)| d.assign(s));
         Ok(())
     }
 
@@ -177,7 +198,11 @@ impl<T: Scalar> Params<T> {
         } else {
             Err(model_err(
                 what,
-                format!("shape mismatch: {:?} vs {:?}", self.shapes(), other.shapes()),
+                format!(
+                    "shape mismatch: {:?} vs {:?}",
+                    self.shapes(),
+                    other.shapes()
+                ),
             ))
         }
     }
@@ -190,12 +215,19 @@ impl<T: Scalar> Params<T> {
 
 /// Σ v² in `f64`. Eight independent accumulators let the compiler vectorise
 /// a contiguous slice (a single running sum is a serial dependency chain).
-fn sum_sq<'a, T: Scalar, I: Iterator<Item = &'a T>>(slice: Option<&[T]>, iter: impl FnOnce() -> I) -> f64 {
+fn sum_sq<'a, T: Scalar, I: Iterator<Item = &'a T>>(
+    slice: Option<&[T]>,
+    iter: impl FnOnce() -> I,
+) -> f64 {
     match slice {
         Some(s) => {
             let mut acc = [0.0f64; 8];
             let chunks = s.chunks_exact(8);
-            let rest: f64 = chunks.remainder().iter().map(|v| v.as_f64() * v.as_f64()).sum();
+            let rest: f64 = chunks
+                .remainder()
+                .iter()
+                .map(|v| v.as_f64() * v.as_f64())
+                .sum();
             for c in chunks {
                 for (a, v) in acc.iter_mut().zip(c) {
                     *a += v.as_f64() * v.as_f64();
@@ -232,10 +264,21 @@ pub struct Workspace<T> {
 impl<T: Scalar> Workspace<T> {
     /// Buffers for `net` at batch size `batch`.
     pub fn new(net: &Mlp<T>, batch: usize) -> Self {
-        let acts = net.sizes.iter().map(|&d| Array2::zeros((batch, d))).collect();
+        let acts = net
+            .sizes
+            .iter()
+            .map(|&d| Array2::zeros((batch, d)))
+            .collect();
         let l = net.sizes.len() - 1;
-        let deltas = net.sizes[1..l].iter().map(|&d| Array2::zeros((batch, d))).collect();
-        Workspace { acts, deltas, ready: false }
+        let deltas = net.sizes[1..l]
+            .iter()
+            .map(|&d| Array2::zeros((batch, d)))
+            .collect();
+        Workspace {
+            acts,
+            deltas,
+            ready: false,
+        }
     }
 
     /// The batch size the buffers are for.
@@ -251,7 +294,11 @@ impl<T: Scalar> Workspace<T> {
 
     fn fits(&self, net: &Mlp<T>, batch: usize) -> bool {
         self.acts.len() == net.sizes.len()
-            && self.acts.iter().zip(&net.sizes).all(|(a, &d)| a.dim() == (batch, d))
+            && self
+                .acts
+                .iter()
+                .zip(&net.sizes)
+                .all(|(a, &d)| a.dim() == (batch, d))
     }
 }
 
@@ -269,7 +316,10 @@ impl<T: Scalar> Mlp<T> {
         sizes.extend_from_slice(hidden);
         sizes.push(output);
         if let Some(p) = sizes.iter().position(|&d| d == 0) {
-            return Err(model_err("MLP", format!("layer sizes {sizes:?}: size at position {p} is 0")));
+            return Err(model_err(
+                "MLP",
+                format!("layer sizes {sizes:?}: size at position {p} is 0"),
+            ));
         }
         let mut params = Params::zeros(&sizes);
         let n_layers = params.n_layers();
@@ -286,7 +336,11 @@ impl<T: Scalar> Mlp<T> {
                 *v = T::cast_from((2.0 * u - 1.0) * limit);
             }
         }
-        Ok(Mlp { sizes, activation, params })
+        Ok(Mlp {
+            sizes,
+            activation,
+            params,
+        })
     }
 
     /// A network with the widths and activation of `cfg`.
@@ -305,7 +359,11 @@ impl<T: Scalar> Mlp<T> {
         if params.w.is_empty() || params.w.len() != params.b.len() {
             return Err(model_err(
                 "MLP",
-                format!("{} weight matrices and {} bias vectors", params.w.len(), params.b.len()),
+                format!(
+                    "{} weight matrices and {} bias vectors",
+                    params.w.len(),
+                    params.b.len()
+                ),
             ));
         }
         let mut sizes = vec![params.w[0].nrows()];
@@ -314,12 +372,20 @@ impl<T: Scalar> Mlp<T> {
             if r != sizes[l] || b.len() != c || r == 0 || c == 0 {
                 return Err(model_err(
                     "MLP",
-                    format!("layer {l}: W is {r}×{c}, b has {} entries, input size {}", b.len(), sizes[l]),
+                    format!(
+                        "layer {l}: W is {r}×{c}, b has {} entries, input size {}",
+                        b.len(),
+                        sizes[l]
+                    ),
                 ));
             }
             sizes.push(c);
         }
-        Ok(Mlp { sizes, activation, params })
+        Ok(Mlp {
+            sizes,
+            activation,
+            params,
+        })
     }
 
     /// Layer sizes: input, hidden…, output.
@@ -357,11 +423,19 @@ impl<T: Scalar> Mlp<T> {
 
     /// Forward pass of the batch `x` (B × d_0), caching activations in `ws`
     /// (reallocated only if B or the shapes changed). Returns the B × d_L output.
-    pub fn forward<'w>(&self, x: ArrayView2<T>, ws: &'w mut Workspace<T>) -> Result<ArrayView2<'w, T>> {
+    pub fn forward<'w>(
+        &self,
+        x: ArrayView2<T>,
+        ws: &'w mut Workspace<T>,
+    ) -> Result<ArrayView2<'w, T>> {
         if x.ncols() != self.input_dim() {
             return Err(model_err(
                 "MLP forward",
-                format!("input has {} features, network expects {}", x.ncols(), self.input_dim()),
+                format!(
+                    "input has {} features, network expects {}",
+                    x.ncols(),
+                    self.input_dim()
+                ),
             ));
         }
         let batch = x.nrows();
@@ -385,15 +459,27 @@ impl<T: Scalar> Mlp<T> {
 
     /// Backward pass for the last forward pass in `ws`: given `d_out` =
     /// ∂ℒ/∂Y (B × d_L), overwrites `grads` with ∂ℒ/∂W_l and ∂ℒ/∂b_l.
-    pub fn backward(&self, ws: &mut Workspace<T>, d_out: ArrayView2<T>, grads: &mut Params<T>) -> Result<()> {
+    pub fn backward(
+        &self,
+        ws: &mut Workspace<T>,
+        d_out: ArrayView2<T>,
+        grads: &mut Params<T>,
+    ) -> Result<()> {
         let batch = ws.batch();
         if !ws.ready || !ws.fits(self, batch) {
-            return Err(model_err("MLP backward", "no forward pass of this network in the workspace"));
+            return Err(model_err(
+                "MLP backward",
+                "no forward pass of this network in the workspace",
+            ));
         }
         if d_out.dim() != (batch, self.output_dim()) {
             return Err(model_err(
                 "MLP backward",
-                format!("output gradient is {:?}, expected {:?}", d_out.dim(), (batch, self.output_dim())),
+                format!(
+                    "output gradient is {:?}, expected {:?}",
+                    d_out.dim(),
+                    (batch, self.output_dim())
+                ),
             ));
         }
         grads.check_same(&self.params, "MLP backward gradients")?;
@@ -402,7 +488,11 @@ impl<T: Scalar> Mlp<T> {
             // G_l = ∂ℒ/∂Z_l: the caller's d_out for the last layer, else deltas[l];
             // this layer writes G_{l−1} into deltas[l−1].
             let (lower, upper) = ws.deltas.split_at_mut(l);
-            let g: ArrayView2<T> = if l + 1 == n_layers { d_out.view() } else { upper[0].view() };
+            let g: ArrayView2<T> = if l + 1 == n_layers {
+                d_out.view()
+            } else {
+                upper[0].view()
+            };
             let a = &ws.acts[l];
             general_mat_mul(T::one(), &a.t(), &g, T::zero(), &mut grads.w[l]);
             let db = &mut grads.b[l];
@@ -436,7 +526,10 @@ impl<T: Scalar> Mlp<T> {
     pub fn soft_update_from(&mut self, online: &Mlp<T>, tau: f64) -> Result<()> {
         self.check_compatible(online)?;
         if !(0.0..=1.0).contains(&tau) {
-            return Err(model_err("soft update", format!("tau = {tau} is outside [0, 1]")));
+            return Err(model_err(
+                "soft update",
+                format!("tau = {tau} is outside [0, 1]"),
+            ));
         }
         let (t, k) = (T::cast_from(tau), T::cast_from(1.0 - tau));
         let mix = |d: &mut T, &s: &T| *d = t * s + k * *d;

@@ -58,10 +58,10 @@ pub mod heads;
 pub mod loss;
 pub mod mlp;
 
-pub use adam::{clip_global_norm, Adam, AdamHyper};
+pub use adam::{Adam, AdamHyper, clip_global_norm};
 pub use checkpoint::{load, load_matching, save};
 pub use config::NetConfig;
-pub use heads::{values, FactorisedPolicy, QLayout};
+pub use heads::{FactorisedPolicy, QLayout, values};
 pub use mlp::{Activation, Mlp, Params, Workspace};
 
 use ndarray::NdFloat;
@@ -100,5 +100,8 @@ impl Scalar for f64 {
 
 /// Shorthand for shape errors.
 pub(crate) fn model_err(what: impl Into<String>, message: impl Into<String>) -> crate::Error {
-    crate::Error::Model { what: what.into(), message: message.into() }
+    crate::Error::Model {
+        what: what.into(),
+        message: message.into(),
+    }
 }
