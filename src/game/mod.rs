@@ -100,6 +100,8 @@ impl Game {
             .chain(scenario.blue_start.iter().zip(&scenario.blue_end))
             .map(|(s, e)| distance(*s, *e))
             .fold(0.0, f64::max);
+        // SPEC §1.2: T = round(max L / ℓ); an exact half rounds away from zero
+        // (f64::round), e.g. 2.5 → 3, unlike banker's rounding.
         let steps_f = (longest / ell).round();
         if steps_f < 1.0 {
             return Err(Error::input(
