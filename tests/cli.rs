@@ -164,27 +164,17 @@ fn unknown_scenario() {
 }
 
 #[test]
-fn malformed_toml_names_file_and_line() {
-    rejects(
-        &["solve", "--scenario", "broken.toml"],
-        &["broken.toml", "line 2"],
-    );
-}
-
-#[test]
-fn unknown_key_in_a_file() {
-    rejects(
-        &["solve", "--scenario", "extra.toml"],
-        &["extra.toml", "wind_speed"],
-    );
-}
-
-#[test]
-fn out_of_range_parameter_in_a_file() {
-    rejects(
-        &["solve", "--scenario", "badparam.toml"],
-        &["badparam.toml", "gamma", "[0, 1)"],
-    );
+fn bad_scenario_files_name_the_file_and_what_is_wrong() {
+    for (file, needles) in [
+        // Malformed TOML: the file and the line.
+        ("broken.toml", &["broken.toml", "line 2"][..]),
+        // An unknown key.
+        ("extra.toml", &["extra.toml", "wind_speed"]),
+        // An out-of-range parameter in the [params] table.
+        ("badparam.toml", &["badparam.toml", "gamma", "[0, 1)"]),
+    ] {
+        rejects(&["solve", "--scenario", file], needles);
+    }
 }
 
 #[test]

@@ -115,23 +115,19 @@ impl Scenario {
                 "key `blue_start` must list at least two Blue nodes (a star network needs a head and a member)",
             ));
         }
-        if self.red_end.len() != m {
-            return Err(Error::input(
-                origin,
-                format!(
-                    "key `red_end` has {} points but `red_start` has {m}",
-                    self.red_end.len()
-                ),
-            ));
-        }
-        if self.blue_end.len() != n {
-            return Err(Error::input(
-                origin,
-                format!(
-                    "key `blue_end` has {} points but `blue_start` has {n}",
-                    self.blue_end.len()
-                ),
-            ));
+        for (end_key, end, start_key, count) in [
+            ("red_end", &self.red_end, "red_start", m),
+            ("blue_end", &self.blue_end, "blue_start", n),
+        ] {
+            if end.len() != count {
+                return Err(Error::input(
+                    origin,
+                    format!(
+                        "key `{end_key}` has {} points but `{start_key}` has {count}",
+                        end.len()
+                    ),
+                ));
+            }
         }
         for (key, points) in [
             ("red_start", &self.red_start),

@@ -69,7 +69,7 @@ use std::str::FromStr;
 use good_lp::constraint::ConstraintReference;
 use good_lp::variable::UnsolvedProblem;
 use good_lp::{Expression, ProblemVariables, SolverModel, Variable, variable};
-use ndarray::{Array2, ArrayView2};
+use ndarray::{Array2, ArrayView1, ArrayView2};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -374,64 +374,60 @@ fn certificates(g: ArrayView2<f64>, x: &[f64], y: &[f64]) -> (f64, f64) {
 }
 
 /// Red's LP (module docs) in good_lp form, for any solver: the model, the
-/// x variables, and the references of the N column constraints (whose duals
-/// are Blue's y).
+/// x variables, v, and the references of the N column constraints (whose
+/// duals are Blue's y).
 fn red_lp<S: SolverModel>(
     g: ArrayView2<f64>,
     using: impl FnOnce(UnsolvedProblem) -> S,
 ) -> (S, Vec<Variable>, Variable, Vec<ConstraintReference>) {
-    let (m, n) = g.dim();
-    let mut vars = ProblemVariables::new();
-    let x = vars.add_vector(variable().min(0.0), m);
-    let v = vars.add(variable());
-    let mut model = using(vars.maximise(v));
-    let mut columns = Vec::with_capacity(n);
-    for col in g.columns() {
-        let mut expr = Expression::with_capacity(m + 1);
-        expr.add_mul(1.0, v);
-        for (&xa, &e) in x.iter().zip(col) {
-            // Exact zeros carry no information and only cost the solver.
-            if e != 0.0 {
-                expr.add_mul(-e, xa);
-            }
-        }
-        columns.push(model.add_constraint(expr.leq(0.0)));
-    }
-    let mut total = Expression::with_capacity(m);
-    for &xa in &x {
-        total.add_mul(1.0, xa);
-    }
-    model.add_constraint(total.eq(1.0));
-    (model, x, v, columns)
+    strategy_lp(g.columns().into_iter(), g.nrows(), true, using)
 }
 
 /// Blue's LP (the transposed game, module docs) in good_lp form: the model,
-/// the y variables, and the references of the M row constraints (whose duals
-/// are Red's x).
+/// the y variables, u, and the references of the M row constraints (whose
+/// duals are Red's x).
 fn blue_lp<S: SolverModel>(
     g: ArrayView2<f64>,
     using: impl FnOnce(UnsolvedProblem) -> S,
 ) -> (S, Vec<Variable>, Variable, Vec<ConstraintReference>) {
-    let n = g.ncols();
+    strategy_lp(g.outer_iter(), g.ncols(), false, using)
+}
+
+/// One player's LP: a probability vector p over `width` actions and a free
+/// value w, one constraint per opponent action (`lines`, each the payoffs of
+/// p's actions against it). The maximiser (Red) has v − Σ e·x ≤ 0 and
+/// maximises v; the minimiser (Blue) has Σ e·y − u ≤ 0 and minimises u.
+fn strategy_lp<'a, S: SolverModel>(
+    lines: impl ExactSizeIterator<Item = ArrayView1<'a, f64>>,
+    width: usize,
+    maximise: bool,
+    using: impl FnOnce(UnsolvedProblem) -> S,
+) -> (S, Vec<Variable>, Variable, Vec<ConstraintReference>) {
+    let sign = if maximise { 1.0 } else { -1.0 };
     let mut vars = ProblemVariables::new();
-    let y = vars.add_vector(variable().min(0.0), n);
-    let u = vars.add(variable());
-    let mut model = using(vars.minimise(u));
-    let mut rows = Vec::with_capacity(g.nrows());
-    for row in g.outer_iter() {
-        let mut expr = Expression::with_capacity(n + 1);
-        expr.add_mul(-1.0, u);
-        for (&yb, &e) in y.iter().zip(row) {
+    let p = vars.add_vector(variable().min(0.0), width);
+    let w = vars.add(variable());
+    let mut model = using(if maximise {
+        vars.maximise(w)
+    } else {
+        vars.minimise(w)
+    });
+    let mut constraints = Vec::with_capacity(lines.len());
+    for line in lines {
+        let mut expr = Expression::with_capacity(width + 1);
+        expr.add_mul(sign, w);
+        for (&pa, &e) in p.iter().zip(line) {
+            // Exact zeros carry no information and only cost the solver.
             if e != 0.0 {
-                expr.add_mul(e, yb);
+                expr.add_mul(-sign * e, pa);
             }
         }
-        rows.push(model.add_constraint(expr.leq(0.0)));
+        constraints.push(model.add_constraint(expr.leq(0.0)));
     }
-    let mut total = Expression::with_capacity(n);
-    for &yb in &y {
-        total.add_mul(1.0, yb);
+    let mut total = Expression::with_capacity(width);
+    for &pa in &p {
+        total.add_mul(1.0, pa);
     }
     model.add_constraint(total.eq(1.0));
-    (model, y, u, rows)
+    (model, p, w, constraints)
 }
