@@ -341,3 +341,37 @@ pub fn blue_exploitability(game: &Game, eq: &Equilibrium, blue: &PolicyTable) ->
     let (br, _) = red_best_response(game, blue)?;
     Ok(br[[s0.t, s0.head]] - eq.value(s0))
 }
+
+/// Expected reward at each step t = 0..T−1 when (π, μ) are played from
+/// s_0: the state distribution is pushed forward exactly (no sampling).
+pub fn expected_step_rewards(
+    game: &Game,
+    red: &PolicyTable,
+    blue: &PolicyTable,
+) -> Result<Vec<f64>> {
+    check_width(red, game.num_actions(), "Red")?;
+    check_width(blue, game.blue_count(), "Blue")?;
+    let n = game.blue_count();
+    let s0 = game.initial_state();
+    let mut dist = vec![0.0; n];
+    dist[s0.head] = 1.0;
+    let mut out = Vec::with_capacity(game.steps());
+    for t in 0..game.steps() {
+        let mut next = vec![0.0; n];
+        let mut expected = 0.0;
+        for (h, &p) in dist.iter().enumerate() {
+            if p == 0.0 {
+                continue;
+            }
+            let s = State { t, head: h };
+            let mix = red_mix(red.at(s), &game.reward_matrix(t, h));
+            for (b, (&y, v)) in blue.at(s).iter().zip(&mix).enumerate() {
+                expected += p * y * v;
+                next[b] += p * y;
+            }
+        }
+        out.push(expected);
+        dist = next;
+    }
+    Ok(out)
+}

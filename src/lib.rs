@@ -13,7 +13,9 @@ pub mod config;
 pub mod error;
 pub mod exact;
 pub mod game;
+pub mod learn;
 pub mod lp;
 pub mod nn;
+pub mod store;
 
 pub use error::{Error, Result};

@@ -2,6 +2,7 @@
 //! parses, calls [`run`], prints errors with their causes and sets the exit
 //! code.
 
+pub mod run;
 pub mod solve;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -9,8 +10,8 @@ use clap::{Parser, Subcommand, ValueEnum};
 use crate::lp::LpMethod;
 
 /// Research harness for UAV swarm confrontation jamming: the two-swarm
-/// Markov game of He et al. (Drones 2024) and its exact Markov perfect
-/// equilibrium.
+/// Markov game of He et al. (Drones 2024), its exact Markov perfect
+/// equilibrium, and the learners M2AC, M2DQN and MAQL judged against it.
 #[derive(Debug, Parser)]
 #[command(name = "uavcj", version)]
 pub struct Cli {
@@ -23,6 +24,10 @@ pub enum Command {
     /// Solve a scenario exactly: the Markov perfect equilibrium by backward
     /// induction with one matrix-game LP per state (T·N LPs).
     Solve(solve::SolveArgs),
+    /// Train one learner (m2ac, m2dqn, maql) on one scenario, then judge it
+    /// exactly: value estimate, J against the equilibrium Blue,
+    /// exploitability, decision latency.
+    Run(run::RunArgs),
 }
 
 /// The LP method (config key `lp`).
@@ -47,5 +52,6 @@ impl From<LpArg> for LpMethod {
 pub fn run(cli: Cli) -> crate::Result<()> {
     match cli.command {
         Command::Solve(args) => solve::run(&args),
+        Command::Run(args) => run::run(&args),
     }
 }

@@ -1,0 +1,189 @@
+//! `uavcj run`: train one learner on one scenario, judge it against the
+//! exact equilibrium and print a summary.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::cli::LpArg;
+use crate::learn::{self, Algorithm, NullObserver, RunConfig, RunOutput};
+use crate::{Error, Result};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AlgorithmArg {
+    /// Minimax actor–critic: N parallel threads, no LP (the paper's method).
+    M2ac,
+    /// Minimax DQN with one LP per target sample.
+    M2dqn,
+    /// Tabular minimax-Q with an LP per update and per decision.
+    Maql,
+}
+
+impl From<AlgorithmArg> for Algorithm {
+    fn from(a: AlgorithmArg) -> Algorithm {
+        match a {
+            AlgorithmArg::M2ac => Algorithm::M2ac,
+            AlgorithmArg::M2dqn => Algorithm::M2dqn,
+            AlgorithmArg::Maql => Algorithm::Maql,
+        }
+    }
+}
+
+const RUN_HELP: &str = "\
+Config keys for --set (dotted; bare game parameters such as w_member mean params.w_member):
+  seed, exploring_starts, eval.checkpoints, eval.latency_episodes, eval.forecast_episodes,
+  params.<game parameter>, maql.<key>, m2dqn.<key>, m2ac.<key>
+The learner tables and their defaults are documented in src/learn/{maql,m2dqn,m2ac}.rs
+(`uavcj run --print-config` shows every key with its default).";
+
+#[derive(Debug, Args)]
+#[command(after_help = RUN_HELP)]
+pub struct RunArgs {
+    /// Built-in scenario (3v3, 4v4, 5v5, 2v2-toy) or a scenario TOML file.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scenario: Option<String>,
+
+    /// The learner to train.
+    #[arg(long, value_enum)]
+    pub algorithm: Option<AlgorithmArg>,
+
+    /// LP method of MAQL and M2DQN (M2AC uses no LP).
+    #[arg(long, value_enum)]
+    pub lp: Option<LpArg>,
+
+    /// The run's seed (every random stream is derived from it).
+    #[arg(long)]
+    pub seed: Option<u64>,
+
+    /// A run config TOML file (any keys; the flags above and --set win).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+
+    /// Override any config key, e.g. --set m2ac.episodes=200 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+
+    /// Write the resolved config and the run's tables into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+
+    /// Print one JSON object instead of a text summary.
+    #[arg(long)]
+    pub json: bool,
+
+    /// Print the resolved config (every key, defaults filled in) and exit.
+    #[arg(long)]
+    pub print_config: bool,
+}
+
+/// The run config the flags describe.
+pub fn config_from_args(args: &RunArgs) -> Result<RunConfig> {
+    let mut config = match &args.config {
+        Some(path) => {
+            let text = crate::config::read_file(path)?;
+            let origin = path.display().to_string();
+            let table: toml::Table = toml::from_str(&text).map_err(|e| {
+                Error::input(&origin, crate::config::toml_error_paragraph(&e, &text))
+            })?;
+            RunConfig::from_table(table, &origin)?
+        }
+        None => RunConfig::default(),
+    };
+    if let Some(s) = &args.scenario {
+        config.scenario = s.clone();
+    }
+    if let Some(a) = args.algorithm {
+        config.algorithm = a.into();
+    }
+    if let Some(lp) = args.lp {
+        config.lp = lp.into();
+    }
+    if let Some(seed) = args.seed {
+        config.seed = seed;
+    }
+    config.with_overrides(&args.set)
+}
+
+pub fn run(args: &RunArgs) -> Result<()> {
+    let config = config_from_args(args)?;
+    let origin = args
+        .config
+        .as_ref()
+        .map_or("run config".to_string(), |p| p.display().to_string());
+    let resolved = config.resolve(&origin)?;
+    if args.print_config {
+        print!("{}", resolved.resolved_toml());
+        return Ok(());
+    }
+    let output = learn::run(&resolved, &NullObserver)?;
+    if let Some(dir) = &args.out {
+        crate::store::write_run(dir, &resolved, &output)?;
+    }
+    if args.json {
+        println!("{}", to_json(&output));
+    } else {
+        print!("{}", to_text(&output));
+    }
+    Ok(())
+}
+
+/// The summary as one JSON object.
+pub fn to_json(output: &RunOutput) -> String {
+    serde_json::to_string_pretty(&output.summary).expect("a run summary serialises")
+}
+
+fn to_text(output: &RunOutput) -> String {
+    let s = &output.summary;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "{} on {} (seed {}, lp {} via {}): {} episodes, {} env steps in {:.2} s",
+        s.algorithm, s.scenario, s.seed, s.lp_method, s.lp_solver, s.episodes, s.env_steps,
+        s.train_seconds
+    );
+    let rel = |x: f64| 100.0 * x / s.exact_value_s0.abs().max(f64::MIN_POSITIVE);
+    let _ = writeln!(t, "  exact V*_0(s_0)          {:.6}", s.exact_value_s0);
+    let _ = writeln!(
+        t,
+        "  value estimate at s_0    {:.6}  ({:+.2}% of V*)",
+        s.value_estimate_s0,
+        rel(s.value_estimate_s0 - s.exact_value_s0)
+    );
+    let _ = writeln!(
+        t,
+        "  J vs equilibrium Blue    {:.6}  ({:+.2}% of V*)",
+        s.j_vs_mpe_blue,
+        rel(s.j_vs_mpe_blue - s.exact_value_s0)
+    );
+    let _ = writeln!(
+        t,
+        "  exploitability           {:.6}  ({:.2}% of V*)",
+        s.exploitability,
+        rel(s.exploitability)
+    );
+    if !s.thread_values_s0.is_empty() {
+        for (n, (v, br)) in s.thread_values_s0.iter().zip(&s.thread_br_values_s0).enumerate() {
+            let mark = if s.decided_thread_s0 == Some(n) { "  <- decision" } else { "" };
+            let _ = writeln!(
+                t,
+                "  thread B{} critic V(s_0)  {:.6}  (exact best response to B{}: {:.6}, {:+.2}%){mark}",
+                n + 1,
+                v,
+                n + 1,
+                br,
+                100.0 * (v - br) / br.abs().max(f64::MIN_POSITIVE)
+            );
+        }
+    }
+    let _ = writeln!(
+        t,
+        "  decision latency         mean {:.2} µs, std {:.2}, p50 {:.2}, p99 {:.2} ({} samples)",
+        s.decision_latency_mean_us,
+        s.decision_latency_std_us,
+        s.decision_latency_p50_us,
+        s.decision_latency_p99_us,
+        output.latencies_us.len()
+    );
+    t
+}

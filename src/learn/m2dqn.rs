@@ -1,0 +1,33 @@
+//! Placeholder until the learner lands.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Learner, TrainContext};
+use crate::error::{Error, Result};
+
+/// Hyper-parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct M2dqnConfig {
+    /// Training episodes.
+    pub episodes: usize,
+}
+
+impl Default for M2dqnConfig {
+    fn default() -> Self {
+        M2dqnConfig { episodes: 100 }
+    }
+}
+
+impl M2dqnConfig {
+    pub fn validate(&self, origin: &str) -> Result<()> {
+        if self.episodes == 0 {
+            return Err(Error::input(format!("{origin}: key `episodes`"), "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+pub fn train(_cfg: &M2dqnConfig, _ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
+    Err(Error::Model { what: "m2dqn".into(), message: "not implemented yet".into() })
+}

@@ -1,0 +1,146 @@
+//! The run pipeline driven by a learner that plays the exact equilibrium:
+//! every judged quantity then has a known answer.
+
+use uavcj::exact::{Equilibrium, solve_equilibrium};
+use uavcj::game::{Game, State};
+use uavcj::learn::{
+    self, Algorithm, Decision, Learner, NullObserver, Rng64, RunConfig, TrainContext, ViewAt,
+    argmax, metric, sample_index,
+};
+use uavcj::lp::Backend;
+
+struct Oracle {
+    eq: Equilibrium,
+}
+
+impl Learner for Oracle {
+    fn algorithm(&self) -> Algorithm {
+        Algorithm::Maql
+    }
+    fn views(&self) -> usize {
+        1
+    }
+    fn view_thread(&self, _: usize) -> Option<usize> {
+        None
+    }
+    fn view(&mut self, _: usize, s: State) -> uavcj::Result<ViewAt> {
+        Ok(ViewAt {
+            red: self.eq.red.at(s).to_vec(),
+            blue: self.eq.blue.at(s).to_vec(),
+            value: self.eq.value(s),
+        })
+    }
+    fn decision(&mut self, s: State) -> uavcj::Result<Decision> {
+        Ok(Decision {
+            red: self.eq.red.at(s).to_vec(),
+            value: self.eq.value(s),
+            view: 0,
+        })
+    }
+    fn decide(&mut self, s: State, rng: &mut Rng64) -> uavcj::Result<usize> {
+        Ok(sample_index(self.eq.red.at(s), rng))
+    }
+    fn decide_greedy(&mut self, s: State) -> uavcj::Result<usize> {
+        Ok(argmax(self.eq.red.at(s)))
+    }
+}
+
+fn oracle_run(scenario: &str) -> (Game, Equilibrium, learn::RunOutput) {
+    let config = RunConfig {
+        scenario: scenario.into(),
+        algorithm: Algorithm::Maql,
+        ..RunConfig::default()
+    };
+    let resolved = config.resolve("test").unwrap();
+    let game = resolved.game.clone();
+    let eq = solve_equilibrium(&game, Backend::for_method(config.lp)).unwrap();
+    let oracle_eq = eq.clone();
+    let out = learn::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
+        let mut oracle = Oracle { eq: oracle_eq };
+        for e in ctx.checkpoint_episodes(10) {
+            ctx.checkpoint(e, &mut oracle)?;
+        }
+        Ok(Box::new(oracle) as Box<dyn Learner>)
+    })
+    .unwrap();
+    (game, eq, out)
+}
+
+#[test]
+fn equilibrium_player_is_judged_exact() {
+    let (game, eq, out) = oracle_run("2v2-toy");
+    let s = &out.summary;
+    let v = eq.value(game.initial_state());
+    assert!((s.exact_value_s0 - 72.714689).abs() < 1e-5);
+    assert!((s.value_estimate_s0 - v).abs() < 1e-9);
+    assert!((s.j_vs_mpe_blue - v).abs() < 1e-9);
+    assert!(s.exploitability.abs() < 1e-6 * v);
+    assert_eq!(out.latencies_us.len(), 20 * game.steps());
+    assert!(s.decision_latency_p50_us <= s.decision_latency_p99_us);
+
+    // Checkpoints: 10 episodes, 20 requested → one per episode.
+    let expl: Vec<_> = out
+        .curves
+        .iter()
+        .filter(|p| p.metric == metric::EXPLOITABILITY)
+        .collect();
+    assert_eq!(expl.len(), 10);
+    assert_eq!(expl.last().unwrap().episode, 10);
+
+    // The heatmap sums to 1 per jammer.
+    for i in 0..game.red_count() {
+        let sum: f64 = out
+            .policy
+            .iter()
+            .filter(|c| c.jammer == i)
+            .map(|c| c.prob)
+            .sum();
+        assert!((sum - 1.0).abs() < 1e-9);
+    }
+
+    // The forecast of an exact value function is the exact return-to-go,
+    // and the discounted sum of the exact per-step rewards is V*_0.
+    for row in &out.forecast {
+        assert!((row.forecast - row.exact).abs() < 1e-9, "{row:?}");
+    }
+    let mpe: Vec<f64> = out
+        .decision_rewards
+        .iter()
+        .filter(|r| r.series == "mpe")
+        .map(|r| r.reward)
+        .collect();
+    assert_eq!(mpe.len(), game.steps());
+    let discounted: f64 = mpe
+        .iter()
+        .enumerate()
+        .map(|(t, r)| game.gamma().powi(t as i32) * r)
+        .sum();
+    assert!((discounted - v).abs() < 1e-9 * v, "{discounted} vs {v}");
+    let lp: Vec<f64> = out
+        .decision_rewards
+        .iter()
+        .filter(|r| r.series == "lp-policy")
+        .map(|r| r.reward)
+        .collect();
+    assert_eq!(lp, mpe);
+}
+
+#[test]
+fn overrides_and_bad_keys() {
+    let base = RunConfig::default();
+    let c = base
+        .with_overrides(&["w_member=0.1".into(), "seed=7".into(), "eval.checkpoints=3".into()])
+        .unwrap();
+    assert_eq!(c.seed, 7);
+    assert_eq!(c.eval.checkpoints, 3);
+    let r = c.resolve("test").unwrap();
+    assert_eq!(r.game.params().w_member, 0.1);
+    assert!(r.resolved_toml().contains("w_member = 0.1"));
+    for bad in ["nonsense=1", "eval.nope=2", "seed=-1", "w_member=-1", "algorithm=sarsa"] {
+        let e = base
+            .with_overrides(&[bad.into()])
+            .and_then(|c| c.resolve("test").map(|_| ()))
+            .unwrap_err();
+        assert!(e.is_input(), "{bad}: {e}");
+    }
+}
