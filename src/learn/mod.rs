@@ -504,6 +504,40 @@ pub struct TrainContext<'a> {
 }
 
 impl<'a> TrainContext<'a> {
+    /// A context for training on `game`; `equilibrium` is used only by
+    /// [`checkpoint`](Self::checkpoint), `checkpoints` is how many there are.
+    pub fn new(
+        game: &'a Game,
+        equilibrium: &'a Equilibrium,
+        backend: Backend,
+        seed: u64,
+        exploring_starts: bool,
+        observer: &'a dyn Observer,
+        checkpoints: usize,
+    ) -> Self {
+        TrainContext {
+            game,
+            equilibrium,
+            backend,
+            seed,
+            exploring_starts,
+            observer,
+            checkpoints,
+            train_time: Duration::ZERO,
+            env_steps: 0,
+        }
+    }
+
+    /// Training wall time so far (excludes checkpoints).
+    pub fn train_time(&self) -> Duration {
+        self.train_time
+    }
+
+    /// Environment steps counted so far.
+    pub fn env_steps(&self) -> u64 {
+        self.env_steps
+    }
+
     /// Runs `f` as training work: its wall time counts as training time.
     pub fn time<R>(&mut self, f: impl FnOnce() -> R) -> R {
         let start = Instant::now();
@@ -797,17 +831,15 @@ pub fn run_with(
     let backend = Backend::for_method(c.lp);
     let eq = exact::solve_equilibrium(game, backend)?;
     let recorder = Recorder::new(observer);
-    let mut ctx = TrainContext {
+    let mut ctx = TrainContext::new(
         game,
-        equilibrium: &eq,
+        &eq,
         backend,
-        seed: c.seed,
-        exploring_starts: c.exploring_starts,
-        observer: &recorder,
-        checkpoints: c.eval.checkpoints,
-        train_time: Duration::ZERO,
-        env_steps: 0,
-    };
+        c.seed,
+        c.exploring_starts,
+        &recorder,
+        c.eval.checkpoints,
+    );
     let mut learner = train(&mut ctx)?;
     let (train_time, env_steps) = (ctx.train_time, ctx.env_steps);
     let learner = learner.as_mut();
