@@ -1,0 +1,146 @@
+//! Learner benchmarks (SPEC §4), one group per question:
+//!
+//! - `decide/<algorithm>/<size>`: one decision from a state to Red's joint
+//!   action, on a briefly trained learner, cycling through the states of an
+//!   evaluation episode from s_0 (M2AC: N critics, argmin, one actor; M2DQN:
+//!   forward pass + LP; MAQL: table lookup + LP). The paper's bound is 0.05 s.
+//! - `train/<algorithm>/<size>`: training throughput at equal budgets —
+//!   wall time of `EPISODES` training episodes from s_0 (no exploring starts,
+//!   so every run takes exactly T steps per episode and thread), evaluation
+//!   excluded; criterion reports environment steps per second.
+//!
+//! LP learners use `ds` here; `UAVCJ_BENCH_IPM=1` adds `ipm`.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use uavcj::exact::solve_equilibrium;
+use uavcj::game::State;
+use uavcj::learn::{
+    self, Algorithm, Learner, NullObserver, ResolvedRun, RunConfig, TrainContext, rng_stream,
+    sample_index,
+};
+use uavcj::lp::{Backend, LpMethod};
+
+const SIZES: [&str; 3] = ["3v3", "4v4", "5v5"];
+
+/// Episodes per training measurement (per thread for M2AC).
+const EPISODES: usize = 4;
+
+fn methods() -> Vec<LpMethod> {
+    if std::env::var_os("UAVCJ_BENCH_IPM").is_some() {
+        vec![LpMethod::Ds, LpMethod::Ipm]
+    } else {
+        vec![LpMethod::Ds]
+    }
+}
+
+fn variants() -> Vec<(Algorithm, LpMethod, String)> {
+    let mut v = vec![(Algorithm::M2ac, LpMethod::Ds, "m2ac".to_string())];
+    for alg in [Algorithm::M2dqn, Algorithm::Maql] {
+        for m in methods() {
+            v.push((alg, m, format!("{alg}-{m}")));
+        }
+    }
+    v
+}
+
+fn resolved(size: &str, alg: Algorithm, lp: LpMethod, episodes: usize) -> ResolvedRun {
+    let config = RunConfig {
+        scenario: size.into(),
+        algorithm: alg,
+        lp,
+        exploring_starts: false,
+        ..RunConfig::default()
+    };
+    let key = format!("{alg}.episodes={episodes}");
+    config
+        .with_overrides(&[key])
+        .and_then(|c| c.resolve("bench"))
+        .expect("valid bench config")
+}
+
+/// Trains with one checkpoint; returns the learner and the training time.
+fn train(r: &ResolvedRun) -> (Box<dyn Learner>, Duration) {
+    let c = &r.config;
+    let backend = Backend::for_method(c.lp);
+    let eq = solve_equilibrium(&r.game, backend).expect("exact solve");
+    let mut ctx = TrainContext::new(
+        &r.game,
+        &eq,
+        backend,
+        c.seed,
+        c.exploring_starts,
+        &NullObserver,
+        1,
+    );
+    let learner = match c.algorithm {
+        Algorithm::M2ac => learn::m2ac::train(&c.m2ac, &mut ctx),
+        Algorithm::M2dqn => learn::m2dqn::train(&c.m2dqn, &mut ctx),
+        Algorithm::Maql => learn::maql::train(&c.maql, &mut ctx),
+    }
+    .expect("training succeeds");
+    (learner, ctx.train_time())
+}
+
+fn decide(c: &mut Criterion) {
+    let mut group = c.benchmark_group("decide");
+    group
+        .sample_size(30)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    for size in SIZES {
+        for (alg, lp, name) in variants() {
+            let r = resolved(size, alg, lp, 20);
+            let (mut learner, _) = train(&r);
+            // The states of one evaluation episode against the equilibrium Blue.
+            let eq = solve_equilibrium(&r.game, Backend::for_method(lp)).expect("exact solve");
+            let mut rng = rng_stream(1, "bench/decide");
+            let mut states = Vec::new();
+            let mut s = r.game.initial_state();
+            while s.t < r.game.steps() {
+                states.push(s);
+                let a = learner.decide(s, &mut rng).expect("decision");
+                let b = sample_index(eq.blue.at(s), &mut rng);
+                s = r.game.step(s, a, b).next;
+            }
+            let mut k = 0;
+            group.bench_function(BenchmarkId::new(&name, size), |bench| {
+                bench.iter(|| {
+                    let s: State = states[k % states.len()];
+                    k += 1;
+                    black_box(learner.decide(black_box(s), &mut rng).expect("decision"))
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+fn training(c: &mut Criterion) {
+    let mut group = c.benchmark_group("train");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(100))
+        .measurement_time(Duration::from_secs(5));
+    for size in SIZES {
+        for (alg, lp, name) in variants() {
+            let r = resolved(size, alg, lp, EPISODES);
+            let threads = if alg == Algorithm::M2ac {
+                r.game.blue_count()
+            } else {
+                1
+            };
+            let steps = (EPISODES * threads * r.game.steps()) as u64;
+            group.throughput(Throughput::Elements(steps));
+            group.bench_function(BenchmarkId::new(&name, size), |bench| {
+                bench.iter_custom(|iters| (0..iters).map(|_| train(&r).1).sum())
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, decide, training);
+criterion_main!(benches);
