@@ -1,14 +1,782 @@
-//! Stored results. Placeholder until the Parquet store lands: writes the
-//! resolved config only.
+//! The results store: seven Parquet tables per run, and the same seven
+//! merged across the complete runs of a grid (SPEC §4).
+//!
+//! A run directory holds `config.toml` (the resolved config whose hash is
+//! part of the run id), one `<table>.parquet` per [`Table`] and, written
+//! last, the [`COMPLETE`] marker: a directory without the marker is never
+//! counted. Every file is written to a temporary name in the same directory
+//! and renamed into place, so a reader never sees half a file.
+//!
+//! Column types are deliberately plain so that pandas/pyarrow, polars and
+//! DuckDB read them without extensions: `String` → Utf8, `i64` → Int64,
+//! `f64` → Float64, `Option<i64>` → nullable Int64. Readers check every
+//! column's name and type and name the file in their errors.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use polars::prelude::{Column, DataFrame, DataType, ParquetReader, ParquetWriter, SerReader};
+use serde::{Deserialize, Serialize};
 
 use crate::learn::{ResolvedRun, RunOutput};
 use crate::{Error, Result};
 
-/// Writes one run's resolved config into `dir`.
-pub fn write_run(dir: &Path, resolved: &ResolvedRun, _output: &RunOutput) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
-    let path = dir.join("config.toml");
-    std::fs::write(&path, resolved.resolved_toml()).map_err(|source| Error::Io { path, source })
+/// The marker file written last into a finished run directory.
+pub const COMPLETE: &str = "COMPLETE";
+
+/// The resolved config file of a run directory.
+pub const CONFIG_FILE: &str = "config.toml";
+
+/// One Parquet table. File name in a run dir and in the merged grid dir:
+/// `"<name>.parquet"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Table {
+    Runs,
+    Curves,
+    Decisions,
+    Policy,
+    Forecast,
+    DecisionRewards,
+    Threads,
+}
+
+impl Table {
+    /// Every table, in file order.
+    pub const ALL: [Table; 7] = [
+        Table::Runs,
+        Table::Curves,
+        Table::Decisions,
+        Table::Policy,
+        Table::Forecast,
+        Table::DecisionRewards,
+        Table::Threads,
+    ];
+
+    /// The table's name (the file stem).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Table::Runs => "runs",
+            Table::Curves => "curves",
+            Table::Decisions => "decisions",
+            Table::Policy => "policy",
+            Table::Forecast => "forecast",
+            Table::DecisionRewards => "decision_rewards",
+            Table::Threads => "threads",
+        }
+    }
+
+    /// The table's file name, `<name>.parquet`.
+    pub fn file_name(&self) -> String {
+        format!("{}.parquet", self.name())
+    }
+
+    /// The table's file inside `dir` (a run dir or a grid dir).
+    pub fn path_in(&self, dir: &Path) -> PathBuf {
+        dir.join(self.file_name())
+    }
+}
+
+impl std::fmt::Display for Table {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Cells: the four column types
+// ---------------------------------------------------------------------------
+
+/// A Rust type stored as one Parquet column type.
+trait Cell: Sized + Clone {
+    /// The polars dtype of the column.
+    fn dtype() -> DataType;
+    /// True if the column may hold nulls.
+    fn nullable() -> bool {
+        false
+    }
+    /// Builds the column.
+    fn column(name: &str, values: Vec<Self>) -> Column;
+    /// Reads the column back (its dtype already checked).
+    fn read(column: &Column) -> std::result::Result<Vec<Self>, String>;
+}
+
+fn no_nulls<T>(values: impl Iterator<Item = Option<T>>) -> std::result::Result<Vec<T>, String> {
+    values
+        .map(|v| v.ok_or_else(|| "holds a null in a non-nullable column".to_string()))
+        .collect()
+}
+
+impl Cell for String {
+    fn dtype() -> DataType {
+        DataType::String
+    }
+    fn column(name: &str, values: Vec<Self>) -> Column {
+        Column::new(name.into(), values)
+    }
+    fn read(column: &Column) -> std::result::Result<Vec<Self>, String> {
+        let ca = column.str().map_err(|e| e.to_string())?;
+        no_nulls(ca.iter().map(|v| v.map(str::to_string)))
+    }
+}
+
+impl Cell for i64 {
+    fn dtype() -> DataType {
+        DataType::Int64
+    }
+    fn column(name: &str, values: Vec<Self>) -> Column {
+        Column::new(name.into(), values)
+    }
+    fn read(column: &Column) -> std::result::Result<Vec<Self>, String> {
+        let ca = column.i64().map_err(|e| e.to_string())?;
+        no_nulls(ca.iter())
+    }
+}
+
+impl Cell for f64 {
+    fn dtype() -> DataType {
+        DataType::Float64
+    }
+    fn column(name: &str, values: Vec<Self>) -> Column {
+        Column::new(name.into(), values)
+    }
+    fn read(column: &Column) -> std::result::Result<Vec<Self>, String> {
+        let ca = column.f64().map_err(|e| e.to_string())?;
+        no_nulls(ca.iter())
+    }
+}
+
+impl Cell for Option<i64> {
+    fn dtype() -> DataType {
+        DataType::Int64
+    }
+    fn nullable() -> bool {
+        true
+    }
+    fn column(name: &str, values: Vec<Self>) -> Column {
+        Column::new(name.into(), values)
+    }
+    fn read(column: &Column) -> std::result::Result<Vec<Self>, String> {
+        let ca = column.i64().map_err(|e| e.to_string())?;
+        Ok(ca.iter().collect())
+    }
+}
+
+/// One row type of one [`Table`].
+pub trait Record: Sized + Clone {
+    /// The table the rows belong to.
+    const TABLE: Table;
+    /// Column names and polars dtypes, in file order.
+    fn schema() -> Vec<(&'static str, DataType)>;
+    /// The rows as a data frame.
+    fn to_frame(rows: &[Self]) -> Result<DataFrame>;
+    /// Rows from a data frame whose schema is checked first; `path` names
+    /// the file in errors.
+    fn from_frame(df: &DataFrame, path: &Path) -> Result<Vec<Self>>;
+}
+
+fn table_error(path: &Path, message: impl Into<String>) -> Error {
+    Error::Model {
+        what: format!("results table {}", path.display()),
+        message: message.into(),
+    }
+}
+
+/// Checks that `df` has exactly the columns of `schema`, in any order.
+fn check_schema(df: &DataFrame, schema: &[(&str, DataType)], path: &Path) -> Result<()> {
+    for (name, dtype) in schema {
+        let column = df
+            .column(name)
+            .map_err(|_| table_error(path, format!("missing column `{name}` ({dtype})")))?;
+        if column.dtype() != dtype {
+            return Err(table_error(
+                path,
+                format!(
+                    "column `{name}` has type {}, expected {dtype}",
+                    column.dtype()
+                ),
+            ));
+        }
+    }
+    for name in df.get_column_names() {
+        if !schema.iter().any(|(n, _)| *n == name.as_str()) {
+            return Err(table_error(path, format!("unexpected column `{name}`")));
+        }
+    }
+    Ok(())
+}
+
+/// Defines a record struct and its [`Record`] impl from one field list, so
+/// the struct, the schema and the reader/writer can never disagree.
+macro_rules! record {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident in $table:ident {
+            $( $(#[$fmeta:meta])* pub $field:ident : $ty:ty, )*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        pub struct $name {
+            $( $(#[$fmeta])* pub $field: $ty, )*
+        }
+
+        impl Record for $name {
+            const TABLE: Table = Table::$table;
+
+            fn schema() -> Vec<(&'static str, DataType)> {
+                vec![$( (stringify!($field), <$ty as Cell>::dtype()), )*]
+            }
+
+            fn to_frame(rows: &[Self]) -> Result<DataFrame> {
+                let columns = vec![$(
+                    <$ty as Cell>::column(
+                        stringify!($field),
+                        rows.iter().map(|r| r.$field.clone()).collect(),
+                    ),
+                )*];
+                DataFrame::new(rows.len(), columns).map_err(|e| Error::Model {
+                    what: format!("table {}", Table::$table),
+                    message: e.to_string(),
+                })
+            }
+
+            fn from_frame(df: &DataFrame, path: &Path) -> Result<Vec<Self>> {
+                check_schema(df, &Self::schema(), path)?;
+                $(
+                    let column = df.column(stringify!($field)).map_err(|e| {
+                        table_error(path, e.to_string())
+                    })?;
+                    if !<$ty as Cell>::nullable() && column.null_count() > 0 {
+                        return Err(table_error(
+                            path,
+                            format!("column `{}` holds nulls", stringify!($field)),
+                        ));
+                    }
+                    let $field: Vec<$ty> = <$ty as Cell>::read(column).map_err(|m| {
+                        table_error(path, format!("column `{}` {m}", stringify!($field)))
+                    })?;
+                )*
+                Ok((0..df.height())
+                    .map(|i| $name { $( $field: $field[i].clone(), )* })
+                    .collect())
+            }
+        }
+    };
+}
+
+record! {
+    /// Table `runs`: one row per run.
+    pub struct RunRecord in Runs {
+        pub run_id: String,
+        /// The grid's `name` (the run command writes "run").
+        pub grid: String,
+        pub scenario: String,
+        /// "m2ac" | "m2dqn" | "maql".
+        pub algorithm: String,
+        /// "ds" | "ipm" | "none" (m2ac).
+        pub lp_method: String,
+        /// "microlp" | "clarabel" | "highs-ds" | "highs-ipm" | "none".
+        pub lp_solver: String,
+        /// The LP backend of the exact ground truth.
+        pub exact_lp_solver: String,
+        pub seed: i64,
+        /// Training episodes (M2AC: per thread).
+        pub episodes: i64,
+        /// Environment steps in training (all threads).
+        pub env_steps: i64,
+        pub train_seconds: f64,
+        pub decision_latency_mean_us: f64,
+        pub decision_latency_std_us: f64,
+        pub decision_latency_p50_us: f64,
+        pub decision_latency_p99_us: f64,
+        pub value_estimate_s0: f64,
+        pub exact_value_s0: f64,
+        pub j_vs_mpe_blue: f64,
+        pub exploitability: f64,
+        /// M2AC: the thread the decision rule picks at s_0.
+        pub decided_thread_s0: Option<i64>,
+        pub speed_mps: f64,
+        pub step_s: f64,
+        pub power_ratio: f64,
+        pub alpha: f64,
+        pub w_head: f64,
+        pub w_member: f64,
+        pub switch_cost: f64,
+        pub gamma: f64,
+        pub initial_head: i64,
+        /// JSON object of the run's grid coordinates beyond
+        /// scenario/algorithm/lp/seed, e.g. `{"w_member":0.1}`; `{}` if none.
+        pub axes: String,
+        /// The hash part of the run id (of the resolved config).
+        pub config_hash: String,
+        pub git_commit: String,
+        pub crate_version: String,
+        pub cpu_model: String,
+        pub cpu_cores: i64,
+    }
+}
+
+record! {
+    /// Table `curves`: one training-curve point (metric names are
+    /// `uavcj::learn::metric::*`; thread null for whole-learner metrics).
+    pub struct CurveRecord in Curves {
+        pub run_id: String,
+        pub episode: i64,
+        pub thread: Option<i64>,
+        pub metric: String,
+        pub value: f64,
+    }
+}
+
+record! {
+    /// Table `decisions`: one decision-latency sample (sorted ascending).
+    pub struct DecisionRecord in Decisions {
+        pub run_id: String,
+        pub sample: i64,
+        pub latency_us: f64,
+    }
+}
+
+record! {
+    /// Table `policy`: P(jammer targets Blue node) at s_0 per view (thread
+    /// null for an LP learner's strategy).
+    pub struct PolicyRecord in Policy {
+        pub run_id: String,
+        pub thread: Option<i64>,
+        pub jammer: i64,
+        pub target: i64,
+        pub prob: f64,
+    }
+}
+
+record! {
+    /// Table `forecast`: forecast vs actual return-to-go per step and view.
+    pub struct ForecastRecord in Forecast {
+        pub run_id: String,
+        pub thread: Option<i64>,
+        pub step: i64,
+        pub forecast: f64,
+        pub actual_mean: f64,
+        pub actual_std: f64,
+        pub exact: f64,
+        pub episodes: i64,
+    }
+}
+
+record! {
+    /// Table `decision_rewards`: expected reward per step of one series
+    /// ("thread-<n>", "lp-policy", "decision-vs-mpe", "mpe").
+    pub struct DecisionRewardRecord in DecisionRewards {
+        pub run_id: String,
+        pub series: String,
+        pub thread: Option<i64>,
+        pub step: i64,
+        pub reward: f64,
+    }
+}
+
+record! {
+    /// Table `threads`: per M2AC thread, its critic at s_0 and the exact
+    /// value of Red's best response to constant Blue n (empty otherwise).
+    pub struct ThreadRecord in Threads {
+        pub run_id: String,
+        pub thread: i64,
+        pub critic_value_s0: f64,
+        pub br_value_s0: f64,
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Files
+// ---------------------------------------------------------------------------
+
+fn io_error(path: &Path, source: std::io::Error) -> Error {
+    Error::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// A temporary sibling of `path`, unique within this process and across
+/// processes (pid), so concurrent writers never share one.
+fn temp_sibling(path: &Path) -> PathBuf {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let name = path
+        .file_name()
+        .map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
+    path.with_file_name(format!(".{name}.tmp-{}-{n}", std::process::id()))
+}
+
+/// Writes `path` atomically: a temporary sibling, flushed to disk, renamed
+/// over `path`. `write` fills the file.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> Result<()>,
+) -> Result<()> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| io_error(parent, e))?;
+    }
+    let tmp = temp_sibling(path);
+    let result = (|| {
+        let mut file = std::fs::File::create(&tmp).map_err(|e| io_error(&tmp, e))?;
+        write(&mut file)?;
+        file.sync_all().map_err(|e| io_error(&tmp, e))?;
+        std::fs::rename(&tmp, path).map_err(|e| io_error(path, e))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Writes a small text file atomically.
+pub fn write_text_atomic(path: &Path, text: &str) -> Result<()> {
+    write_atomic(path, |f| {
+        use std::io::Write as _;
+        f.write_all(text.as_bytes()).map_err(|e| io_error(path, e))
+    })
+}
+
+/// Writes `rows` as one Parquet file at `path` (atomic).
+pub fn write_table<R: Record>(path: &Path, rows: &[R]) -> Result<()> {
+    let mut df = R::to_frame(rows)?;
+    write_atomic(path, |file| {
+        ParquetWriter::new(file)
+            .finish(&mut df)
+            .map(|_| ())
+            .map_err(|e| table_error(path, e.to_string()))
+    })
+}
+
+/// Reads a Parquet file written by [`write_table`], checking every
+/// column's name and type.
+pub fn read_table<R: Record>(path: &Path) -> Result<Vec<R>> {
+    let file = std::fs::File::open(path).map_err(|e| io_error(path, e))?;
+    let df = ParquetReader::new(file)
+        .finish()
+        .map_err(|e| table_error(path, format!("not a readable Parquet file: {e}")))?;
+    R::from_frame(&df, path)
+}
+
+macro_rules! table_io {
+    ($($write:ident, $read:ident, $ty:ty;)*) => {$(
+        #[doc = concat!("Writes `", stringify!($ty), "` rows to `path` (atomic).")]
+        pub fn $write(path: &Path, rows: &[$ty]) -> Result<()> {
+            write_table(path, rows)
+        }
+        #[doc = concat!("Reads `", stringify!($ty), "` rows from `path`, checking the schema.")]
+        pub fn $read(path: &Path) -> Result<Vec<$ty>> {
+            read_table(path)
+        }
+    )*};
+}
+
+table_io! {
+    write_runs, read_runs, RunRecord;
+    write_curves, read_curves, CurveRecord;
+    write_decisions, read_decisions, DecisionRecord;
+    write_policy, read_policy, PolicyRecord;
+    write_forecast, read_forecast, ForecastRecord;
+    write_decision_rewards, read_decision_rewards, DecisionRewardRecord;
+    write_threads, read_threads, ThreadRecord;
+}
+
+// ---------------------------------------------------------------------------
+// A results set
+// ---------------------------------------------------------------------------
+
+/// Everything of one results set: one run's tables, or a grid's merged
+/// tables.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Results {
+    pub runs: Vec<RunRecord>,
+    pub curves: Vec<CurveRecord>,
+    pub decisions: Vec<DecisionRecord>,
+    pub policy: Vec<PolicyRecord>,
+    pub forecast: Vec<ForecastRecord>,
+    pub decision_rewards: Vec<DecisionRewardRecord>,
+    pub threads: Vec<ThreadRecord>,
+}
+
+impl Results {
+    /// Reads the seven tables of `dir`: a grid dir's merged tables (or a
+    /// run dir's own).
+    pub fn load(grid_dir: &Path) -> Result<Results> {
+        Ok(Results {
+            runs: read_runs(&Table::Runs.path_in(grid_dir))?,
+            curves: read_curves(&Table::Curves.path_in(grid_dir))?,
+            decisions: read_decisions(&Table::Decisions.path_in(grid_dir))?,
+            policy: read_policy(&Table::Policy.path_in(grid_dir))?,
+            forecast: read_forecast(&Table::Forecast.path_in(grid_dir))?,
+            decision_rewards: read_decision_rewards(&Table::DecisionRewards.path_in(grid_dir))?,
+            threads: read_threads(&Table::Threads.path_in(grid_dir))?,
+        })
+    }
+
+    /// Writes the seven tables into `dir` (each atomically).
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        write_runs(&Table::Runs.path_in(dir), &self.runs)?;
+        write_curves(&Table::Curves.path_in(dir), &self.curves)?;
+        write_decisions(&Table::Decisions.path_in(dir), &self.decisions)?;
+        write_policy(&Table::Policy.path_in(dir), &self.policy)?;
+        write_forecast(&Table::Forecast.path_in(dir), &self.forecast)?;
+        write_decision_rewards(&Table::DecisionRewards.path_in(dir), &self.decision_rewards)?;
+        write_threads(&Table::Threads.path_in(dir), &self.threads)
+    }
+
+    /// Appends another results set (merging runs).
+    pub fn extend(&mut self, other: Results) {
+        self.runs.extend(other.runs);
+        self.curves.extend(other.curves);
+        self.decisions.extend(other.decisions);
+        self.policy.extend(other.policy);
+        self.forecast.extend(other.forecast);
+        self.decision_rewards.extend(other.decision_rewards);
+        self.threads.extend(other.threads);
+    }
+}
+
+// ---------------------------------------------------------------------------
+// From a run's output to records
+// ---------------------------------------------------------------------------
+
+/// A run's identity in the store.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunIds {
+    /// The directory name and `run_id` column.
+    pub run_id: String,
+    /// The grid's name.
+    pub grid: String,
+    /// JSON object of the extra grid coordinates (`{}` if none).
+    pub axes: String,
+    /// 8 hex digits of the resolved config's hash.
+    pub config_hash: String,
+}
+
+/// 8 hex digits of FNV-1a (64 bit, folded to 32) of `text`: the hash part
+/// of a run id. Stable across platforms and builds, unlike `std`'s hasher.
+pub fn config_hash(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for byte in text.bytes() {
+        h ^= u64::from(byte);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{:08x}", (h ^ (h >> 32)) as u32)
+}
+
+/// The run id of `resolved`: `3v3__m2dqn-ds__seed1__<hash>`
+/// (`3v3__m2ac__seed1__<hash>` for M2AC), with `extra` (readable extra-axis
+/// coordinates such as `w_member0.1`) inserted before the hash.
+pub fn run_id(resolved: &ResolvedRun, extra: &[String]) -> (String, String) {
+    let hash = config_hash(&resolved.resolved_toml());
+    let c = &resolved.config;
+    let algo = match resolved.lp_method() {
+        Some(lp) => format!("{}-{}", c.algorithm.as_str(), lp.as_str()),
+        None => c.algorithm.as_str().to_string(),
+    };
+    let mut parts = vec![
+        sanitize(resolved.game.name()),
+        algo,
+        format!("seed{}", c.seed),
+    ];
+    parts.extend(extra.iter().map(|e| sanitize(e)));
+    parts.push(hash.clone());
+    (parts.join("__"), hash)
+}
+
+/// Keeps a path component readable and safe: letters, digits and `.-_`.
+fn sanitize(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect()
+}
+
+/// The git commit the binary was built from ("unknown" outside a checkout).
+pub const GIT_COMMIT: &str = env!("UAVCJ_GIT_COMMIT");
+
+/// The CPU model of this machine (first `model name` of /proc/cpuinfo).
+pub fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|text| {
+            text.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// Logical CPUs available to this process.
+pub fn cpu_cores() -> i64 {
+    std::thread::available_parallelism().map_or(1, |n| n.get() as i64)
+}
+
+fn opt(v: Option<usize>) -> Option<i64> {
+    v.map(|x| x as i64)
+}
+
+/// A run's seven tables from its output and ids.
+pub fn records(ids: &RunIds, resolved: &ResolvedRun, output: &RunOutput) -> Results {
+    let s = &output.summary;
+    let p = resolved.game.params();
+    let id = &ids.run_id;
+    let run = RunRecord {
+        run_id: id.clone(),
+        grid: ids.grid.clone(),
+        scenario: s.scenario.clone(),
+        algorithm: s.algorithm.as_str().into(),
+        lp_method: s.lp_method.clone(),
+        lp_solver: s.lp_solver.clone(),
+        exact_lp_solver: s.exact_lp_solver.clone(),
+        seed: s.seed as i64,
+        episodes: s.episodes as i64,
+        env_steps: s.env_steps as i64,
+        train_seconds: s.train_seconds,
+        decision_latency_mean_us: s.decision_latency_mean_us,
+        decision_latency_std_us: s.decision_latency_std_us,
+        decision_latency_p50_us: s.decision_latency_p50_us,
+        decision_latency_p99_us: s.decision_latency_p99_us,
+        value_estimate_s0: s.value_estimate_s0,
+        exact_value_s0: s.exact_value_s0,
+        j_vs_mpe_blue: s.j_vs_mpe_blue,
+        exploitability: s.exploitability,
+        decided_thread_s0: opt(s.decided_thread_s0),
+        speed_mps: p.speed_mps,
+        step_s: p.step_s,
+        power_ratio: p.power_ratio,
+        alpha: p.alpha,
+        w_head: p.w_head,
+        w_member: p.w_member,
+        switch_cost: p.switch_cost,
+        gamma: p.gamma,
+        initial_head: p.initial_head as i64,
+        axes: ids.axes.clone(),
+        config_hash: ids.config_hash.clone(),
+        git_commit: GIT_COMMIT.into(),
+        crate_version: env!("CARGO_PKG_VERSION").into(),
+        cpu_model: cpu_model(),
+        cpu_cores: cpu_cores(),
+    };
+    Results {
+        runs: vec![run],
+        curves: output
+            .curves
+            .iter()
+            .map(|c| CurveRecord {
+                run_id: id.clone(),
+                episode: c.episode as i64,
+                thread: opt(c.thread),
+                metric: c.metric.clone(),
+                value: c.value,
+            })
+            .collect(),
+        decisions: output
+            .latencies_us
+            .iter()
+            .enumerate()
+            .map(|(i, &latency_us)| DecisionRecord {
+                run_id: id.clone(),
+                sample: i as i64,
+                latency_us,
+            })
+            .collect(),
+        policy: output
+            .policy
+            .iter()
+            .map(|c| PolicyRecord {
+                run_id: id.clone(),
+                thread: opt(c.thread),
+                jammer: c.jammer as i64,
+                target: c.target as i64,
+                prob: c.prob,
+            })
+            .collect(),
+        forecast: output
+            .forecast
+            .iter()
+            .map(|r| ForecastRecord {
+                run_id: id.clone(),
+                thread: opt(r.thread),
+                step: r.step as i64,
+                forecast: r.forecast,
+                actual_mean: r.actual_mean,
+                actual_std: r.actual_std,
+                exact: r.exact,
+                episodes: r.episodes as i64,
+            })
+            .collect(),
+        decision_rewards: output
+            .decision_rewards
+            .iter()
+            .map(|r| DecisionRewardRecord {
+                run_id: id.clone(),
+                series: r.series.clone(),
+                thread: opt(r.thread),
+                step: r.step as i64,
+                reward: r.reward,
+            })
+            .collect(),
+        threads: s
+            .thread_values_s0
+            .iter()
+            .zip(&s.thread_br_values_s0)
+            .enumerate()
+            .map(|(n, (&critic_value_s0, &br_value_s0))| ThreadRecord {
+                run_id: id.clone(),
+                thread: n as i64,
+                critic_value_s0,
+                br_value_s0,
+            })
+            .collect(),
+    }
+}
+
+/// Writes a finished run's files into `dir`: `config.toml`, the seven
+/// tables, and the [`COMPLETE`] marker last.
+pub fn write_run_files(dir: &Path, config_toml: &str, tables: &Results) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
+    write_text_atomic(&dir.join(CONFIG_FILE), config_toml)?;
+    tables.write(dir)?;
+    write_text_atomic(&dir.join(COMPLETE), "")
+}
+
+/// True if `dir` is a finished run directory.
+pub fn is_complete(dir: &Path) -> bool {
+    dir.join(COMPLETE).is_file()
+}
+
+/// Writes one run (`uavcj run --out DIR`) as a run directory: its id has
+/// no extra coordinates and its grid is "run".
+pub fn write_run(dir: &Path, resolved: &ResolvedRun, output: &RunOutput) -> Result<()> {
+    let (run_id, config_hash) = run_id(resolved, &[]);
+    let ids = RunIds {
+        run_id,
+        grid: "run".into(),
+        axes: "{}".into(),
+        config_hash,
+    };
+    write_run_files(
+        dir,
+        &resolved.resolved_toml(),
+        &records(&ids, resolved, output),
+    )
+}
+
+/// Combines the tables of `run_dirs` (complete runs; sorted by the caller
+/// for a deterministic order) into the grid dir's merged tables.
+pub fn merge_runs(run_dirs: &[PathBuf], grid_dir: &Path) -> Result<Results> {
+    let mut all = Results::default();
+    for dir in run_dirs {
+        all.extend(Results::load(dir)?);
+    }
+    all.write(grid_dir)?;
+    Ok(all)
 }
