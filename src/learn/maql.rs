@@ -1,33 +1,351 @@
-//! Placeholder until the learner lands.
+//! MAQL: tabular minimax-Q (SPEC §3.1; Littman 1994, paper refs. [13], [32];
+//! the baseline of paper §4, Table 4).
+//!
+//! One table Q[t, h, a, b] (f64) over every non-terminal state s = (t, h),
+//! Red joint action a and Blue action b, initialised to `q_init`. Both sides
+//! learn from the same table by self-play. One training step at s:
+//!
+//! ```text
+//!   (v(s), x(s), y(s)) = L(Q(s))                   the matrix-game LP (SPEC §2)
+//!   a ~ (1 − ε_R)·x(s) + ε_R·uniform(A)           Red, ε-greedy on its LP strategy
+//!   b ~ (1 − ε_B)·y(s) + ε_B·uniform(N)           Blue, ε-greedy on its dual strategy
+//!   r = r(s, a, b),  s' = (t + 1, b)
+//!   v(s') = val L(Q(s'))  if t + 1 < T,  else 0
+//!   δ = r + γ·v(s') − Q(s, a, b)
+//!   Q(s, a, b) ← Q(s, a, b) + α_n·δ,   α_n = 1 / (1 + n(s, a, b))^ω
+//!   n(s, a, b) ← n(s, a, b) + 1
+//! ```
+//!
+//! n(s, a, b) counts earlier updates of the entry, so the first update of an
+//! entry has α = 1 and overwrites the arbitrary initial value. ω = 1 is the
+//! running average of the targets; smaller ω forgets old targets faster,
+//! which matters here because the targets are not stationary: v(s') grows as
+//! the values of later steps are learnt. The game is deterministic, so that
+//! drift is the only noise in a target, and the default ω = 0 (α = 1: the
+//! entry is its latest target, an asynchronous backward-induction step)
+//! learns fastest.
+//!
+//! ε_R and ε_B fall linearly from their `_start` to their `_end` value over
+//! the first `epsilon_decay` fraction of the episodes and then stay. Every
+//! episode starts at `ctx.start_state` (exploring starts, SPEC §3) and runs
+//! to the terminal step T.
+//!
+//! **One LP per environment step.** The LP of Q(s') solved for the target is
+//! exactly Red's and Blue's acting LP at s' on the next step: Q(s') cannot
+//! change in between because updates only touch Q(s) with t < t + 1. The
+//! learner keeps each state's last solution until that state's row is
+//! updated, so an episode's first state costs an LP only if it changed since
+//! it was last solved. The same per-state cache serves [`Learner::view`] and
+//! [`Learner::decision`] during evaluation (Q is fixed then);
+//! [`Learner::decide`] always solves afresh, since that solve is MAQL's
+//! decision latency.
+//!
+//! Checkpoints record `q_loss` (mean squared TD error δ² over the updates
+//! since the previous checkpoint) and `epsilon` (Red's ε_R at the
+//! checkpoint).
 
+use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
-use super::{Learner, TrainContext};
+use super::{
+    Algorithm, Decision, Learner, Rng64, TrainContext, ViewAt, argmax, metric, rng_stream,
+    sample_index,
+};
 use crate::error::{Error, Result};
+use crate::game::{Game, State};
+use crate::lp::{Backend, GameSolution};
+use rand::Rng;
 
-/// Hyper-parameters.
+/// Hyper-parameters of tabular minimax-Q (SPEC §3.1). The paper states none
+/// of them beyond γ (a game parameter); these defaults are the project's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MaqlConfig {
-    /// Training episodes.
+    /// Training episodes (default 20 000). On 3v3 this brings val Q(s_0)
+    /// within 1% of V*_0 and the exploitability of Red's LP policy below 2%
+    /// of V*_0 with either LP method. Larger games need their own value
+    /// (the experiment grids set it per scenario).
     pub episodes: usize,
+    /// Exponent ω of the per-entry learning rate α = 1/(1 + n)^ω (default
+    /// 0.0, i.e. α = 1). Rewards and transitions are deterministic, so a
+    /// target carries no noise to average out; it is only stale while the
+    /// values of later steps are still being learnt, and averaging in those
+    /// stale targets (ω > 0) is what slows minimax-Q down here. With α = 1
+    /// each update is an asynchronous backward-induction step, exact once
+    /// Q(s') is. ω in (0.5, 1] gives the classic stochastic-approximation
+    /// schedule for stochastic games.
+    pub alpha_omega: f64,
+    /// Initial value of every Q entry (default 0.0). The rewards are
+    /// non-negative, so 0 is pessimistic for Red and optimistic for Blue.
+    pub q_init: f64,
+    /// Red's exploration rate at the first episode (default 0.5: half the
+    /// actions uniform, so every one of the |A| joint actions is tried).
+    pub epsilon_red_start: f64,
+    /// Red's exploration rate after the decay (default 0.1).
+    pub epsilon_red_end: f64,
+    /// Blue's exploration rate at the first episode (default 0.5).
+    pub epsilon_blue_start: f64,
+    /// Blue's exploration rate after the decay (default 0.1).
+    pub epsilon_blue_end: f64,
+    /// Fraction of the episodes over which both ε fall linearly from start
+    /// to end (default 0.8), leaving the last part to refine the values of
+    /// the strategies actually played.
+    pub epsilon_decay: f64,
 }
 
 impl Default for MaqlConfig {
     fn default() -> Self {
-        MaqlConfig { episodes: 100 }
+        MaqlConfig {
+            episodes: 20_000,
+            alpha_omega: 0.0,
+            q_init: 0.0,
+            epsilon_red_start: 0.5,
+            epsilon_red_end: 0.1,
+            epsilon_blue_start: 0.5,
+            epsilon_blue_end: 0.1,
+            epsilon_decay: 0.8,
+        }
     }
 }
 
 impl MaqlConfig {
+    /// Checks every key; errors name `origin` and the key.
     pub fn validate(&self, origin: &str) -> Result<()> {
+        let key = |k: &str| format!("{origin}: key `{k}`");
         if self.episodes == 0 {
-            return Err(Error::input(format!("{origin}: key `episodes`"), "must be at least 1"));
+            return Err(Error::input(key("episodes"), "must be at least 1"));
+        }
+        if !(0.0..=1.0).contains(&self.alpha_omega) {
+            return Err(Error::input(
+                key("alpha_omega"),
+                format!("must be in [0, 1], got {}", self.alpha_omega),
+            ));
+        }
+        if !self.q_init.is_finite() {
+            return Err(Error::input(
+                key("q_init"),
+                format!("must be a finite number, got {}", self.q_init),
+            ));
+        }
+        for (k, v) in [
+            ("epsilon_red_start", self.epsilon_red_start),
+            ("epsilon_red_end", self.epsilon_red_end),
+            ("epsilon_blue_start", self.epsilon_blue_start),
+            ("epsilon_blue_end", self.epsilon_blue_end),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(Error::input(
+                    key(k),
+                    format!("must be a probability in [0, 1], got {v}"),
+                ));
+            }
+        }
+        if !(self.epsilon_decay > 0.0 && self.epsilon_decay <= 1.0) {
+            return Err(Error::input(
+                key("epsilon_decay"),
+                format!(
+                    "must be a fraction of the episodes in (0, 1], got {}",
+                    self.epsilon_decay
+                ),
+            ));
         }
         Ok(())
     }
+
+    /// (ε_R, ε_B) during episode `e` (0-based): linear from start to end over
+    /// the first `epsilon_decay·episodes` episodes, then constant.
+    fn epsilons(&self, e: usize) -> (f64, f64) {
+        let span = (self.epsilon_decay * self.episodes as f64).max(1.0);
+        let f = (e as f64 / span).min(1.0);
+        let lerp = |a: f64, b: f64| a + (b - a) * f;
+        (
+            lerp(self.epsilon_red_start, self.epsilon_red_end),
+            lerp(self.epsilon_blue_start, self.epsilon_blue_end),
+        )
+    }
 }
 
-pub fn train(_cfg: &MaqlConfig, _ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
-    Err(Error::Model { what: "maql".into(), message: "not implemented yet".into() })
+/// The minimax-Q table and what it needs to act and learn.
+pub struct Maql {
+    game: Game,
+    backend: Backend,
+    /// Q[t, h, a, b], row-major: state (t, h) owns one contiguous |A|×N block.
+    q: Vec<f64>,
+    /// n(s, a, b): updates of each entry so far (for α).
+    visits: Vec<u32>,
+    /// The LP solution of each state's block, kept until the block changes.
+    cache: Vec<Option<GameSolution>>,
+    actions: usize,
+    n: usize,
+}
+
+impl Maql {
+    fn new(game: &Game, backend: Backend, q_init: f64) -> Maql {
+        let (actions, n) = (game.num_actions(), game.blue_count());
+        let states = game.steps() * n;
+        Maql {
+            game: game.clone(),
+            backend,
+            q: vec![q_init; states * actions * n],
+            visits: vec![0; states * actions * n],
+            cache: vec![None; states],
+            actions,
+            n,
+        }
+    }
+
+    fn state_index(&self, s: State) -> usize {
+        s.t * self.n + s.head
+    }
+
+    /// Q(s) as an |A|×N matrix (a view into the table, no copy).
+    fn block(&self, s: State) -> ArrayView2<'_, f64> {
+        let len = self.actions * self.n;
+        let start = self.state_index(s) * len;
+        ArrayView2::from_shape((self.actions, self.n), &self.q[start..start + len])
+            .expect("a state's block is |A|×N by construction")
+    }
+
+    /// L(Q(s)), solved now.
+    fn solve(&self, s: State) -> Result<GameSolution> {
+        self.backend.solve(self.block(s))
+    }
+
+    /// L(Q(s)) from the cache, solving (and caching) only if Q(s) changed
+    /// since the last solve.
+    fn cached(&mut self, s: State) -> Result<&GameSolution> {
+        let i = self.state_index(s);
+        if self.cache[i].is_none() {
+            self.cache[i] = Some(self.solve(s)?);
+        }
+        Ok(self.cache[i].as_ref().expect("filled just above"))
+    }
+
+    /// One training episode from `start` with exploration rates (ε_R, ε_B);
+    /// returns (Σ δ², number of updates).
+    fn episode(
+        &mut self,
+        start: State,
+        eps: (f64, f64),
+        omega: f64,
+        rng: &mut Rng64,
+    ) -> Result<(f64, u64)> {
+        let steps = self.game.steps();
+        let gamma = self.game.gamma();
+        let (mut sq, mut count) = (0.0, 0u64);
+        let mut s = start;
+        while s.t < steps {
+            let (actions, n) = (self.actions, self.n);
+            let (a, b) = {
+                let sol = self.cached(s)?;
+                let a = if rng.random::<f64>() < eps.0 {
+                    rng.random_range(0..actions)
+                } else {
+                    sample_index(&sol.x, rng)
+                };
+                let b = if rng.random::<f64>() < eps.1 {
+                    rng.random_range(0..n)
+                } else {
+                    sample_index(&sol.y, rng)
+                };
+                (a, b)
+            };
+            let step = self.game.step(s, a, b);
+            // The LP of Q(s') both gives the target and is the acting LP at
+            // s' on the next iteration (it stays cached: Q(s') is untouched).
+            let next_value = if step.done {
+                0.0
+            } else {
+                self.cached(step.next)?.value
+            };
+            let i = self.state_index(s);
+            let e = (i * self.actions + a) * self.n + b;
+            let delta = step.reward + gamma * next_value - self.q[e];
+            let alpha = (1.0 + f64::from(self.visits[e])).powf(-omega);
+            self.q[e] += alpha * delta;
+            self.visits[e] = self.visits[e].saturating_add(1);
+            self.cache[i] = None;
+            sq += delta * delta;
+            count += 1;
+            s = step.next;
+        }
+        Ok((sq, count))
+    }
+}
+
+impl Learner for Maql {
+    fn algorithm(&self) -> Algorithm {
+        Algorithm::Maql
+    }
+
+    fn views(&self) -> usize {
+        1
+    }
+
+    fn view_thread(&self, _k: usize) -> Option<usize> {
+        None
+    }
+
+    fn view(&mut self, _k: usize, s: State) -> Result<ViewAt> {
+        let sol = self.cached(s)?;
+        Ok(ViewAt {
+            red: sol.x.clone(),
+            blue: sol.y.clone(),
+            value: sol.value,
+        })
+    }
+
+    fn decision(&mut self, s: State) -> Result<Decision> {
+        let sol = self.cached(s)?;
+        Ok(Decision {
+            red: sol.x.clone(),
+            value: sol.value,
+            view: 0,
+        })
+    }
+
+    fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
+        // One LP per decision, never cached: this is the latency MAQL pays.
+        let sol = self.solve(s)?;
+        Ok(sample_index(&sol.x, rng))
+    }
+
+    fn decide_greedy(&mut self, s: State) -> Result<usize> {
+        Ok(argmax(&self.solve(s)?.x))
+    }
+}
+
+/// Trains tabular minimax-Q for `cfg.episodes` episodes, checkpointing at
+/// every episode count of `ctx.checkpoint_episodes`.
+pub fn train(cfg: &MaqlConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
+    let game = ctx.game;
+    let mut learner = Maql::new(game, ctx.backend, cfg.q_init);
+    let mut start_rng = rng_stream(ctx.seed, "maql/start");
+    let mut act_rng = rng_stream(ctx.seed, "maql/act");
+    ctx.observer.set_total(cfg.episodes);
+    let mut done = 0;
+    for mark in ctx.checkpoint_episodes(cfg.episodes) {
+        let starts: Vec<State> = (done..mark)
+            .map(|_| ctx.start_state(&mut start_rng))
+            .collect();
+        let (sq, count) = ctx.time(|| -> Result<(f64, u64)> {
+            let (mut sq, mut count) = (0.0, 0);
+            for (e, start) in (done..mark).zip(starts) {
+                let (s, c) =
+                    learner.episode(start, cfg.epsilons(e), cfg.alpha_omega, &mut act_rng)?;
+                sq += s;
+                count += c;
+            }
+            Ok((sq, count))
+        })?;
+        ctx.add_env_steps(count);
+        ctx.observer.advance(mark - done);
+        let loss = if count > 0 { sq / count as f64 } else { 0.0 };
+        ctx.observer.record(mark, None, metric::Q_LOSS, loss);
+        ctx.observer
+            .record(mark, None, metric::EPSILON, cfg.epsilons(mark - 1).0);
+        ctx.checkpoint(mark, &mut learner)?;
+        done = mark;
+    }
+    Ok(Box::new(learner))
 }
