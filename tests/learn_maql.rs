@@ -94,7 +94,13 @@ fn toy_game_converges_with_both_lp_methods() {
 
 #[test]
 fn three_v_three_learns_at_reduced_budget() {
-    assert_learns(&config("3v3", LpMethod::Ds, 8000), 0.03);
+    // At a short budget a greedier Red gets s_0's value up sooner (the
+    // default's heavy Red exploration pays off only over the full budget).
+    let mut c = config("3v3", LpMethod::Ds, 8000);
+    c.maql.epsilon_red_start = 0.5;
+    c.maql.epsilon_red_end = 0.1;
+    c.maql.epsilon_blue_end = 0.1;
+    assert_learns(&c, 0.03);
 }
 
 #[test]

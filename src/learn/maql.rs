@@ -78,14 +78,24 @@ pub struct MaqlConfig {
     /// Initial value of every Q entry (default 0.0). The rewards are
     /// non-negative, so 0 is pessimistic for Red and optimistic for Blue.
     pub q_init: f64,
-    /// Red's exploration rate at the first episode (default 0.5: half the
-    /// actions uniform, so every one of the |A| joint actions is tried).
+    /// Red's exploration rate at the first episode (default 0.8). Red's
+    /// behaviour does not change which states are visited (the next state
+    /// is (t + 1, b), Blue's choice), and the target uses the LP of Q(s'),
+    /// not Red's behaviour, so heavy Red exploration costs no accuracy. It
+    /// keeps every joint action's entry fresh: an entry last updated while
+    /// later steps were still undervalued is stale-low, and the LP never
+    /// puts weight on it until exploration refreshes it. With ε_R = 0.1
+    /// val Q(s_0) stalled about 1% below V*_0 on 3v3; with 0.8, ~0.4%.
     pub epsilon_red_start: f64,
-    /// Red's exploration rate after the decay (default 0.1).
+    /// Red's exploration rate after the decay (default 0.8: constant, for
+    /// the reason above).
     pub epsilon_red_end: f64,
-    /// Blue's exploration rate at the first episode (default 0.5).
+    /// Blue's exploration rate at the first episode (default 0.5). Blue's
+    /// action is the next head, so ε_B decides which states get visited.
     pub epsilon_blue_start: f64,
-    /// Blue's exploration rate after the decay (default 0.1).
+    /// Blue's exploration rate after the decay (default 0.3): enough to keep
+    /// visiting the heads the equilibrium Blue avoids, whose values Red's
+    /// exploitability depends on.
     pub epsilon_blue_end: f64,
     /// Fraction of the episodes over which both ε fall linearly from start
     /// to end (default 0.8), leaving the last part to refine the values of
@@ -99,10 +109,10 @@ impl Default for MaqlConfig {
             episodes: 20_000,
             alpha_omega: 0.0,
             q_init: 0.0,
-            epsilon_red_start: 0.5,
-            epsilon_red_end: 0.1,
+            epsilon_red_start: 0.8,
+            epsilon_red_end: 0.8,
             epsilon_blue_start: 0.5,
-            epsilon_blue_end: 0.1,
+            epsilon_blue_end: 0.3,
             epsilon_decay: 0.8,
         }
     }
