@@ -63,8 +63,11 @@ use rand::Rng;
 pub struct MaqlConfig {
     /// Training episodes (default 20 000). On 3v3 this brings val Q(s_0)
     /// within 1% of V*_0 and the exploitability of Red's LP policy below 2%
-    /// of V*_0 with either LP method. Larger games need their own value
-    /// (the experiment grids set it per scenario).
+    /// of V*_0 with either LP method (measured: 0.4–0.5% for both). Larger
+    /// games need their own value, set per scenario by the experiment grids:
+    /// 3000 for 4v4 and 400 for 5v5 keep one seed's six runs (3 sizes × 2 LP
+    /// methods) within about 600 s on one core; there the table (1024 and
+    /// 15 625 entries per state) is far from converged.
     pub episodes: usize,
     /// Exponent ω of the per-entry learning rate α = 1/(1 + n)^ω (default
     /// 0.0, i.e. α = 1). Rewards and transitions are deterministic, so a
