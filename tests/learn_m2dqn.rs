@@ -1,0 +1,149 @@
+//! M2DQN (SPEC §3.2) through the run pipeline, judged against the exact
+//! equilibrium of SPEC §1.5 (the ground truth, computed independently by
+//! backward induction).
+
+use uavcj::exact::{self, PolicyTable};
+use uavcj::learn::{self, Algorithm, NullObserver, RunConfig, RunOutput, metric};
+use uavcj::lp::Backend;
+
+/// The worked example of SPEC §1.7: V*_0(0) = 72.714689.
+const TOY_VALUE: f64 = 72.714689;
+
+fn toy_config(extra: &[&str]) -> RunConfig {
+    let base = RunConfig {
+        scenario: "2v2-toy".into(),
+        algorithm: Algorithm::M2dqn,
+        ..RunConfig::default()
+    };
+    let sets: Vec<String> = ["eval.latency_episodes=2", "eval.forecast_episodes=2"]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect();
+    base.with_overrides(&sets).unwrap()
+}
+
+fn run(config: &RunConfig) -> RunOutput {
+    let resolved = config.resolve("test").unwrap();
+    learn::run(&resolved, &NullObserver).unwrap()
+}
+
+/// A reduced budget (600 toy episodes, ~1 800 steps, ~400 updates) learns
+/// val Q(s_0) within 5% of V*_0, and its decision policy is less than half
+/// as exploitable as uniform play (whose exploitability is computed here
+/// from the exact solver); one episode (no update: the buffer is
+/// still below the warm-up) leaves Q ≡ 0 and misses by 100%.
+#[test]
+fn learns_the_toy_value_and_a_fresh_network_does_not() {
+    let trained = run(&toy_config(&[
+        "m2dqn.episodes=600",
+        "m2dqn.warmup=100",
+        "m2dqn.target_period=25",
+        "m2dqn.train_every=2",
+    ]));
+    let config = toy_config(&[]);
+    let resolved = config.resolve("test").unwrap();
+    let game = &resolved.game;
+    let eq = exact::solve_equilibrium(game, Backend::for_method(config.lp)).unwrap();
+    let uniform = PolicyTable::uniform(game, game.num_actions());
+    let uniform_expl = exact::red_exploitability(game, &eq, &uniform).unwrap();
+    let s = &trained.summary;
+    assert!((s.exact_value_s0 - TOY_VALUE).abs() < 1e-5);
+    let rel = (s.value_estimate_s0 - TOY_VALUE).abs() / TOY_VALUE;
+    assert!(
+        rel < 0.05,
+        "trained val Q(s_0) = {} vs V* {TOY_VALUE}",
+        s.value_estimate_s0
+    );
+    assert!(s.exploitability >= -1e-9);
+    assert!(
+        s.exploitability < 0.5 * uniform_expl,
+        "exploitability {} vs uniform play's {uniform_expl}",
+        s.exploitability
+    );
+    assert!(s.env_steps > 0 && s.train_seconds > 0.0);
+    // Curves: every checkpoint records the value, the loss and ε.
+    let count = |m: &str| trained.curves.iter().filter(|p| p.metric == m).count();
+    assert_eq!(count(metric::VALUE_ESTIMATE_S0), 20);
+    assert_eq!(count(metric::EPSILON), 20);
+    assert!(count(metric::Q_LOSS) >= 15);
+    let last_eps = trained
+        .curves
+        .iter()
+        .filter(|p| p.metric == metric::EPSILON)
+        .max_by_key(|p| p.episode)
+        .unwrap();
+    assert!((last_eps.value - 0.1).abs() < 1e-12);
+
+    let fresh = run(&toy_config(&["m2dqn.episodes=1"]));
+    let f = &fresh.summary;
+    let rel = (f.value_estimate_s0 - TOY_VALUE).abs() / TOY_VALUE;
+    assert!(rel > 0.5, "fresh val Q(s_0) = {}", f.value_estimate_s0);
+}
+
+/// Same config and seed ⇒ the same numbers (timings aside); another seed
+/// gives other numbers.
+#[test]
+fn same_seed_same_numbers() {
+    let cfg = toy_config(&[
+        "m2dqn.episodes=150",
+        "m2dqn.warmup=50",
+        "eval.checkpoints=5",
+    ]);
+    let (a, b) = (run(&cfg), run(&cfg));
+    assert_eq!(a.curves, b.curves);
+    assert_eq!(a.policy, b.policy);
+    assert_eq!(a.forecast, b.forecast);
+    assert_eq!(a.decision_rewards, b.decision_rewards);
+    let strip = |o: &RunOutput| {
+        let mut s = o.summary.clone();
+        s.train_seconds = 0.0;
+        s.decision_latency_mean_us = 0.0;
+        s.decision_latency_std_us = 0.0;
+        s.decision_latency_p50_us = 0.0;
+        s.decision_latency_p99_us = 0.0;
+        s
+    };
+    assert_eq!(strip(&a), strip(&b));
+    let other = run(&cfg.with_overrides(&["seed=2".into()]).unwrap());
+    assert_ne!(other.curves, a.curves);
+}
+
+/// Impossible values are input errors that name the key.
+#[test]
+fn bad_values_name_the_key() {
+    let cases = [
+        ("m2dqn.episodes=0", "episodes"),
+        ("m2dqn.batch_size=0", "batch_size"),
+        ("m2dqn.replay_size=0", "replay_size"),
+        ("m2dqn.train_every=0", "train_every"),
+        ("m2dqn.target_period=0", "target_period"),
+        ("m2dqn.warmup=30000", "warmup"),
+        ("m2dqn.q_scale=0", "q_scale"),
+        ("m2dqn.q_scale=-1", "q_scale"),
+        ("m2dqn.lr_end=0", "lr_end"),
+        ("m2dqn.out_init_scale=-0.5", "out_init_scale"),
+        ("m2dqn.red_eps_start=1.5", "red_eps_start"),
+        ("m2dqn.red_eps_end=-0.1", "red_eps_end"),
+        ("m2dqn.blue_eps_start=2", "blue_eps_start"),
+        ("m2dqn.blue_eps_end=-1", "blue_eps_end"),
+        ("m2dqn.eps_decay_frac=1.1", "eps_decay_frac"),
+        ("m2dqn.net.lr=0", "lr"),
+        ("m2dqn.net.hidden=[64, 0]", "hidden"),
+    ];
+    for (set, key) in cases {
+        let e = toy_config(&[set])
+            .resolve("exp.toml")
+            .map(|_| ())
+            .unwrap_err();
+        assert!(e.is_input(), "{set}: {e}");
+        let text = e.to_string();
+        assert!(text.contains(&format!("`{key}`")), "{set}: {text}");
+        assert!(text.contains("exp.toml"), "{set}: {text}");
+    }
+    let e = RunConfig::default()
+        .with_overrides(&["m2dqn.epsilon=0.1".into()])
+        .unwrap_err();
+    assert!(e.is_input(), "{e}");
+    assert!(e.to_string().contains("epsilon"), "{e}");
+}
