@@ -24,8 +24,20 @@
 //! The network works in units of `q_scale` reward: it outputs Q/q_scale and
 //! is fitted to y/q_scale. L is invariant to a positive scaling (same x, y;
 //! value scaled), so this only changes the optimisation's conditioning: the
-//! values (~50–80) become O(1), which Adam at the paper's learning rate
-//! 0.0005 reaches in hundreds instead of tens of thousands of steps.
+//! values (~50–80) become O(1), which Adam (whose steps are ~lr per weight
+//! whatever the gradient's size) reaches in hundreds instead of tens of
+//! thousands of updates.
+//!
+//! **Overestimation.** val is a max over |A| rows of fitted entries, so
+//! fitting noise of size σ biases val Q(s') upwards by O(σ) per step, and
+//! bootstrapping sums that bias over the 50-step horizon: val Q(s_0) first
+//! overshoots V*_0 while the values build up, then falls back as the fit
+//! tightens. The knobs that shrink σ late in training — the decaying
+//! learning rate (`lr_end`), the Q ≡ 0 start (`out_init_scale`) and
+//! sampling mostly from the LP strategies (`*_eps_*`) — are why the
+//! defaults differ from a textbook DQN. Every output unit (a, b) is trained
+//! only by samples of (a, b), so the bias grows with |A|: 4v4 (1024 entries
+//! per state) needs far more updates than 3v3 (81).
 //!
 //! Decision at s: L(Q_θ(s)), one forward pass and one LP per call.
 //!
@@ -51,12 +63,17 @@ use crate::nn::{Adam, Mlp, NetConfig, Params, QLayout, Workspace, loss};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct M2dqnConfig {
-    /// Training episodes. Default 1500: with exploring starts an episode is
-    /// ~T/2 = 25 steps, so ~37 500 steps and ~9 400 updates at
-    /// `train_every` = 4 — enough for the value to propagate the 50 steps of
-    /// the horizon (one Bellman backup per target copy) on 3v3 and 4v4.
+    /// Training episodes. Default 2500: with exploring starts an episode is
+    /// ~T/2 = 25 steps, so ~64 000 steps and ~16 000 updates at
+    /// `train_every` = 4 (~160 target copies for a 50-step horizon). Measured
+    /// on 3v3 (seed 1, ds): 1500 episodes left val Q(s_0) at +3.7% of V*_0,
+    /// still falling; 2500 reach +1.6%. 4v4 needs more (see the report in
+    /// the grid file); 5v5 has no quality target and is set by its LP cost.
     pub episodes: usize,
-    /// The Q-network: hidden [64, 64], ReLU, Adam lr 0.0005 (paper §4.1).
+    /// The Q-network: hidden [64, 64], ReLU, Adam; lr 0.001 (twice the
+    /// paper's 0.0005, decayed to `lr_end`): the faster early fit lowers the
+    /// overestimation built up while the bootstrapped values rise (3v3, 1500
+    /// episodes, ε from 1.0: val Q(s_0) +19% at 0.0005, +8% at 0.001).
     pub net: NetConfig,
     /// Adam's learning rate at the last episode; it decays geometrically from
     /// `net.lr` at the first, lr_e = lr·(lr_end/lr)^(e/episodes). Default
@@ -83,8 +100,10 @@ pub struct M2dqnConfig {
     /// deterministic game whose states are revisited constantly.
     pub train_every: usize,
     /// Updates between hard copies θ' ← θ. Default 100: each copy moves the
-    /// bootstrapped value one step further back, and ~9 400 updates then give
-    /// ~94 copies for a 50-step horizon.
+    /// bootstrapped value one step further back, so the value needs ≥ 50
+    /// copies to see the whole horizon; 30 was unstable on 3v3 (val Q(s_0)
+    /// swung between 76 and 229) and 150 propagated too slowly for 2500
+    /// episodes.
     pub target_period: usize,
     /// Output unit of the network, in reward units (see the module doc).
     /// Default 50, the order of V*_0 (52, 76, 60 on 3v3/4v4/5v5).
@@ -96,27 +115,33 @@ pub struct M2dqnConfig {
     /// compounds that bias over the 50-step horizon (measured on 3v3 with the
     /// default 1.0 of Xavier: val Q(s_0) rose to ~3× V*_0 before decaying).
     pub out_init_scale: f64,
-    /// Red's exploration rate at the first episode. Default 1.0: uniform
-    /// play fills the replay with every joint action before the LP
-    /// strategies mean anything.
+    /// Red's exploration rate at the first episode. Default 0.5: half
+    /// uniform play still spreads the replay over the joint actions, and the
+    /// other half samples the LP strategy, whose overestimated entries then
+    /// get corrected (3v3: ε from 1.0 overshot val Q(s_0) to 2.1× V*_0 and
+    /// unwound more slowly than from 0.5, which peaked at 1.4×).
     pub red_eps_start: f64,
     /// Red's final exploration rate. Default 0.1: keeps revisiting actions
     /// outside the support of x, whose Q entries the LP still reads.
     pub red_eps_end: f64,
-    /// Blue's exploration rate at the first episode. Default 1.0.
+    /// Blue's exploration rate at the first episode. Default 0.5 (as Red).
     pub blue_eps_start: f64,
     /// Blue's final exploration rate. Default 0.1.
     pub blue_eps_end: f64,
     /// Fraction of `episodes` over which both ε decay linearly from start to
-    /// end (then stay at end). Default 0.5.
+    /// end (then stay at end). Default 0.3: most of the run then samples
+    /// the strategies whose entries the LP reads.
     pub eps_decay_frac: f64,
 }
 
 impl Default for M2dqnConfig {
     fn default() -> Self {
         M2dqnConfig {
-            episodes: 1500,
-            net: NetConfig::default(),
+            episodes: 2500,
+            net: NetConfig {
+                lr: 1e-3,
+                ..NetConfig::default()
+            },
             lr_end: 5e-5,
             batch_size: 32,
             replay_size: 20_000,
@@ -125,11 +150,11 @@ impl Default for M2dqnConfig {
             target_period: 100,
             q_scale: 50.0,
             out_init_scale: 0.0,
-            red_eps_start: 1.0,
+            red_eps_start: 0.5,
             red_eps_end: 0.1,
-            blue_eps_start: 1.0,
+            blue_eps_start: 0.5,
             blue_eps_end: 0.1,
-            eps_decay_frac: 0.5,
+            eps_decay_frac: 0.3,
         }
     }
 }
