@@ -67,8 +67,10 @@ pub struct M2dqnConfig {
     /// ~T/2 = 25 steps, so ~64 000 steps and ~16 000 updates at
     /// `train_every` = 4 (~160 target copies for a 50-step horizon). Measured
     /// on 3v3 (seed 1, ds): 1500 episodes left val Q(s_0) at +3.7% of V*_0,
-    /// still falling; 2500 reach +1.6%. 4v4 needs more (see the report in
-    /// the grid file); 5v5 has no quality target and is set by its LP cost.
+    /// still falling; 2500 reach +1.6%. 4v4 is far from converged at this
+    /// budget (val Q(s_0) +87% at 2500 episodes, ds, seed 1: the overshoot
+    /// of the module doc is still unwinding); 5v5 has no quality target and
+    /// its budget is set by its LP cost.
     pub episodes: usize,
     /// The Q-network: hidden [64, 64], ReLU, Adam; lr 0.001 (twice the
     /// paper's 0.0005, decayed to `lr_end`): the faster early fit lowers the
