@@ -1,33 +1,691 @@
-//! Placeholder until the learner lands.
+//! M2AC — minimax actor–critic (SPEC §3.3; paper §3.3, Algorithm 2, Eqs. 17–18).
+//!
+//! Blue's minimisation is taken apart into N *threads*, one per Blue action:
+//! in thread n Blue plays b = n at every step, so thread n is a plain MDP for
+//! Red, solved by an off-policy actor–critic. The decision rule then takes
+//! the minimum over the threads' critics — Red assumes Blue commits to the
+//! head that hurts Red most — and plays that thread's actor. No LP anywhere.
+//!
+//! Thread n owns an actor π_θn (M·N logits, one softmax per jammer, so
+//! π(a|s) = Π_i π_i(a_i|s)), a critic V_φn, a target critic V_φ'n, a replay
+//! buffer D_n and its own random streams `m2ac/thread{n}/{act,replay,start}`.
+//! Per environment step, with ε the current exploration rate:
+//!
+//! ```text
+//! a ~ β(·|s) = (1 − ε)·π_θn(·|s) + ε·uniform(A)          (behaviour policy)
+//! D_n ← (s, a, r = r(s, a, n), s', done, β(a|s))
+//! sample a batch of B transitions k from D_n, then
+//!   ρ_k = min(π_θn(a_k|s_k) / β_k, rho_max)                (truncated IS ratio)
+//!   y_k = r_k + γ·V_φ'n(s'_k)·(1 − done_k)                 (held constant)
+//!   δ_k = y_k − V_φn(s_k)
+//!   critic: φ ← Adam(∇_φ (1/B) Σ ρ_k δ_k² / 2)               (Eq. 18)
+//!   actor:  θ ← Adam(−∇_θ (1/B) Σ [ρ_k δ_k ln π_θ(a_k|s_k) + c_H·H(π_θ(·|s_k))])  (Eq. 17)
+//!   target: φ' ← τ·φ + (1 − τ)·φ'
+//! ```
+//!
+//! (δ uses the critic before its update; the actor's coefficient ρδ is a
+//! constant, [`loss::actor_loss`].) The critic's network outputs V/`value_scale`,
+//! so its outputs and the actor's coefficients are O(1) whatever the reward
+//! magnitude; every equation above is written in reward units.
+//!
+//! ε decays linearly from `epsilon_start` to `epsilon_end` over the first
+//! `epsilon_decay` fraction of the thread's episodes. Training episodes start
+//! at [`TrainContext::start_state`]'s distribution.
+//!
+//! **Step 15 (critic refit).** TD bootstrapping over a 50-step horizon leaves
+//! the critic biased (the target lags, and the actor moved under it), and the
+//! decision rule compares critics across threads, so after training each
+//! critic is re-fitted to the final actor's on-policy returns:
+//! `critic_refit_episodes` rollouts with β = π (ε = 0) against Blue n,
+//! rollout e starting at state e mod T·N (every state in turn; s_0 only
+//! without exploring starts), give Monte-Carlo returns
+//! G_t = Σ_{u≥t} γ^{u−t} r_u; they are averaged per visited state (t, h), and
+//! `critic_refit_steps` Adam steps on batches of visited states minimise
+//! (1/B) Σ (Ĝ(s_k) − V_φn(s_k))²/2; then φ' ← φ. This is training time.
+//!
+//! **Decision.** n* = argmin_n V_φn(s) (ties → lowest n), a ~ π_θn*(·|s).
+//!
+//! **Determinism.** The threads share nothing while training (their own
+//! networks, buffers and named streams), and run with rayon's `par_iter_mut`
+//! between checkpoints, so the numbers do not depend on the pool size.
 
+use ndarray::Array2;
+use rand::Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{Learner, TrainContext};
+use super::replay::Replay;
+use super::{Algorithm, Decision, Learner, Observer, Rng64, TrainContext, ViewAt, metric, rng_stream};
 use crate::error::{Error, Result};
+use crate::game::{Game, State};
+use crate::nn::{Adam, FactorisedPolicy, Mlp, NetConfig, Params, Workspace, loss};
 
-/// Hyper-parameters.
+/// M2AC hyper-parameters (config table `[m2ac]`; sub-tables `[m2ac.actor]`
+/// and `[m2ac.critic]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct M2acConfig {
-    /// Training episodes.
+    /// Training episodes *per thread* (default 600). One default for every
+    /// scenario: the per-thread problem (a 50-step MDP against a fixed Blue)
+    /// does not grow with N, and 600 keeps 3v3 + 4v4 + 5v5 within the
+    /// time budget while every critic lands within 3 % of its exact value.
     pub episodes: usize,
+    /// Exploration rate at the first episode (default 0.5: half the early
+    /// actions are uniform over the N^M joint actions).
+    pub epsilon_start: f64,
+    /// Exploration rate after the decay (default 0.02).
+    pub epsilon_end: f64,
+    /// Fraction of the episodes over which ε decays linearly (default 0.5).
+    pub epsilon_decay: f64,
+    /// Truncation of the importance ratio π/β (default 2.0): old, off-policy
+    /// samples keep some weight, but one unlikely action cannot dominate a
+    /// batch.
+    pub rho_max: f64,
+    /// Soft target-critic update rate (default 0.01: the target averages
+    /// the last ~100 updates).
+    pub tau: f64,
+    /// Replay capacity per thread in transitions (default 20 000: the
+    /// last ~800 episodes, so stale behaviour is down-weighted by ρ).
+    pub replay_size: usize,
+    /// Transitions collected before the first update (default 500).
+    pub warmup: usize,
+    /// Critic updates before the actor's first update (default 1000). Until
+    /// the critic has a rough baseline, δ ≈ r > 0 for every sampled action,
+    /// and the actor reinforces whatever it happens to sample; with the
+    /// truncated ratio ρ = π/β the other actions then lose all weight and
+    /// the softmax collapses on a poor target.
+    pub actor_delay: usize,
+    /// Batch size of every update (default 32, paper §4.1).
+    pub batch: usize,
+    /// Entropy-bonus coefficient c_H (default 0: off). In thread n of the
+    /// middle Blue node the advantage of jamming the head over a member is
+    /// ~0.1 reward units, and even c_H = 0.001 (in critic units, ×value_scale)
+    /// kept that thread's actor at ~0.3 on its head; ε-exploration suffices.
+    pub entropy_coef: f64,
+    /// Networks output V/value_scale (default 50: the game values are
+    /// 0…~80 reward units, so outputs stay O(1)).
+    pub value_scale: f64,
+    /// On-policy rollouts per thread for the final critic refit (Step 15,
+    /// default 300 ≥ T·N = 250 at 5v5, so every state starts at least one
+    /// rollout; 0 skips the refit).
+    pub critic_refit_episodes: usize,
+    /// Adam steps of the critic refit (default 3000).
+    pub critic_refit_steps: usize,
+    /// Actor network (default hidden [64, 64], relu, lr 5e-4).
+    pub actor: NetConfig,
+    /// Critic network (default hidden [64, 64], relu, lr 5e-4).
+    pub critic: NetConfig,
 }
 
 impl Default for M2acConfig {
     fn default() -> Self {
-        M2acConfig { episodes: 100 }
+        M2acConfig {
+            episodes: 600,
+            epsilon_start: 0.5,
+            epsilon_end: 0.02,
+            epsilon_decay: 0.5,
+            rho_max: 2.0,
+            tau: 0.01,
+            replay_size: 20_000,
+            warmup: 500,
+            actor_delay: 1000,
+            batch: 32,
+            entropy_coef: 0.0,
+            value_scale: 50.0,
+            critic_refit_episodes: 300,
+            critic_refit_steps: 3000,
+            actor: NetConfig::default(),
+            critic: NetConfig::default(),
+        }
     }
 }
 
 impl M2acConfig {
+    /// Rejects impossible values, naming `origin` and the key.
     pub fn validate(&self, origin: &str) -> Result<()> {
+        let err = |key: &str, what: &str| Error::input(format!("{origin}: key `{key}`"), what);
         if self.episodes == 0 {
-            return Err(Error::input(format!("{origin}: key `episodes`"), "must be at least 1"));
+            return Err(err("episodes", "must be at least 1"));
         }
+        for (key, v) in [
+            ("epsilon_start", self.epsilon_start),
+            ("epsilon_end", self.epsilon_end),
+            ("epsilon_decay", self.epsilon_decay),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(err(key, "must be a number in [0, 1]"));
+            }
+        }
+        if !(self.rho_max.is_finite() && self.rho_max > 0.0) {
+            return Err(err("rho_max", "must be a finite number > 0"));
+        }
+        if !(self.tau > 0.0 && self.tau <= 1.0) {
+            return Err(err("tau", "must be a number in (0, 1]"));
+        }
+        if self.batch == 0 {
+            return Err(err("batch", "must be at least 1"));
+        }
+        if self.replay_size < self.batch {
+            return Err(err("replay_size", "must be at least `batch`"));
+        }
+        if !(self.entropy_coef.is_finite() && self.entropy_coef >= 0.0) {
+            return Err(err("entropy_coef", "must be a finite number ≥ 0"));
+        }
+        if !(self.value_scale.is_finite() && self.value_scale > 0.0) {
+            return Err(err("value_scale", "must be a finite number > 0"));
+        }
+        if self.critic_refit_episodes > 0 && self.critic_refit_steps == 0 {
+            return Err(err(
+                "critic_refit_steps",
+                "must be at least 1 when `critic_refit_episodes` > 0",
+            ));
+        }
+        self.actor.validate(&format!("{origin} [m2ac.actor]"))?;
+        self.critic.validate(&format!("{origin} [m2ac.critic]"))?;
+        Ok(())
+    }
+
+    /// ε after `episode` of the thread's episodes.
+    fn epsilon(&self, episode: usize) -> f64 {
+        let span = self.epsilon_decay * self.episodes as f64;
+        let frac = if span > 0.0 {
+            (episode as f64 / span).min(1.0)
+        } else {
+            1.0
+        };
+        self.epsilon_start + (self.epsilon_end - self.epsilon_start) * frac
+    }
+}
+
+/// One stored step of thread n (Blue's action is always n).
+#[derive(Debug, Clone, Copy)]
+struct Transition {
+    s: State,
+    a: usize,
+    r: f32,
+    next: State,
+    done: bool,
+    /// β(a|s) at the time of acting.
+    beta: f32,
+}
+
+/// Everything thread n owns while training.
+struct Thread {
+    n: usize,
+    actor: Mlp<f32>,
+    critic: Mlp<f32>,
+    target: Mlp<f32>,
+    actor_opt: Adam<f32>,
+    critic_opt: Adam<f32>,
+    replay: Replay<Transition>,
+    rng_act: Rng64,
+    rng_replay: Rng64,
+    rng_start: Rng64,
+    episodes_done: usize,
+    env_steps: u64,
+    // Loss sums since the last checkpoint.
+    actor_loss_sum: f64,
+    critic_loss_sum: f64,
+    updates: usize,
+    actor_updates: usize,
+    /// Updates since the start of training (for `actor_delay`).
+    total_updates: usize,
+    // Reused buffers.
+    obs1: Array2<f32>,
+    ws_act: Workspace<f32>,
+    ws_actor: Workspace<f32>,
+    ws_critic: Workspace<f32>,
+    ws_target: Workspace<f32>,
+    actor_grads: Params<f32>,
+    critic_grads: Params<f32>,
+    xs: Array2<f32>,
+    xs_next: Array2<f32>,
+    d_logits: Array2<f32>,
+    d_v: Array2<f32>,
+    idx: Vec<usize>,
+    actions: Vec<usize>,
+    targets: Vec<f32>,
+    rho: Vec<f32>,
+    coef: Vec<f32>,
+}
+
+/// The settings every thread reads (shared, immutable).
+struct Shared<'g> {
+    game: &'g Game,
+    policy: FactorisedPolicy,
+    cfg: &'g M2acConfig,
+    exploring_starts: bool,
+    seed: u64,
+    observer: &'g dyn Observer,
+}
+
+impl Shared<'_> {
+    /// The start of an episode, drawn like [`TrainContext::start_state`]
+    /// (the context itself stays outside the parallel section).
+    fn start_state(&self, rng: &mut Rng64) -> State {
+        if self.exploring_starts {
+            State {
+                t: rng.random_range(0..self.game.steps()),
+                head: rng.random_range(0..self.game.blue_count()),
+            }
+        } else {
+            self.game.initial_state()
+        }
+    }
+}
+
+fn row_mut(x: &mut Array2<f32>, k: usize) -> Result<&mut [f32]> {
+    x.row_mut(k).into_slice().ok_or_else(|| Error::Model {
+        what: "m2ac".into(),
+        message: "observation buffer is not contiguous".into(),
+    })
+}
+
+impl Thread {
+    fn new(n: usize, cfg: &M2acConfig, game: &Game, policy: &FactorisedPolicy, seed: u64) -> Result<Self> {
+        let d = game.obs_dim();
+        let mut rng_init = rng_stream(seed, &format!("m2ac/thread{n}/init"));
+        let actor = Mlp::<f32>::from_config(d, policy.n_logits(), &cfg.actor, &mut rng_init)?;
+        let critic = Mlp::<f32>::from_config(d, 1, &cfg.critic, &mut rng_init)?;
+        let target = critic.clone();
+        let b = cfg.batch;
+        Ok(Thread {
+            n,
+            actor_opt: Adam::from_config(&actor, &cfg.actor),
+            critic_opt: Adam::from_config(&critic, &cfg.critic),
+            replay: Replay::new(cfg.replay_size),
+            rng_act: rng_stream(seed, &format!("m2ac/thread{n}/act")),
+            rng_replay: rng_stream(seed, &format!("m2ac/thread{n}/replay")),
+            rng_start: rng_stream(seed, &format!("m2ac/thread{n}/start")),
+            episodes_done: 0,
+            env_steps: 0,
+            actor_loss_sum: 0.0,
+            critic_loss_sum: 0.0,
+            updates: 0,
+            actor_updates: 0,
+            total_updates: 0,
+            obs1: Array2::zeros((1, d)),
+            ws_act: actor.workspace(1),
+            ws_actor: actor.workspace(b),
+            ws_critic: critic.workspace(b),
+            ws_target: target.workspace(b),
+            actor_grads: actor.zero_grads(),
+            critic_grads: critic.zero_grads(),
+            xs: Array2::zeros((b, d)),
+            xs_next: Array2::zeros((b, d)),
+            d_logits: Array2::zeros((b, policy.n_logits())),
+            d_v: Array2::zeros((b, 1)),
+            idx: Vec::with_capacity(b),
+            actions: vec![0; b],
+            targets: vec![0.0; b],
+            rho: vec![0.0; b],
+            coef: vec![0.0; b],
+            actor,
+            critic,
+            target,
+        })
+    }
+
+    /// Trains until `until` episodes are done.
+    fn train_until(&mut self, until: usize, sh: &Shared) -> Result<()> {
+        let (game, cfg) = (sh.game, sh.cfg);
+        let warmup = cfg.warmup.max(cfg.batch);
+        while self.episodes_done < until {
+            let eps = cfg.epsilon(self.episodes_done);
+            let mut s = sh.start_state(&mut self.rng_start);
+            while s.t < game.steps() {
+                game.observe_into(s, row_mut(&mut self.obs1, 0)?);
+                let logits = self.actor.forward(self.obs1.view(), &mut self.ws_act)?;
+                let (a, beta) = sh
+                    .policy
+                    .sample_behaviour(logits.row(0), eps, &mut self.rng_act)?;
+                let step = game.step(s, a, self.n);
+                self.replay.push(Transition {
+                    s,
+                    a,
+                    r: step.reward as f32,
+                    next: step.next,
+                    done: step.done,
+                    beta: beta as f32,
+                });
+                self.env_steps += 1;
+                if self.replay.len() >= warmup {
+                    self.update(sh)?;
+                }
+                s = step.next;
+            }
+            self.episodes_done += 1;
+            sh.observer.advance(1);
+        }
+        Ok(())
+    }
+
+    /// One actor and critic update on a replay batch (module doc).
+    fn update(&mut self, sh: &Shared) -> Result<()> {
+        let (game, cfg) = (sh.game, sh.cfg);
+        let b = cfg.batch;
+        let scale = cfg.value_scale as f32;
+        let gamma = game.gamma() as f32;
+        self.replay
+            .sample_indices(b, &mut self.rng_replay, &mut self.idx);
+        for k in 0..b {
+            let tr = *self.replay.get(self.idx[k]);
+            game.observe_into(tr.s, row_mut(&mut self.xs, k)?);
+            game.observe_into(tr.next, row_mut(&mut self.xs_next, k)?);
+            self.actions[k] = tr.a;
+        }
+        // Targets in network units: y/scale = r/scale + γ·V'(s')·(1 − done).
+        let v_next = self.target.forward(self.xs_next.view(), &mut self.ws_target)?;
+        for k in 0..b {
+            let tr = self.replay.get(self.idx[k]);
+            let boot = if tr.done { 0.0 } else { gamma * v_next[[k, 0]] };
+            self.targets[k] = tr.r / scale + boot;
+        }
+        let logits = self.actor.forward(self.xs.view(), &mut self.ws_actor)?;
+        for k in 0..b {
+            let tr = self.replay.get(self.idx[k]);
+            let pi = sh.policy.log_prob(logits.row(k), tr.a)?.exp();
+            self.rho[k] = (pi / tr.beta).min(cfg.rho_max as f32);
+        }
+        let v = self.critic.forward(self.xs.view(), &mut self.ws_critic)?;
+        for k in 0..b {
+            // ρδ in reward units, so `entropy_coef` is in reward units too.
+            self.coef[k] = self.rho[k] * (self.targets[k] - v[[k, 0]]) * scale;
+        }
+        let c_loss = loss::critic_loss(v, &self.targets, &self.rho, &mut self.d_v)?;
+        self.critic
+            .backward(&mut self.ws_critic, self.d_v.view(), &mut self.critic_grads)?;
+        self.critic_opt.step(&mut self.critic, &mut self.critic_grads)?;
+
+        self.total_updates += 1;
+        self.updates += 1;
+        self.critic_loss_sum += f64::from(c_loss) * cfg.value_scale * cfg.value_scale;
+        self.target.soft_update_from(&self.critic, cfg.tau)?;
+        if self.total_updates <= cfg.actor_delay {
+            return Ok(());
+        }
+        let logits = self.ws_actor.output();
+        let a_loss = loss::actor_loss(
+            &sh.policy,
+            logits,
+            &self.actions,
+            &self.coef,
+            &mut self.d_logits,
+        )?;
+        if cfg.entropy_coef > 0.0 {
+            loss::add_entropy_bonus(
+                &sh.policy,
+                self.ws_actor.output(),
+                cfg.entropy_coef as f32,
+                &mut self.d_logits,
+            )?;
+        }
+        self.actor
+            .backward(&mut self.ws_actor, self.d_logits.view(), &mut self.actor_grads)?;
+        self.actor_opt.step(&mut self.actor, &mut self.actor_grads)?;
+        // Losses in reward units (the critic's in squared reward units).
+        self.actor_loss_sum += f64::from(a_loss);
+        self.actor_updates += 1;
+        Ok(())
+    }
+
+    /// Step 15: re-fits the critic to the final actor's on-policy
+    /// Monte-Carlo returns (module doc), then copies it to the target.
+    fn refit_critic(&mut self, sh: &Shared) -> Result<()> {
+        let (game, cfg) = (sh.game, sh.cfg);
+        if cfg.critic_refit_episodes == 0 {
+            return Ok(());
+        }
+        let (steps, nb) = (game.steps(), game.blue_count());
+        let gamma = game.gamma();
+        let mut rng = rng_stream(sh.seed, &format!("m2ac/thread{}/refit", self.n));
+        let mut sum = vec![0.0f64; steps * nb];
+        let mut count = vec![0u32; steps * nb];
+        let mut visited: Vec<State> = Vec::with_capacity(steps);
+        let mut rewards: Vec<f64> = Vec::with_capacity(steps);
+        for e in 0..cfg.critic_refit_episodes {
+            visited.clear();
+            rewards.clear();
+            // Stratified exploring starts: episode e starts at state e mod T·N,
+            // so every (t, h) gets a return even with few episodes (uniform
+            // draws would leave ~1/e of the states, often s_0, unvisited).
+            let mut s = if sh.exploring_starts {
+                let i = e % (steps * nb);
+                State {
+                    t: i / nb,
+                    head: i % nb,
+                }
+            } else {
+                game.initial_state()
+            };
+            while s.t < steps {
+                game.observe_into(s, row_mut(&mut self.obs1, 0)?);
+                let logits = self.actor.forward(self.obs1.view(), &mut self.ws_act)?;
+                let a = sh.policy.sample(logits.row(0), &mut rng)?;
+                let step = game.step(s, a, self.n);
+                visited.push(s);
+                rewards.push(step.reward);
+                s = step.next;
+            }
+            self.env_steps += visited.len() as u64;
+            let mut g = 0.0;
+            for (s, r) in visited.iter().zip(&rewards).rev() {
+                g = r + gamma * g;
+                let i = s.t * nb + s.head;
+                sum[i] += g;
+                count[i] += 1;
+            }
+        }
+        let states: Vec<(State, f32)> = (0..steps * nb)
+            .filter(|&i| count[i] > 0)
+            .map(|i| {
+                let s = State {
+                    t: i / nb,
+                    head: i % nb,
+                };
+                (s, (sum[i] / f64::from(count[i]) / cfg.value_scale) as f32)
+            })
+            .collect();
+        let b = cfg.batch;
+        let ones = vec![1.0f32; b];
+        for _ in 0..cfg.critic_refit_steps {
+            for k in 0..b {
+                let (s, y) = states[rng.random_range(0..states.len())];
+                game.observe_into(s, row_mut(&mut self.xs, k)?);
+                self.targets[k] = y;
+            }
+            let v = self.critic.forward(self.xs.view(), &mut self.ws_critic)?;
+            loss::critic_loss(v, &self.targets, &ones, &mut self.d_v)?;
+            self.critic
+                .backward(&mut self.ws_critic, self.d_v.view(), &mut self.critic_grads)?;
+            self.critic_opt.step(&mut self.critic, &mut self.critic_grads)?;
+        }
+        self.target.copy_from(&self.critic)?;
         Ok(())
     }
 }
 
-pub fn train(_cfg: &M2acConfig, _ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
-    Err(Error::Model { what: "m2ac".into(), message: "not implemented yet".into() })
+/// The trained M2AC: N actors and critics, and the buffers of the fast
+/// decision path.
+pub struct M2acLearner {
+    game: Game,
+    policy: FactorisedPolicy,
+    actors: Vec<Mlp<f32>>,
+    critics: Vec<Mlp<f32>>,
+    value_scale: f64,
+    obs: Array2<f32>,
+    ws_actor: Workspace<f32>,
+    ws_critic: Workspace<f32>,
+    values: Vec<f64>,
+}
+
+impl M2acLearner {
+    fn from_threads(game: &Game, policy: FactorisedPolicy, threads: &[Thread], value_scale: f64) -> Self {
+        let actors: Vec<Mlp<f32>> = threads.iter().map(|t| t.actor.clone()).collect();
+        let critics: Vec<Mlp<f32>> = threads.iter().map(|t| t.critic.clone()).collect();
+        M2acLearner {
+            game: game.clone(),
+            policy,
+            obs: Array2::zeros((1, game.obs_dim())),
+            ws_actor: actors[0].workspace(1),
+            ws_critic: critics[0].workspace(1),
+            values: vec![0.0; critics.len()],
+            actors,
+            critics,
+            value_scale,
+        }
+    }
+
+    fn observe(&mut self, s: State) -> Result<()> {
+        if s.t >= self.game.steps() || s.head >= self.game.blue_count() {
+            return Err(Error::Model {
+                what: "m2ac".into(),
+                message: format!("state {s:?} is outside the game"),
+            });
+        }
+        self.game.observe_into(s, row_mut(&mut self.obs, 0)?);
+        Ok(())
+    }
+
+    /// V_k at the observed state, in reward units.
+    fn critic_value(&mut self, k: usize) -> Result<f64> {
+        let v = self.critics[k].forward(self.obs.view(), &mut self.ws_critic)?;
+        Ok(f64::from(v[[0, 0]]) * self.value_scale)
+    }
+
+    /// Fills `values` with every critic at the observed state and returns
+    /// argmin_n (ties → lowest n).
+    fn argmin_thread(&mut self) -> Result<usize> {
+        let mut best = 0;
+        for k in 0..self.critics.len() {
+            let v = self.critic_value(k)?;
+            self.values[k] = v;
+            if v < self.values[best] {
+                best = k;
+            }
+        }
+        Ok(best)
+    }
+
+    fn red_probs(&mut self, k: usize) -> Result<Vec<f64>> {
+        let logits = self.actors[k].forward(self.obs.view(), &mut self.ws_actor)?;
+        // The product of M softmaxes in f64: in f32 the N^M products sum to
+        // 1 only within ~1e-6, short of the exact evaluation's tolerance.
+        let z = logits.row(0).mapv(f64::from);
+        Ok(self.policy.joint_probs(z.view())?.to_vec())
+    }
+}
+
+impl Learner for M2acLearner {
+    fn algorithm(&self) -> Algorithm {
+        Algorithm::M2ac
+    }
+    fn views(&self) -> usize {
+        self.actors.len()
+    }
+    fn view_thread(&self, k: usize) -> Option<usize> {
+        Some(k)
+    }
+    fn view(&mut self, k: usize, s: State) -> Result<ViewAt> {
+        if k >= self.actors.len() {
+            return Err(Error::Model {
+                what: "m2ac".into(),
+                message: format!("view {k} of {}", self.actors.len()),
+            });
+        }
+        self.observe(s)?;
+        let mut blue = vec![0.0; self.game.blue_count()];
+        blue[k] = 1.0;
+        Ok(ViewAt {
+            red: self.red_probs(k)?,
+            blue,
+            value: self.critic_value(k)?,
+        })
+    }
+    fn decision(&mut self, s: State) -> Result<Decision> {
+        self.observe(s)?;
+        let n = self.argmin_thread()?;
+        Ok(Decision {
+            red: self.red_probs(n)?,
+            value: self.values[n],
+            view: n,
+        })
+    }
+    fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
+        self.observe(s)?;
+        let n = self.argmin_thread()?;
+        let logits = self.actors[n].forward(self.obs.view(), &mut self.ws_actor)?;
+        self.policy.sample(logits.row(0), rng)
+    }
+    fn decide_greedy(&mut self, s: State) -> Result<usize> {
+        self.observe(s)?;
+        let n = self.argmin_thread()?;
+        let logits = self.actors[n].forward(self.obs.view(), &mut self.ws_actor)?;
+        self.policy.greedy(logits.row(0))
+    }
+    fn value_estimate(&mut self, s: State) -> Result<f64> {
+        self.observe(s)?;
+        let n = self.argmin_thread()?;
+        Ok(self.values[n])
+    }
+}
+
+/// Trains M2AC (module doc): N threads in parallel between checkpoints,
+/// the critic refit after the last chunk, then the final checkpoint.
+pub fn train(cfg: &M2acConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
+    let game = ctx.game;
+    let nb = game.blue_count();
+    let policy = FactorisedPolicy::new(game.red_count(), nb)?;
+    let mut threads = (0..nb)
+        .map(|n| Thread::new(n, cfg, game, &policy, ctx.seed))
+        .collect::<Result<Vec<_>>>()?;
+    let observer = ctx.observer;
+    observer.set_total(nb * cfg.episodes);
+    let shared = Shared {
+        game,
+        policy,
+        cfg,
+        exploring_starts: ctx.exploring_starts,
+        seed: ctx.seed,
+        observer,
+    };
+    let marks = ctx.checkpoint_episodes(cfg.episodes);
+    let last = marks.last().copied().unwrap_or(cfg.episodes);
+    for &until in &marks {
+        let steps_before: u64 = threads.iter().map(|t| t.env_steps).sum();
+        ctx.time(|| {
+            threads
+                .par_iter_mut()
+                .try_for_each(|th| th.train_until(until, &shared))?;
+            if until == last {
+                threads
+                    .par_iter_mut()
+                    .try_for_each(|th| th.refit_critic(&shared))?;
+            }
+            Ok::<(), Error>(())
+        })?;
+        let steps_after: u64 = threads.iter().map(|t| t.env_steps).sum();
+        ctx.add_env_steps(steps_after - steps_before);
+        for th in &mut threads {
+            let n = Some(th.n);
+            // Means since the last checkpoint; NaN when there was no update
+            // (warm-up, actor delay), so every checkpoint has a point.
+            let mean = |sum: f64, k: usize| if k > 0 { sum / k as f64 } else { f64::NAN };
+            observer.record(until, n, metric::ACTOR_LOSS, mean(th.actor_loss_sum, th.actor_updates));
+            observer.record(until, n, metric::CRITIC_LOSS, mean(th.critic_loss_sum, th.updates));
+            observer.record(until, n, metric::EPSILON, cfg.epsilon(th.episodes_done));
+            th.actor_loss_sum = 0.0;
+            th.critic_loss_sum = 0.0;
+            th.updates = 0;
+            th.actor_updates = 0;
+        }
+        let mut learner = M2acLearner::from_threads(game, policy, &threads, cfg.value_scale);
+        ctx.checkpoint(until, &mut learner)?;
+    }
+    Ok(Box::new(M2acLearner::from_threads(
+        game,
+        policy,
+        &threads,
+        cfg.value_scale,
+    )))
 }
