@@ -70,7 +70,10 @@ fn report(out: &RunOutput) {
     );
     let n = s.thread_values_s0.len();
     let mins: Vec<f64> = (0..n).map(|k| min_prob_on_own_head(out, k)).collect();
-    eprintln!("  heatmap minima {mins:?}, critic errors {:?}", critic_errors(out));
+    eprintln!(
+        "  heatmap minima {mins:?}, critic errors {:?}",
+        critic_errors(out)
+    );
     if std::env::var("M2AC_VERBOSE").is_ok() {
         for k in 0..n {
             let curve: Vec<String> = out
@@ -108,11 +111,14 @@ fn small_budget_learns_each_threads_best_response() {
         assert!(p >= 0.9, "thread {n}: min prob on own head {p}");
     }
     // The decision rule picks the thread of the smallest critic.
-    let (argmin, _) = s
-        .thread_values_s0
-        .iter()
-        .enumerate()
-        .fold((0, f64::INFINITY), |b, (k, &v)| if v < b.1 { (k, v) } else { b });
+    let (argmin, _) =
+        s.thread_values_s0
+            .iter()
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |b, (k, &v)| if v < b.1 { (k, v) } else { b },
+            );
     assert_eq!(s.decided_thread_s0, Some(argmin));
     assert!((s.value_estimate_s0 - s.thread_values_s0[argmin]).abs() < 1e-9);
     // Losses and ε per thread at every checkpoint.
@@ -128,7 +134,10 @@ fn small_budget_learns_each_threads_best_response() {
     }
 
     let untrained = run(&small_config(1)
-        .with_overrides(&["m2ac.episodes=1".into(), "m2ac.critic_refit_episodes=0".into()])
+        .with_overrides(&[
+            "m2ac.episodes=1".into(),
+            "m2ac.critic_refit_episodes=0".into(),
+        ])
         .expect("valid overrides"));
     let worst = (0..3)
         .map(|n| min_prob_on_own_head(&untrained, n))
@@ -141,7 +150,10 @@ fn small_budget_learns_each_threads_best_response() {
 #[test]
 fn identical_for_any_pool_size() {
     let config = small_config(7)
-        .with_overrides(&["m2ac.episodes=40".into(), "m2ac.critic_refit_steps=200".into()])
+        .with_overrides(&[
+            "m2ac.episodes=40".into(),
+            "m2ac.critic_refit_steps=200".into(),
+        ])
         .expect("valid overrides");
     let in_pool = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
@@ -194,7 +206,10 @@ fn bad_values_are_input_errors_naming_the_key() {
         let e = config.resolve("exp.toml").expect_err(set);
         assert!(e.is_input(), "{set}: {e}");
         let msg = e.to_string();
-        assert!(msg.contains(key) && msg.contains("exp.toml"), "{set}: {msg}");
+        assert!(
+            msg.contains(key) && msg.contains("exp.toml"),
+            "{set}: {msg}"
+        );
     }
     let e = small_config(1)
         .with_overrides(&["m2ac.no_such_key=1".into()])

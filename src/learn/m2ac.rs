@@ -28,8 +28,9 @@
 //! so its outputs and the actor's coefficients are O(1) whatever the reward
 //! magnitude; every equation above is written in reward units.
 //!
-//! ε decays linearly from `epsilon_start` to `epsilon_end` over the first
-//! `epsilon_decay` fraction of the thread's episodes. Training episodes start
+//! ε decays linearly from `epsilon_start` to `epsilon_end`, and c_H from
+//! `entropy_coef` to 0, over the first `epsilon_decay` fraction of the
+//! thread's episodes. Training episodes start
 //! at [`TrainContext::start_state`]'s distribution.
 //!
 //! **Step 15 (critic refit).** TD bootstrapping over a 50-step horizon leaves
@@ -55,7 +56,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::replay::Replay;
-use super::{Algorithm, Decision, Learner, Observer, Rng64, TrainContext, ViewAt, metric, rng_stream};
+use super::{
+    Algorithm, Decision, Learner, Observer, Rng64, TrainContext, ViewAt, metric, rng_stream,
+};
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
 use crate::nn::{Adam, FactorisedPolicy, Mlp, NetConfig, Params, Workspace, loss};
@@ -65,17 +68,21 @@ use crate::nn::{Adam, FactorisedPolicy, Mlp, NetConfig, Params, Workspace, loss}
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct M2acConfig {
-    /// Training episodes *per thread* (default 600). One default for every
+    /// Training episodes *per thread* (default 900). One default for every
     /// scenario: the per-thread problem (a 50-step MDP against a fixed Blue)
-    /// does not grow with N, and 600 keeps 3v3 + 4v4 + 5v5 within the
-    /// time budget while every critic lands within 3 % of its exact value.
+    /// hardly grows with N. 900 is what the hardest thread needs (5v5's
+    /// middle node, whose head is worth least more than a member) for its
+    /// actor at s_0 — a state that only exploring starts visit with
+    /// h ≠ n — to reach ≥ 0.9 on its head; at 600 it stays near 0.3.
     pub episodes: usize,
     /// Exploration rate at the first episode (default 0.5: half the early
     /// actions are uniform over the N^M joint actions).
     pub epsilon_start: f64,
     /// Exploration rate after the decay (default 0.02).
     pub epsilon_end: f64,
-    /// Fraction of the episodes over which ε decays linearly (default 0.5).
+    /// Fraction of the episodes over which ε and the entropy bonus decay
+    /// linearly (default 0.8: at 0.5 the slowly separating threads of 5v5
+    /// lost the entropy bonus before leaving a wrong target).
     pub epsilon_decay: f64,
     /// Truncation of the importance ratio π/β (default 2.0): old, off-policy
     /// samples keep some weight, but one unlikely action cannot dominate a
@@ -95,12 +102,19 @@ pub struct M2acConfig {
     /// truncated ratio ρ = π/β the other actions then lose all weight and
     /// the softmax collapses on a poor target.
     pub actor_delay: usize,
+    /// Environment steps per update (default 1: the paper updates every step).
+    pub update_every: usize,
     /// Batch size of every update (default 32, paper §4.1).
     pub batch: usize,
-    /// Entropy-bonus coefficient c_H (default 0: off). In thread n of the
-    /// middle Blue node the advantage of jamming the head over a member is
-    /// ~0.1 reward units, and even c_H = 0.001 (in critic units, ×value_scale)
-    /// kept that thread's actor at ~0.3 on its head; ε-exploration suffices.
+    /// Entropy-bonus coefficient c_H at the first episode, in reward units
+    /// (default 0.05); it decays linearly to 0 with ε (over the first
+    /// `epsilon_decay` of the episodes). Without it the softmaxes of a
+    /// thread whose head is worth little more than a member collapse early
+    /// on whatever target the noisy δ favoured, and the truncated ratio
+    /// ρ = π/β ≈ 0 then gives the better target no gradient (4v4 thread 1
+    /// stuck 13 % below its best response); kept at 0.05 to the end it holds
+    /// the middle nodes' actors (head ~0.1 reward better than a member per
+    /// step) near 0.3 on their head, hence the decay.
     pub entropy_coef: f64,
     /// Networks output V/value_scale (default 50: the game values are
     /// 0…~80 reward units, so outputs stay O(1)).
@@ -120,17 +134,18 @@ pub struct M2acConfig {
 impl Default for M2acConfig {
     fn default() -> Self {
         M2acConfig {
-            episodes: 600,
+            episodes: 900,
             epsilon_start: 0.5,
             epsilon_end: 0.02,
-            epsilon_decay: 0.5,
+            epsilon_decay: 0.8,
             rho_max: 2.0,
             tau: 0.01,
             replay_size: 20_000,
             warmup: 500,
             actor_delay: 1000,
+            update_every: 1,
             batch: 32,
-            entropy_coef: 0.0,
+            entropy_coef: 0.05,
             value_scale: 50.0,
             critic_refit_episodes: 300,
             critic_refit_steps: 3000,
@@ -162,6 +177,9 @@ impl M2acConfig {
         if !(self.tau > 0.0 && self.tau <= 1.0) {
             return Err(err("tau", "must be a number in (0, 1]"));
         }
+        if self.update_every == 0 {
+            return Err(err("update_every", "must be at least 1"));
+        }
         if self.batch == 0 {
             return Err(err("batch", "must be at least 1"));
         }
@@ -185,15 +203,24 @@ impl M2acConfig {
         Ok(())
     }
 
-    /// ε after `episode` of the thread's episodes.
-    fn epsilon(&self, episode: usize) -> f64 {
+    /// How far the decay has gone after `episode` episodes, in [0, 1].
+    fn decay(&self, episode: usize) -> f64 {
         let span = self.epsilon_decay * self.episodes as f64;
-        let frac = if span > 0.0 {
+        if span > 0.0 {
             (episode as f64 / span).min(1.0)
         } else {
             1.0
-        };
-        self.epsilon_start + (self.epsilon_end - self.epsilon_start) * frac
+        }
+    }
+
+    /// ε after `episode` of the thread's episodes.
+    fn epsilon(&self, episode: usize) -> f64 {
+        self.epsilon_start + (self.epsilon_end - self.epsilon_start) * self.decay(episode)
+    }
+
+    /// c_H after `episode` of the thread's episodes.
+    fn entropy(&self, episode: usize) -> f64 {
+        self.entropy_coef * (1.0 - self.decay(episode))
     }
 }
 
@@ -282,7 +309,13 @@ fn row_mut(x: &mut Array2<f32>, k: usize) -> Result<&mut [f32]> {
 }
 
 impl Thread {
-    fn new(n: usize, cfg: &M2acConfig, game: &Game, policy: &FactorisedPolicy, seed: u64) -> Result<Self> {
+    fn new(
+        n: usize,
+        cfg: &M2acConfig,
+        game: &Game,
+        policy: &FactorisedPolicy,
+        seed: u64,
+    ) -> Result<Self> {
         let d = game.obs_dim();
         let mut rng_init = rng_stream(seed, &format!("m2ac/thread{n}/init"));
         let actor = Mlp::<f32>::from_config(d, policy.n_logits(), &cfg.actor, &mut rng_init)?;
@@ -336,9 +369,9 @@ impl Thread {
             while s.t < game.steps() {
                 game.observe_into(s, row_mut(&mut self.obs1, 0)?);
                 let logits = self.actor.forward(self.obs1.view(), &mut self.ws_act)?;
-                let (a, beta) = sh
-                    .policy
-                    .sample_behaviour(logits.row(0), eps, &mut self.rng_act)?;
+                let (a, beta) =
+                    sh.policy
+                        .sample_behaviour(logits.row(0), eps, &mut self.rng_act)?;
                 let step = game.step(s, a, self.n);
                 self.replay.push(Transition {
                     s,
@@ -349,7 +382,7 @@ impl Thread {
                     beta: beta as f32,
                 });
                 self.env_steps += 1;
-                if self.replay.len() >= warmup {
+                if self.replay.len() >= warmup && self.env_steps % cfg.update_every as u64 == 0 {
                     self.update(sh)?;
                 }
                 s = step.next;
@@ -375,7 +408,9 @@ impl Thread {
             self.actions[k] = tr.a;
         }
         // Targets in network units: y/scale = r/scale + γ·V'(s')·(1 − done).
-        let v_next = self.target.forward(self.xs_next.view(), &mut self.ws_target)?;
+        let v_next = self
+            .target
+            .forward(self.xs_next.view(), &mut self.ws_target)?;
         for k in 0..b {
             let tr = self.replay.get(self.idx[k]);
             let boot = if tr.done { 0.0 } else { gamma * v_next[[k, 0]] };
@@ -395,7 +430,8 @@ impl Thread {
         let c_loss = loss::critic_loss(v, &self.targets, &self.rho, &mut self.d_v)?;
         self.critic
             .backward(&mut self.ws_critic, self.d_v.view(), &mut self.critic_grads)?;
-        self.critic_opt.step(&mut self.critic, &mut self.critic_grads)?;
+        self.critic_opt
+            .step(&mut self.critic, &mut self.critic_grads)?;
 
         self.total_updates += 1;
         self.updates += 1;
@@ -412,17 +448,22 @@ impl Thread {
             &self.coef,
             &mut self.d_logits,
         )?;
-        if cfg.entropy_coef > 0.0 {
+        let c_h = cfg.entropy(self.episodes_done);
+        if c_h > 0.0 {
             loss::add_entropy_bonus(
                 &sh.policy,
                 self.ws_actor.output(),
-                cfg.entropy_coef as f32,
+                c_h as f32,
                 &mut self.d_logits,
             )?;
         }
-        self.actor
-            .backward(&mut self.ws_actor, self.d_logits.view(), &mut self.actor_grads)?;
-        self.actor_opt.step(&mut self.actor, &mut self.actor_grads)?;
+        self.actor.backward(
+            &mut self.ws_actor,
+            self.d_logits.view(),
+            &mut self.actor_grads,
+        )?;
+        self.actor_opt
+            .step(&mut self.actor, &mut self.actor_grads)?;
         // Losses in reward units (the critic's in squared reward units).
         self.actor_loss_sum += f64::from(a_loss);
         self.actor_updates += 1;
@@ -498,7 +539,8 @@ impl Thread {
             loss::critic_loss(v, &self.targets, &ones, &mut self.d_v)?;
             self.critic
                 .backward(&mut self.ws_critic, self.d_v.view(), &mut self.critic_grads)?;
-            self.critic_opt.step(&mut self.critic, &mut self.critic_grads)?;
+            self.critic_opt
+                .step(&mut self.critic, &mut self.critic_grads)?;
         }
         self.target.copy_from(&self.critic)?;
         Ok(())
@@ -520,7 +562,12 @@ pub struct M2acLearner {
 }
 
 impl M2acLearner {
-    fn from_threads(game: &Game, policy: FactorisedPolicy, threads: &[Thread], value_scale: f64) -> Self {
+    fn from_threads(
+        game: &Game,
+        policy: FactorisedPolicy,
+        threads: &[Thread],
+        value_scale: f64,
+    ) -> Self {
         let actors: Vec<Mlp<f32>> = threads.iter().map(|t| t.actor.clone()).collect();
         let critics: Vec<Mlp<f32>> = threads.iter().map(|t| t.critic.clone()).collect();
         M2acLearner {
@@ -671,8 +718,18 @@ pub fn train(cfg: &M2acConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learner
             // Means since the last checkpoint; NaN when there was no update
             // (warm-up, actor delay), so every checkpoint has a point.
             let mean = |sum: f64, k: usize| if k > 0 { sum / k as f64 } else { f64::NAN };
-            observer.record(until, n, metric::ACTOR_LOSS, mean(th.actor_loss_sum, th.actor_updates));
-            observer.record(until, n, metric::CRITIC_LOSS, mean(th.critic_loss_sum, th.updates));
+            observer.record(
+                until,
+                n,
+                metric::ACTOR_LOSS,
+                mean(th.actor_loss_sum, th.actor_updates),
+            );
+            observer.record(
+                until,
+                n,
+                metric::CRITIC_LOSS,
+                mean(th.critic_loss_sum, th.updates),
+            );
             observer.record(until, n, metric::EPSILON, cfg.epsilon(th.episodes_done));
             th.actor_loss_sum = 0.0;
             th.critic_loss_sum = 0.0;
