@@ -7,7 +7,7 @@
 
 use uavcj::learn::{self, Algorithm, NullObserver, RunConfig, RunOutput, metric};
 
-/// Reduced budget for CI (3v3): 250 episodes per thread instead of 600, a
+/// Reduced budget for CI (3v3): 450 episodes per thread instead of 900, a
 /// shorter refit, few checkpoints and evaluation episodes.
 fn small_config(seed: u64) -> RunConfig {
     RunConfig {
@@ -17,7 +17,7 @@ fn small_config(seed: u64) -> RunConfig {
         ..RunConfig::default()
     }
     .with_overrides(&[
-        "m2ac.episodes=250".into(),
+        "m2ac.episodes=450".into(),
         "m2ac.warmup=300".into(),
         "m2ac.critic_refit_episodes=100".into(),
         "m2ac.critic_refit_steps=2000".into(),

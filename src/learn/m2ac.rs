@@ -715,21 +715,16 @@ pub fn train(cfg: &M2acConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learner
         ctx.add_env_steps(steps_after - steps_before);
         for th in &mut threads {
             let n = Some(th.n);
-            // Means since the last checkpoint; NaN when there was no update
-            // (warm-up, actor delay), so every checkpoint has a point.
-            let mean = |sum: f64, k: usize| if k > 0 { sum / k as f64 } else { f64::NAN };
-            observer.record(
-                until,
-                n,
-                metric::ACTOR_LOSS,
-                mean(th.actor_loss_sum, th.actor_updates),
-            );
-            observer.record(
-                until,
-                n,
-                metric::CRITIC_LOSS,
-                mean(th.critic_loss_sum, th.updates),
-            );
+            // Means since the last checkpoint; no point while a network has
+            // not been updated yet (warm-up, actor delay).
+            if th.actor_updates > 0 {
+                let mean = th.actor_loss_sum / th.actor_updates as f64;
+                observer.record(until, n, metric::ACTOR_LOSS, mean);
+            }
+            if th.updates > 0 {
+                let mean = th.critic_loss_sum / th.updates as f64;
+                observer.record(until, n, metric::CRITIC_LOSS, mean);
+            }
             observer.record(until, n, metric::EPSILON, cfg.epsilon(th.episodes_done));
             th.actor_loss_sum = 0.0;
             th.critic_loss_sum = 0.0;
