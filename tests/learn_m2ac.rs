@@ -192,6 +192,7 @@ fn bad_values_are_input_errors_naming_the_key() {
         ("m2ac.tau=0", "`tau`"),
         ("m2ac.tau=1.5", "`tau`"),
         ("m2ac.batch=0", "`batch`"),
+        ("m2ac.update_every=0", "`update_every`"),
         ("m2ac.replay_size=8", "`replay_size`"),
         ("m2ac.entropy_coef=-1", "`entropy_coef`"),
         ("m2ac.value_scale=0", "`value_scale`"),

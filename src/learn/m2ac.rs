@@ -24,7 +24,9 @@
 //! ```
 //!
 //! (δ uses the critic before its update; the actor's coefficient ρδ is a
-//! constant, [`loss::actor_loss`].) The critic's network outputs V/`value_scale`,
+//! constant, [`loss::actor_loss`].) Updates start once D_n holds `warmup`
+//! transitions, happen every `update_every` steps, and the actor joins after
+//! `actor_delay` critic updates. The critic's network outputs V/`value_scale`,
 //! so its outputs and the actor's coefficients are O(1) whatever the reward
 //! magnitude; every equation above is written in reward units.
 //!
@@ -382,7 +384,9 @@ impl Thread {
                     beta: beta as f32,
                 });
                 self.env_steps += 1;
-                if self.replay.len() >= warmup && self.env_steps % cfg.update_every as u64 == 0 {
+                if self.replay.len() >= warmup
+                    && self.env_steps.is_multiple_of(cfg.update_every as u64)
+                {
                     self.update(sh)?;
                 }
                 s = step.next;
