@@ -221,7 +221,9 @@ fn bad_values_are_input_errors_naming_the_key() {
 /// The default budget on one scenario (`M2AC_SCENARIO`, default 3v3): the
 /// quality targets of the defaults (critics within 3 %, actors ≥ 0.9).
 /// Slow (seconds to tens of seconds per scenario), so not part of CI:
-/// `M2AC_SCENARIO=5v5 cargo test --release --test learn_m2ac -- --ignored`.
+/// `M2AC_SCENARIO=5v5 cargo test --release --test learn_m2ac -- --ignored`
+/// (`M2AC_SEED` picks the seed, `M2AC_SET="k=v;k=v"` adds overrides,
+/// `M2AC_VERBOSE=1` prints each thread's curve and heatmap).
 #[test]
 #[ignore]
 fn default_budget_meets_targets() {
@@ -230,9 +232,14 @@ fn default_budget_meets_targets() {
     let sets: Vec<String> = std::env::var("M2AC_SET")
         .map(|v| v.split(';').map(str::to_string).collect())
         .unwrap_or_default();
+    let seed = std::env::var("M2AC_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1);
     let config = RunConfig {
         scenario,
         algorithm: Algorithm::M2ac,
+        seed,
         ..RunConfig::default()
     }
     .with_overrides(&sets)

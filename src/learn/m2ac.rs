@@ -8,7 +8,7 @@
 //!
 //! Thread n owns an actor π_θn (M·N logits, one softmax per jammer, so
 //! π(a|s) = Π_i π_i(a_i|s)), a critic V_φn, a target critic V_φ'n, a replay
-//! buffer D_n and its own random streams `m2ac/thread{n}/{act,replay,start}`.
+//! buffer D_n and its own random streams `m2ac/thread{n}/{init,act,replay,start,refit}`.
 //! Per environment step, with ε the current exploration rate:
 //!
 //! ```text
@@ -27,8 +27,8 @@
 //! constant, [`loss::actor_loss`].) Updates start once D_n holds `warmup`
 //! transitions, happen every `update_every` steps, and the actor joins after
 //! `actor_delay` critic updates. The critic's network outputs V/`value_scale`,
-//! so its outputs and the actor's coefficients are O(1) whatever the reward
-//! magnitude; every equation above is written in reward units.
+//! so its outputs are O(1) whatever the reward magnitude; every equation
+//! above, ρδ and c_H included, is in reward units.
 //!
 //! ε decays linearly from `epsilon_start` to `epsilon_end`, and c_H from
 //! `entropy_coef` to 0, over the first `epsilon_decay` fraction of the
