@@ -109,7 +109,8 @@ pub struct M2acConfig {
     /// Batch size of every update (default 32, paper §4.1).
     pub batch: usize,
     /// Entropy-bonus coefficient c_H at the first episode, in reward units
-    /// (default 0.05); it decays linearly to 0 with ε (over the first
+    /// (default 0.1; at 0.05, seed 2 of 5v5 left thread 0 collapsed on a
+    /// member, 19 % below its best response); it decays linearly to 0 with ε (over the first
     /// `epsilon_decay` of the episodes). Without it the softmaxes of a
     /// thread whose head is worth little more than a member collapse early
     /// on whatever target the noisy δ favoured, and the truncated ratio
@@ -147,7 +148,7 @@ impl Default for M2acConfig {
             actor_delay: 1000,
             update_every: 1,
             batch: 32,
-            entropy_coef: 0.05,
+            entropy_coef: 0.1,
             value_scale: 50.0,
             critic_refit_episodes: 300,
             critic_refit_steps: 3000,
