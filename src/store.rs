@@ -21,7 +21,6 @@ use serde::{Deserialize, Serialize};
 use crate::learn::{ResolvedRun, RunOutput};
 use crate::{Error, Result};
 
-<<<<<<< HEAD
 /// The marker file written last into a finished run directory.
 pub const COMPLETE: &str = "COMPLETE";
 
@@ -780,14 +779,4 @@ pub fn merge_runs(run_dirs: &[PathBuf], grid_dir: &Path) -> Result<Results> {
     }
     all.write(grid_dir)?;
     Ok(all)
-=======
-/// Writes one run's resolved config into `dir`.
-pub fn write_run(dir: &Path, resolved: &ResolvedRun, _output: &RunOutput) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let path = dir.join("config.toml");
-    std::fs::write(&path, resolved.resolved_toml()).map_err(|source| Error::Io { path, source })
->>>>>>> m2ac
 }

@@ -164,7 +164,6 @@ impl Default for M2dqnConfig {
 impl M2dqnConfig {
     /// Rejects impossible values, naming the key.
     pub fn validate(&self, origin: &str) -> Result<()> {
-<<<<<<< HEAD
         let at = |key: &str| format!("{origin}: key `{key}`");
         for (key, v) in [
             ("episodes", self.episodes),
@@ -318,19 +317,11 @@ impl M2dqn {
                 self.game.steps(),
                 self.game.blue_count()
             )));
-=======
-        if self.episodes == 0 {
-            return Err(Error::input(
-                format!("{origin}: key `episodes`"),
-                "must be at least 1",
-            ));
->>>>>>> m2ac
         }
         Ok(())
     }
 }
 
-<<<<<<< HEAD
 fn model_err(message: impl Into<String>) -> Error {
     Error::Model {
         what: "m2dqn".into(),
@@ -562,11 +553,4 @@ pub fn train(cfg: &M2dqnConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learne
         }
     }
     Ok(Box::new(learner))
-=======
-pub fn train(_cfg: &M2dqnConfig, _ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
-    Err(Error::Model {
-        what: "m2dqn".into(),
-        message: "not implemented yet".into(),
-    })
->>>>>>> m2ac
 }

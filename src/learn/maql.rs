@@ -126,7 +126,6 @@ impl MaqlConfig {
     pub fn validate(&self, origin: &str) -> Result<()> {
         let key = |k: &str| format!("{origin}: key `{k}`");
         if self.episodes == 0 {
-<<<<<<< HEAD
             return Err(Error::input(key("episodes"), "must be at least 1"));
         }
         if !(0.0..=1.0).contains(&self.alpha_omega) {
@@ -161,11 +160,6 @@ impl MaqlConfig {
                     "must be a fraction of the episodes in (0, 1], got {}",
                     self.epsilon_decay
                 ),
-=======
-            return Err(Error::input(
-                format!("{origin}: key `episodes`"),
-                "must be at least 1",
->>>>>>> m2ac
             ));
         }
         Ok(())
@@ -184,7 +178,6 @@ impl MaqlConfig {
     }
 }
 
-<<<<<<< HEAD
 /// The minimax-Q table and what it needs to act and learn.
 pub struct Maql {
     game: Game,
@@ -368,11 +361,4 @@ pub fn train(cfg: &MaqlConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learner
         done = mark;
     }
     Ok(Box::new(learner))
-=======
-pub fn train(_cfg: &MaqlConfig, _ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
-    Err(Error::Model {
-        what: "maql".into(),
-        message: "not implemented yet".into(),
-    })
->>>>>>> m2ac
 }
