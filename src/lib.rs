@@ -6,6 +6,7 @@
 //! - [`exact`]: backward-induction equilibrium, exact evaluation, best
 //!   response and exploitability (SPEC §1.5–1.6);
 //! - [`nn`]: hand-written ndarray networks for the learners;
+//! - [`report`]: the paper's figures and tables from stored Parquet only;
 //! - [`cli`]: one module per subcommand of the `uavcj` binary.
 
 pub mod cli;
@@ -16,6 +17,7 @@ pub mod game;
 pub mod learn;
 pub mod lp;
 pub mod nn;
+pub mod report;
 pub mod store;
 
 pub use error::{Error, Result};

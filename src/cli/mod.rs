@@ -2,6 +2,8 @@
 //! parses, calls [`run`], prints errors with their causes and sets the exit
 //! code.
 
+pub mod figures;
+pub mod report;
 pub mod run;
 pub mod solve;
 
@@ -28,6 +30,12 @@ pub enum Command {
     /// exactly: value estimate, J against the equilibrium Blue,
     /// exploitability, decision latency.
     Run(run::RunArgs),
+    /// Draw the paper's figures 3–9 (PNG and SVG) from a results directory's
+    /// stored Parquet tables.
+    Figures(figures::FiguresArgs),
+    /// Write report.md and CSVs (Table 4, decision time, quality,
+    /// sensitivity) beside the paper's published numbers.
+    Report(report::ReportArgs),
 }
 
 /// The LP method (config key `lp`).
@@ -53,5 +61,7 @@ pub fn run(cli: Cli) -> crate::Result<()> {
     match cli.command {
         Command::Solve(args) => solve::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Figures(args) => figures::run(&args),
+        Command::Report(args) => report::run(&args),
     }
 }

@@ -1,0 +1,37 @@
+//! `uavcj report`: Table 4, decision time, quality and sensitivity beside the
+//! paper's published numbers, as RESULTS_DIR/report.md plus CSVs, from the
+//! stored Parquet tables only.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::Result;
+use crate::report::{self, Published};
+
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// A grid dir holding the merged tables (runs.parquet, …), or a dir whose
+    /// subdirectories are grid dirs (e.g. a main grid and a sensitivity
+    /// grid), read together. report.md and the CSVs are written here.
+    #[arg(value_name = "RESULTS_DIR")]
+    pub results_dir: PathBuf,
+
+    /// The paper's numbers to compare against
+    /// [default: the built-in copy of experiments/published.toml].
+    #[arg(long, value_name = "FILE")]
+    pub published: Option<PathBuf>,
+}
+
+/// Reads every table first (a missing or corrupt one is an input error,
+/// exit code 2, and nothing is written), then writes each output atomically.
+pub fn run(args: &ReportArgs) -> Result<()> {
+    let published = match &args.published {
+        Some(p) => Published::load(p)?,
+        None => Published::built_in()?,
+    };
+    let results = report::load(&args.results_dir)?;
+    report::tables::write_report(&results, &published, &args.results_dir, None)?;
+    eprintln!("wrote {}", args.results_dir.join("report.md").display());
+    Ok(())
+}

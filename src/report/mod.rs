@@ -1,0 +1,137 @@
+//! The paper's figures (3–9), Table 4 and the comparison report, regenerated
+//! from stored Parquet tables only (SPEC §4: plots read stored data, never
+//! live runs).
+//!
+//! - [`figures`]: one function per paper figure, PNG and SVG;
+//! - [`tables`]: Table 4 (training time), decision time, quality,
+//!   sensitivity, as `report.md` and CSVs;
+//! - [`published`]: the paper's numbers, read from
+//!   `experiments/published.toml`.
+//!
+//! A results directory is either one grid dir (holding the merged
+//! `runs.parquet`, `curves.parquet`, …) or a directory whose immediate
+//! subdirectories are grid dirs; the latter are read together, so a main
+//! grid and a sensitivity grid give one report. Every output is written
+//! atomically (temp file + rename) and only after every input table has
+//! been read, so a missing or corrupt table leaves nothing behind.
+
+pub mod data;
+pub mod figures;
+pub mod published;
+pub mod stats;
+pub mod tables;
+
+use std::path::{Path, PathBuf};
+
+pub use data::Results;
+use data::Table;
+pub use published::Published;
+
+use crate::{Error, Result};
+
+/// Every algorithm column of the report, in display order: M2AC (no LP in
+/// training), then the LP learners per LP method.
+pub const ALGORITHM_KEYS: [&str; 5] = ["m2ac", "m2dqn-ds", "m2dqn-ipm", "maql-ds", "maql-ipm"];
+
+/// The report key of a run: `m2ac`, or `<algorithm>-<lp_method>`.
+pub fn algorithm_key(algorithm: &str, lp_method: &str) -> String {
+    if algorithm == "m2ac" || lp_method == "none" {
+        algorithm.to_string()
+    } else {
+        format!("{algorithm}-{lp_method}")
+    }
+}
+
+/// How a key is printed: `M2AC`, `M2DQN-ds`, `MAQL-ipm`.
+pub fn algorithm_label(key: &str) -> String {
+    match key.split_once('-') {
+        Some((a, lp)) => format!("{}-{lp}", a.to_uppercase()),
+        None => key.to_uppercase(),
+    }
+}
+
+/// Reads a results directory (one grid dir, or a dir of grid dirs). Every
+/// failure is an input error naming the file: the directory is what the
+/// user pointed at (exit code 2).
+pub fn load(results_dir: &Path) -> Result<Results> {
+    let runs = results_dir.join(Table::Runs.file_name());
+    if runs.exists() {
+        return load_grid(results_dir);
+    }
+    let mut grids: Vec<PathBuf> = match std::fs::read_dir(results_dir) {
+        Ok(entries) => entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.join(Table::Runs.file_name()).exists())
+            .collect(),
+        Err(e) => {
+            return Err(Error::input(
+                results_dir.display().to_string(),
+                format!("cannot read the results directory: {e}"),
+            ));
+        }
+    };
+    if grids.is_empty() {
+        return Err(Error::input(
+            runs.display().to_string(),
+            "missing: expected a grid dir holding runs.parquet (or a dir of grid dirs)",
+        ));
+    }
+    grids.sort();
+    let mut all = Results::default();
+    for g in grids {
+        let r = load_grid(&g)?;
+        all.runs.extend(r.runs);
+        all.curves.extend(r.curves);
+        all.decisions.extend(r.decisions);
+        all.policy.extend(r.policy);
+        all.forecast.extend(r.forecast);
+        all.decision_rewards.extend(r.decision_rewards);
+        all.threads.extend(r.threads);
+    }
+    Ok(all)
+}
+
+fn load_grid(grid_dir: &Path) -> Result<Results> {
+    Results::load(grid_dir).map_err(|e| match e {
+        Error::Input { .. } => e,
+        Error::Io { path, source } => Error::input(
+            path.display().to_string(),
+            format!("cannot read stored table: {source}"),
+        ),
+        other => Error::input(
+            grid_dir.display().to_string(),
+            format!("corrupt stored table: {other}"),
+        ),
+    })
+}
+
+/// Writes `bytes` to `path` atomically: a temp file beside it, then rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = temp_path(path);
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |source| Error::Io { path: p, source }
+    };
+    std::fs::write(&tmp, bytes).map_err(io(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(io(path))
+}
+
+/// A hidden temp name beside `path` that keeps its extension (the bitmap
+/// encoder picks the format from it).
+pub(crate) fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".tmp-{}-{name}", std::process::id()))
+}
+
+/// Figures into `grid_dir/figures`, then `report.md` and the CSVs into
+/// `grid_dir`, with the built-in published numbers; the report lists the
+/// figures written and those skipped for missing data.
+pub fn generate_all(grid_dir: &Path) -> Result<()> {
+    let results = load(grid_dir)?;
+    let published = Published::built_in()?;
+    let notes = figures::write_all(&results, &published, &grid_dir.join("figures"))?;
+    tables::write_report(&results, &published, grid_dir, Some(&notes))
+}

@@ -1,0 +1,98 @@
+//! Summary statistics of the report: mean, sample standard deviation,
+//! percentiles and a seeded stratified-bootstrap confidence interval
+//! (rliable, Agarwal et al. 2021: resample runs with replacement within each
+//! stratum, recompute the statistic, take the 2.5/97.5 % percentiles).
+
+use crate::learn::{rng_stream, Rng64};
+use rand::Rng;
+
+/// Bootstrap resamples per interval: enough for stable 2.5/97.5 %
+/// percentiles (rliable uses 2000 for its per-task intervals).
+pub const BOOTSTRAP_REPS: usize = 2000;
+
+/// The least number of runs for which a bootstrap interval is printed; with
+/// fewer, resampling says nothing beyond min and max.
+pub const BOOTSTRAP_MIN_RUNS: usize = 3;
+
+/// Arithmetic mean; NaN for no values.
+pub fn mean(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// Sample standard deviation (n − 1); 0 for a single value, NaN for none.
+pub fn std(v: &[f64]) -> f64 {
+    match v.len() {
+        0 => f64::NAN,
+        1 => 0.0,
+        n => {
+            let m = mean(v);
+            (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+        }
+    }
+}
+
+/// The q-quantile (0 ≤ q ≤ 1) of `v` by linear interpolation between order
+/// statistics; NaN for no values.
+pub fn quantile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let pos = q.clamp(0.0, 1.0) * (s.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    s[lo] + (s[hi] - s[lo]) * (pos - lo as f64)
+}
+
+/// 95 % stratified-bootstrap interval of the mean over all values: each
+/// stratum (a task, e.g. one scenario) is resampled with replacement on its
+/// own. `name` seeds the stream, so the same data and name give the same
+/// interval. None when any stratum has fewer than [`BOOTSTRAP_MIN_RUNS`].
+pub fn bootstrap_ci(strata: &[&[f64]], name: &str) -> Option<(f64, f64)> {
+    if strata.is_empty() || strata.iter().any(|s| s.len() < BOOTSTRAP_MIN_RUNS) {
+        return None;
+    }
+    let mut rng: Rng64 = rng_stream(0, &format!("bootstrap/{name}"));
+    let total: usize = strata.iter().map(|s| s.len()).sum();
+    let stats: Vec<f64> = (0..BOOTSTRAP_REPS)
+        .map(|_| {
+            let mut sum = 0.0;
+            for s in strata {
+                for _ in 0..s.len() {
+                    sum += s[rng.random_range(0..s.len())];
+                }
+            }
+            sum / total as f64
+        })
+        .collect();
+    Some((quantile(&stats, 0.025), quantile(&stats, 0.975)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moments_and_quantiles_by_hand() {
+        let v = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(mean(&v), 2.5);
+        assert!((std(&v) - (5.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert_eq!(quantile(&v, 0.5), 2.5);
+        assert_eq!(quantile(&v, 1.0), 4.0);
+    }
+
+    #[test]
+    fn bootstrap_is_deterministic_and_inside_the_range() {
+        let v = [1.0, 5.0, 2.0, 8.0, 3.0];
+        let a = bootstrap_ci(&[&v], "x").expect("enough runs");
+        assert_eq!(Some(a), bootstrap_ci(&[&v], "x"));
+        assert!(a.0 >= 1.0 && a.1 <= 8.0 && a.0 < mean(&v) && mean(&v) < a.1, "{a:?}");
+        assert_eq!(bootstrap_ci(&[&v[..2]], "x"), None);
+        // A constant stratum adds no width.
+        let c = [4.0; 5];
+        assert_eq!(bootstrap_ci(&[&c], "c"), Some((4.0, 4.0)));
+    }
+}
