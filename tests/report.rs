@@ -1,0 +1,393 @@
+//! `uavcj figures` and `uavcj report` end to end on synthetic but
+//! schema-correct stored tables: every figure is a real PNG/SVG, the report
+//! puts the published numbers (read from the file) beside ours, and a
+//! missing or corrupt table is an input error that writes nothing.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use uavcj::report::data::{
+    self, CurveRecord, DecisionRecord, DecisionRewardRecord, ForecastRecord, PolicyRecord,
+    RunRecord, ThreadRecord,
+};
+
+const FIGURES: [&str; 7] = [
+    "fig3_training_3v3",
+    "fig4_policy_3v3",
+    "fig5_critic_3v3",
+    "fig6_forecast_3v3",
+    "fig7_decision_3v3",
+    "fig8_decision_4v4_5v5",
+    "fig9_decision_time",
+];
+
+/// Per-size N (Blue UAVs = M2AC threads) and a made-up V*₀.
+fn size(s: &str) -> (i64, f64) {
+    match s {
+        "3v3" => (3, 51.884614),
+        "4v4" => (4, 75.858602),
+        _ => (5, 59.858080),
+    }
+}
+
+#[derive(Default)]
+struct Tables {
+    runs: Vec<RunRecord>,
+    curves: Vec<CurveRecord>,
+    decisions: Vec<DecisionRecord>,
+    policy: Vec<PolicyRecord>,
+    forecast: Vec<ForecastRecord>,
+    rewards: Vec<DecisionRewardRecord>,
+    threads: Vec<ThreadRecord>,
+}
+
+/// One run of `algorithm`/`lp` with every table filled in. Train seconds are
+/// `train` + seed/10 so that means are known: mean over seeds 1..=3 is
+/// `train + 0.2`.
+fn add_run(t: &mut Tables, scenario: &str, algorithm: &str, lp: &str, seed: i64, train: f64, axes: &str) {
+    let (n, vstar) = size(scenario);
+    let run_id = format!("{scenario}-{algorithm}-{lp}-s{seed}-{}", axes.len());
+    let m2ac = algorithm == "m2ac";
+    let expl = if m2ac { 0.5 } else { 1.5 } + 0.1 * seed as f64;
+    t.runs.push(RunRecord {
+        run_id: run_id.clone(),
+        grid: "test".into(),
+        scenario: scenario.into(),
+        algorithm: algorithm.into(),
+        lp_method: lp.into(),
+        lp_solver: match lp {
+            "ds" => "microlp",
+            "ipm" => "clarabel",
+            _ => "none",
+        }
+        .into(),
+        exact_lp_solver: "microlp".into(),
+        seed,
+        episodes: 200,
+        env_steps: 200 * 14,
+        train_seconds: train + seed as f64 / 10.0,
+        decision_latency_mean_us: if m2ac { 40.0 } else { 900.0 },
+        decision_latency_std_us: if m2ac { 5.0 } else { 100.0 },
+        decision_latency_p50_us: if m2ac { 39.0 } else { 880.0 },
+        decision_latency_p99_us: if m2ac { 60.0 } else { 1300.0 },
+        value_estimate_s0: vstar - 1.0,
+        exact_value_s0: vstar,
+        j_vs_mpe_blue: vstar - expl,
+        exploitability: expl,
+        decided_thread_s0: m2ac.then_some(0),
+        speed_mps: 50.0,
+        step_s: 1.0,
+        power_ratio: 10.0,
+        alpha: 1.0,
+        w_head: 0.7,
+        w_member: 0.1,
+        switch_cost: 0.0,
+        gamma: 0.95,
+        initial_head: 0,
+        axes: axes.into(),
+        config_hash: "abc".into(),
+        git_commit: "deadbeef".into(),
+        crate_version: "0.1.0".into(),
+        cpu_model: "Test CPU 9000".into(),
+        cpu_cores: 2,
+    });
+    for k in 0..50 {
+        let base = if m2ac { 40.0 } else { 900.0 };
+        t.decisions.push(DecisionRecord {
+            run_id: run_id.clone(),
+            sample: k,
+            latency_us: base + (k % 7) as f64,
+        });
+    }
+    let views: Vec<Option<i64>> = if m2ac { (0..n).map(Some).collect() } else { vec![None] };
+    for &view in &views {
+        let off = view.unwrap_or(-1) as f64;
+        for ep in (0..=200).step_by(20) {
+            let progress = ep as f64 / 200.0;
+            let y = vstar * (0.6 + 0.4 * progress) + off + 0.3 * seed as f64;
+            t.curves.push(CurveRecord {
+                run_id: run_id.clone(),
+                episode: ep,
+                thread: view,
+                metric: "eval_return".into(),
+                value: y,
+            });
+            t.curves.push(CurveRecord {
+                run_id: run_id.clone(),
+                episode: ep,
+                thread: view,
+                metric: "view_value_s0".into(),
+                value: y + 2.0 * (1.0 - progress),
+            });
+            let loss = if m2ac { "critic_loss" } else { "q_loss" };
+            t.curves.push(CurveRecord {
+                run_id: run_id.clone(),
+                episode: ep,
+                thread: view,
+                metric: loss.into(),
+                value: 30.0 * (-(ep as f64) / 50.0).exp() + 0.1 * seed as f64,
+            });
+        }
+        for jammer in 0..n {
+            for target in 0..n {
+                let head = view.unwrap_or(0);
+                let prob = if target == head {
+                    0.7
+                } else {
+                    0.3 / (n - 1) as f64
+                };
+                t.policy.push(PolicyRecord {
+                    run_id: run_id.clone(),
+                    thread: view,
+                    jammer,
+                    target,
+                    prob: prob + 0.0 * jammer as f64,
+                });
+            }
+        }
+        for step in 0..14 {
+            let togo = (14 - step) as f64 * 3.0 + off;
+            t.forecast.push(ForecastRecord {
+                run_id: run_id.clone(),
+                thread: view,
+                step,
+                forecast: togo + 0.8,
+                actual_mean: togo,
+                actual_std: 1.0 + step as f64 * 0.1,
+                exact: togo + 0.2,
+                episodes: 64,
+            });
+        }
+        if let Some(th) = view {
+            t.threads.push(ThreadRecord {
+                run_id: run_id.clone(),
+                thread: th,
+                critic_value_s0: vstar + off,
+                br_value_s0: vstar + off - 0.5,
+            });
+        }
+    }
+    let mut push = |series: String, thread: Option<i64>, shift: f64| {
+        for step in 0..14 {
+            t.rewards.push(DecisionRewardRecord {
+                run_id: run_id.clone(),
+                series: series.clone(),
+                thread,
+                step,
+                reward: 4.0 + (step as f64 * 0.7).sin() + shift,
+            });
+        }
+    };
+    if m2ac {
+        for th in 0..n {
+            push(format!("thread-{th}"), Some(th), 0.3 * th as f64);
+        }
+        push("decision-vs-mpe".into(), None, -0.1);
+    } else {
+        push("lp-policy".into(), None, 0.05);
+    }
+    push("mpe".into(), None, 0.0);
+}
+
+fn write(dir: &Path, t: &Tables) {
+    std::fs::create_dir_all(dir).expect("results dir");
+    data::write_runs(&dir.join("runs.parquet"), &t.runs).expect("runs");
+    data::write_curves(&dir.join("curves.parquet"), &t.curves).expect("curves");
+    data::write_decisions(&dir.join("decisions.parquet"), &t.decisions).expect("decisions");
+    data::write_policy(&dir.join("policy.parquet"), &t.policy).expect("policy");
+    data::write_forecast(&dir.join("forecast.parquet"), &t.forecast).expect("forecast");
+    data::write_decision_rewards(&dir.join("decision_rewards.parquet"), &t.rewards)
+        .expect("decision_rewards");
+    data::write_threads(&dir.join("threads.parquet"), &t.threads).expect("threads");
+}
+
+/// 3v3 with every algorithm × 3 seeds, 4v4 and 5v5 with M2AC and M2DQN-ds,
+/// and a w_member sensitivity setting for M2AC and MAQL-ds.
+fn full_results(dir: &Path) {
+    let mut t = Tables::default();
+    for seed in 1..=3 {
+        add_run(&mut t, "3v3", "m2ac", "none", seed, 10.0, "{}");
+        add_run(&mut t, "3v3", "m2dqn", "ds", seed, 40.0, "{}");
+        add_run(&mut t, "3v3", "m2dqn", "ipm", seed, 80.0, "{}");
+        add_run(&mut t, "3v3", "maql", "ds", seed, 20.0, "{}");
+        add_run(&mut t, "3v3", "maql", "ipm", seed, 30.0, "{}");
+        add_run(&mut t, "3v3", "m2ac", "none", seed, 10.0, r#"{"w_member":0.2}"#);
+        add_run(&mut t, "3v3", "maql", "ds", seed, 20.0, r#"{"w_member":0.2}"#);
+    }
+    for s in ["4v4", "5v5"] {
+        add_run(&mut t, s, "m2ac", "none", 1, 12.0, "{}");
+        add_run(&mut t, s, "m2dqn", "ds", 1, 50.0, "{}");
+    }
+    write(dir, &t);
+}
+
+fn uavcj(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_uavcj"))
+        .args(args)
+        .output()
+        .expect("run uavcj")
+}
+
+fn ok(out: &Output) -> String {
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "uavcj failed: {err}");
+    err
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 temp path")
+}
+
+#[test]
+fn figures_and_report_from_stored_tables() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = tmp.path().join("grid");
+    full_results(&dir);
+
+    let notes = ok(&uavcj(&["figures", s(&dir)]));
+    assert!(!notes.contains("skipped"), "{notes}");
+    for name in FIGURES {
+        let png = std::fs::read(dir.join("figures").join(format!("{name}.png"))).expect(name);
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name} is not a PNG");
+        assert!(png.len() > 10_000, "{name}.png only {} bytes", png.len());
+        let svg = std::fs::read_to_string(dir.join("figures").join(format!("{name}.svg")))
+            .expect(name);
+        let head = svg.trim_start();
+        assert!(head.starts_with("<svg") || head.starts_with("<?xml"), "{name}.svg");
+        assert!(svg.trim_end().ends_with("</svg>"), "{name}.svg is not closed");
+    }
+    // No temp files left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(dir.join("figures"))
+        .expect("figures dir")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+
+    ok(&uavcj(&["report", s(&dir)]));
+    let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
+    let row = |prefix: &str| {
+        md.lines()
+            .find(|l| l.starts_with(prefix))
+            .unwrap_or_else(|| panic!("no row `{prefix}` in\n{md}"))
+            .to_string()
+    };
+    // Table 4: ours (mean of 10.1, 10.2, 10.3 s) beside the paper's 1:50.
+    let m2ac = row("| 3v3 | M2AC | none | 3 | 10.20 ± 0.10");
+    assert!(m2ac.contains("| 1:50 | 110 |"), "{m2ac}");
+    let dqn = row("| 3v3 | M2DQN-ipm | clarabel | 3 | 80.20");
+    assert!(dqn.contains("25:23"), "{dqn}");
+    assert!(row("| 5v5 | M2DQN-ds | microlp | 1 | 50.10").contains("27:00"));
+    // Ratios: ours 10.2/40.2, paper 110/972.
+    let ratio = row("| 3v3 | M2AC / M2DQN-ds |");
+    assert!(ratio.contains(&format!("{:.1} %", 100.0 * 10.2 / 40.2)), "{ratio}");
+    assert!(ratio.contains(&format!("{:.1} %", 100.0 * 110.0 / 972.0)), "{ratio}");
+    // Decision time against the paper's bound.
+    assert!(md.contains("0.05 s"), "{md}");
+    // Quality: exploitability 0.6, 0.7, 0.8 → 0.7000 ± 0.1000 and a bootstrap interval.
+    let q = row("| 3v3 | M2AC | none | microlp | 3 |");
+    assert!(q.contains("0.7000 ± 0.1000 ["), "{q}");
+    assert!(q.contains("51.8846"), "{q}");
+    // The machines and the sensitivity grid.
+    assert!(md.contains("Test CPU 9000 (2 cores)") && md.contains("Intel Xeon Gold 5218"));
+    assert!(md.contains(r#"`{"w_member":0.2}`"#), "{md}");
+    for csv in [
+        "table4_train_time.csv",
+        "train_time_ratios.csv",
+        "decision_time.csv",
+        "quality.csv",
+        "sensitivity.csv",
+    ] {
+        let text = std::fs::read_to_string(dir.join(csv)).expect(csv);
+        assert!(text.lines().count() > 1, "{csv} is empty");
+    }
+
+    // Same stored tables ⇒ the same report, bootstrap intervals included.
+    ok(&uavcj(&["report", s(&dir)]));
+    assert_eq!(md, std::fs::read_to_string(dir.join("report.md")).expect("report.md"));
+}
+
+#[test]
+fn published_numbers_come_from_the_file() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = tmp.path().join("grid");
+    let mut t = Tables::default();
+    add_run(&mut t, "3v3", "m2ac", "none", 1, 10.0, "{}");
+    write(&dir, &t);
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/experiments/published.toml"
+    ))
+    .expect("published.toml")
+    .replace("m2ac = 110", "m2ac = 123")
+    .replace("Intel Xeon Gold 5218, Python", "Elsewhere 1");
+    let published = tmp.path().join("published.toml");
+    std::fs::write(&published, text).expect("write published");
+    ok(&uavcj(&["report", s(&dir), "--published", s(&published)]));
+    let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
+    assert!(md.contains("| 2:03 | 123 |") && md.contains("Elsewhere 1"), "{md}");
+    assert!(!md.contains("1:50"), "{md}");
+}
+
+#[test]
+fn figures_without_data_are_skipped_with_a_note() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = tmp.path().join("grid");
+    let mut t = Tables::default();
+    add_run(&mut t, "3v3", "m2ac", "none", 1, 10.0, "{}");
+    write(&dir, &t);
+    let notes = ok(&uavcj(&["figures", s(&dir), "--out", s(&tmp.path().join("f"))]));
+    assert!(notes.contains("fig8_decision_4v4_5v5: skipped"), "{notes}");
+    assert!(!tmp.path().join("f/fig8_decision_4v4_5v5.png").exists());
+    assert!(tmp.path().join("f/fig3_training_3v3.png").exists());
+}
+
+#[test]
+fn a_dir_of_grid_dirs_is_read_together() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let mut a = Tables::default();
+    add_run(&mut a, "3v3", "m2ac", "none", 1, 10.0, "{}");
+    write(&tmp.path().join("main"), &a);
+    let mut b = Tables::default();
+    add_run(&mut b, "3v3", "maql", "ds", 1, 20.0, r#"{"switch_cost":1.0}"#);
+    write(&tmp.path().join("sensitivity"), &b);
+    ok(&uavcj(&["report", s(tmp.path())]));
+    let md = std::fs::read_to_string(tmp.path().join("report.md")).expect("report.md");
+    assert!(md.contains("| 3v3 | M2AC | none | 1 | 10.10"), "{md}");
+    assert!(md.contains(r#"`{"switch_cost":1.0}`"#), "{md}");
+}
+
+#[test]
+fn a_missing_or_corrupt_table_is_named_and_nothing_is_written() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    for (table, corrupt) in [("curves", false), ("policy", true), ("runs", true)] {
+        let dir = tmp.path().join(table);
+        full_results(&dir);
+        let file = dir.join(format!("{table}.parquet"));
+        if corrupt {
+            std::fs::write(&file, b"PAR1 this is not parquet").expect("corrupt");
+        } else {
+            std::fs::remove_file(&file).expect("remove");
+        }
+        for cmd in ["figures", "report"] {
+            let out = uavcj(&[cmd, s(&dir)]);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{cmd} {table}: {err}");
+            assert!(err.contains(&format!("{table}.parquet")), "{cmd} {table}: {err}");
+        }
+        assert!(!dir.join("figures").exists(), "{table}: figures written");
+        assert!(!dir.join("report.md").exists(), "{table}: report written");
+        let csvs = std::fs::read_dir(&dir)
+            .expect("dir")
+            .filter_map(|e| e.ok())
+            .filter(|e| !e.file_name().to_string_lossy().ends_with(".parquet"))
+            .count();
+        assert_eq!(csvs, 0, "{table}: outputs written");
+    }
+    // An empty dir names the runs table it expected.
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir_all(&empty).expect("mkdir");
+    let out = uavcj(&["report", s(&empty)]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("runs.parquet"));
+}
