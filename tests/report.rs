@@ -141,7 +141,7 @@ fn add_run(t: &mut Tables, scenario: &str, algorithm: &str, lp: &str, seed: i64,
                     thread: view,
                     jammer,
                     target,
-                    prob: prob + 0.0 * jammer as f64,
+                    prob,
                 });
             }
         }

@@ -195,7 +195,7 @@ fn col<'a>(df: &'a DataFrame, path: &Path, name: &str, dt: DataType) -> Result<&
 fn strs(df: &DataFrame, path: &Path, name: &str) -> Result<Vec<String>> {
     let c = col(df, path, name, DataType::String)?;
     let ca = c.str().map_err(|e| perr(path, e))?;
-    ca.into_iter()
+    ca.iter()
         .map(|v| {
             v.map(str::to_string)
                 .ok_or_else(|| perr(path, format!("null in `{name}`")))
@@ -204,7 +204,7 @@ fn strs(df: &DataFrame, path: &Path, name: &str) -> Result<Vec<String>> {
 }
 fn opt_i64s(df: &DataFrame, path: &Path, name: &str) -> Result<Vec<Option<i64>>> {
     let c = col(df, path, name, DataType::Int64)?;
-    Ok(c.i64().map_err(|e| perr(path, e))?.into_iter().collect())
+    Ok(c.i64().map_err(|e| perr(path, e))?.iter().collect())
 }
 fn i64s(df: &DataFrame, path: &Path, name: &str) -> Result<Vec<i64>> {
     opt_i64s(df, path, name)?
@@ -216,7 +216,7 @@ fn f64s(df: &DataFrame, path: &Path, name: &str) -> Result<Vec<f64>> {
     let c = col(df, path, name, DataType::Float64)?;
     c.f64()
         .map_err(|e| perr(path, e))?
-        .into_iter()
+        .iter()
         .map(|v| v.ok_or_else(|| perr(path, format!("null in `{name}`"))))
         .collect()
 }

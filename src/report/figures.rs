@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::Once;
+use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::SegmentValue;
@@ -70,23 +70,19 @@ fn color(i: usize) -> RGBColor {
 /// Registers DejaVu Sans as "sans-serif" once: plotters' ab_glyph text
 /// needs an embedded font (no system fontconfig).
 fn register_fonts() -> Result<()> {
-    static ONCE: Once = Once::new();
-    static mut FAILED: bool = false;
-    ONCE.call_once(|| {
-        let ok = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())
-            .is_ok()
-            && plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold()).is_ok();
-        // SAFETY: written once inside call_once, read only after it.
-        unsafe { FAILED = !ok };
+    static LOADED: OnceLock<bool> = OnceLock::new();
+    let loaded = *LOADED.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
+            && plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold()).is_ok()
     });
-    // SAFETY: call_once has completed, no writer remains.
-    if unsafe { FAILED } {
-        return Err(Error::Model {
+    if loaded {
+        Ok(())
+    } else {
+        Err(Error::Model {
             what: "figure font".into(),
             message: "the embedded DejaVu Sans did not load".into(),
-        });
+        })
     }
-    Ok(())
 }
 
 /// Draws `plot` into `out/<name>.png` and `out/<name>.svg`, each atomically.
