@@ -44,7 +44,15 @@ struct Tables {
 /// One run of `algorithm`/`lp` with every table filled in. Train seconds are
 /// `train` + seed/10 so that means are known: mean over seeds 1..=3 is
 /// `train + 0.2`.
-fn add_run(t: &mut Tables, scenario: &str, algorithm: &str, lp: &str, seed: i64, train: f64, axes: &str) {
+fn add_run(
+    t: &mut Tables,
+    scenario: &str,
+    algorithm: &str,
+    lp: &str,
+    seed: i64,
+    train: f64,
+    axes: &str,
+) {
     let (n, vstar) = size(scenario);
     let run_id = format!("{scenario}-{algorithm}-{lp}-s{seed}-{}", axes.len());
     let m2ac = algorithm == "m2ac";
@@ -99,7 +107,11 @@ fn add_run(t: &mut Tables, scenario: &str, algorithm: &str, lp: &str, seed: i64,
             latency_us: base + (k % 7) as f64,
         });
     }
-    let views: Vec<Option<i64>> = if m2ac { (0..n).map(Some).collect() } else { vec![None] };
+    let views: Vec<Option<i64>> = if m2ac {
+        (0..n).map(Some).collect()
+    } else {
+        vec![None]
+    };
     for &view in &views {
         let off = view.unwrap_or(-1) as f64;
         for ep in (0..=200).step_by(20) {
@@ -211,8 +223,24 @@ fn full_results(dir: &Path) {
         add_run(&mut t, "3v3", "m2dqn", "ipm", seed, 80.0, "{}");
         add_run(&mut t, "3v3", "maql", "ds", seed, 20.0, "{}");
         add_run(&mut t, "3v3", "maql", "ipm", seed, 30.0, "{}");
-        add_run(&mut t, "3v3", "m2ac", "none", seed, 10.0, r#"{"w_member":0.2}"#);
-        add_run(&mut t, "3v3", "maql", "ds", seed, 20.0, r#"{"w_member":0.2}"#);
+        add_run(
+            &mut t,
+            "3v3",
+            "m2ac",
+            "none",
+            seed,
+            10.0,
+            r#"{"w_member":0.2}"#,
+        );
+        add_run(
+            &mut t,
+            "3v3",
+            "maql",
+            "ds",
+            seed,
+            20.0,
+            r#"{"w_member":0.2}"#,
+        );
     }
     for s in ["4v4", "5v5"] {
         add_run(&mut t, s, "m2ac", "none", 1, 12.0, "{}");
@@ -250,11 +278,17 @@ fn figures_and_report_from_stored_tables() {
         let png = std::fs::read(dir.join("figures").join(format!("{name}.png"))).expect(name);
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name} is not a PNG");
         assert!(png.len() > 10_000, "{name}.png only {} bytes", png.len());
-        let svg = std::fs::read_to_string(dir.join("figures").join(format!("{name}.svg")))
-            .expect(name);
+        let svg =
+            std::fs::read_to_string(dir.join("figures").join(format!("{name}.svg"))).expect(name);
         let head = svg.trim_start();
-        assert!(head.starts_with("<svg") || head.starts_with("<?xml"), "{name}.svg");
-        assert!(svg.trim_end().ends_with("</svg>"), "{name}.svg is not closed");
+        assert!(
+            head.starts_with("<svg") || head.starts_with("<?xml"),
+            "{name}.svg"
+        );
+        assert!(
+            svg.trim_end().ends_with("</svg>"),
+            "{name}.svg is not closed"
+        );
     }
     // No temp files left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.join("figures"))
@@ -280,8 +314,14 @@ fn figures_and_report_from_stored_tables() {
     assert!(row("| 5v5 | M2DQN-ds | microlp | 1 | 50.10").contains("27:00"));
     // Ratios: ours 10.2/40.2, paper 110/972.
     let ratio = row("| 3v3 | M2AC / M2DQN-ds |");
-    assert!(ratio.contains(&format!("{:.1} %", 100.0 * 10.2 / 40.2)), "{ratio}");
-    assert!(ratio.contains(&format!("{:.1} %", 100.0 * 110.0 / 972.0)), "{ratio}");
+    assert!(
+        ratio.contains(&format!("{:.1} %", 100.0 * 10.2 / 40.2)),
+        "{ratio}"
+    );
+    assert!(
+        ratio.contains(&format!("{:.1} %", 100.0 * 110.0 / 972.0)),
+        "{ratio}"
+    );
     // Decision time against the paper's bound.
     assert!(md.contains("0.05 s"), "{md}");
     // Quality: exploitability 0.6, 0.7, 0.8 → 0.7000 ± 0.1000 and a bootstrap interval.
@@ -304,7 +344,10 @@ fn figures_and_report_from_stored_tables() {
 
     // Same stored tables ⇒ the same report, bootstrap intervals included.
     ok(&uavcj(&["report", s(&dir)]));
-    assert_eq!(md, std::fs::read_to_string(dir.join("report.md")).expect("report.md"));
+    assert_eq!(
+        md,
+        std::fs::read_to_string(dir.join("report.md")).expect("report.md")
+    );
 }
 
 #[test]
@@ -325,7 +368,10 @@ fn published_numbers_come_from_the_file() {
     std::fs::write(&published, text).expect("write published");
     ok(&uavcj(&["report", s(&dir), "--published", s(&published)]));
     let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
-    assert!(md.contains("| 2:03 | 123 |") && md.contains("Elsewhere 1"), "{md}");
+    assert!(
+        md.contains("| 2:03 | 123 |") && md.contains("Elsewhere 1"),
+        "{md}"
+    );
     assert!(!md.contains("1:50"), "{md}");
 }
 
@@ -336,7 +382,12 @@ fn figures_without_data_are_skipped_with_a_note() {
     let mut t = Tables::default();
     add_run(&mut t, "3v3", "m2ac", "none", 1, 10.0, "{}");
     write(&dir, &t);
-    let notes = ok(&uavcj(&["figures", s(&dir), "--out", s(&tmp.path().join("f"))]));
+    let notes = ok(&uavcj(&[
+        "figures",
+        s(&dir),
+        "--out",
+        s(&tmp.path().join("f")),
+    ]));
     assert!(notes.contains("fig8_decision_4v4_5v5: skipped"), "{notes}");
     assert!(!tmp.path().join("f/fig8_decision_4v4_5v5.png").exists());
     assert!(tmp.path().join("f/fig3_training_3v3.png").exists());
@@ -349,7 +400,15 @@ fn a_dir_of_grid_dirs_is_read_together() {
     add_run(&mut a, "3v3", "m2ac", "none", 1, 10.0, "{}");
     write(&tmp.path().join("main"), &a);
     let mut b = Tables::default();
-    add_run(&mut b, "3v3", "maql", "ds", 1, 20.0, r#"{"switch_cost":1.0}"#);
+    add_run(
+        &mut b,
+        "3v3",
+        "maql",
+        "ds",
+        1,
+        20.0,
+        r#"{"switch_cost":1.0}"#,
+    );
     write(&tmp.path().join("sensitivity"), &b);
     ok(&uavcj(&["report", s(tmp.path())]));
     let md = std::fs::read_to_string(tmp.path().join("report.md")).expect("report.md");
@@ -373,7 +432,10 @@ fn a_missing_or_corrupt_table_is_named_and_nothing_is_written() {
             let out = uavcj(&[cmd, s(&dir)]);
             let err = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{cmd} {table}: {err}");
-            assert!(err.contains(&format!("{table}.parquet")), "{cmd} {table}: {err}");
+            assert!(
+                err.contains(&format!("{table}.parquet")),
+                "{cmd} {table}: {err}"
+            );
         }
         assert!(!dir.join("figures").exists(), "{table}: figures written");
         assert!(!dir.join("report.md").exists(), "{table}: report written");

@@ -250,31 +250,110 @@ macro_rules! table_io {
     (@read f, $df:expr, $p:expr, $name:expr) => { f64s($df, $p, $name)? };
 }
 
-table_io!(write_runs, read_runs, RunRecord {
-    run_id: s, grid: s, scenario: s, algorithm: s, lp_method: s, lp_solver: s,
-    exact_lp_solver: s, seed: i, episodes: i, env_steps: i, train_seconds: f,
-    decision_latency_mean_us: f, decision_latency_std_us: f, decision_latency_p50_us: f,
-    decision_latency_p99_us: f, value_estimate_s0: f, exact_value_s0: f, j_vs_mpe_blue: f,
-    exploitability: f, decided_thread_s0: o, speed_mps: f, step_s: f, power_ratio: f,
-    alpha: f, w_head: f, w_member: f, switch_cost: f, gamma: f, initial_head: i, axes: s,
-    config_hash: s, git_commit: s, crate_version: s, cpu_model: s, cpu_cores: i,
-});
-table_io!(write_curves, read_curves, CurveRecord {
-    run_id: s, episode: i, thread: o, metric: s, value: f,
-});
-table_io!(write_decisions, read_decisions, DecisionRecord {
-    run_id: s, sample: i, latency_us: f,
-});
-table_io!(write_policy, read_policy, PolicyRecord {
-    run_id: s, thread: o, jammer: i, target: i, prob: f,
-});
-table_io!(write_forecast, read_forecast, ForecastRecord {
-    run_id: s, thread: o, step: i, forecast: f, actual_mean: f, actual_std: f, exact: f,
-    episodes: i,
-});
-table_io!(write_decision_rewards, read_decision_rewards, DecisionRewardRecord {
-    run_id: s, series: s, thread: o, step: i, reward: f,
-});
-table_io!(write_threads, read_threads, ThreadRecord {
-    run_id: s, thread: i, critic_value_s0: f, br_value_s0: f,
-});
+table_io!(
+    write_runs,
+    read_runs,
+    RunRecord {
+        run_id: s,
+        grid: s,
+        scenario: s,
+        algorithm: s,
+        lp_method: s,
+        lp_solver: s,
+        exact_lp_solver: s,
+        seed: i,
+        episodes: i,
+        env_steps: i,
+        train_seconds: f,
+        decision_latency_mean_us: f,
+        decision_latency_std_us: f,
+        decision_latency_p50_us: f,
+        decision_latency_p99_us: f,
+        value_estimate_s0: f,
+        exact_value_s0: f,
+        j_vs_mpe_blue: f,
+        exploitability: f,
+        decided_thread_s0: o,
+        speed_mps: f,
+        step_s: f,
+        power_ratio: f,
+        alpha: f,
+        w_head: f,
+        w_member: f,
+        switch_cost: f,
+        gamma: f,
+        initial_head: i,
+        axes: s,
+        config_hash: s,
+        git_commit: s,
+        crate_version: s,
+        cpu_model: s,
+        cpu_cores: i,
+    }
+);
+table_io!(
+    write_curves,
+    read_curves,
+    CurveRecord {
+        run_id: s,
+        episode: i,
+        thread: o,
+        metric: s,
+        value: f,
+    }
+);
+table_io!(
+    write_decisions,
+    read_decisions,
+    DecisionRecord {
+        run_id: s,
+        sample: i,
+        latency_us: f,
+    }
+);
+table_io!(
+    write_policy,
+    read_policy,
+    PolicyRecord {
+        run_id: s,
+        thread: o,
+        jammer: i,
+        target: i,
+        prob: f,
+    }
+);
+table_io!(
+    write_forecast,
+    read_forecast,
+    ForecastRecord {
+        run_id: s,
+        thread: o,
+        step: i,
+        forecast: f,
+        actual_mean: f,
+        actual_std: f,
+        exact: f,
+        episodes: i,
+    }
+);
+table_io!(
+    write_decision_rewards,
+    read_decision_rewards,
+    DecisionRewardRecord {
+        run_id: s,
+        series: s,
+        thread: o,
+        step: i,
+        reward: f,
+    }
+);
+table_io!(
+    write_threads,
+    read_threads,
+    ThreadRecord {
+        run_id: s,
+        thread: i,
+        critic_value_s0: f,
+        br_value_s0: f,
+    }
+);

@@ -127,13 +127,20 @@ fn render(out: &Path, name: &str, size: (u32, u32), plot: &impl Plot) -> Result<
 
 /// Writes every figure the results have data for into `out_dir` (created if
 /// needed); returns what was written and what was skipped.
-pub fn write_all(results: &Results, published: &Published, out_dir: &Path) -> Result<Vec<FigureNote>> {
+pub fn write_all(
+    results: &Results,
+    published: &Published,
+    out_dir: &Path,
+) -> Result<Vec<FigureNote>> {
     register_fonts()?;
     std::fs::create_dir_all(out_dir).map_err(|source| Error::Io {
         path: out_dir.to_path_buf(),
         source,
     })?;
-    let figs: [(&str, fn(&Results, &Published, &Path, &str) -> Result<FigureNote>); 7] = [
+    let figs: [(
+        &str,
+        fn(&Results, &Published, &Path, &str) -> Result<FigureNote>,
+    ); 7] = [
         ("fig3_training_3v3", fig3_training),
         ("fig4_policy_3v3", fig4_policy),
         ("fig5_critic_3v3", fig5_critic),
@@ -142,7 +149,9 @@ pub fn write_all(results: &Results, published: &Published, out_dir: &Path) -> Re
         ("fig8_decision_4v4_5v5", fig8_decision),
         ("fig9_decision_time", fig9_decision_time),
     ];
-    figs.iter().map(|(name, f)| f(results, published, out_dir, name)).collect()
+    figs.iter()
+        .map(|(name, f)| f(results, published, out_dir, name))
+        .collect()
 }
 
 fn skipped(name: &str, reason: impl Into<String>) -> Result<FigureNote> {
@@ -205,6 +214,9 @@ struct LinePanel {
     y_desc: String,
     bands: Vec<Band>,
     hlines: Vec<HLine>,
+    /// Empty space below the data for the legend, as a fraction of the
+    /// data's span (the legend sits in the lower right).
+    legend_room: f64,
 }
 
 /// Mean and min–max over seeds of one curve (metric, thread) of `runs`.
@@ -271,8 +283,13 @@ where
     let (y0, y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
         (a.min(y), b.max(y))
     });
-    let (x0, x1) = if x0 < x1 { (x0, x1) } else { (x0 - 1.0, x0 + 1.0) };
+    let (x0, x1) = if x0 < x1 {
+        (x0, x1)
+    } else {
+        (x0 - 1.0, x0 + 1.0)
+    };
     let (y0, y1) = padded(y0, y1);
+    let y0 = y0 - p.legend_room * (y1 - y0);
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, (FONT, 28))
         .margin(20)
@@ -404,6 +421,7 @@ pub fn fig3_training(
         y_desc: "exact evaluation return J(s₀) (weighted JSR, discounted)".into(),
         bands,
         hlines: vec![],
+        legend_room: 0.3,
     };
     render(out, name, SIZE, &Panels(vec![panel]))
 }
@@ -451,7 +469,11 @@ impl Plot for Heatmaps {
                 .margin(15)
                 .x_label_area_size(60)
                 .y_label_area_size(80)
-                .build_cartesian_2d((0..nt).into_segmented(), (0..nj).into_segmented())?;
+                // A segmented 0..k range has k + 1 segments: 0..=k.
+                .build_cartesian_2d(
+                    (0..nt.saturating_sub(1)).into_segmented(),
+                    (0..nj.saturating_sub(1)).into_segmented(),
+                )?;
             chart
                 .configure_mesh()
                 .disable_mesh()
@@ -527,7 +549,10 @@ pub fn fig4_policy(
         if let Some(t) = p.thread
             && runs.iter().any(|r| r.run_id == p.run_id)
         {
-            cells.entry((t, p.jammer, p.target)).or_default().push(p.prob);
+            cells
+                .entry((t, p.jammer, p.target))
+                .or_default()
+                .push(p.prob);
         }
     }
     if cells.is_empty() {
@@ -535,7 +560,10 @@ pub fn fig4_policy(
     }
     let mut maps: BTreeMap<i64, Vec<Vec<f64>>> = BTreeMap::new();
     for ((t, j, k), v) in &cells {
-        let (j, k) = (usize::try_from(*j).unwrap_or(0), usize::try_from(*k).unwrap_or(0));
+        let (j, k) = (
+            usize::try_from(*j).unwrap_or(0),
+            usize::try_from(*k).unwrap_or(0),
+        );
         let m = maps.entry(*t).or_default();
         if m.len() <= j {
             m.resize(j + 1, Vec::new());
@@ -586,6 +614,7 @@ pub fn fig5_critic(
             })
             .collect(),
         hlines: vec![],
+        legend_room: 0.25,
     };
     let hlines = vthreads
         .iter()
@@ -619,12 +648,10 @@ pub fn fig5_critic(
             })
             .collect(),
         hlines,
+        legend_room: 0.6,
     };
     let plot = TitledPanels {
-        title: format!(
-            "Fig. 5: M2AC critic training, 3v3 ({})",
-            seeds_text(&runs)
-        ),
+        title: format!("Fig. 5: M2AC critic training, 3v3 ({})", seeds_text(&runs)),
         panels: vec![loss, value],
     };
     render(out, name, WIDE, &plot)
@@ -703,7 +730,11 @@ impl Plot for Forecasts {
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], actual));
             let bar = c.stroke_width(2);
             chart.draw_series(rows.iter().flat_map(|r| {
-                let (x, lo, hi) = (r.step as f64, r.actual_mean - r.actual_std, r.actual_mean + r.actual_std);
+                let (x, lo, hi) = (
+                    r.step as f64,
+                    r.actual_mean - r.actual_std,
+                    r.actual_mean + r.actual_std,
+                );
                 [
                     PathElement::new(vec![(x, lo), (x, hi)], bar),
                     PathElement::new(vec![(x - 0.12, lo), (x + 0.12, lo)], bar),
@@ -769,7 +800,12 @@ pub fn fig6_forecast(
     for rows in per.values_mut() {
         rows.sort_by_key(|r| r.step);
     }
-    let episodes = per.values().flatten().map(|r| r.episodes).max().unwrap_or(0);
+    let episodes = per
+        .values()
+        .flatten()
+        .map(|r| r.episodes)
+        .max()
+        .unwrap_or(0);
     let plot = Forecasts {
         title: format!(
             "Fig. 6: critic forecast vs actual return, 3v3 (seed {}, {episodes} sampled episodes)",
@@ -785,7 +821,12 @@ pub fn fig6_forecast(
 fn decision_panel(results: &Results, scenario: &str) -> Option<LinePanel> {
     let m2ac = runs_of(results, scenario, "m2ac");
     let m2dqn = runs_of(results, scenario, "m2dqn-ds");
-    let has = |r: &&RunRecord| results.decision_rewards.iter().any(|d| d.run_id == r.run_id);
+    let has = |r: &&RunRecord| {
+        results
+            .decision_rewards
+            .iter()
+            .any(|d| d.run_id == r.run_id)
+    };
     let m2ac_run = representative(&m2ac.iter().copied().filter(has).collect::<Vec<_>>());
     let seed = m2ac_run.map(|r| r.seed);
     let m2dqn_with: Vec<&RunRecord> = m2dqn.iter().copied().filter(has).collect();
@@ -834,23 +875,36 @@ fn decision_panel(results: &Results, scenario: &str) -> Option<LinePanel> {
         bands.push(line(
             "M2AC decision (per-step min over threads)".into(),
             BLACK,
-            per_step_min.into_iter().map(|(x, y)| (x as f64, y)).collect(),
+            per_step_min
+                .into_iter()
+                .map(|(x, y)| (x as f64, y))
+                .collect(),
             false,
         ));
     }
     let lp = series(m2dqn_run, "lp-policy");
     if !lp.is_empty() {
-        bands.push(line("M2DQN-ds MPE policy".into(), RGBColor(214, 39, 40), lp, true));
+        bands.push(line(
+            "M2DQN-ds MPE policy".into(),
+            RGBColor(227, 119, 194),
+            lp,
+            true,
+        ));
     }
     let mpe = series(m2ac_run.or(m2dqn_run), "mpe");
     if !mpe.is_empty() {
-        bands.push(line("exact equilibrium (MPE)".into(), RGBColor(44, 160, 44), mpe, true));
+        bands.push(line(
+            "exact equilibrium (MPE)".into(),
+            RGBColor(23, 190, 207),
+            mpe,
+            true,
+        ));
     }
     let dvm = series(m2ac_run, "decision-vs-mpe");
     if !dvm.is_empty() {
         bands.push(line(
             "M2AC decision vs equilibrium Blue".into(),
-            RGBColor(148, 103, 189),
+            RGBColor(127, 127, 127),
             dvm,
             true,
         ));
@@ -871,6 +925,7 @@ fn decision_panel(results: &Results, scenario: &str) -> Option<LinePanel> {
         y_desc: "expected reward at step t (weighted JSR)".into(),
         bands,
         hlines: vec![],
+        legend_room: 0.75,
     })
 }
 
@@ -942,7 +997,7 @@ impl Plot for Bars {
             .caption(&self.title, (FONT, 28))
             .margin(20)
             .x_label_area_size(60)
-            .y_label_area_size(100)
+            .y_label_area_size(130)
             .build_cartesian_2d(-0.5..ng - 0.5, (y0..y1).log_scale())?;
         let sizes = self.sizes.clone();
         chart
@@ -977,9 +1032,9 @@ impl Plot for Bars {
                     c.filled(),
                 )))?;
                 if first {
-                    series
-                        .label(algorithm_label(key))
-                        .legend(move |(x, y)| Rectangle::new([(x, y - 8), (x + 20, y + 8)], c.filled()));
+                    series.label(algorithm_label(key)).legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 8), (x + 20, y + 8)], c.filled())
+                    });
                     first = false;
                 }
                 let xm = (xa + xb) / 2.0;
@@ -1014,18 +1069,16 @@ impl Plot for Bars {
 }
 
 fn format_seconds(y: f64) -> String {
+    let trim = |v: f64| {
+        let t = format!("{v:.3}");
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
     if y >= 1.0 {
-        format!("{y:.0} s")
+        format!("{} s", trim(y))
     } else if y >= 1e-3 {
-        format!("{:.3} ms", y * 1e3)
-            .trim_end_matches('0')
-            .trim_end_matches('.')
-            .to_string()
+        format!("{} ms", trim(y * 1e3))
     } else {
-        format!("{:.3} µs", y * 1e6)
-            .trim_end_matches('0')
-            .trim_end_matches('.')
-            .to_string()
+        format!("{} µs", trim(y * 1e6))
     }
 }
 
@@ -1045,7 +1098,10 @@ pub fn decision_time_s(results: &Results, runs: &[&RunRecord]) -> Option<(f64, f
     if runs.is_empty() {
         return None;
     }
-    let m: Vec<f64> = runs.iter().map(|r| r.decision_latency_mean_us * 1e-6).collect();
+    let m: Vec<f64> = runs
+        .iter()
+        .map(|r| r.decision_latency_mean_us * 1e-6)
+        .collect();
     // Pooled std of equal-size groups: within-run variance plus the spread of the run means.
     let within = mean(
         &runs
@@ -1053,7 +1109,11 @@ pub fn decision_time_s(results: &Results, runs: &[&RunRecord]) -> Option<(f64, f
             .map(|r| (r.decision_latency_std_us * 1e-6).powi(2))
             .collect::<Vec<_>>(),
     );
-    let between = if m.len() > 1 { std(&m).powi(2) * (m.len() - 1) as f64 / m.len() as f64 } else { 0.0 };
+    let between = if m.len() > 1 {
+        std(&m).powi(2) * (m.len() - 1) as f64 / m.len() as f64
+    } else {
+        0.0
+    };
     Some((mean(&m), (within + between).sqrt()))
 }
 

@@ -3,7 +3,7 @@
 //! (rliable, Agarwal et al. 2021: resample runs with replacement within each
 //! stratum, recompute the statistic, take the 2.5/97.5 % percentiles).
 
-use crate::learn::{rng_stream, Rng64};
+use crate::learn::{Rng64, rng_stream};
 use rand::Rng;
 
 /// Bootstrap resamples per interval: enough for stable 2.5/97.5 %
@@ -89,7 +89,10 @@ mod tests {
         let v = [1.0, 5.0, 2.0, 8.0, 3.0];
         let a = bootstrap_ci(&[&v], "x").expect("enough runs");
         assert_eq!(Some(a), bootstrap_ci(&[&v], "x"));
-        assert!(a.0 >= 1.0 && a.1 <= 8.0 && a.0 < mean(&v) && mean(&v) < a.1, "{a:?}");
+        assert!(
+            a.0 >= 1.0 && a.1 <= 8.0 && a.0 < mean(&v) && mean(&v) < a.1,
+            "{a:?}"
+        );
         assert_eq!(bootstrap_ci(&[&v[..2]], "x"), None);
         // A constant stratum adds no width.
         let c = [4.0; 5];

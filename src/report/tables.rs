@@ -48,9 +48,12 @@ type Cells<'a> = BTreeMap<(String, String), Vec<&'a RunRecord>>;
 fn cells(results: &Results) -> Cells<'_> {
     let mut c: Cells = BTreeMap::new();
     for r in results.runs.iter().filter(|r| is_default_axes(&r.axes)) {
-        c.entry((r.scenario.clone(), algorithm_key(&r.algorithm, &r.lp_method)))
-            .or_default()
-            .push(r);
+        c.entry((
+            r.scenario.clone(),
+            algorithm_key(&r.algorithm, &r.lp_method),
+        ))
+        .or_default()
+        .push(r);
     }
     for v in c.values_mut() {
         v.sort_by(|a, b| (a.seed, &a.run_id).cmp(&(b.seed, &b.run_id)));
@@ -282,7 +285,10 @@ fn table4_section(
                 (Some(a), Some(b)) if *b > 0.0 => Some(a / b),
                 _ => None,
             };
-            let paper = match (published.minutes(size, "m2ac"), published.minutes(size, base)) {
+            let paper = match (
+                published.minutes(size, "m2ac"),
+                published.minutes(size, base),
+            ) {
                 (Some(a), Some(b)) => Some(a / b),
                 _ => None,
             };
@@ -307,7 +313,10 @@ fn table4_section(
     md.push('\n');
     csvs.push((
         "train_time_ratios.csv".into(),
-        csv(&["size", "ratio", "ours", "paper", "paper_claim_below"], &rrows),
+        csv(
+            &["size", "ratio", "ours", "paper", "paper_claim_below"],
+            &rrows,
+        ),
     ));
 }
 
