@@ -6,8 +6,8 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use uavcj::report::data::{
-    self, CurveRecord, DecisionRecord, DecisionRewardRecord, ForecastRecord, PolicyRecord,
+use uavcj::store::{
+    self as data, CurveRecord, DecisionRecord, DecisionRewardRecord, ForecastRecord, PolicyRecord,
     RunRecord, ThreadRecord,
 };
 

@@ -11,7 +11,7 @@ use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::data::{ForecastRecord, Results, RunRecord};
+use crate::store::{ForecastRecord, Results, RunRecord};
 use super::stats::{mean, std};
 use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label, write_atomic};
 use crate::learn::metric;

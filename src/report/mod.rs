@@ -15,7 +15,6 @@
 //! atomically (temp file + rename) and only after every input table has
 //! been read, so a missing or corrupt table leaves nothing behind.
 
-pub mod data;
 pub mod figures;
 pub mod published;
 pub mod stats;
@@ -23,8 +22,8 @@ pub mod tables;
 
 use std::path::{Path, PathBuf};
 
-pub use data::Results;
-use data::Table;
+pub use crate::store::Results;
+use crate::store::Table;
 pub use published::Published;
 
 use crate::{Error, Result};
@@ -79,14 +78,7 @@ pub fn load(results_dir: &Path) -> Result<Results> {
     grids.sort();
     let mut all = Results::default();
     for g in grids {
-        let r = load_grid(&g)?;
-        all.runs.extend(r.runs);
-        all.curves.extend(r.curves);
-        all.decisions.extend(r.decisions);
-        all.policy.extend(r.policy);
-        all.forecast.extend(r.forecast);
-        all.decision_rewards.extend(r.decision_rewards);
-        all.threads.extend(r.threads);
+        all.extend(load_grid(&g)?);
     }
     Ok(all)
 }
@@ -105,15 +97,15 @@ fn load_grid(grid_dir: &Path) -> Result<Results> {
     })
 }
 
-/// Writes `bytes` to `path` atomically: a temp file beside it, then rename.
+/// Writes `bytes` to `path` atomically (the store's temp file + rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = temp_path(path);
-    let io = |p: &Path| {
-        let p = p.to_path_buf();
-        move |source| Error::Io { path: p, source }
-    };
-    std::fs::write(&tmp, bytes).map_err(io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io(path))
+    crate::store::write_atomic(path, |f| {
+        use std::io::Write as _;
+        f.write_all(bytes).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
 }
 
 /// A hidden temp name beside `path` that keeps its extension (the bitmap

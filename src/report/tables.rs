@@ -12,7 +12,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::data::{Results, RunRecord};
+use crate::store::{Results, RunRecord};
 use super::figures::{FigureNote, decision_time_s, is_default_axes};
 use super::published::hmm;
 use super::stats::{bootstrap_ci, mean, quantile, std};
