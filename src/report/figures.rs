@@ -11,10 +11,10 @@ use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::store::{ForecastRecord, Results, RunRecord};
 use super::stats::{mean, std};
 use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label, write_atomic};
 use crate::learn::metric;
+use crate::store::{ForecastRecord, Results, RunRecord};
 use crate::{Error, Result};
 
 /// Pixel size of the one-panel figures: ≥ 1000 px wide so they read at 100 %.
@@ -125,6 +125,9 @@ fn render(out: &Path, name: &str, size: (u32, u32), plot: &impl Plot) -> Result<
     Ok(FigureNote::Written(name.to_string()))
 }
 
+/// One figure: draws `name` from the results into a directory.
+type FigureFn = fn(&Results, &Published, &Path, &str) -> Result<FigureNote>;
+
 /// Writes every figure the results have data for into `out_dir` (created if
 /// needed); returns what was written and what was skipped.
 pub fn write_all(
@@ -137,10 +140,7 @@ pub fn write_all(
         path: out_dir.to_path_buf(),
         source,
     })?;
-    let figs: [(
-        &str,
-        fn(&Results, &Published, &Path, &str) -> Result<FigureNote>,
-    ); 7] = [
+    let figs: [(&str, FigureFn); 7] = [
         ("fig3_training_3v3", fig3_training),
         ("fig4_policy_3v3", fig4_policy),
         ("fig5_critic_3v3", fig5_critic),

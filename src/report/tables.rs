@@ -12,12 +12,12 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::store::{Results, RunRecord};
 use super::figures::{FigureNote, decision_time_s, is_default_axes};
 use super::published::hmm;
 use super::stats::{bootstrap_ci, mean, quantile, std};
 use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label, write_atomic};
 use crate::Result;
+use crate::store::{Results, RunRecord};
 
 /// The report's text and its CSV tables, not yet written.
 #[derive(Debug, Clone, PartialEq)]
