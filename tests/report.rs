@@ -453,3 +453,95 @@ fn a_missing_or_corrupt_table_is_named_and_nothing_is_written() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("runs.parquet"));
 }
+
+mod pipeline {
+    //! One real run through the learn pipeline and the store: a learner that
+    //! plays the exact equilibrium, so its report row has known answers
+    //! (J = V*₀ = 51.884614 at 3v3, exploitability 0).
+
+    use uavcj::exact::{Equilibrium, solve_equilibrium};
+    use uavcj::game::State;
+    use uavcj::learn::{
+        self, Algorithm, Decision, Learner, NullObserver, Rng64, RunConfig, TrainContext, ViewAt,
+        argmax, sample_index,
+    };
+    use uavcj::lp::Backend;
+    use uavcj::store;
+
+    struct Oracle {
+        eq: Equilibrium,
+    }
+
+    impl Learner for Oracle {
+        fn algorithm(&self) -> Algorithm {
+            Algorithm::Maql
+        }
+        fn views(&self) -> usize {
+            1
+        }
+        fn view_thread(&self, _: usize) -> Option<usize> {
+            None
+        }
+        fn view(&mut self, _: usize, s: State) -> uavcj::Result<ViewAt> {
+            Ok(ViewAt {
+                red: self.eq.red.at(s).to_vec(),
+                blue: self.eq.blue.at(s).to_vec(),
+                value: self.eq.value(s),
+            })
+        }
+        fn decision(&mut self, s: State) -> uavcj::Result<Decision> {
+            Ok(Decision {
+                red: self.eq.red.at(s).to_vec(),
+                value: self.eq.value(s),
+                view: 0,
+            })
+        }
+        fn decide(&mut self, s: State, rng: &mut Rng64) -> uavcj::Result<usize> {
+            Ok(sample_index(self.eq.red.at(s), rng))
+        }
+        fn decide_greedy(&mut self, s: State) -> uavcj::Result<usize> {
+            Ok(argmax(self.eq.red.at(s)))
+        }
+    }
+
+    #[test]
+    fn an_equilibrium_player_reports_zero_exploitability() {
+        let tmp = tempfile::tempdir().expect("tempdir");
+        let config = RunConfig {
+            scenario: "3v3".into(),
+            algorithm: Algorithm::Maql,
+            ..RunConfig::default()
+        };
+        let resolved = config.resolve("test").expect("resolve");
+        let eq = solve_equilibrium(&resolved.game, Backend::for_method(config.lp)).expect("solve");
+        let out = learn::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
+            let mut oracle = Oracle { eq };
+            for e in ctx.checkpoint_episodes(10) {
+                ctx.checkpoint(e, &mut oracle)?;
+            }
+            Ok(Box::new(oracle) as Box<dyn Learner>)
+        })
+        .expect("run");
+        let run_dir = tmp.path().join("run");
+        store::write_run(&run_dir, &resolved, &out).expect("write run");
+        let grid = tmp.path().join("grid");
+        store::merge_runs(&[run_dir], &grid).expect("merge");
+
+        super::ok(&super::uavcj(&["report", super::s(&grid)]));
+        let notes = super::ok(&super::uavcj(&["figures", super::s(&grid)]));
+        assert!(notes.contains("fig9_decision_time: written"), "{notes}");
+        assert!(notes.contains("fig4_policy_3v3: skipped"), "{notes}");
+        let md = std::fs::read_to_string(grid.join("report.md")).expect("report.md");
+        let row = md
+            .lines()
+            .find(|l| l.starts_with("| 3v3 | MAQL-ds |") && l.contains("51.8846"))
+            .unwrap_or_else(|| panic!("no quality row in\n{md}"));
+        // value estimate, V*, J: all V*₀; exploitability 0 (to 4 decimals).
+        assert_eq!(row.matches("51.8846").count(), 3, "{row}");
+        assert!(
+            row.contains("| 0.0000 ± 0.0000 |") || row.contains("| -0.0000 ± 0.0000 |"),
+            "{row}"
+        );
+        assert!(row.contains("| 100.00 % |"), "{row}");
+    }
+}
