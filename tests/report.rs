@@ -543,5 +543,15 @@ mod pipeline {
             "{row}"
         );
         assert!(row.contains("| 100.00 % |"), "{row}");
+
+        // What the sweep calls at its end: the same report, plus the figures.
+        std::fs::remove_dir_all(grid.join("figures")).expect("rm figures");
+        uavcj::report::generate_all(&grid).expect("generate_all");
+        assert!(grid.join("figures/fig9_decision_time.png").exists());
+        let again = std::fs::read_to_string(grid.join("report.md")).expect("report.md");
+        assert!(
+            again.starts_with(&md) && again.contains("## Figures"),
+            "{again}"
+        );
     }
 }
