@@ -292,6 +292,9 @@ fn table4_section(
                 (Some(a), Some(b)) => Some(a / b),
                 _ => None,
             };
+            if ours.is_none() && paper.is_none() {
+                continue;
+            }
             let label = format!("M2AC / {}", algorithm_label(base));
             let _ = writeln!(
                 md,
