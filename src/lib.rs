@@ -6,6 +6,8 @@
 //! - [`exact`]: backward-induction equilibrium, exact evaluation, best
 //!   response and exploitability (SPEC §1.5–1.6);
 //! - [`nn`]: hand-written ndarray networks for the learners;
+//! - [`store`]: the Parquet tables of runs and grids;
+//! - [`sweep`]: grids of runs, resumable and shardable;
 //! - [`cli`]: one module per subcommand of the `uavcj` binary.
 
 pub mod cli;
@@ -17,5 +19,6 @@ pub mod learn;
 pub mod lp;
 pub mod nn;
 pub mod store;
+pub mod sweep;
 
 pub use error::{Error, Result};

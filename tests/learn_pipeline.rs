@@ -129,14 +129,24 @@ fn equilibrium_player_is_judged_exact() {
 fn overrides_and_bad_keys() {
     let base = RunConfig::default();
     let c = base
-        .with_overrides(&["w_member=0.1".into(), "seed=7".into(), "eval.checkpoints=3".into()])
+        .with_overrides(&[
+            "w_member=0.1".into(),
+            "seed=7".into(),
+            "eval.checkpoints=3".into(),
+        ])
         .unwrap();
     assert_eq!(c.seed, 7);
     assert_eq!(c.eval.checkpoints, 3);
     let r = c.resolve("test").unwrap();
     assert_eq!(r.game.params().w_member, 0.1);
     assert!(r.resolved_toml().contains("w_member = 0.1"));
-    for bad in ["nonsense=1", "eval.nope=2", "seed=-1", "w_member=-1", "algorithm=sarsa"] {
+    for bad in [
+        "nonsense=1",
+        "eval.nope=2",
+        "seed=-1",
+        "w_member=-1",
+        "algorithm=sarsa",
+    ] {
         let e = base
             .with_overrides(&[bad.into()])
             .and_then(|c| c.resolve("test").map(|_| ()))

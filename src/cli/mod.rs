@@ -2,8 +2,10 @@
 //! parses, calls [`run`], prints errors with their causes and sets the exit
 //! code.
 
+pub mod merge;
 pub mod run;
 pub mod solve;
+pub mod sweep;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -28,6 +30,12 @@ pub enum Command {
     /// exactly: value estimate, J against the equilibrium Blue,
     /// exploitability, decision latency.
     Run(run::RunArgs),
+    /// Run a grid of runs from a grid file (resumable, shardable, parallel)
+    /// into Parquet tables, merge them and print a summary.
+    Sweep(sweep::SweepArgs),
+    /// Merge the complete runs of a grid dir (or of every grid dir in a
+    /// results dir) into the grid's tables.
+    Merge(merge::MergeArgs),
 }
 
 /// The LP method (config key `lp`).
@@ -53,5 +61,7 @@ pub fn run(cli: Cli) -> crate::Result<()> {
     match cli.command {
         Command::Solve(args) => solve::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
+        Command::Merge(args) => merge::run(&args),
     }
 }

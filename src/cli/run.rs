@@ -139,7 +139,13 @@ fn to_text(output: &RunOutput) -> String {
     let _ = writeln!(
         t,
         "{} on {} (seed {}, lp {} via {}): {} episodes, {} env steps in {:.2} s",
-        s.algorithm, s.scenario, s.seed, s.lp_method, s.lp_solver, s.episodes, s.env_steps,
+        s.algorithm,
+        s.scenario,
+        s.seed,
+        s.lp_method,
+        s.lp_solver,
+        s.episodes,
+        s.env_steps,
         s.train_seconds
     );
     let rel = |x: f64| 100.0 * x / s.exact_value_s0.abs().max(f64::MIN_POSITIVE);
@@ -163,8 +169,17 @@ fn to_text(output: &RunOutput) -> String {
         rel(s.exploitability)
     );
     if !s.thread_values_s0.is_empty() {
-        for (n, (v, br)) in s.thread_values_s0.iter().zip(&s.thread_br_values_s0).enumerate() {
-            let mark = if s.decided_thread_s0 == Some(n) { "  <- decision" } else { "" };
+        for (n, (v, br)) in s
+            .thread_values_s0
+            .iter()
+            .zip(&s.thread_br_values_s0)
+            .enumerate()
+        {
+            let mark = if s.decided_thread_s0 == Some(n) {
+                "  <- decision"
+            } else {
+                ""
+            };
             let _ = writeln!(
                 t,
                 "  thread B{} critic V(s_0)  {:.6}  (exact best response to B{}: {:.6}, {:+.2}%){mark}",

@@ -22,12 +22,18 @@ impl Default for M2acConfig {
 impl M2acConfig {
     pub fn validate(&self, origin: &str) -> Result<()> {
         if self.episodes == 0 {
-            return Err(Error::input(format!("{origin}: key `episodes`"), "must be at least 1"));
+            return Err(Error::input(
+                format!("{origin}: key `episodes`"),
+                "must be at least 1",
+            ));
         }
         Ok(())
     }
 }
 
 pub fn train(_cfg: &M2acConfig, _ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
-    Err(Error::Model { what: "m2ac".into(), message: "not implemented yet".into() })
+    Err(Error::Model {
+        what: "m2ac".into(),
+        message: "not implemented yet".into(),
+    })
 }

@@ -228,7 +228,9 @@ impl Default for RunConfig {
 
 /// A game parameter's config spelling, if `key` is one (`w_member`).
 fn is_game_param(key: &str) -> bool {
-    crate::config::GAME_PARAM_KEYS.iter().any(|(k, _)| *k == key)
+    crate::config::GAME_PARAM_KEYS
+        .iter()
+        .any(|(k, _)| *k == key)
 }
 
 /// Reads `value` as a TOML value (`0.5`, `"ds"`, `[64, 64]`, `true`); a bare
@@ -272,9 +274,8 @@ impl RunConfig {
     pub fn from_table(table: toml::Table, origin: &str) -> Result<RunConfig> {
         let text = toml::to_string(&table)
             .map_err(|e| Error::input(origin, format!("cannot represent config: {e}")))?;
-        toml::from_str(&text).map_err(|e| {
-            Error::input(origin, crate::config::toml_error_paragraph(&e, &text))
-        })
+        toml::from_str(&text)
+            .map_err(|e| Error::input(origin, crate::config::toml_error_paragraph(&e, &text)))
     }
 
     /// As a TOML table (every key, defaults filled in).
@@ -315,7 +316,9 @@ impl RunConfig {
             scenario
                 .params
                 .apply_override(&format!("{key}={value}"))
-                .map_err(|e| Error::input(format!("{origin}: key `params.{key}`"), e.to_string()))?;
+                .map_err(|e| {
+                    Error::input(format!("{origin}: key `params.{key}`"), e.to_string())
+                })?;
         }
         scenario
             .params
@@ -440,9 +443,7 @@ impl<'a> Recorder<'a> {
     /// The points in a canonical order (metric, thread, episode).
     pub fn into_points(self) -> Vec<CurvePoint> {
         let mut p = self.points.into_inner().unwrap_or_else(|e| e.into_inner());
-        p.sort_by(|a, b| {
-            (&a.metric, a.thread, a.episode).cmp(&(&b.metric, b.thread, b.episode))
-        });
+        p.sort_by(|a, b| (&a.metric, a.thread, a.episode).cmp(&(&b.metric, b.thread, b.episode)));
         p
     }
 }
@@ -591,8 +592,12 @@ impl<'a> TrainContext<'a> {
                 .record(episode, thread, metric::VIEW_VALUE_S0, v);
         }
         let judged = judge(game, self.equilibrium, learner)?;
-        self.observer
-            .record(episode, None, metric::VALUE_ESTIMATE_S0, judged.value_estimate_s0);
+        self.observer.record(
+            episode,
+            None,
+            metric::VALUE_ESTIMATE_S0,
+            judged.value_estimate_s0,
+        );
         self.observer
             .record(episode, None, metric::EXPLOITABILITY, judged.exploitability);
         self.observer
@@ -1040,7 +1045,11 @@ fn forecast(game: &Game, learner: &mut dyn Learner, c: &RunConfig) -> Result<Vec
         for t in 0..steps {
             let mean = |v: &Vec<Vec<f64>>| v.iter().map(|r| r[t]).sum::<f64>() / ne;
             let actual_mean = mean(&to_go);
-            let var = to_go.iter().map(|r| (r[t] - actual_mean).powi(2)).sum::<f64>() / ne;
+            let var = to_go
+                .iter()
+                .map(|r| (r[t] - actual_mean).powi(2))
+                .sum::<f64>()
+                / ne;
             rows.push(ForecastRow {
                 thread,
                 step: t,
@@ -1082,7 +1091,11 @@ fn decision_rewards(
             Some(n) => format!("thread-{n}"),
             None => "lp-policy".to_string(),
         };
-        push(series, thread, exact::expected_step_rewards(game, &red, &blue)?);
+        push(
+            series,
+            thread,
+            exact::expected_step_rewards(game, &red, &blue)?,
+        );
     }
     push(
         "decision-vs-mpe".into(),

@@ -47,7 +47,10 @@ impl<T> Replay<T> {
     /// Fills `out` with `batch` indices drawn uniformly with replacement.
     /// The buffer must not be empty.
     pub fn sample_indices<R: Rng + ?Sized>(&self, batch: usize, rng: &mut R, out: &mut Vec<usize>) {
-        assert!(!self.items.is_empty(), "sampling from an empty replay buffer");
+        assert!(
+            !self.items.is_empty(),
+            "sampling from an empty replay buffer"
+        );
         out.clear();
         out.extend((0..batch).map(|_| rng.random_range(0..self.items.len())));
     }

@@ -1,0 +1,159 @@
+//! `uavcj sweep GRID.toml`: expand a grid file into runs, validate every one,
+//! run what is not yet complete (resumable, shardable, parallel), merge the
+//! tables and print a summary.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+
+use crate::sweep::{self, Grid, runner};
+use crate::{Error, Result};
+
+const SWEEP_HELP: &str = "\
+Grid file: name = \"...\", optional description, [base] (any run config keys),
+[axes] (lists: scenario, algorithm, lp, seed, or any config key such as w_member or
+\"m2ac.episodes\"), optional [per_scenario.\"5v5\"] tables of overrides. Later wins:
+defaults < [base] < [per_scenario] < axes < --set. M2AC ignores the lp axis (one run).
+Results: DIR/<name>/runs/<run id>/ per run, DIR/<name>/<table>.parquet merged.
+A rerun skips complete runs; --shard K/N runs every N-th run (merge with `uavcj merge`).";
+
+#[derive(Debug, Args)]
+#[command(after_help = SWEEP_HELP)]
+pub struct SweepArgs {
+    /// The grid file.
+    #[arg(value_name = "GRID.toml")]
+    pub grid: PathBuf,
+
+    /// Results directory; the grid's results go to DIR/<grid name>/.
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    pub out: PathBuf,
+
+    /// Runs trained in parallel (a rayon pool of J threads; M2AC's threads
+    /// share it). Results do not depend on J.
+    #[arg(long, value_name = "J", default_value_t = 1)]
+    pub jobs: usize,
+
+    /// Run only shard K of N (1-based): the runs whose index in the sorted
+    /// run list is K-1 modulo N.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+
+    /// Print the expanded run list and the work estimate; run nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+
+    /// Rerun runs that are already complete.
+    #[arg(long)]
+    pub force: bool,
+
+    /// Override a config key of every run, after the grid file (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+
+    /// Skip the figures and report after the sweep.
+    #[arg(long)]
+    pub no_report: bool,
+}
+
+fn seconds_text(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.0} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+pub fn run(args: &SweepArgs) -> Result<()> {
+    if args.jobs == 0 {
+        return Err(Error::input("--jobs 0", "expected at least 1"));
+    }
+    let shard = args.shard.as_deref().map(sweep::parse_shard).transpose()?;
+    // Everything is validated here, before anything is written.
+    let grid = Grid::load(&args.grid, &args.set)?;
+    let (k, n) = shard.unwrap_or((1, 1));
+    let runs = grid.shard(k, n);
+    let grid_dir = args.out.join(&grid.name);
+
+    if args.dry_run {
+        println!(
+            "grid {} ({} runs{}) -> {}",
+            grid.name,
+            grid.runs.len(),
+            if n > 1 {
+                format!(", shard {k}/{n}: {} runs", runs.len())
+            } else {
+                String::new()
+            },
+            grid_dir.display()
+        );
+        if let Some(d) = &grid.description {
+            println!("  {d}");
+        }
+        let (mut steps, mut secs) = (0.0, 0.0);
+        for r in &runs {
+            let (s, t) = (runner::estimated_env_steps(r), runner::estimated_seconds(r));
+            steps += s;
+            secs += t;
+            let done = crate::store::is_complete(&runner::runs_dir(&grid_dir).join(&r.ids.run_id));
+            println!(
+                "{:<60} {:>8} episodes  ~{:>10.0} env steps  ~{}{}",
+                r.ids.run_id,
+                r.total_episodes(),
+                s,
+                seconds_text(t),
+                if done { "  (complete)" } else { "" }
+            );
+        }
+        println!(
+            "total ~{steps:.0} env steps, roughly {} of training on one core \
+             (plus the exact solves and evaluation; the estimate is good to a factor of a few)",
+            seconds_text(secs)
+        );
+        return Ok(());
+    }
+
+    std::fs::create_dir_all(&grid_dir).map_err(|source| Error::Io {
+        path: grid_dir.clone(),
+        source,
+    })?;
+    runner::write_run_list(&grid_dir, &grid.runs)?;
+    if let Ok(text) = std::fs::read_to_string(&args.grid) {
+        crate::store::write_text_atomic(&grid_dir.join("grid.toml"), &text)?;
+    }
+    let report = sweep::run_all(&grid_dir, &runs, args.jobs, args.force)?;
+    eprintln!(
+        "{} runs trained, {} already complete, {} failed",
+        report.ran.len(),
+        report.skipped.len(),
+        report.failed.len()
+    );
+    if n > 1 {
+        println!(
+            "shard {k}/{n} done: runs in {}; combine the shards with `uavcj merge {}`",
+            runner::runs_dir(&grid_dir).display(),
+            grid_dir.display()
+        );
+    } else {
+        after_sweep(&grid_dir, !args.no_report)?;
+    }
+    if !report.failed.is_empty() {
+        for (id, e) in &report.failed {
+            eprintln!("failed: {id}: {e}");
+        }
+        return Err(Error::Model {
+            what: format!("sweep {}", grid.name),
+            message: format!("{} of {} runs failed", report.failed.len(), runs.len()),
+        });
+    }
+    Ok(())
+}
+
+/// What follows a finished (unsharded) sweep: merge the tables and print
+/// the summary. The figures and the report belong here as well, after the
+/// merge, unless `--no-report` (`_report` false).
+pub fn after_sweep(grid_dir: &Path, _report: bool) -> Result<()> {
+    super::merge::merge_and_print(grid_dir)?;
+    Ok(())
+}

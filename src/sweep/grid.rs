@@ -1,0 +1,381 @@
+//! Grid files: a base config, axes whose cartesian product is the run list,
+//! and per-scenario overrides. Every run is resolved (and so validated)
+//! before anything runs or is written.
+//!
+//! ```toml
+//! name = "table4"                  # results go to DIR/<name>/
+//! description = "optional text"
+//! [base]                           # any RunConfig keys (dotted or tables)
+//! eval.checkpoints = 10
+//! [axes]                           # lists; their cartesian product is the grid
+//! scenario = ["3v3", "4v4"]
+//! algorithm = ["m2ac", "maql"]
+//! lp = ["ds", "ipm"]               # LP learners only: M2AC runs once
+//! seed = [1, 2]
+//! w_member = [0.1, 0.9]            # any other key (bare game parameter or dotted)
+//! [per_scenario."4v4"]             # overrides for that scenario's runs
+//! "maql.episodes" = 2000
+//! ```
+//!
+//! A run's config is built in this order, later wins: defaults, `[base]`,
+//! `[per_scenario."<its scenario>"]`, its axis coordinates, `--set`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::learn::{Algorithm, ResolvedRun, RunConfig, parse_toml_value, set_dotted};
+use crate::store;
+use crate::{Error, Result};
+
+/// The grid file as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GridFile {
+    name: String,
+    #[serde(default)]
+    description: Option<String>,
+    #[serde(default)]
+    base: toml::Table,
+    #[serde(default)]
+    axes: toml::Table,
+    #[serde(default)]
+    per_scenario: toml::Table,
+}
+
+/// The axes with their own meaning; every other axis is a config key.
+const NAMED_AXES: [&str; 4] = ["scenario", "algorithm", "lp", "seed"];
+
+/// One expanded run of a grid.
+#[derive(Debug, Clone)]
+pub struct GridRun {
+    /// The store's ids (run id, grid name, extra coordinates, hash).
+    pub ids: store::RunIds,
+    pub resolved: ResolvedRun,
+    /// The resolved config as written to `config.toml`.
+    pub config_toml: String,
+}
+
+impl GridRun {
+    /// Training episodes of the run's learner (M2AC: per thread).
+    pub fn episodes(&self) -> usize {
+        let c = &self.resolved.config;
+        match c.algorithm {
+            Algorithm::Maql => c.maql.episodes,
+            Algorithm::M2dqn => c.m2dqn.episodes,
+            Algorithm::M2ac => c.m2ac.episodes,
+        }
+    }
+
+    /// Training episodes over all threads (M2AC trains N threads).
+    pub fn total_episodes(&self) -> usize {
+        let threads = match self.resolved.config.algorithm {
+            Algorithm::M2ac => self.resolved.game.blue_count(),
+            _ => 1,
+        };
+        self.episodes() * threads
+    }
+}
+
+/// A parsed, expanded and fully validated grid.
+#[derive(Debug, Clone)]
+pub struct Grid {
+    pub name: String,
+    pub description: Option<String>,
+    /// The runs, sorted by run id (the order sharding counts in).
+    pub runs: Vec<GridRun>,
+}
+
+/// Flattens a TOML table into (dotted key, leaf value) pairs; arrays are
+/// leaves.
+fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
+    for (k, v) in table {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            toml::Value::Table(t) => flatten(&key, t, out),
+            other => out.push((key, other.clone())),
+        }
+    }
+}
+
+/// The reason part of an input error (drops a `line …, column …:` prefix
+/// that points into a generated text rather than the user's file).
+fn reason(e: &Error) -> String {
+    let msg = match e {
+        Error::Input { message, .. } => message.clone(),
+        other => other.to_string(),
+    };
+    match msg.split_once(": ") {
+        Some((head, rest)) if head.starts_with("line ") && head.contains("column") => {
+            rest.to_string()
+        }
+        _ => msg,
+    }
+}
+
+/// Checks one assignment on its own against the config schema (unknown key,
+/// wrong type), so the error names the grid file and the key.
+fn check_assignment(origin: &str, key: &str, value: &toml::Value) -> Result<()> {
+    let mut table = toml::Table::new();
+    set_dotted(&mut table, key, value.clone()).map_err(|e| Error::input(origin, reason(&e)))?;
+    RunConfig::from_table(table, origin).map_err(|e| Error::input(origin, reason(&e)))?;
+    Ok(())
+}
+
+/// A readable, short form of an axis value for run ids (`0.1`, `ds`).
+fn short_value(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        toml::Value::Array(a) => a.iter().map(short_value).collect::<Vec<_>>().join("x"),
+        other => other.to_string(),
+    }
+}
+
+/// The short name of an axis key for run ids (`params.w_member` → `w_member`).
+fn short_key(key: &str) -> &str {
+    key.strip_prefix("params.").unwrap_or(key)
+}
+
+/// A JSON scalar of a TOML value (for the `axes` column).
+fn json_value(v: &toml::Value) -> serde_json::Value {
+    match v {
+        toml::Value::String(s) => s.clone().into(),
+        toml::Value::Integer(i) => (*i).into(),
+        toml::Value::Float(f) => serde_json::Number::from_f64(*f)
+            .map_or(serde_json::Value::Null, serde_json::Value::Number),
+        toml::Value::Boolean(b) => (*b).into(),
+        toml::Value::Array(a) => a.iter().map(json_value).collect(),
+        other => other.to_string().into(),
+    }
+}
+
+/// The learner a dotted key belongs to, if it is a learner table's key.
+fn learner_of(key: &str) -> Option<Algorithm> {
+    key.split('.').next().and_then(|k| k.parse().ok())
+}
+
+impl Grid {
+    /// Reads, expands and validates the grid in `path`; `overrides` are
+    /// `--set key=value` assignments applied to every run.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Grid> {
+        let text = crate::config::read_file(path)?;
+        Grid::parse(&text, &path.display().to_string(), overrides)
+    }
+
+    /// [`Grid::load`] from text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str, overrides: &[String]) -> Result<Grid> {
+        let raw: GridFile = toml::from_str(text)
+            .map_err(|e| Error::input(file, crate::config::toml_error_paragraph(&e, text)))?;
+        if raw.name.is_empty()
+            || !raw
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_'))
+            || raw.name.starts_with('.')
+        {
+            return Err(Error::input(
+                format!("{file}: key `name`"),
+                "expected a non-empty directory name of letters, digits, `.`, `-`, `_`",
+            ));
+        }
+
+        // [base]
+        let mut base_pairs = Vec::new();
+        flatten("", &raw.base, &mut base_pairs);
+        for (key, value) in &base_pairs {
+            check_assignment(&format!("{file}: key `base.{key}`"), key, value)?;
+        }
+
+        // [axes]
+        let mut axis_pairs = Vec::new();
+        flatten("", &raw.axes, &mut axis_pairs);
+        let mut axes: BTreeMap<String, Vec<toml::Value>> = BTreeMap::new();
+        for (key, value) in axis_pairs {
+            let origin = format!("{file}: key `axes.{key}`");
+            let toml::Value::Array(values) = value else {
+                return Err(Error::input(origin, "expected a list of values, e.g. [1, 2]"));
+            };
+            if values.is_empty() {
+                return Err(Error::input(origin, "expected a non-empty list"));
+            }
+            for v in &values {
+                check_assignment(&origin, &key, v)?;
+            }
+            // `w_member` and `params.w_member` are the same axis.
+            let canonical = if crate::config::GAME_PARAM_KEYS.iter().any(|(k, _)| *k == key) {
+                format!("params.{key}")
+            } else {
+                key
+            };
+            if axes.insert(canonical.clone(), values).is_some() {
+                return Err(Error::input(origin, format!("axis `{canonical}` given twice")));
+            }
+        }
+
+        // Base config (defaults + [base]) to know the unset named axes.
+        let mut base_table = toml::Table::new();
+        for (key, value) in &base_pairs {
+            set_dotted(&mut base_table, key, value.clone())?;
+        }
+        let base = RunConfig::from_table(base_table.clone(), &format!("{file} [base]"))?;
+        let named = |axis: &str, default: toml::Value| -> Vec<toml::Value> {
+            axes.get(axis).cloned().unwrap_or_else(|| vec![default])
+        };
+        let scenarios = named("scenario", base.scenario.clone().into());
+        let algorithms = named("algorithm", base.algorithm.as_str().into());
+        let lps = named("lp", base.lp.as_str().into());
+        let seeds = named("seed", toml::Value::Integer(base.seed as i64));
+        let extra: Vec<(&String, &Vec<toml::Value>)> = axes
+            .iter()
+            .filter(|(k, _)| !NAMED_AXES.contains(&k.as_str()))
+            .collect();
+
+        // [per_scenario."<name>"]
+        let scenario_names: Vec<String> = scenarios.iter().map(short_value).collect();
+        let mut per_scenario: BTreeMap<String, Vec<(String, toml::Value)>> = BTreeMap::new();
+        for (name, table) in &raw.per_scenario {
+            let origin = format!("{file}: key `per_scenario.{name}`");
+            let toml::Value::Table(table) = table else {
+                return Err(Error::input(origin, "expected a table of config overrides"));
+            };
+            if !scenario_names.contains(name) {
+                return Err(Error::input(
+                    origin,
+                    format!(
+                        "not one of the grid's scenarios ({})",
+                        scenario_names.join(", ")
+                    ),
+                ));
+            }
+            let mut pairs = Vec::new();
+            flatten("", table, &mut pairs);
+            for (key, value) in &pairs {
+                check_assignment(
+                    &format!("{file}: key `per_scenario.{name}.{key}`"),
+                    key,
+                    value,
+                )?;
+            }
+            per_scenario.insert(name.clone(), pairs);
+        }
+
+        // --set
+        let mut set_pairs = Vec::new();
+        for o in overrides {
+            let origin = format!("--set {o}");
+            let (key, value) = o.split_once('=').ok_or_else(|| {
+                Error::input(&origin, "expected key=value, e.g. --set m2ac.episodes=100")
+            })?;
+            let value = parse_toml_value(value.trim());
+            check_assignment(&origin, key.trim(), &value)?;
+            set_pairs.push((key.trim().to_string(), value));
+        }
+
+        // The cartesian product, in axis order; the extra axes vary fastest.
+        let mut combos: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+        let mut dims: Vec<(&str, &Vec<toml::Value>)> = vec![
+            ("scenario", &scenarios),
+            ("algorithm", &algorithms),
+            ("lp", &lps),
+            ("seed", &seeds),
+        ];
+        dims.extend(extra.iter().map(|(k, v)| (k.as_str(), *v)));
+        for (key, values) in dims {
+            combos = combos
+                .into_iter()
+                .flat_map(|c| {
+                    values.iter().map(move |v| {
+                        let mut c = c.clone();
+                        c.push((key.to_string(), v.clone()));
+                        c
+                    })
+                })
+                .collect();
+        }
+
+        let mut runs: BTreeMap<String, GridRun> = BTreeMap::new();
+        for combo in combos {
+            let scenario = short_value(&combo[0].1);
+            let algorithm: Algorithm = short_value(&combo[1].1)
+                .parse()
+                .map_err(|e: String| Error::input(format!("{file}: key `axes.algorithm`"), e))?;
+            let label = combo
+                .iter()
+                .map(|(k, v)| format!("{}={}", short_key(k), short_value(v)))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let origin = format!("{file} (run {label})");
+            let mut table = base_table.clone();
+            for (key, value) in per_scenario.get(&scenario).into_iter().flatten() {
+                set_dotted(&mut table, key, value.clone())?;
+            }
+            let mut readable = Vec::new();
+            let mut axes_json = serde_json::Map::new();
+            for (key, value) in &combo {
+                // M2AC has no LP: its lp coordinate is not set (one run).
+                if key == "lp" && !algorithm.uses_lp() {
+                    continue;
+                }
+                // Another learner's keys do not change this run.
+                if learner_of(key).is_some_and(|a| a != algorithm) {
+                    continue;
+                }
+                set_dotted(&mut table, key, value.clone())?;
+                if !NAMED_AXES.contains(&key.as_str()) {
+                    readable.push(format!("{}{}", short_key(key), short_value(value)));
+                    axes_json.insert(short_key(key).to_string(), json_value(value));
+                }
+            }
+            for (key, value) in &set_pairs {
+                set_dotted(&mut table, key, value.clone())?;
+            }
+            let config = RunConfig::from_table(table, &origin)?;
+            let resolved = config.resolve(&origin)?;
+            let (run_id, config_hash) = store::run_id(&resolved, &readable);
+            let config_toml = resolved.resolved_toml();
+            runs.entry(run_id.clone()).or_insert(GridRun {
+                ids: store::RunIds {
+                    run_id,
+                    grid: raw.name.clone(),
+                    axes: serde_json::Value::Object(axes_json).to_string(),
+                    config_hash,
+                },
+                resolved,
+                config_toml,
+            });
+        }
+        Ok(Grid {
+            name: raw.name,
+            description: raw.description,
+            runs: runs.into_values().collect(),
+        })
+    }
+
+    /// The runs of shard `k` of `n` (1-based): run index % n == k − 1 over
+    /// the sorted run list, so shards are disjoint and cover the grid.
+    pub fn shard(&self, k: usize, n: usize) -> Vec<&GridRun> {
+        self.runs
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % n == k - 1)
+            .map(|(_, r)| r)
+            .collect()
+    }
+}
+
+/// Parses `--shard K/N` (1 ≤ K ≤ N).
+pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let bad = || Error::input(format!("--shard {s}"), "expected K/N with 1 <= K <= N, e.g. 2/4");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let k: usize = k.trim().parse().map_err(|_| bad())?;
+    let n: usize = n.trim().parse().map_err(|_| bad())?;
+    if k == 0 || n == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}

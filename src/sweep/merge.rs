@@ -1,0 +1,128 @@
+//! Merging a grid's complete runs into `<grid dir>/<table>.parquet`, and the
+//! summary table printed after a sweep.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::runner::{RUN_LIST, runs_dir};
+use crate::store::{self, Results, RunRecord};
+use crate::{Error, Result};
+
+/// What a merge combined.
+#[derive(Debug, Clone)]
+pub struct MergeReport {
+    pub grid_dir: PathBuf,
+    /// Complete runs merged.
+    pub merged: usize,
+    /// Runs of the grid's run list not (yet) complete.
+    pub missing: Vec<String>,
+    pub results: Results,
+}
+
+/// True if `dir` looks like a grid dir (has `runs/`).
+pub fn is_grid_dir(dir: &Path) -> bool {
+    runs_dir(dir).is_dir()
+}
+
+/// The grid dirs named by `dir`: itself if it is one, else its
+/// sub-directories that are (a results dir). Sorted.
+pub fn grid_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
+    if is_grid_dir(dir) {
+        return Ok(vec![dir.to_path_buf()]);
+    }
+    let entries = std::fs::read_dir(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut out: Vec<PathBuf> = entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| is_grid_dir(p))
+        .collect();
+    out.sort();
+    if out.is_empty() {
+        return Err(Error::input(
+            dir.display().to_string(),
+            "neither a grid dir (with runs/) nor a results dir containing grid dirs",
+        ));
+    }
+    Ok(out)
+}
+
+/// Merges the complete runs of `grid_dir` (those of its run list if it has
+/// one, else every complete run), in run-id order, into the merged tables.
+pub fn merge_grid(grid_dir: &Path) -> Result<MergeReport> {
+    let runs = runs_dir(grid_dir);
+    let listed: Option<Vec<String>> = std::fs::read_to_string(grid_dir.join(RUN_LIST))
+        .ok()
+        .map(|t| t.lines().map(str::to_string).filter(|l| !l.is_empty()).collect());
+    let ids: Vec<String> = match listed {
+        Some(ids) => ids,
+        None => std::fs::read_dir(&runs)
+            .map_err(|source| Error::Io {
+                path: runs.clone(),
+                source,
+            })?
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| !n.starts_with('.'))
+            .collect(),
+    };
+    let mut ids = ids;
+    ids.sort();
+    ids.dedup();
+    let (complete, missing): (Vec<String>, Vec<String>) = ids
+        .into_iter()
+        .partition(|id| store::is_complete(&runs.join(id)));
+    let dirs: Vec<PathBuf> = complete.iter().map(|id| runs.join(id)).collect();
+    let results = store::merge_runs(&dirs, grid_dir)?;
+    Ok(MergeReport {
+        grid_dir: grid_dir.to_path_buf(),
+        merged: dirs.len(),
+        missing,
+        results,
+    })
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// Per scenario × algorithm(-lp): runs, mean train seconds, value estimate,
+/// V*, exploitability (also as % of V*).
+pub fn summary_table(runs: &[RunRecord]) -> String {
+    let mut groups: BTreeMap<(String, String), Vec<&RunRecord>> = BTreeMap::new();
+    for r in runs {
+        let algo = if r.lp_method == "none" {
+            r.algorithm.clone()
+        } else {
+            format!("{}-{}", r.algorithm, r.lp_method)
+        };
+        groups.entry((r.scenario.clone(), algo)).or_default().push(r);
+    }
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "{:<10} {:<10} {:>4} {:>10} {:>12} {:>12} {:>14} {:>8}",
+        "scenario", "algorithm", "runs", "train s", "value est.", "V*", "exploitability", "% of V*"
+    );
+    for ((scenario, algo), rs) in &groups {
+        let col = |f: fn(&RunRecord) -> f64| mean(&rs.iter().map(|r| f(r)).collect::<Vec<_>>());
+        let v = col(|r| r.exact_value_s0);
+        let e = col(|r| r.exploitability);
+        let _ = writeln!(
+            t,
+            "{:<10} {:<10} {:>4} {:>10.2} {:>12.4} {:>12.4} {:>14.4} {:>7.2}%",
+            scenario,
+            algo,
+            rs.len(),
+            col(|r| r.train_seconds),
+            col(|r| r.value_estimate_s0),
+            v,
+            e,
+            100.0 * e / v.abs().max(f64::MIN_POSITIVE)
+        );
+    }
+    t
+}

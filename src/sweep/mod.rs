@@ -1,0 +1,25 @@
+//! Grids of runs (SPEC §4): expand a grid file into runs, run them with
+//! resume, sharding and parallel jobs, store each as a run directory of
+//! Parquet tables, and merge the tables per grid.
+//!
+//! - [`grid`]: the grid file, its expansion and validation;
+//! - [`runner`]: resume, atomic run directories, the thread pool, estimates;
+//! - [`progress`]: progress bars on a terminal, plain lines otherwise;
+//! - [`merge`]: merged tables per grid and the summary table.
+//!
+//! Results layout:
+//!
+//! ```text
+//! DIR/<grid name>/run_ids.txt          the grid's run ids (merge uses it)
+//! DIR/<grid name>/runs/<run id>/       config.toml, <table>.parquet ×7, COMPLETE
+//! DIR/<grid name>/<table>.parquet      merged over the complete runs
+//! ```
+
+pub mod grid;
+pub mod merge;
+pub mod progress;
+pub mod runner;
+
+pub use grid::{Grid, GridRun, parse_shard};
+pub use merge::{MergeReport, grid_dirs, merge_grid, summary_table};
+pub use runner::{SweepReport, run_all};

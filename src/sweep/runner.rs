@@ -1,0 +1,220 @@
+//! Running a grid's runs: resume, atomic run directories, parallel jobs.
+//!
+//! A run is trained into `runs/.tmp-<host>-<pid>-<run id>/`, its tables and
+//! the `COMPLETE` marker are written there, and the directory is renamed to
+//! `runs/<run id>/` in one step. A killed sweep therefore leaves at most
+//! hidden temp dirs, which are never counted and are removed by the next
+//! sweep on the same host once their process is gone. Complete runs are
+//! skipped unless `force`.
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use super::grid::GridRun;
+use super::progress::Progress;
+use crate::learn::{self, Algorithm};
+use crate::{Error, Result, store};
+
+/// The directory of the runs inside a grid dir.
+pub fn runs_dir(grid_dir: &Path) -> PathBuf {
+    grid_dir.join("runs")
+}
+
+/// The grid's list of run ids (one per line), written when a sweep starts;
+/// merge combines exactly these runs (older runs of a changed grid stay on
+/// disk but are left out).
+pub const RUN_LIST: &str = "run_ids.txt";
+
+/// What a sweep did.
+#[derive(Debug, Clone, Default)]
+pub struct SweepReport {
+    /// Runs trained now.
+    pub ran: Vec<String>,
+    /// Runs found complete and skipped.
+    pub skipped: Vec<String>,
+    /// Runs that failed, with the error.
+    pub failed: Vec<(String, String)>,
+}
+
+fn io(path: &Path, source: std::io::Error) -> Error {
+    Error::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// This machine's name (temp dirs of other hosts sharing the file system
+/// are never touched).
+fn host() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "host".into())
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+        .collect()
+}
+
+/// Removes leftover temp dirs of dead sweeps on this host.
+fn clean_leftovers(runs: &Path) -> Result<()> {
+    let prefix = format!(".tmp-{}-", host());
+    let old_prefix = format!(".old-{}-", host());
+    let entries = match std::fs::read_dir(runs) {
+        Ok(e) => e,
+        Err(_) => return Ok(()),
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let rest = name
+            .strip_prefix(&prefix)
+            .or_else(|| name.strip_prefix(&old_prefix));
+        let Some(rest) = rest else { continue };
+        let pid = rest.split('-').next().unwrap_or("");
+        let alive = pid.parse::<u32>().is_ok_and(|pid| {
+            pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists()
+        });
+        if !alive {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
+    Ok(())
+}
+
+/// Writes the grid's run list (atomic; every shard writes the same text).
+pub fn write_run_list(grid_dir: &Path, runs: &[GridRun]) -> Result<()> {
+    let text: String = runs.iter().map(|r| format!("{}\n", r.ids.run_id)).collect();
+    store::write_text_atomic(&grid_dir.join(RUN_LIST), &text)
+}
+
+/// Runs `runs` (skipping complete ones unless `force`) on a pool of `jobs`
+/// threads, writing each into `grid_dir/runs/<run id>/`.
+pub fn run_all(
+    grid_dir: &Path,
+    runs: &[&GridRun],
+    jobs: usize,
+    force: bool,
+) -> Result<SweepReport> {
+    let runs_root = runs_dir(grid_dir);
+    std::fs::create_dir_all(&runs_root).map_err(|e| io(&runs_root, e))?;
+    clean_leftovers(&runs_root)?;
+    let mut report = SweepReport::default();
+    let mut pending = Vec::new();
+    for r in runs {
+        if !force && store::is_complete(&runs_root.join(&r.ids.run_id)) {
+            report.skipped.push(r.ids.run_id.clone());
+        } else {
+            pending.push(*r);
+        }
+    }
+    if pending.is_empty() {
+        return Ok(report);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| Error::Model {
+            what: "thread pool".into(),
+            message: e.to_string(),
+        })?;
+    let progress = Progress::new(pending.len());
+    let results: Vec<(String, Result<()>)> = pool.install(|| {
+        pending
+            .par_iter()
+            .with_max_len(1)
+            .map(|r| (r.ids.run_id.clone(), run_one(&runs_root, r, &progress)))
+            .collect()
+    });
+    progress.finish();
+    for (id, result) in results {
+        match result {
+            Ok(()) => report.ran.push(id),
+            Err(e) => report.failed.push((id, e.to_string())),
+        }
+    }
+    Ok(report)
+}
+
+/// Trains one run and moves its complete directory into place.
+fn run_one(runs_root: &Path, run: &GridRun, progress: &Progress) -> Result<()> {
+    let id = &run.ids.run_id;
+    let tag = format!("{}-{}-{id}", host(), std::process::id());
+    let tmp = runs_root.join(format!(".tmp-{tag}"));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let observer = progress.start_run(id, run.total_episodes());
+    let result = (|| {
+        let output = learn::run(&run.resolved, &observer)?;
+        let tables = store::records(&run.ids, &run.resolved, &output);
+        store::write_run_files(&tmp, &run.config_toml, &tables)?;
+        let dest = runs_root.join(id);
+        if dest.exists() {
+            // --force: move the old run aside, then replace it.
+            let old = runs_root.join(format!(".old-{tag}"));
+            std::fs::rename(&dest, &old).map_err(|e| io(&dest, e))?;
+            std::fs::rename(&tmp, &dest).map_err(|e| io(&dest, e))?;
+            let _ = std::fs::remove_dir_all(&old);
+        } else {
+            std::fs::rename(&tmp, &dest).map_err(|e| io(&dest, e))?;
+        }
+        Ok(output.summary)
+    })();
+    match result {
+        Ok(s) => {
+            progress.finish_run(
+                observer,
+                &format!(
+                    "{id}: {:.2} s training, value {:.4} (V* {:.4}), exploitability {:.4}",
+                    s.train_seconds, s.value_estimate_s0, s.exact_value_s0, s.exploitability
+                ),
+            );
+            Ok(())
+        }
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            progress.finish_run(observer, &format!("{id}: FAILED: {e}"));
+            Err(e)
+        }
+    }
+}
+
+/// Rough training cost of one environment step in microseconds, from the
+/// measured LP and network medians (README): an LP solve of an |A|×N game
+/// grows about linearly in |A|; a network step about linearly in |A| too.
+/// Good to a factor of a few: enough to plan a budget.
+fn step_cost_us(run: &GridRun) -> f64 {
+    let a = run.resolved.game.num_actions() as f64;
+    let scale = a / 27.0;
+    let c = &run.resolved.config;
+    let lp_us = match c.lp {
+        crate::lp::LpMethod::Ds => 30.0 * scale.powf(0.9),
+        crate::lp::LpMethod::Ipm => 121.0 * scale.powf(1.06),
+    };
+    let nn_us = 58.0 * scale.powf(1.05);
+    match c.algorithm {
+        // One LP for the update and one for the decision.
+        Algorithm::Maql => 2.0 * lp_us,
+        // A mini-batch of 32 targets, one LP each, plus the network step.
+        Algorithm::M2dqn => 32.0 * lp_us + nn_us,
+        // An actor and a critic step, no LP.
+        Algorithm::M2ac => nn_us,
+    }
+}
+
+/// Expected training environment steps of a run: with exploring starts an
+/// episode starts at a uniform t0 and so lasts (T + 1) / 2 steps on average.
+pub fn estimated_env_steps(run: &GridRun) -> f64 {
+    let t = run.resolved.game.steps() as f64;
+    let per_episode = if run.resolved.config.exploring_starts {
+        (t + 1.0) / 2.0
+    } else {
+        t
+    };
+    run.total_episodes() as f64 * per_episode
+}
+
+/// A rough training-time estimate of a run, seconds.
+pub fn estimated_seconds(run: &GridRun) -> f64 {
+    estimated_env_steps(run) * step_cost_us(run) * 1e-6
+}
