@@ -143,7 +143,10 @@ fn sweep_resume_shards_merge_and_read_back() {
 
     // Shards 1/2 and 2/2 into another dir, then merge: the same runs rows.
     for shard in ["1/2", "2/2"] {
-        let o = uavcj(&["sweep", grid_s, "--out", "b", "--shard", shard], tmp.path());
+        let o = uavcj(
+            &["sweep", grid_s, "--out", "b", "--shard", shard],
+            tmp.path(),
+        );
         assert!(o.status.success(), "{}", text(&o));
     }
     let b = tmp.path().join("b/tiny");
@@ -168,7 +171,10 @@ fn sweep_resume_shards_merge_and_read_back() {
     assert!(r.curves.iter().any(|c| c.metric == "exploitability"));
     let m2ac: Vec<_> = r.runs.iter().filter(|x| x.algorithm == "m2ac").collect();
     assert_eq!(m2ac.len(), 2);
-    assert!(m2ac.iter().all(|x| x.lp_method == "none" && x.lp_solver == "none"));
+    assert!(
+        m2ac.iter()
+            .all(|x| x.lp_method == "none" && x.lp_solver == "none")
+    );
     assert!(
         m2ac.iter().all(|x| x.decided_thread_s0.is_some()),
         "decision thread recorded"
@@ -222,7 +228,11 @@ fn sigkill_loses_only_runs_in_flight() {
     child.wait().unwrap();
     let before = run_dirs(&g);
     for d in &before {
-        assert!(store::is_complete(d), "incomplete run visible: {}", d.display());
+        assert!(
+            store::is_complete(d),
+            "incomplete run visible: {}",
+            d.display()
+        );
         Results::load(d).unwrap();
     }
     let o = uavcj(
@@ -258,7 +268,10 @@ fn bad_grids_name_file_and_key_and_write_nothing() {
         ),
         ("name = \"x\"\n[axes]\nseed = []\n".into(), "axes.seed"),
         ("name = \"x\"\n[axes]\nseed = 3\n".into(), "axes.seed"),
-        (format!("name = \"x\"\n[base]\nnope = 1\n{ok_axes}"), "base.nope"),
+        (
+            format!("name = \"x\"\n[base]\nnope = 1\n{ok_axes}"),
+            "base.nope",
+        ),
         (
             format!("name = \"x\"\n[base]\n\"maql.episodes\" = \"many\"\n{ok_axes}"),
             "base.maql.episodes",
@@ -297,7 +310,10 @@ fn bad_grids_name_file_and_key_and_write_nothing() {
         ("--set", "maql.nope=1"),
         ("--jobs", "0"),
     ] {
-        let o = uavcj(&["sweep", "good.toml", "--out", "r", flag, value], tmp.path());
+        let o = uavcj(
+            &["sweep", "good.toml", "--out", "r", flag, value],
+            tmp.path(),
+        );
         assert_eq!(o.status.code(), Some(2), "{flag} {value}: {}", text(&o));
         assert!(!tmp.path().join("r").exists());
     }

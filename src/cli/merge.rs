@@ -34,7 +34,10 @@ pub fn merge_and_print(grid_dir: &Path) -> Result<MergeReport> {
         if report.missing.is_empty() {
             String::new()
         } else {
-            format!(" ({} runs of the grid not complete yet)", report.missing.len())
+            format!(
+                " ({} runs of the grid not complete yet)",
+                report.missing.len()
+            )
         }
     );
     print!("{}", sweep::summary_table(&report.results.runs));

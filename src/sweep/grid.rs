@@ -198,7 +198,10 @@ impl Grid {
         for (key, value) in axis_pairs {
             let origin = format!("{file}: key `axes.{key}`");
             let toml::Value::Array(values) = value else {
-                return Err(Error::input(origin, "expected a list of values, e.g. [1, 2]"));
+                return Err(Error::input(
+                    origin,
+                    "expected a list of values, e.g. [1, 2]",
+                ));
             };
             if values.is_empty() {
                 return Err(Error::input(origin, "expected a non-empty list"));
@@ -207,13 +210,19 @@ impl Grid {
                 check_assignment(&origin, &key, v)?;
             }
             // `w_member` and `params.w_member` are the same axis.
-            let canonical = if crate::config::GAME_PARAM_KEYS.iter().any(|(k, _)| *k == key) {
+            let canonical = if crate::config::GAME_PARAM_KEYS
+                .iter()
+                .any(|(k, _)| *k == key)
+            {
                 format!("params.{key}")
             } else {
                 key
             };
             if axes.insert(canonical.clone(), values).is_some() {
-                return Err(Error::input(origin, format!("axis `{canonical}` given twice")));
+                return Err(Error::input(
+                    origin,
+                    format!("axis `{canonical}` given twice"),
+                ));
             }
         }
 
@@ -370,7 +379,12 @@ impl Grid {
 
 /// Parses `--shard K/N` (1 ≤ K ≤ N).
 pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
-    let bad = || Error::input(format!("--shard {s}"), "expected K/N with 1 <= K <= N, e.g. 2/4");
+    let bad = || {
+        Error::input(
+            format!("--shard {s}"),
+            "expected K/N with 1 <= K <= N, e.g. 2/4",
+        )
+    };
     let (k, n) = s.split_once('/').ok_or_else(bad)?;
     let k: usize = k.trim().parse().map_err(|_| bad())?;
     let n: usize = n.trim().parse().map_err(|_| bad())?;

@@ -54,9 +54,15 @@ pub fn grid_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
 /// one, else every complete run), in run-id order, into the merged tables.
 pub fn merge_grid(grid_dir: &Path) -> Result<MergeReport> {
     let runs = runs_dir(grid_dir);
-    let listed: Option<Vec<String>> = std::fs::read_to_string(grid_dir.join(RUN_LIST))
-        .ok()
-        .map(|t| t.lines().map(str::to_string).filter(|l| !l.is_empty()).collect());
+    let listed: Option<Vec<String>> =
+        std::fs::read_to_string(grid_dir.join(RUN_LIST))
+            .ok()
+            .map(|t| {
+                t.lines()
+                    .map(str::to_string)
+                    .filter(|l| !l.is_empty())
+                    .collect()
+            });
     let ids: Vec<String> = match listed {
         Some(ids) => ids,
         None => std::fs::read_dir(&runs)
@@ -99,7 +105,10 @@ pub fn summary_table(runs: &[RunRecord]) -> String {
         } else {
             format!("{}-{}", r.algorithm, r.lp_method)
         };
-        groups.entry((r.scenario.clone(), algo)).or_default().push(r);
+        groups
+            .entry((r.scenario.clone(), algo))
+            .or_default()
+            .push(r);
     }
     let mut t = String::new();
     let _ = writeln!(
