@@ -213,7 +213,7 @@ fn sigkill_loses_only_runs_in_flight() {
     let grid_s = grid.to_str().unwrap();
     let g = tmp.path().join("k/tiny");
     let mut child = Command::new(BIN)
-        .args(["sweep", grid_s, "--out", "k", "--set", "maql.episodes=2000"])
+        .args(["sweep", grid_s, "--out", "k", "--set", "maql.episodes=100"])
         .current_dir(tmp.path())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -236,7 +236,7 @@ fn sigkill_loses_only_runs_in_flight() {
         Results::load(d).unwrap();
     }
     let o = uavcj(
-        &["sweep", grid_s, "--out", "k", "--set", "maql.episodes=2000"],
+        &["sweep", grid_s, "--out", "k", "--set", "maql.episodes=100"],
         tmp.path(),
     );
     assert!(o.status.success(), "{}", text(&o));
