@@ -7,6 +7,8 @@
 //!   response and exploitability (SPEC §1.5–1.6);
 //! - [`nn`]: hand-written ndarray networks for the learners;
 //! - [`report`]: the paper's figures and tables from stored Parquet only;
+//! - [`store`]: the Parquet tables of runs and grids;
+//! - [`sweep`]: grids of runs, resumable and shardable;
 //! - [`cli`]: one module per subcommand of the `uavcj` binary.
 
 pub mod cli;
@@ -19,5 +21,6 @@ pub mod lp;
 pub mod nn;
 pub mod report;
 pub mod store;
+pub mod sweep;
 
 pub use error::{Error, Result};

@@ -4,8 +4,10 @@
 
 pub mod figures;
 pub mod report;
+pub mod merge;
 pub mod run;
 pub mod solve;
+pub mod sweep;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -36,6 +38,12 @@ pub enum Command {
     /// Write report.md and CSVs (Table 4, decision time, quality,
     /// sensitivity) beside the paper's published numbers.
     Report(report::ReportArgs),
+    /// Run a grid of runs from a grid file (resumable, shardable, parallel)
+    /// into Parquet tables, merge them and print a summary.
+    Sweep(sweep::SweepArgs),
+    /// Merge the complete runs of a grid dir (or of every grid dir in a
+    /// results dir) into the grid's tables.
+    Merge(merge::MergeArgs),
 }
 
 /// The LP method (config key `lp`).
@@ -63,5 +71,7 @@ pub fn run(cli: Cli) -> crate::Result<()> {
         Command::Run(args) => run::run(&args),
         Command::Figures(args) => figures::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
+        Command::Merge(args) => merge::run(&args),
     }
 }
