@@ -3,8 +3,8 @@
 //! code.
 
 pub mod figures;
-pub mod report;
 pub mod merge;
+pub mod report;
 pub mod run;
 pub mod solve;
 pub mod sweep;

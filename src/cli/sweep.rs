@@ -150,10 +150,18 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     Ok(())
 }
 
-/// What follows a finished (unsharded) sweep: merge the tables and print
-/// the summary. The figures and the report belong here as well, after the
-/// merge, unless `--no-report` (`_report` false).
-pub fn after_sweep(grid_dir: &Path, _report: bool) -> Result<()> {
+/// What follows a finished (unsharded) sweep: merge the tables, print the
+/// summary, then draw the figures and write report.md from the merged
+/// tables, unless `--no-report` (`report` false).
+pub fn after_sweep(grid_dir: &Path, report: bool) -> Result<()> {
     super::merge::merge_and_print(grid_dir)?;
+    if report {
+        crate::report::generate_all(grid_dir)?;
+        eprintln!(
+            "figures in {}, report in {}",
+            grid_dir.join("figures").display(),
+            grid_dir.join("report.md").display()
+        );
+    }
     Ok(())
 }
