@@ -29,9 +29,9 @@ pub struct SweepArgs {
     pub out: PathBuf,
 
     /// Runs trained in parallel (a rayon pool of J threads; M2AC's threads
-    /// share it). Results do not depend on J.
-    #[arg(long, value_name = "J", default_value_t = 1)]
-    pub jobs: usize,
+    /// share it). Results do not depend on J. Default: the number of cores.
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
 
     /// Run only shard K of N (1-based): the runs whose index in the sorted
     /// run list is K-1 modulo N.
@@ -66,7 +66,10 @@ fn seconds_text(s: f64) -> String {
 }
 
 pub fn run(args: &SweepArgs) -> Result<()> {
-    if args.jobs == 0 {
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if jobs == 0 {
         return Err(Error::input("--jobs 0", "expected at least 1"));
     }
     let shard = args.shard.as_deref().map(sweep::parse_shard).transpose()?;
@@ -122,7 +125,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     if let Ok(text) = std::fs::read_to_string(&args.grid) {
         crate::store::write_text_atomic(&grid_dir.join("grid.toml"), &text)?;
     }
-    let report = sweep::run_all(&grid_dir, &runs, args.jobs, args.force)?;
+    let report = sweep::run_all(&grid_dir, &runs, jobs, args.force)?;
     eprintln!(
         "{} runs trained, {} already complete, {} failed",
         report.ran.len(),
