@@ -9,8 +9,6 @@
 
 use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
-
 use super::grid::GridRun;
 use super::progress::Progress;
 use crate::learn::{self, Algorithm};
@@ -119,14 +117,46 @@ pub fn run_all(
             what: "thread pool".into(),
             message: e.to_string(),
         })?;
+    // Longest first, pulled from one queue by `jobs` workers: a long run
+    // started last would leave the other workers idle at the end. Which
+    // worker trains a run does not change its numbers.
+    pending.sort_by(|a, b| estimated_seconds(b).total_cmp(&estimated_seconds(a)));
     let progress = Progress::new(pending.len());
-    let results: Vec<(String, Result<()>)> = pool.install(|| {
-        pending
-            .par_iter()
-            .with_max_len(1)
-            .map(|r| (r.ids.run_id.clone(), run_one(&runs_root, r, &progress)))
-            .collect()
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<()>>>> = pending
+        .iter()
+        .map(|_| std::sync::Mutex::new(None))
+        .collect();
+    pool.install(|| {
+        rayon::scope(|scope| {
+            for _ in 0..jobs.max(1) {
+                scope.spawn(|_| {
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                        let Some(r) = pending.get(k) else { break };
+                        let result = run_one(&runs_root, r, &progress);
+                        *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+                    }
+                });
+            }
+        });
     });
+    let results: Vec<(String, Result<()>)> = pending
+        .iter()
+        .zip(slots)
+        .map(|(r, slot)| {
+            let result = slot
+                .into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .unwrap_or_else(|| {
+                    Err(Error::Model {
+                        what: r.ids.run_id.clone(),
+                        message: "the run was never started".into(),
+                    })
+                });
+            (r.ids.run_id.clone(), result)
+        })
+        .collect();
     progress.finish();
     for (id, result) in results {
         match result {
