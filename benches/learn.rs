@@ -7,7 +7,12 @@
 //! - `train/<algorithm>/<size>`: training throughput at equal budgets —
 //!   wall time of `EPISODES` training episodes from s_0 (no exploring starts,
 //!   so every run takes exactly T steps per episode and thread), evaluation
-//!   excluded; criterion reports environment steps per second.
+//!   excluded; criterion reports environment steps per second. Updates start
+//!   at once (warm-up = one batch, no actor delay) and M2AC's final critic
+//!   refit is left out, so this is the cost of a training *step*; whole-run
+//!   training times at the default budgets are in the sweep's `runs` table.
+//!   MAQL's LPs are cheap while its table is mostly zero (pure saddle points
+//!   skip the LP), so its throughput here is an upper bound.
 //!
 //! LP learners use `ds` here; `UAVCJ_BENCH_IPM=1` adds `ipm`.
 
@@ -54,9 +59,18 @@ fn resolved(size: &str, alg: Algorithm, lp: LpMethod, episodes: usize) -> Resolv
         exploring_starts: false,
         ..RunConfig::default()
     };
-    let key = format!("{alg}.episodes={episodes}");
+    let mut keys = vec![format!("{alg}.episodes={episodes}")];
+    match alg {
+        Algorithm::M2ac => keys.extend([
+            "m2ac.warmup=32".to_string(),
+            "m2ac.actor_delay=0".to_string(),
+            "m2ac.critic_refit_episodes=0".to_string(),
+        ]),
+        Algorithm::M2dqn => keys.push("m2dqn.warmup=32".to_string()),
+        Algorithm::Maql => {}
+    }
     config
-        .with_overrides(&[key])
+        .with_overrides(&keys)
         .and_then(|c| c.resolve("bench"))
         .expect("valid bench config")
 }
