@@ -195,6 +195,7 @@ fn bad_values_are_input_errors_naming_the_key() {
         ("m2ac.update_every=0", "`update_every`"),
         ("m2ac.replay_size=8", "`replay_size`"),
         ("m2ac.entropy_coef=-1", "`entropy_coef`"),
+        ("m2ac.entropy_end=-0.1", "`entropy_end`"),
         ("m2ac.value_scale=0", "`value_scale`"),
         ("m2ac.critic_refit_steps=0", "`critic_refit_steps`"),
         ("m2ac.actor.lr=0", "`lr`"),

@@ -31,7 +31,7 @@
 //! above, ρδ and c_H included, is in reward units.
 //!
 //! ε decays linearly from `epsilon_start` to `epsilon_end`, and c_H from
-//! `entropy_coef` to 0, over the first `epsilon_decay` fraction of the
+//! `entropy_coef` to `entropy_end`, over the first `epsilon_decay` fraction of the
 //! thread's episodes. Training episodes start
 //! at [`TrainContext::start_state`]'s distribution.
 //!
@@ -110,7 +110,7 @@ pub struct M2acConfig {
     pub batch: usize,
     /// Entropy-bonus coefficient c_H at the first episode, in reward units
     /// (default 0.1; at 0.05, seed 2 of 5v5 left thread 0 collapsed on a
-    /// member, 19 % below its best response); it decays linearly to 0 with ε (over the first
+    /// member, 19 % below its best response); it decays linearly to `entropy_end` with ε (over the first
     /// `epsilon_decay` of the episodes). Without it the softmaxes of a
     /// thread whose head is worth little more than a member collapse early
     /// on whatever target the noisy δ favoured, and the truncated ratio
@@ -119,6 +119,19 @@ pub struct M2acConfig {
     /// the middle nodes' actors (head ~0.1 reward better than a member per
     /// step) near 0.3 on their head, hence the decay.
     pub entropy_coef: f64,
+    /// Floor of the entropy coefficient, in reward units (default 0.005):
+    /// c_H decays linearly from `entropy_coef` to this, not to 0. At s_0
+    /// Red is still ~15 km away and a jammer's head is worth only ~0.07
+    /// reward more than a member; once c_H reached 0 a softmax that had
+    /// drifted onto a member stayed there (its exploratory samples of the
+    /// head get ρ = π/β ≈ 0, hence no gradient), so some seeds ended with a
+    /// thread at 0.001 on its head. The floor keeps that drift reversible,
+    /// and is small enough for π ∝ exp(A/c_H) to put ≥ 0.99 on a head that
+    /// is 0.07 better (at 0.01–0.02 the middle nodes stayed at 0.05–0.45,
+    /// at 0.003 a 5v5 thread collapsed again). A lower clip on the actor's
+    /// ratio (ρ ≥ 0.1 or 0.3) instead was far worse: the uniformly explored
+    /// joint actions, with δ ≪ 0, then dominate the actor's gradient.
+    pub entropy_end: f64,
     /// Networks output V/value_scale (default 50: the game values are
     /// 0…~80 reward units, so outputs stay O(1)).
     pub value_scale: f64,
@@ -128,7 +141,14 @@ pub struct M2acConfig {
     pub critic_refit_episodes: usize,
     /// Adam steps of the critic refit (default 3000).
     pub critic_refit_steps: usize,
-    /// Actor network (default hidden [64, 64], relu, lr 5e-4).
+    /// Actor network (default hidden [64, 64], relu, lr 2.5e-4; a
+    /// `[m2ac.actor]` table fills its missing keys from the network
+    /// defaults, lr 5e-4, so give `lr` with it). At lr 5e-4 the noise of
+    /// the single-sample advantages at s_0 moved some threads' softmaxes
+    /// onto a member or collapsed an outer thread early (critic ~9 % below
+    /// its best response), on different threads for different seeds; at
+    /// 2.5e-4 every thread of 3v3, 4v4 and 5v5, seeds 1 and 2, ends ≥ 0.98
+    /// on its head at the same 900 episodes.
     pub actor: NetConfig,
     /// Critic network (default hidden [64, 64], relu, lr 5e-4).
     pub critic: NetConfig,
@@ -149,10 +169,14 @@ impl Default for M2acConfig {
             update_every: 1,
             batch: 32,
             entropy_coef: 0.1,
+            entropy_end: 0.005,
             value_scale: 50.0,
             critic_refit_episodes: 300,
             critic_refit_steps: 3000,
-            actor: NetConfig::default(),
+            actor: NetConfig {
+                lr: 2.5e-4,
+                ..NetConfig::default()
+            },
             critic: NetConfig::default(),
         }
     }
@@ -192,6 +216,9 @@ impl M2acConfig {
         if !(self.entropy_coef.is_finite() && self.entropy_coef >= 0.0) {
             return Err(err("entropy_coef", "must be a finite number ≥ 0"));
         }
+        if !(self.entropy_end.is_finite() && self.entropy_end >= 0.0) {
+            return Err(err("entropy_end", "must be a finite number ≥ 0"));
+        }
         if !(self.value_scale.is_finite() && self.value_scale > 0.0) {
             return Err(err("value_scale", "must be a finite number > 0"));
         }
@@ -223,7 +250,7 @@ impl M2acConfig {
 
     /// c_H after `episode` of the thread's episodes.
     fn entropy(&self, episode: usize) -> f64 {
-        self.entropy_coef * (1.0 - self.decay(episode))
+        self.entropy_coef + (self.entropy_end - self.entropy_coef) * self.decay(episode)
     }
 }
 
