@@ -141,14 +141,15 @@ pub struct M2acConfig {
     pub critic_refit_episodes: usize,
     /// Adam steps of the critic refit (default 3000).
     pub critic_refit_steps: usize,
-    /// Actor network (default hidden [64, 64], relu, lr 2.5e-4; a
+    /// Actor network (default hidden [64, 64], relu, lr 1.5e-4; a
     /// `[m2ac.actor]` table fills its missing keys from the network
     /// defaults, lr 5e-4, so give `lr` with it). At lr 5e-4 the noise of
     /// the single-sample advantages at s_0 moved some threads' softmaxes
     /// onto a member or collapsed an outer thread early (critic ~9 % below
     /// its best response), on different threads for different seeds; at
-    /// 2.5e-4 every thread of 3v3, 4v4 and 5v5, seeds 1 and 2, ends ≥ 0.98
-    /// on its head at the same 900 episodes.
+    /// 2.5e-4 seed 3 of 3v3 still ended with a thread at 0.0007 on its
+    /// head; at 1.5e-4 every thread of 3v3, 4v4 and 5v5, seeds 1–3, ends
+    /// ≥ 0.93 on its head at the same 900 episodes (critics within 1 %).
     pub actor: NetConfig,
     /// Critic network (default hidden [64, 64], relu, lr 5e-4).
     pub critic: NetConfig,
@@ -174,7 +175,7 @@ impl Default for M2acConfig {
             critic_refit_episodes: 300,
             critic_refit_steps: 3000,
             actor: NetConfig {
-                lr: 2.5e-4,
+                lr: 1.5e-4,
                 ..NetConfig::default()
             },
             critic: NetConfig::default(),
