@@ -223,12 +223,18 @@ fn step_cost_us(run: &GridRun) -> f64 {
     };
     let nn_us = 58.0 * scale.powf(1.05);
     match c.algorithm {
-        // One LP for the update and one for the decision.
-        Algorithm::Maql => 2.0 * lp_us,
-        // A mini-batch of 32 targets, one LP each, plus the network step.
-        Algorithm::M2dqn => 32.0 * lp_us + nn_us,
-        // An actor and a critic step, no LP.
-        Algorithm::M2ac => nn_us,
+        // One LP per step (the target's LP is the next acting LP), plus
+        // the table bookkeeping.
+        Algorithm::Maql => lp_us + 40.0,
+        // An acting LP every step; every `train_every` steps a mini-batch
+        // of targets, one LP each, plus the network step.
+        Algorithm::M2dqn => {
+            let every = c.m2dqn.train_every.max(1) as f64;
+            lp_us + (c.m2dqn.batch_size as f64 * lp_us + nn_us) / every
+        }
+        // An actor and a critic step per thread step, no LP (measured
+        // ~240 µs on 3v3 and ~300 µs on 5v5, refit included).
+        Algorithm::M2ac => 150.0 + 30.0 * run.resolved.game.blue_count() as f64,
     }
 }
 
