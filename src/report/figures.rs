@@ -289,7 +289,9 @@ where
         (x0 - 1.0, x0 + 1.0)
     };
     let (y0, y1) = padded(y0, y1);
-    let y0 = y0 - p.legend_room * (y1 - y0);
+    // Room for the legend above the data, so it hides no curve and the axis
+    // shows no impossible negative values for non-negative quantities.
+    let y1 = y1 + p.legend_room * (y1 - y0);
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, (FONT, 28))
         .margin(20)
@@ -342,7 +344,7 @@ where
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
+        .position(SeriesLabelPosition::UpperRight)
         .label_font((FONT, 18))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
