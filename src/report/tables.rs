@@ -195,15 +195,16 @@ fn table4_section(
     let _ = writeln!(md, "## Table 4: training time\n");
     let _ = writeln!(
         md,
-        "Ours: wall seconds of the training phase (SPEC §4), mean ± std over seeds. Paper: \
-         h:mm on {}.\n",
+        "Ours: wall seconds of the training phase (SPEC §4), mean ± std over seeds, at each \
+         run's budget (episodes, per thread for M2AC; the grid may cut the LP learners' \
+         budgets on large sizes, so the per-step cost is shown too). Paper: h:mm on {}.\n",
         published.machine
     );
     let _ = writeln!(
         md,
-        "| size | algorithm | LP solver | runs | ours (s) | paper (h:mm) | paper (min) | ours / paper |"
+        "| size | algorithm | LP solver | runs | episodes | µs / env step | ours (s) | paper (h:mm) | paper (min) | ours / paper |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     let mut train: BTreeMap<(&str, &str), f64> = BTreeMap::new();
     for &(size, key, runs) in order {
@@ -212,12 +213,24 @@ fn table4_section(
         let paper = published.minutes(size, key);
         let ratio = paper.map(|m| mean(&v) / (m * 60.0));
         let (lo, hi) = ci_cols(&v, &format!("{size}/{key}/train"));
+        let episodes: Vec<f64> = runs.iter().map(|r| r.episodes as f64).collect();
+        let per_step: Vec<f64> = runs
+            .iter()
+            .filter(|r| r.env_steps > 0)
+            .map(|r| r.train_seconds * 1e6 / r.env_steps as f64)
+            .collect();
         let _ = writeln!(
             md,
-            "| {size} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {size} | {} | {} | {} | {:.0} | {} | {} | {} | {} | {} |",
             algorithm_label(key),
             distinct(runs, |r| r.lp_solver.as_str()),
             runs.len(),
+            mean(&episodes),
+            if per_step.is_empty() {
+                "—".to_string()
+            } else {
+                format!("{:.1}", mean(&per_step))
+            },
             summary(&v, 2, &format!("{size}/{key}/train")),
             paper.map_or("—".into(), hmm),
             paper.map_or("—".into(), |m| format!("{m:.0}")),
