@@ -2,48 +2,11 @@
 //! every judged quantity then has a known answer.
 
 use uavcj::exact::{Equilibrium, solve_equilibrium};
-use uavcj::game::{Game, State};
+use uavcj::game::Game;
 use uavcj::learn::{
-    self, Algorithm, Decision, Learner, NullObserver, Rng64, RunConfig, TrainContext, ViewAt,
-    argmax, metric, sample_index,
+    self, Algorithm, EquilibriumPlayer, Learner, NullObserver, RunConfig, TrainContext, metric,
 };
 use uavcj::lp::Backend;
-
-struct Oracle {
-    eq: Equilibrium,
-}
-
-impl Learner for Oracle {
-    fn algorithm(&self) -> Algorithm {
-        Algorithm::Maql
-    }
-    fn views(&self) -> usize {
-        1
-    }
-    fn view_thread(&self, _: usize) -> Option<usize> {
-        None
-    }
-    fn view(&mut self, _: usize, s: State) -> uavcj::Result<ViewAt> {
-        Ok(ViewAt {
-            red: self.eq.red.at(s).to_vec(),
-            blue: self.eq.blue.at(s).to_vec(),
-            value: self.eq.value(s),
-        })
-    }
-    fn decision(&mut self, s: State) -> uavcj::Result<Decision> {
-        Ok(Decision {
-            red: self.eq.red.at(s).to_vec(),
-            value: self.eq.value(s),
-            view: 0,
-        })
-    }
-    fn decide(&mut self, s: State, rng: &mut Rng64) -> uavcj::Result<usize> {
-        Ok(sample_index(self.eq.red.at(s), rng))
-    }
-    fn decide_greedy(&mut self, s: State) -> uavcj::Result<usize> {
-        Ok(argmax(self.eq.red.at(s)))
-    }
-}
 
 fn oracle_run(scenario: &str) -> (Game, Equilibrium, learn::RunOutput) {
     let config = RunConfig {
@@ -56,7 +19,7 @@ fn oracle_run(scenario: &str) -> (Game, Equilibrium, learn::RunOutput) {
     let eq = solve_equilibrium(&game, Backend::for_method(config.lp)).unwrap();
     let oracle_eq = eq.clone();
     let out = learn::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
-        let mut oracle = Oracle { eq: oracle_eq };
+        let mut oracle = EquilibriumPlayer::new(oracle_eq);
         for e in ctx.checkpoint_episodes(10) {
             ctx.checkpoint(e, &mut oracle)?;
         }

@@ -459,50 +459,12 @@ mod pipeline {
     //! plays the exact equilibrium, so its report row has known answers
     //! (J = V*₀ = 51.884614 at 3v3, exploitability 0).
 
-    use uavcj::exact::{Equilibrium, solve_equilibrium};
-    use uavcj::game::State;
+    use uavcj::exact::solve_equilibrium;
     use uavcj::learn::{
-        self, Algorithm, Decision, Learner, NullObserver, Rng64, RunConfig, TrainContext, ViewAt,
-        argmax, sample_index,
+        self, Algorithm, EquilibriumPlayer, Learner, NullObserver, RunConfig, TrainContext,
     };
     use uavcj::lp::Backend;
     use uavcj::store;
-
-    struct Oracle {
-        eq: Equilibrium,
-    }
-
-    impl Learner for Oracle {
-        fn algorithm(&self) -> Algorithm {
-            Algorithm::Maql
-        }
-        fn views(&self) -> usize {
-            1
-        }
-        fn view_thread(&self, _: usize) -> Option<usize> {
-            None
-        }
-        fn view(&mut self, _: usize, s: State) -> uavcj::Result<ViewAt> {
-            Ok(ViewAt {
-                red: self.eq.red.at(s).to_vec(),
-                blue: self.eq.blue.at(s).to_vec(),
-                value: self.eq.value(s),
-            })
-        }
-        fn decision(&mut self, s: State) -> uavcj::Result<Decision> {
-            Ok(Decision {
-                red: self.eq.red.at(s).to_vec(),
-                value: self.eq.value(s),
-                view: 0,
-            })
-        }
-        fn decide(&mut self, s: State, rng: &mut Rng64) -> uavcj::Result<usize> {
-            Ok(sample_index(self.eq.red.at(s), rng))
-        }
-        fn decide_greedy(&mut self, s: State) -> uavcj::Result<usize> {
-            Ok(argmax(self.eq.red.at(s)))
-        }
-    }
 
     #[test]
     fn an_equilibrium_player_reports_zero_exploitability() {
@@ -515,7 +477,7 @@ mod pipeline {
         let resolved = config.resolve("test").expect("resolve");
         let eq = solve_equilibrium(&resolved.game, Backend::for_method(config.lp)).expect("solve");
         let out = learn::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
-            let mut oracle = Oracle { eq };
+            let mut oracle = EquilibriumPlayer::new(eq);
             for e in ctx.checkpoint_episodes(10) {
                 ctx.checkpoint(e, &mut oracle)?;
             }

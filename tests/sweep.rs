@@ -8,11 +8,9 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use polars::prelude::{DataType, ParquetReader, SerReader};
-use uavcj::exact::{Equilibrium, solve_equilibrium};
-use uavcj::game::State;
+use uavcj::exact::solve_equilibrium;
 use uavcj::learn::{
-    self, Algorithm, Decision, Learner, NullObserver, Rng64, RunConfig, TrainContext, ViewAt,
-    argmax, sample_index,
+    self, Algorithm, EquilibriumPlayer, Learner, NullObserver, RunConfig, TrainContext,
 };
 use uavcj::lp::Backend;
 use uavcj::store::{self, Record, Results, RunRecord, Table};
@@ -319,43 +317,6 @@ fn bad_grids_name_file_and_key_and_write_nothing() {
     }
 }
 
-/// Plays the exact equilibrium, so every stored number has a known value.
-struct Oracle {
-    eq: Equilibrium,
-}
-
-impl Learner for Oracle {
-    fn algorithm(&self) -> Algorithm {
-        Algorithm::Maql
-    }
-    fn views(&self) -> usize {
-        1
-    }
-    fn view_thread(&self, _: usize) -> Option<usize> {
-        None
-    }
-    fn view(&mut self, _: usize, s: State) -> uavcj::Result<ViewAt> {
-        Ok(ViewAt {
-            red: self.eq.red.at(s).to_vec(),
-            blue: self.eq.blue.at(s).to_vec(),
-            value: self.eq.value(s),
-        })
-    }
-    fn decision(&mut self, s: State) -> uavcj::Result<Decision> {
-        Ok(Decision {
-            red: self.eq.red.at(s).to_vec(),
-            value: self.eq.value(s),
-            view: 0,
-        })
-    }
-    fn decide(&mut self, s: State, rng: &mut Rng64) -> uavcj::Result<usize> {
-        Ok(sample_index(self.eq.red.at(s), rng))
-    }
-    fn decide_greedy(&mut self, s: State) -> uavcj::Result<usize> {
-        Ok(argmax(self.eq.red.at(s)))
-    }
-}
-
 #[test]
 fn store_round_trip_of_a_known_run() {
     let config = RunConfig {
@@ -368,7 +329,7 @@ fn store_round_trip_of_a_known_run() {
     let resolved = config.resolve("test").unwrap();
     let eq = solve_equilibrium(&resolved.game, Backend::for_method(config.lp)).unwrap();
     let out = learn::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
-        let mut oracle = Oracle { eq };
+        let mut oracle = EquilibriumPlayer::new(eq);
         for e in ctx.checkpoint_episodes(5) {
             ctx.checkpoint(e, &mut oracle)?;
         }

@@ -321,14 +321,7 @@ impl Shared<'_> {
     /// The start of an episode, drawn like [`TrainContext::start_state`]
     /// (the context itself stays outside the parallel section).
     fn start_state(&self, rng: &mut Rng64) -> State {
-        if self.exploring_starts {
-            State {
-                t: rng.random_range(0..self.game.steps()),
-                head: rng.random_range(0..self.game.blue_count()),
-            }
-        } else {
-            self.game.initial_state()
-        }
+        super::start_state(self.game, self.exploring_starts, rng)
     }
 }
 

@@ -6,7 +6,8 @@
 //! - [`m2dqn`]: minimax DQN with one LP per target (SPEC §3.2, paper Alg. 1);
 //! - [`m2ac`]: minimax actor–critic, one thread per Blue action (SPEC §3.3,
 //!   paper Alg. 2);
-//! - [`replay`]: the uniform replay buffer both deep learners use.
+//! - [`replay`]: the uniform replay buffer both deep learners use;
+//! - [`oracle`]: a player of the exact equilibrium, the pipeline's yardstick.
 //!
 //! Division of labour (argmin's solver / executor / observer split): a
 //! learner only knows how to train and decide. It reports metrics through an
@@ -29,6 +30,7 @@
 pub mod m2ac;
 pub mod m2dqn;
 pub mod maql;
+pub mod oracle;
 pub mod replay;
 
 use std::fmt;
@@ -49,6 +51,7 @@ use crate::lp::{Backend, LpMethod};
 pub use m2ac::M2acConfig;
 pub use m2dqn::M2dqnConfig;
 pub use maql::MaqlConfig;
+pub use oracle::EquilibriumPlayer;
 
 /// The random-number generator every learner uses.
 pub type Rng64 = Xoshiro256PlusPlus;
@@ -89,6 +92,19 @@ pub fn argmax(v: &[f64]) -> usize {
         }
     }
     best
+}
+
+/// The start of a training episode (SPEC §3): with exploring starts a
+/// uniformly random (t0, h), else s_0.
+pub fn start_state<R: Rng + ?Sized>(game: &Game, exploring_starts: bool, rng: &mut R) -> State {
+    if exploring_starts {
+        State {
+            t: rng.random_range(0..game.steps()),
+            head: rng.random_range(0..game.blue_count()),
+        }
+    } else {
+        game.initial_state()
+    }
 }
 
 /// Which learner a run trains (config key `algorithm`).
@@ -565,14 +581,7 @@ impl<'a> TrainContext<'a> {
     /// The start of a training episode: s_0, or with exploring starts a
     /// uniformly random (t0, h).
     pub fn start_state<R: Rng + ?Sized>(&self, rng: &mut R) -> State {
-        if self.exploring_starts {
-            State {
-                t: rng.random_range(0..self.game.steps()),
-                head: rng.random_range(0..self.game.blue_count()),
-            }
-        } else {
-            self.game.initial_state()
-        }
+        start_state(self.game, self.exploring_starts, rng)
     }
 
     /// Evaluates the learner exactly after `episode` episodes (per thread

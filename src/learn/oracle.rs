@@ -1,0 +1,55 @@
+//! A reference "learner" that plays the exact equilibrium (SPEC §1.5): Red's
+//! and Blue's MPE strategies as its one view, V* as its value. Its judged
+//! numbers are known in closed form (exploitability 0, value estimate =
+//! J against the equilibrium Blue = V*_0), which makes it the yardstick for
+//! the run pipeline, the store and the report, and a zero-exploitability
+//! baseline beside the learners.
+
+use super::{Algorithm, Decision, Learner, Rng64, ViewAt, argmax, sample_index};
+use crate::error::Result;
+use crate::exact::Equilibrium;
+use crate::game::State;
+
+/// Plays `eq` on both sides.
+pub struct EquilibriumPlayer {
+    eq: Equilibrium,
+}
+
+impl EquilibriumPlayer {
+    pub fn new(eq: Equilibrium) -> Self {
+        EquilibriumPlayer { eq }
+    }
+}
+
+impl Learner for EquilibriumPlayer {
+    /// Reported as the tabular learner: it is what MAQL converges to.
+    fn algorithm(&self) -> Algorithm {
+        Algorithm::Maql
+    }
+    fn views(&self) -> usize {
+        1
+    }
+    fn view_thread(&self, _: usize) -> Option<usize> {
+        None
+    }
+    fn view(&mut self, _: usize, s: State) -> Result<ViewAt> {
+        Ok(ViewAt {
+            red: self.eq.red.at(s).to_vec(),
+            blue: self.eq.blue.at(s).to_vec(),
+            value: self.eq.value(s),
+        })
+    }
+    fn decision(&mut self, s: State) -> Result<Decision> {
+        Ok(Decision {
+            red: self.eq.red.at(s).to_vec(),
+            value: self.eq.value(s),
+            view: 0,
+        })
+    }
+    fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
+        Ok(sample_index(self.eq.red.at(s), rng))
+    }
+    fn decide_greedy(&mut self, s: State) -> Result<usize> {
+        Ok(argmax(self.eq.red.at(s)))
+    }
+}
