@@ -306,12 +306,15 @@ fn figures_and_report_from_stored_tables() {
             .unwrap_or_else(|| panic!("no row `{prefix}` in\n{md}"))
             .to_string()
     };
-    // Table 4: ours (mean of 10.1, 10.2, 10.3 s) beside the paper's 1:50.
-    let m2ac = row("| 3v3 | M2AC | none | 3 | 10.20 ± 0.10");
+    // Table 4: the budget (200 episodes, 2800 env steps a run), the cost per
+    // step (10.2 s / 2800 steps = 3642.9 µs) and ours (mean of 10.1, 10.2,
+    // 10.3 s) beside the paper's 1:50.
+    let m2ac = row("| 3v3 | M2AC | none | 3 | 200 | 3642.9 | 10.20 ± 0.10");
     assert!(m2ac.contains("| 1:50 | 110 |"), "{m2ac}");
-    let dqn = row("| 3v3 | M2DQN-ipm | clarabel | 3 | 80.20");
-    assert!(dqn.contains("25:23"), "{dqn}");
-    assert!(row("| 5v5 | M2DQN-ds | microlp | 1 | 50.10").contains("27:00"));
+    let dqn = row("| 3v3 | M2DQN-ipm | clarabel | 3 | 200 |");
+    assert!(dqn.contains("| 80.20") && dqn.contains("25:23"), "{dqn}");
+    let dqn5 = row("| 5v5 | M2DQN-ds | microlp | 1 | 200 |");
+    assert!(dqn5.contains("| 50.10") && dqn5.contains("27:00"), "{dqn5}");
     // Ratios: ours 10.2/40.2, paper 110/972.
     let ratio = row("| 3v3 | M2AC / M2DQN-ds |");
     assert!(
@@ -412,7 +415,8 @@ fn a_dir_of_grid_dirs_is_read_together() {
     write(&tmp.path().join("sensitivity"), &b);
     ok(&uavcj(&["report", s(tmp.path())]));
     let md = std::fs::read_to_string(tmp.path().join("report.md")).expect("report.md");
-    assert!(md.contains("| 3v3 | M2AC | none | 1 | 10.10"), "{md}");
+    assert!(md.contains("| 3v3 | M2AC | none | 1 | 200 |"), "{md}");
+    assert!(md.contains("| 10.10"), "{md}");
     assert!(md.contains(r#"`{"switch_cost":1.0}`"#), "{md}");
 }
 
