@@ -365,7 +365,7 @@ record! {
 
 record! {
     /// Table `decision_rewards`: expected reward per step of one series
-    /// ("thread-<n>", "lp-policy", "decision-vs-mpe", "mpe").
+    /// (`"thread-<n>"`, "lp-policy", "decision-vs-mpe", "mpe").
     pub struct DecisionRewardRecord in DecisionRewards {
         pub run_id: String,
         pub series: String,

@@ -11,7 +11,7 @@ use crate::sweep::{self, MergeReport};
 
 #[derive(Debug, Args)]
 pub struct MergeArgs {
-    /// A grid dir (DIR/<grid name>) or a results dir containing grid dirs.
+    /// A grid dir (DIR/GRID_NAME) or a results dir containing grid dirs.
     #[arg(value_name = "DIR")]
     pub dir: PathBuf,
 }

@@ -1,5 +1,5 @@
 //! The `uavcj` command line: one module per subcommand. `main.rs` only
-//! parses, calls [`run`], prints errors with their causes and sets the exit
+//! parses, calls [`run()`], prints errors with their causes and sets the exit
 //! code.
 
 pub mod figures;

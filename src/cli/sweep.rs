@@ -24,7 +24,7 @@ pub struct SweepArgs {
     #[arg(value_name = "GRID.toml")]
     pub grid: PathBuf,
 
-    /// Results directory; the grid's results go to DIR/<grid name>/.
+    /// Results directory; the grid's results go to DIR/GRID_NAME/.
     #[arg(long, value_name = "DIR", default_value = "results")]
     pub out: PathBuf,
 

@@ -1,5 +1,5 @@
 //! M2DQN — minimax DQN (SPEC §3.2; paper §3.2 and Algorithm 1, after
-//! Littman's minimax-Q [13] with a deep Q-network in place of the table).
+//! Littman's minimax-Q \[13\] with a deep Q-network in place of the table).
 //!
 //! One network Q_θ(s) maps the observation of s = (t, h) (`Game::observe_into`)
 //! to |A|·N outputs, Q_θ(s, a, b) at index a·N + b ([`QLayout`]): each output

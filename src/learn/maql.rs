@@ -1,4 +1,4 @@
-//! MAQL: tabular minimax-Q (SPEC §3.1; Littman 1994, paper refs. [13], [32];
+//! MAQL: tabular minimax-Q (SPEC §3.1; Littman 1994, paper refs. \[13\], \[32\];
 //! the baseline of paper §4, Table 4).
 //!
 //! One table Q[t, h, a, b] (f64) over every non-terminal state s = (t, h),
