@@ -11,8 +11,10 @@
 //!   at once (warm-up = one batch, no actor delay) and M2AC's final critic
 //!   refit is left out, so this is the cost of a training *step*; whole-run
 //!   training times at the default budgets are in the sweep's `runs` table.
-//!   MAQL's LPs are cheap while its table is mostly zero (pure saddle points
-//!   skip the LP), so its throughput here is an upper bound.
+//!   MAQL's and M2DQN's LPs are cheap while their values are still ≈ 0 (a
+//!   zero table, a zero-initialised output layer: pure saddle points skip
+//!   the LP), so their throughput here is an upper bound; the sweep's
+//!   whole runs give the per-step cost at real budgets.
 //!
 //! LP learners use `ds` here; `UAVCJ_BENCH_IPM=1` adds `ipm`.
 

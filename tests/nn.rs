@@ -1023,3 +1023,36 @@ fn loading_a_mismatched_or_broken_file_is_an_error_not_a_panic() {
     let missing = dir.path().join("absent.json");
     assert!(matches!(nn::load::<f32>(&missing), Err(Error::Io { .. })));
 }
+
+/// The single-row decision path computes the same function as the batched
+/// forward pass (up to summation order), for both activations and any depth.
+#[test]
+fn forward_row_matches_batched_forward() {
+    use uavcj::nn::RowScratch;
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+    for (hidden, activation) in [
+        (vec![64, 64], Activation::Relu),
+        (vec![16], Activation::Tanh),
+        (vec![], Activation::Relu),
+    ] {
+        let cfg = nn::NetConfig {
+            hidden,
+            activation,
+            ..nn::NetConfig::default()
+        };
+        let net = Mlp::<f32>::from_config(71, 25, &cfg, &mut rng).unwrap();
+        let mut ws = net.workspace(1);
+        let mut scratch = RowScratch::default();
+        for _ in 0..20 {
+            let x: Vec<f32> = (0..71).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect();
+            let xa = Array2::from_shape_vec((1, 71), x.clone()).unwrap();
+            let batched = net.forward(xa.view(), &mut ws).unwrap().row(0).to_vec();
+            let row = net.forward_row(&x, &mut scratch).unwrap().to_vec();
+            let scale = batched.iter().fold(1.0f32, |m, v| m.max(v.abs()));
+            for (a, b) in batched.iter().zip(&row) {
+                assert!((a - b).abs() <= 1e-5 * scale, "{a} vs {b}");
+            }
+        }
+        assert!(net.forward_row(&[0.0; 3], &mut scratch).is_err());
+    }
+}

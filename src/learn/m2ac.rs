@@ -63,7 +63,7 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
-use crate::nn::{Adam, FactorisedPolicy, Mlp, NetConfig, Params, Workspace, loss};
+use crate::nn::{Adam, FactorisedPolicy, Mlp, NetConfig, Params, RowScratch, Workspace, loss};
 
 /// M2AC hyper-parameters (config table `[m2ac]`; sub-tables `[m2ac.actor]`
 /// and `[m2ac.critic]`).
@@ -585,6 +585,9 @@ pub struct M2acLearner {
     ws_actor: Workspace<f32>,
     ws_critic: Workspace<f32>,
     values: Vec<f64>,
+    /// The decision fast path's observation and scratch (`decide`).
+    obs_row: Vec<f32>,
+    row: RowScratch<f32>,
 }
 
 impl M2acLearner {
@@ -603,6 +606,8 @@ impl M2acLearner {
             ws_actor: actors[0].workspace(1),
             ws_critic: critics[0].workspace(1),
             values: vec![0.0; critics.len()],
+            obs_row: Vec::new(),
+            row: RowScratch::default(),
             actors,
             critics,
             value_scale,
@@ -684,11 +689,21 @@ impl Learner for M2acLearner {
             view: n,
         })
     }
+    /// The fast path: per-row forward passes (no matrix-product packing),
+    /// argmin over the critics, one actor pass, one sample per jammer.
     fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
         self.observe(s)?;
-        let n = self.argmin_thread()?;
-        let logits = self.actors[n].forward(self.obs.view(), &mut self.ws_actor)?;
-        self.policy.sample(logits.row(0), rng)
+        self.obs_row.clear();
+        self.obs_row.extend(self.obs.row(0).iter().copied());
+        let mut best = (0, f32::INFINITY);
+        for (k, critic) in self.critics.iter().enumerate() {
+            let v = critic.forward_row(&self.obs_row, &mut self.row)?[0];
+            if v < best.1 {
+                best = (k, v);
+            }
+        }
+        let logits = self.actors[best.0].forward_row(&self.obs_row, &mut self.row)?;
+        self.policy.sample(ndarray::ArrayView1::from(logits), rng)
     }
     fn decide_greedy(&mut self, s: State) -> Result<usize> {
         self.observe(s)?;

@@ -57,6 +57,17 @@ impl Activation {
         }
     }
 
+    fn apply_slice<T: Scalar>(self, z: &mut [T]) {
+        match self {
+            Activation::Relu => z.iter_mut().for_each(|v| {
+                if *v < T::zero() {
+                    *v = T::zero()
+                }
+            }),
+            Activation::Tanh => z.iter_mut().for_each(|v| *v = v.tanh()),
+        }
+    }
+
     /// delta ← delta ⊙ f′(z), with f′ expressed through a = f(z).
     fn backprop<T: Scalar>(self, a: &Array2<T>, delta: &mut Array2<T>) {
         match self {
@@ -245,6 +256,13 @@ pub struct Mlp<T> {
     sizes: Vec<usize>,
     activation: Activation,
     params: Params<T>,
+}
+
+/// Reusable buffers of [`Mlp::forward_row`] (any network, any width).
+#[derive(Debug, Clone, Default)]
+pub struct RowScratch<T> {
+    a: Vec<T>,
+    z: Vec<T>,
 }
 
 /// Cached activations and backward buffers for one batch size.
@@ -455,6 +473,46 @@ impl<T: Scalar> Mlp<T> {
         }
         ws.ready = true;
         Ok(ws.output())
+    }
+
+    /// Forward pass of a single input row with plain loops, for the
+    /// decision path: at batch 1 the packing inside a general matrix
+    /// product costs more than its arithmetic. The same function as
+    /// [`forward`](Self::forward); the summation order, hence the last
+    /// bits, may differ, so training keeps using `forward`.
+    pub fn forward_row<'s>(&self, x: &[T], scratch: &'s mut RowScratch<T>) -> Result<&'s [T]> {
+        if x.len() != self.input_dim() {
+            return Err(model_err(
+                "MLP forward_row",
+                format!(
+                    "input has {} features, network expects {}",
+                    x.len(),
+                    self.input_dim()
+                ),
+            ));
+        }
+        let RowScratch { a, z } = scratch;
+        a.clear();
+        a.extend_from_slice(x);
+        let n_layers = self.params.n_layers();
+        for l in 0..n_layers {
+            let w = &self.params.w[l];
+            z.clear();
+            z.extend(self.params.b[l].iter().copied());
+            // z_j = b_j + Σ_i a_i W_ij, one contiguous row of W per input.
+            for (i, &ai) in a.iter().enumerate() {
+                let row = w.row(i);
+                match row.as_slice() {
+                    Some(r) => z.iter_mut().zip(r).for_each(|(zj, &wij)| *zj += ai * wij),
+                    None => z.iter_mut().zip(row).for_each(|(zj, &wij)| *zj += ai * wij),
+                }
+            }
+            if l + 1 < n_layers {
+                self.activation.apply_slice(z);
+            }
+            std::mem::swap(a, z);
+        }
+        Ok(a)
     }
 
     /// Backward pass for the last forward pass in `ws`: given `d_out` =

@@ -62,7 +62,7 @@ pub use adam::{Adam, AdamHyper, clip_global_norm};
 pub use checkpoint::{load, load_matching, save};
 pub use config::NetConfig;
 pub use heads::{FactorisedPolicy, QLayout, values};
-pub use mlp::{Activation, Mlp, Params, Workspace};
+pub use mlp::{Activation, Mlp, Params, RowScratch, Workspace};
 
 use ndarray::NdFloat;
 use std::str::FromStr;
