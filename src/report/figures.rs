@@ -214,9 +214,30 @@ struct LinePanel {
     y_desc: String,
     bands: Vec<Band>,
     hlines: Vec<HLine>,
-    /// Empty space below the data for the legend, as a fraction of the
-    /// data's span (the legend sits in the lower right).
+    /// Empty space above the data for the legend, as a fraction of the
+    /// data's span (the legend sits in the upper right).
     legend_room: f64,
+}
+
+/// One band per M2AC thread of `metric_name`, coloured by position and
+/// labelled `{prefix}B{n}`.
+fn thread_bands(
+    results: &Results,
+    runs: &[&RunRecord],
+    threads: &[i64],
+    metric_name: &str,
+    prefix: &str,
+) -> Vec<Band> {
+    threads
+        .iter()
+        .enumerate()
+        .map(|(i, &t)| Band {
+            label: format!("{prefix}B{}", t + 1),
+            color: color(i),
+            points: curve_band(results, runs, metric_name, Some(t)),
+            dashed: false,
+        })
+        .collect()
 }
 
 /// Mean and min–max over seeds of one curve (metric, thread) of `runs`.
@@ -383,18 +404,8 @@ pub fn fig3_training(
     name: &str,
 ) -> Result<FigureNote> {
     let m2ac = runs_of(results, "3v3", "m2ac");
-    let mut bands = Vec::new();
-    for (i, t) in threads_in(results, &m2ac, metric::EVAL_RETURN)
-        .into_iter()
-        .enumerate()
-    {
-        bands.push(Band {
-            label: format!("M2AC-B{}", t + 1),
-            color: color(i),
-            points: curve_band(results, &m2ac, metric::EVAL_RETURN, Some(t)),
-            dashed: false,
-        });
-    }
+    let threads = threads_in(results, &m2ac, metric::EVAL_RETURN);
+    let mut bands = thread_bands(results, &m2ac, &threads, metric::EVAL_RETURN, "M2AC-");
     let n_threads = bands.len();
     for (j, key) in ["m2dqn-ds", "m2dqn-ipm"].iter().enumerate() {
         let runs = runs_of(results, "3v3", key);
@@ -605,16 +616,7 @@ pub fn fig5_critic(
         title: "(a) critic loss".into(),
         x_desc: "training episode (per thread)".into(),
         y_desc: "critic loss (mean squared TD error)".into(),
-        bands: threads
-            .iter()
-            .enumerate()
-            .map(|(i, &t)| Band {
-                label: format!("M2AC-B{}", t + 1),
-                color: color(i),
-                points: curve_band(results, &runs, metric::CRITIC_LOSS, Some(t)),
-                dashed: false,
-            })
-            .collect(),
+        bands: thread_bands(results, &runs, &threads, metric::CRITIC_LOSS, "M2AC-"),
         hlines: vec![],
         legend_room: 0.25,
     };
@@ -639,16 +641,7 @@ pub fn fig5_critic(
         title: "(b) critic output V_n(s₀)".into(),
         x_desc: "training episode (per thread)".into(),
         y_desc: "critic value at s₀".into(),
-        bands: vthreads
-            .iter()
-            .enumerate()
-            .map(|(i, &t)| Band {
-                label: format!("V M2AC-B{}", t + 1),
-                color: color(i),
-                points: curve_band(results, &runs, metric::VIEW_VALUE_S0, Some(t)),
-                dashed: false,
-            })
-            .collect(),
+        bands: thread_bands(results, &runs, &vthreads, metric::VIEW_VALUE_S0, "V M2AC-"),
         hlines,
         legend_room: 0.6,
     };
