@@ -163,15 +163,7 @@ fn identical_for_any_pool_size() {
             .install(|| run(&config))
     };
     let (a, b) = (in_pool(1), in_pool(2));
-    let strip = |o: &RunOutput| {
-        let mut s = o.summary.clone();
-        s.train_seconds = 0.0;
-        s.decision_latency_mean_us = 0.0;
-        s.decision_latency_std_us = 0.0;
-        s.decision_latency_p50_us = 0.0;
-        s.decision_latency_p99_us = 0.0;
-        s
-    };
+    let strip = |o: &RunOutput| o.summary.without_timings();
     assert_eq!(strip(&a), strip(&b));
     assert_eq!(a.curves, b.curves);
     assert_eq!(a.policy, b.policy);

@@ -95,15 +95,7 @@ fn same_seed_same_numbers() {
     assert_eq!(a.policy, b.policy);
     assert_eq!(a.forecast, b.forecast);
     assert_eq!(a.decision_rewards, b.decision_rewards);
-    let strip = |o: &RunOutput| {
-        let mut s = o.summary.clone();
-        s.train_seconds = 0.0;
-        s.decision_latency_mean_us = 0.0;
-        s.decision_latency_std_us = 0.0;
-        s.decision_latency_p50_us = 0.0;
-        s.decision_latency_p99_us = 0.0;
-        s
-    };
+    let strip = |o: &RunOutput| o.summary.without_timings();
     assert_eq!(strip(&a), strip(&b));
     let other = run(&cfg.with_overrides(&["seed=2".into()]).unwrap());
     assert_ne!(other.curves, a.curves);

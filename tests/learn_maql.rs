@@ -108,15 +108,7 @@ fn same_seed_same_numbers() {
     let c = config("2v2-toy", LpMethod::Ds, 500);
     let (a, b) = (run(&c), run(&c));
     assert_eq!(a.curves, b.curves);
-    let strip = |o: &RunOutput| {
-        let mut s = o.summary.clone();
-        s.train_seconds = 0.0;
-        s.decision_latency_mean_us = 0.0;
-        s.decision_latency_std_us = 0.0;
-        s.decision_latency_p50_us = 0.0;
-        s.decision_latency_p99_us = 0.0;
-        s
-    };
+    let strip = |o: &RunOutput| o.summary.without_timings();
     assert_eq!(strip(&a), strip(&b));
     assert_eq!(a.policy, b.policy);
     assert_eq!(a.forecast, b.forecast);

@@ -606,7 +606,7 @@ impl M2acLearner {
             ws_actor: actors[0].workspace(1),
             ws_critic: critics[0].workspace(1),
             values: vec![0.0; critics.len()],
-            obs_row: Vec::new(),
+            obs_row: vec![0.0; game.obs_dim()],
             row: RowScratch::default(),
             actors,
             critics,
@@ -614,13 +614,18 @@ impl M2acLearner {
         }
     }
 
-    fn observe(&mut self, s: State) -> Result<()> {
+    fn check_state(&self, s: State) -> Result<()> {
         if s.t >= self.game.steps() || s.head >= self.game.blue_count() {
             return Err(Error::Model {
                 what: "m2ac".into(),
                 message: format!("state {s:?} is outside the game"),
             });
         }
+        Ok(())
+    }
+
+    fn observe(&mut self, s: State) -> Result<()> {
+        self.check_state(s)?;
         self.game.observe_into(s, row_mut(&mut self.obs, 0)?);
         Ok(())
     }
@@ -692,9 +697,8 @@ impl Learner for M2acLearner {
     /// The fast path: per-row forward passes (no matrix-product packing),
     /// argmin over the critics, one actor pass, one sample per jammer.
     fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
-        self.observe(s)?;
-        self.obs_row.clear();
-        self.obs_row.extend(self.obs.row(0).iter().copied());
+        self.check_state(s)?;
+        self.game.observe_into(s, &mut self.obs_row);
         let mut best = (0, f32::INFINITY);
         for (k, critic) in self.critics.iter().enumerate() {
             let v = critic.forward_row(&self.obs_row, &mut self.row)?[0];

@@ -778,6 +778,21 @@ pub struct RunSummary {
     pub decided_thread_s0: Option<usize>,
 }
 
+impl RunSummary {
+    /// The summary with its wall-clock fields zeroed: what must be identical
+    /// between two runs of the same config and seed (SPEC: timings aside).
+    pub fn without_timings(&self) -> RunSummary {
+        RunSummary {
+            train_seconds: 0.0,
+            decision_latency_mean_us: 0.0,
+            decision_latency_std_us: 0.0,
+            decision_latency_p50_us: 0.0,
+            decision_latency_p99_us: 0.0,
+            ..self.clone()
+        }
+    }
+}
+
 /// One heatmap cell (paper Fig. 4): P(jammer i targets Blue node j) at s_0
 /// in view `thread` (M2AC thread n; None for an LP learner's strategy).
 #[derive(Debug, Clone, PartialEq)]

@@ -1077,16 +1077,21 @@ fn format_seconds(y: f64) -> String {
     }
 }
 
-/// Decision time (mean, std) in seconds of the default runs of one scenario
-/// and key: pooled over every stored sample, or from the runs table's
-/// per-run moments when no samples were stored.
-pub fn decision_time_s(results: &Results, runs: &[&RunRecord]) -> Option<(f64, f64)> {
-    let samples: Vec<f64> = results
+/// Every stored decision-latency sample of `runs`, in seconds.
+pub fn decision_samples_s(results: &Results, runs: &[&RunRecord]) -> Vec<f64> {
+    results
         .decisions
         .iter()
         .filter(|d| runs.iter().any(|r| r.run_id == d.run_id))
         .map(|d| d.latency_us * 1e-6)
-        .collect();
+        .collect()
+}
+
+/// Decision time (mean, std) in seconds of the default runs of one scenario
+/// and key: pooled over every stored sample, or from the runs table's
+/// per-run moments when no samples were stored.
+pub fn decision_time_s(results: &Results, runs: &[&RunRecord]) -> Option<(f64, f64)> {
+    let samples = decision_samples_s(results, runs);
     if !samples.is_empty() {
         return Some((mean(&samples), std(&samples)));
     }

@@ -12,7 +12,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::figures::{FigureNote, decision_time_s, is_default_axes};
+use super::figures::{FigureNote, decision_samples_s, decision_time_s, is_default_axes};
 use super::published::hmm;
 use super::stats::{bootstrap_ci, mean, quantile, std};
 use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label, write_atomic};
@@ -361,12 +361,7 @@ fn decision_section(
         let Some((m, s)) = decision_time_s(results, runs) else {
             continue;
         };
-        let samples: Vec<f64> = results
-            .decisions
-            .iter()
-            .filter(|d| runs.iter().any(|r| r.run_id == d.run_id))
-            .map(|d| d.latency_us * 1e-6)
-            .collect();
+        let samples = decision_samples_s(results, runs);
         // Without samples, the worst run's p99 bounds the pooled p99 from above.
         let p99 = if samples.is_empty() {
             runs.iter()
