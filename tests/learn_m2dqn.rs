@@ -3,8 +3,10 @@
 //! backward induction).
 
 use uavcj::exact::{self, PolicyTable};
+use uavcj::game::Game;
 use uavcj::learn::{self, Algorithm, NullObserver, RunConfig, RunOutput, metric};
-use uavcj::lp::Backend;
+use uavcj::lp::{Backend, LpMethod};
+use uavcj::nn::AdditiveQ;
 
 /// The worked example of SPEC §1.7: V*_0(0) = 72.714689.
 const TOY_VALUE: f64 = 72.714689;
@@ -33,10 +35,27 @@ fn run(config: &RunConfig) -> RunOutput {
 /// as exploitable as uniform play (whose exploitability is computed here
 /// from the exact solver); one episode (no update: the buffer is
 /// still below the warm-up) leaves Q ≡ 0 and misses by 100%.
+/// Both heads (the additive default and the dense one of Algorithm 1), and
+/// the double-estimator target.
 #[test]
 fn learns_the_toy_value_and_a_fresh_network_does_not() {
+    for variant in [
+        "m2dqn.head=\"additive\"",
+        "m2dqn.head=\"dense\"",
+        "m2dqn.double=true",
+    ] {
+        learns_the_toy_value_with(variant);
+    }
+}
+
+fn learns_the_toy_value_with(head: &str) {
     let trained = run(&toy_config(&[
+        head,
         "m2dqn.episodes=600",
+        // The default decay to 1e-5 is for 2500 episodes; at this budget it
+        // freezes the dense head early (exploitability 4.3 against uniform
+        // play's 5.3, seed 1), so the test decays to 5e-5 only.
+        "m2dqn.lr_end=0.00005",
         "m2dqn.warmup=100",
         "m2dqn.target_period=25",
         "m2dqn.train_every=2",
@@ -52,13 +71,13 @@ fn learns_the_toy_value_and_a_fresh_network_does_not() {
     let rel = (s.value_estimate_s0 - TOY_VALUE).abs() / TOY_VALUE;
     assert!(
         rel < 0.05,
-        "trained val Q(s_0) = {} vs V* {TOY_VALUE}",
+        "{head}: trained val Q(s_0) = {} vs V* {TOY_VALUE}",
         s.value_estimate_s0
     );
     assert!(s.exploitability >= -1e-9);
     assert!(
         s.exploitability < 0.5 * uniform_expl,
-        "exploitability {} vs uniform play's {uniform_expl}",
+        "{head}: exploitability {} vs uniform play's {uniform_expl}",
         s.exploitability
     );
     assert!(s.env_steps > 0 && s.train_seconds > 0.0);
@@ -75,10 +94,54 @@ fn learns_the_toy_value_and_a_fresh_network_does_not() {
         .unwrap();
     assert!((last_eps.value - 0.1).abs() < 1e-12);
 
-    let fresh = run(&toy_config(&["m2dqn.episodes=1"]));
+    let fresh = run(&toy_config(&[head, "m2dqn.episodes=1"]));
     let f = &fresh.summary;
     let rel = (f.value_estimate_s0 - TOY_VALUE).abs() / TOY_VALUE;
-    assert!(rel > 0.5, "fresh val Q(s_0) = {}", f.value_estimate_s0);
+    assert!(
+        rel > 0.5,
+        "{head}: fresh val Q(s_0) = {}",
+        f.value_estimate_s0
+    );
+}
+
+/// The additive head can hold the game's Q* exactly: at every state of the
+/// toy, 3v3 and 4v4, Q*(s, a, b) = r(t, h, a, b) + γ·V*_{t+1}(b) (from
+/// `Game::reward` and the exact equilibrium) is rebuilt from single-jammer
+/// contrasts — u_b = Q*(s, 0, b), w_{i,k,b} = Q*(s, k·N^i, b) − Q*(s, 0, b)
+/// — to 1e-9. A reward with any interaction between jammers would fail.
+#[test]
+fn the_games_q_star_is_additive_over_jammers() {
+    for name in ["2v2-toy", "3v3", "4v4"] {
+        let game = Game::from_spec(name, &[]).unwrap();
+        let eq = exact::solve_equilibrium(&game, Backend::for_method(LpMethod::Ds)).unwrap();
+        let (m, n, na) = (game.red_count(), game.blue_count(), game.num_actions());
+        let head = AdditiveQ::new(m, n).unwrap();
+        let mut row = ndarray::Array1::<f64>::zeros(head.n_outputs());
+        let mut g = ndarray::Array2::zeros((na, n));
+        let mut worst: f64 = 0.0;
+        for t in 0..game.steps() {
+            for h in 0..n {
+                let q = |a: usize, b: usize| {
+                    game.reward(t, h, a, b) + game.gamma() * eq.values[[t + 1, b]]
+                };
+                for b in 0..n {
+                    row[b] = q(0, b);
+                    for i in 0..m {
+                        for k in 0..n {
+                            row[n + (i * n + k) * n + b] = q(k * n.pow(i as u32), b) - q(0, b);
+                        }
+                    }
+                }
+                head.matrix_into(row.view(), 1.0, &mut g).unwrap();
+                for a in 0..na {
+                    for b in 0..n {
+                        worst = worst.max((g[[a, b]] - q(a, b)).abs());
+                    }
+                }
+            }
+        }
+        assert!(worst < 1e-9, "{name}: worst |additive − Q*| = {worst:e}");
+    }
 }
 
 /// Same config and seed ⇒ the same numbers (timings aside); another seed
@@ -138,4 +201,13 @@ fn bad_values_name_the_key() {
         .unwrap_err();
     assert!(e.is_input(), "{e}");
     assert!(e.to_string().contains("epsilon"), "{e}");
+    let e = RunConfig::default()
+        .with_overrides(&["m2dqn.head=\"wide\"".into()])
+        .unwrap_err();
+    let text = e.to_string();
+    assert!(e.is_input(), "{e}");
+    assert!(
+        text.contains("m2dqn.head") && text.contains("`additive` or `dense`"),
+        "{text}"
+    );
 }

@@ -12,7 +12,8 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use uavcj::Error;
 use uavcj::nn::{
-    self, Activation, Adam, FactorisedPolicy, Mlp, Params, QLayout, clip_global_norm, loss,
+    self, Activation, Adam, AdditiveQ, FactorisedPolicy, Mlp, Params, QLayout, clip_global_norm,
+    loss,
 };
 
 fn rng(seed: u64) -> Xoshiro256PlusPlus {
@@ -336,6 +337,23 @@ fn heads_backpropagate_through_the_network() {
     let mut d = Array2::zeros(out.raw_dim());
     loss::squared_error_selected(out.view(), &idx, &target, None, &mut d).unwrap();
     assert_grad_close("Q net", &backward_of(&qnet, &x, &d), &fd_params(&qnet, &f));
+
+    // Additive Q head: the same loss on Q = u_b + Σ_i w_{i,a_i,b}, M = 2, N = 3.
+    let head = AdditiveQ::new(2, 3).unwrap();
+    let anet = Mlp::<f64>::new(5, &[7, 6], head.n_outputs(), Activation::Tanh, &mut r).unwrap();
+    let f = |n: &Mlp<f64>| {
+        let out = n.predict(x.view()).unwrap();
+        let mut s = Array2::zeros(out.raw_dim());
+        loss::squared_error_additive(&head, out.view(), &a, &b, &target, &mut s).unwrap()
+    };
+    let out = anet.predict(x.view()).unwrap();
+    let mut d = Array2::zeros(out.raw_dim());
+    loss::squared_error_additive(&head, out.view(), &a, &b, &target, &mut d).unwrap();
+    assert_grad_close(
+        "additive Q net",
+        &backward_of(&anet, &x, &d),
+        &fd_params(&anet, &f),
+    );
 
     // Critic: ρδ²/2 through a ReLU network (inputs checked away from kinks).
     let critic = Mlp::<f64>::new(5, &[7, 6], 1, Activation::Relu, &mut r).unwrap();
@@ -752,6 +770,49 @@ fn q_layout_is_a_times_n_plus_b() {
     assert!(q.gather(out.view(), &[27, 0], &[0, 0], &mut got).is_err());
     let v = Array2::from_shape_fn((3, 1), |(k, _)| k as f64);
     assert_eq!(nn::values(v.view()).to_vec(), vec![0.0, 1.0, 2.0]);
+}
+
+/// The additive head against its definition, summed by hand from the
+/// output layout u_b at b, w_{i,k,b} at N + (i·N + k)·N + b, for every joint
+/// action of M = 3 jammers on N = 4 targets (the incremental sums of
+/// `matrix_into` must agree with the direct sum everywhere).
+#[test]
+fn additive_q_is_u_plus_the_sum_over_jammers() {
+    let (m, n) = (3usize, 4usize);
+    let head = AdditiveQ::new(m, n).unwrap();
+    assert_eq!(head.n_outputs(), 4 * (1 + 12));
+    assert_eq!((head.red_actions(), head.blue_actions()), (64, 4));
+    let mut r = rng(21);
+    let row = Array1::from_shape_fn(head.n_outputs(), |_| 2.0 * r.random::<f64>() - 1.0);
+    let mut g = Array2::zeros((64, 4));
+    head.matrix_into(row.view(), 3.0, &mut g).unwrap();
+    for a in 0..64 {
+        let digits = [a % 4, (a / 4) % 4, a / 16];
+        for b in 0..n {
+            let hand = row[b]
+                + (0..m)
+                    .map(|i| row[n + (i * n + digits[i]) * n + b])
+                    .sum::<f64>();
+            assert!((head.entry(row.view(), a, b).unwrap() - hand).abs() < 1e-12);
+            assert!((g[[a, b]] - 3.0 * hand).abs() < 1e-12, "({a}, {b})");
+        }
+    }
+    // Gradient of one entry: 1 on each of its M + 1 outputs, 0 elsewhere.
+    let mut d = Array1::zeros(head.n_outputs());
+    head.add_entry_grad(37, 2, 1.0, d.view_mut()).unwrap();
+    let hot: Vec<usize> = (0..d.len()).filter(|&j| d[j] != 0.0).collect();
+    // 37 = 1 + 1·4 + 2·16: targets (1, 1, 2).
+    assert_eq!(
+        hot,
+        vec![2, 4 + 4 + 2, 4 + (4 + 1) * 4 + 2, 4 + (8 + 2) * 4 + 2]
+    );
+    assert!(head.entry(row.view(), 64, 0).is_err());
+    assert!(head.entry(row.view(), 0, 4).is_err());
+    assert!(
+        head.matrix_into(row.view(), 1.0, &mut Array2::zeros((63, 4)))
+            .is_err()
+    );
+    assert!(AdditiveQ::new(0, 3).is_err());
 }
 
 // ---------------------------------------------------------------- init, targets

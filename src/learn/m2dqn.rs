@@ -2,8 +2,12 @@
 //! Littman's minimax-Q \[13\] with a deep Q-network in place of the table).
 //!
 //! One network Q_θ(s) maps the observation of s = (t, h) (`Game::observe_into`)
-//! to |A|·N outputs, Q_θ(s, a, b) at index a·N + b ([`QLayout`]): each output
-//! row is the |A| × N matrix game of state s. The operator L of paper Eq. 6
+//! to the |A|·N values Q_θ(s, a, b): the |A| × N matrix game of state s.
+//! By default the last layer has N·(1 + M·N) units read additively,
+//! Q_θ(s, a, b) = u_b(s) + Σ_i w_{i,a_i,b}(s) ([`AdditiveQ`], `head =
+//! "additive"`), the exact shape of this game's Q* (see [`QHeadKind`]);
+//! `head = "dense"` gives every (a, b) its own unit at index a·N + b
+//! ([`QLayout`]), the network of Algorithm 1. The operator L of paper Eq. 6
 //! solves that game by LP (`ctx.backend`, f64):
 //!
 //!   (val Q(s), x(s), y(s)) = L(Q(s)),  val Q(s) = max_x min_b Σ_a x_a Q(s, a, b),
@@ -18,7 +22,8 @@
 //! `warmup` transitions, one update on a uniform batch of B = 32 (s, a, b, r, s'):
 //!
 //!   y_k = r_k + γ · val[Q_θ'(s'_k)]      (one LP per sample; val = 0 if s'_k is terminal)
-//!   ℒ(θ) = (1/B) Σ_k ½ (Q_θ(s_k, a_k, b_k) − y_k)²        (`squared_error_selected`)
+//!   ℒ(θ) = (1/B) Σ_k ½ (Q_θ(s_k, a_k, b_k) − y_k)²
+//!          (`squared_error_additive`, `squared_error_selected` for the dense head)
 //!   θ ← Adam(θ, ∇_θ ℒ),   θ' ← θ every `target_period` updates (hard copy).
 //!
 //! The network works in units of `q_scale` reward: it outputs Q/q_scale and
@@ -32,16 +37,22 @@
 //! fitting noise of size σ biases val Q(s') upwards by O(σ) per step, and
 //! bootstrapping sums that bias over the 50-step horizon: val Q(s_0) first
 //! overshoots V*_0 while the values build up, then falls back as the fit
-//! tightens. The knobs that shrink σ late in training — the decaying
-//! learning rate (`lr_end`), the Q ≡ 0 start (`out_init_scale`) and
-//! sampling mostly from the LP strategies (`*_eps_*`) — are why the
-//! defaults differ from a textbook DQN. Every output unit (a, b) is trained
-//! only by samples of (a, b), so the bias grows with |A|: 4v4 (1024 entries
-//! per state) needs far more updates than 3v3 (81).
+//! tightens. The knobs that shrink σ — the additive head (each sample trains
+//! the M + 1 units its entry sums, so every unit sees ~|A|/N times more data
+//! than a dense unit), the decaying learning rate (`lr_end`), the Q ≡ 0
+//! start (`out_init_scale`) and sampling mostly from the LP strategies
+//! (`*_eps_*`) — are why the defaults differ from a textbook DQN. With the
+//! dense head every unit (a, b) learns only from samples of (a, b), and the
+//! bias grows with |A|: at the default budget val Q(s_0) ends +70–87 % above
+//! V*_0 on 4v4 (1024 entries per state). `double = true` removes most of
+//! the remaining bias by valuing the online network's strategies on the
+//! target network (the double estimator), at the price of a second forward
+//! pass per update and a more exploitable policy (results/m2dqn-variants).
 //!
 //! Decision at s: L(Q_θ(s)), one forward pass and one LP per call.
 //!
 //! [`QLayout`]: crate::nn::QLayout
+//! [`AdditiveQ`]: crate::nn::AdditiveQ
 
 use std::collections::BTreeSet;
 
@@ -57,7 +68,7 @@ use super::{
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
 use crate::lp::{Backend, GameSolution};
-use crate::nn::{Adam, Mlp, NetConfig, Params, QLayout, Workspace, loss};
+use crate::nn::{Adam, AdditiveQ, Mlp, NetConfig, Params, QLayout, Workspace, loss};
 
 /// Hyper-parameters of M2DQN (table `[m2dqn]`; the network is `[m2dqn.net]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,27 +76,43 @@ use crate::nn::{Adam, Mlp, NetConfig, Params, QLayout, Workspace, loss};
 pub struct M2dqnConfig {
     /// Training episodes. Default 2500: with exploring starts an episode is
     /// ~T/2 = 25 steps, so ~64 000 steps and ~16 000 updates at
-    /// `train_every` = 4 (~160 target copies for a 50-step horizon). Measured
-    /// on 3v3 (seed 1, ds): 1500 episodes left val Q(s_0) at +3.7% of V*_0,
-    /// still falling; 2500 reach +1.6%. 4v4 is far from converged at this
-    /// budget (val Q(s_0) +87% at 2500 episodes, ds, seed 1: the overshoot
-    /// of the module doc is still unwinding); 5v5 has no quality target and
-    /// its budget is set by its LP cost.
+    /// `train_every` = 4 (~160 target copies for a 50-step horizon). val
+    /// Q(s_0) rises to V*_0 in ~700 episodes, overshoots by up to ~30 % and
+    /// settles over the rest (4v4, seed 2: 97.7 at episode 1000, 77.1 at
+    /// 2500 against V*_0 = 75.86). At this budget 3v3 and 4v4 end within
+    /// 2 % of V*_0 (results/table4); 5v5 has no quality target and its
+    /// budget is set by its LP cost.
     pub episodes: usize,
     /// The Q-network: hidden [64, 64], ReLU, Adam; lr 0.001 (twice the
     /// paper's 0.0005, decayed to `lr_end`): the faster early fit lowers the
     /// overestimation built up while the bootstrapped values rise (3v3, 1500
     /// episodes, ε from 1.0: val Q(s_0) +19% at 0.0005, +8% at 0.001).
     pub net: NetConfig,
+    /// How the network's outputs make the |A|·N Q-values of a state.
+    /// Default `additive`; `dense` is the literal one-output-per-(a, b) head.
+    /// See [`QHeadKind`].
+    pub head: QHeadKind,
+    /// Bootstrap with the double estimator: the strategies (x, y) =
+    /// L(Q_θ(s')) of the online network, valued on the target network,
+    /// y_k = r_k + γ·x^T Q_θ'(s'_k) y, instead of val[Q_θ'(s'_k)] (still one LP
+    /// per sample, plus the online network's forward pass on s'). The value
+    /// noise the LP selects is then not the noise it reports, which removes
+    /// most of the overestimation of the module doc (measured, 4v4 seed 2,
+    /// lr_end 0.00005: +0.5 % instead of +5.9 %). Default false: SPEC §3.2's
+    /// target val[Q_θ'(s')], which the other defaults already bring within
+    /// 2 % at 3v3 and 4v4.
+    pub double: bool,
     /// Adam's learning rate at the last episode; it decays geometrically from
     /// `net.lr` at the first, lr_e = lr·(lr_end/lr)^(e/episodes). Default
-    /// 0.00005 (a tenth of the paper's 0.0005). Why: near convergence Adam moves
-    /// every weight by ~lr per update whatever the gradient, so the fitted Q
-    /// entries jitter by an amount ∝ lr; the LP's max over |A| noisy rows
-    /// turns that jitter into an upward bias of val Q, and bootstrapping
-    /// sums the bias over the horizon (measured on 3v3 at a constant 0.0005:
-    /// val Q(s_0) settled ~35% above V*_0). Set equal to `net.lr` for a
-    /// constant rate.
+    /// 0.00001 (a fiftieth of the paper's 0.0005). Why: near convergence Adam
+    /// moves every weight by ~lr per update whatever the gradient, so the
+    /// fitted Q entries jitter by an amount ∝ lr; the LP's max over |A| noisy
+    /// rows turns that jitter into an upward bias of val Q, and bootstrapping
+    /// sums the bias over the horizon. Measured (ds, seeds 1/2, val Q(s_0)
+    /// − V*_0 in % of V*_0): lr_end 0.00005 gave 3v3 −0.7 / +0.8 and 4v4
+    /// +1.9 / +5.9; 0.00001 gives 3v3 −1.8 / +0.1 and 4v4 +0.9 / +1.6. A
+    /// constant 0.0005 settled ~35 % high on 3v3 (dense head;
+    /// results/paper-lr-m2dqn). Set equal to `net.lr` for a constant rate.
     pub lr_end: f64,
     /// Samples per update. Default 32 (paper §4.1); each costs one LP.
     pub batch_size: usize,
@@ -144,7 +171,9 @@ impl Default for M2dqnConfig {
                 lr: 1e-3,
                 ..NetConfig::default()
             },
-            lr_end: 5e-5,
+            head: QHeadKind::Additive,
+            double: false,
+            lr_end: 1e-5,
             batch_size: 32,
             replay_size: 20_000,
             warmup: 500,
@@ -230,6 +259,104 @@ impl M2dqnConfig {
     }
 }
 
+/// The output head of the Q-network (`m2dqn.head`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum QHeadKind {
+    /// N·(1 + M·N) outputs read as Q(s, a, b) = u_b(s) + Σ_i w_{i,a_i,b}(s)
+    /// ([`AdditiveQ`]): 130 outputs at 5v5 instead of 15 625. Lossless for
+    /// this game — its reward is a sum over jammers plus a term in b
+    /// (SPEC §1.4) and the continuation γ·V*_{t+1}(b) depends on b alone, so
+    /// Q* has exactly this form — and every sample of (a, b) trains the
+    /// M + 1 outputs it sums, which a dense head spreads over |A| separate
+    /// units. The LP still solves the full |A| × N game.
+    Additive,
+    /// |A|·N outputs, Q(s, a, b) at index a·N + b ([`QLayout`]), the network
+    /// of paper Algorithm 1. Each unit learns only from samples of its own
+    /// (a, b), so val Q(s_0) overestimates V*_0 (module doc): measured at the
+    /// default budget +1.6% / +4.2% on 3v3 and +87% / +70% on 4v4 (seeds 1/2,
+    /// ds; results/m2dqn-dense).
+    Dense,
+}
+
+impl QHeadKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            QHeadKind::Additive => "additive",
+            QHeadKind::Dense => "dense",
+        }
+    }
+}
+
+/// The head in use: how one output row becomes the state's matrix game.
+#[derive(Debug, Clone, Copy)]
+enum QHead {
+    Additive(AdditiveQ),
+    Dense(QLayout),
+}
+
+impl QHead {
+    fn new(kind: QHeadKind, game: &Game) -> Result<Self> {
+        Ok(match kind {
+            QHeadKind::Additive => {
+                QHead::Additive(AdditiveQ::new(game.red_count(), game.blue_count())?)
+            }
+            QHeadKind::Dense => QHead::Dense(QLayout::new(game.num_actions(), game.blue_count())?),
+        })
+    }
+    fn n_outputs(&self) -> usize {
+        match self {
+            QHead::Additive(h) => h.n_outputs(),
+            QHead::Dense(l) => l.n_outputs(),
+        }
+    }
+    fn shape(&self) -> (usize, usize) {
+        match self {
+            QHead::Additive(h) => (h.red_actions(), h.blue_actions()),
+            QHead::Dense(l) => (l.red_actions(), l.blue_actions()),
+        }
+    }
+    /// Writes one output row (units of `q_scale`) into the |A| × N game `g`
+    /// in reward units.
+    fn fill_game(
+        &self,
+        row: ndarray::ArrayView1<f32>,
+        q_scale: f64,
+        g: &mut Array2<f64>,
+    ) -> Result<()> {
+        match self {
+            QHead::Additive(h) => h.matrix_into(row, q_scale, g),
+            QHead::Dense(l) => {
+                let m = l.matrix(row)?;
+                ndarray::Zip::from(g)
+                    .and(&m)
+                    .for_each(|d, &q| *d = f64::from(q) * q_scale);
+                Ok(())
+            }
+        }
+    }
+    /// Mean ½(Q(s_k, a_k, b_k) − y_k)², its gradient written to `d_out`.
+    fn loss(
+        &self,
+        q: ndarray::ArrayView2<f32>,
+        a: &[usize],
+        b: &[usize],
+        y: &[f32],
+        sel: &mut [usize],
+        d_out: &mut Array2<f32>,
+    ) -> Result<f32> {
+        match self {
+            QHead::Additive(h) => loss::squared_error_additive(h, q, a, b, y, d_out),
+            QHead::Dense(l) => {
+                for (k, j) in sel.iter_mut().enumerate() {
+                    *j = l.index(a[k], b[k]);
+                }
+                loss::squared_error_selected(q, sel, y, None, d_out)
+            }
+        }
+    }
+}
+
 /// One stored transition; observations are recomputed from the states.
 #[derive(Debug, Clone, Copy)]
 struct Transition {
@@ -245,7 +372,7 @@ struct Transition {
 pub struct M2dqn {
     game: Game,
     backend: Backend,
-    layout: QLayout,
+    head: QHead,
     q_scale: f64,
     online: Mlp<f32>,
     /// Batch-1 forward buffers for decisions.
@@ -260,19 +387,19 @@ pub struct M2dqn {
 
 impl M2dqn {
     fn new(game: &Game, backend: Backend, cfg: &M2dqnConfig, rng: &mut Rng64) -> Result<Self> {
-        let layout = QLayout::new(game.num_actions(), game.blue_count())?;
-        let mut online = Mlp::from_config(game.obs_dim(), layout.n_outputs(), &cfg.net, rng)?;
+        let head = QHead::new(cfg.head, game)?;
+        let mut online = Mlp::from_config(game.obs_dim(), head.n_outputs(), &cfg.net, rng)?;
         if let Some(w) = online.params_mut().w.last_mut() {
             w.mapv_inplace(|v| v * cfg.out_init_scale as f32);
         }
         Ok(M2dqn {
             ws1: online.workspace(1),
             obs1: Array2::zeros((1, game.obs_dim())),
-            g: Array2::zeros((layout.red_actions(), layout.blue_actions())),
+            g: Array2::zeros(head.shape()),
             cache: vec![None; game.steps() * game.blue_count()],
             game: game.clone(),
             backend,
-            layout,
+            head,
             q_scale: cfg.q_scale,
             online,
         })
@@ -292,7 +419,7 @@ impl M2dqn {
             .ok_or_else(|| model_err("observation buffer is not contiguous"))?;
         self.game.observe_into(s, obs);
         let out = self.online.forward(self.obs1.view(), &mut self.ws1)?;
-        fill_game(&self.layout, out.row(0), self.q_scale, &mut self.g)?;
+        self.head.fill_game(out.row(0), self.q_scale, &mut self.g)?;
         self.backend.solve(self.g.view())
     }
 
@@ -327,21 +454,6 @@ fn model_err(message: impl Into<String>) -> Error {
         what: "m2dqn".into(),
         message: message.into(),
     }
-}
-
-/// Writes one output row (units of `q_scale`) into the |A| × N game `g` in
-/// reward units.
-fn fill_game(
-    layout: &QLayout,
-    row: ndarray::ArrayView1<f32>,
-    q_scale: f64,
-    g: &mut Array2<f64>,
-) -> Result<()> {
-    let m = layout.matrix(row)?;
-    ndarray::Zip::from(g)
-        .and(&m)
-        .for_each(|d, &q| *d = f64::from(q) * q_scale);
-    Ok(())
 }
 
 impl Learner for M2dqn {
@@ -386,12 +498,16 @@ struct Trainer {
     adam: Adam<f32>,
     ws_online: Workspace<f32>,
     ws_target: Workspace<f32>,
+    ws_next: Workspace<f32>,
+    g_eval: Array2<f64>,
     grads: Params<f32>,
     d_out: Array2<f32>,
     x: Array2<f32>,
     x_next: Array2<f32>,
     g: Array2<f64>,
     idx: Vec<usize>,
+    a: Vec<usize>,
+    b: Vec<usize>,
     sel: Vec<usize>,
     y: Vec<f32>,
     replay: Replay<Transition>,
@@ -408,12 +524,16 @@ impl Trainer {
             adam: Adam::from_config(&learner.online, &cfg.net),
             ws_online: learner.online.workspace(bsz),
             ws_target: learner.online.workspace(bsz),
+            ws_next: learner.online.workspace(bsz),
+            g_eval: Array2::zeros(learner.head.shape()),
             grads: learner.online.zero_grads(),
-            d_out: Array2::zeros((bsz, learner.layout.n_outputs())),
+            d_out: Array2::zeros((bsz, learner.head.n_outputs())),
             x: Array2::zeros((bsz, d)),
             x_next: Array2::zeros((bsz, d)),
-            g: Array2::zeros((learner.layout.red_actions(), learner.layout.blue_actions())),
+            g: Array2::zeros(learner.head.shape()),
             idx: Vec::with_capacity(bsz),
+            a: vec![0; bsz],
+            b: vec![0; bsz],
             sel: vec![0; bsz],
             y: vec![0.0; bsz],
             replay: Replay::new(cfg.replay_size),
@@ -434,23 +554,47 @@ impl Trainer {
             let tr = self.replay.get(i);
             game.observe_into(tr.s, batch_row(&mut self.x, k)?);
             game.observe_into(tr.next, batch_row(&mut self.x_next, k)?);
-            self.sel[k] = learner.layout.index(tr.a, tr.b);
+            self.a[k] = tr.a;
+            self.b[k] = tr.b;
         }
         let q_next = self
             .target
             .forward(self.x_next.view(), &mut self.ws_target)?;
+        let q_next_online = if cfg.double {
+            Some(
+                learner
+                    .online
+                    .forward(self.x_next.view(), &mut self.ws_next)?,
+            )
+        } else {
+            None
+        };
         for (k, &i) in self.idx.iter().enumerate() {
             let tr = self.replay.get(i);
             let boot = if tr.next.t >= game.steps() {
                 0.0
+            } else if let Some(qo) = &q_next_online {
+                learner
+                    .head
+                    .fill_game(qo.row(k), learner.q_scale, &mut self.g)?;
+                let sol = learner.backend.solve(self.g.view())?;
+                learner
+                    .head
+                    .fill_game(q_next.row(k), learner.q_scale, &mut self.g_eval)?;
+                let xg = ndarray::Array1::from(sol.x).dot(&self.g_eval);
+                xg.iter().zip(&sol.y).map(|(v, y)| v * y).sum()
             } else {
-                fill_game(&learner.layout, q_next.row(k), learner.q_scale, &mut self.g)?;
+                learner
+                    .head
+                    .fill_game(q_next.row(k), learner.q_scale, &mut self.g)?;
                 learner.backend.solve(self.g.view())?.value
             };
             self.y[k] = ((tr.r + gamma * boot) * inv_scale) as f32;
         }
         let q = learner.online.forward(self.x.view(), &mut self.ws_online)?;
-        let l = loss::squared_error_selected(q, &self.sel, &self.y, None, &mut self.d_out)?;
+        let l = learner
+            .head
+            .loss(q, &self.a, &self.b, &self.y, &mut self.sel, &mut self.d_out)?;
         learner
             .online
             .backward(&mut self.ws_online, self.d_out.view(), &mut self.grads)?;

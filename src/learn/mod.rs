@@ -49,7 +49,7 @@ use crate::game::{Game, Scenario, State};
 use crate::lp::{Backend, LpMethod};
 
 pub use m2ac::M2acConfig;
-pub use m2dqn::M2dqnConfig;
+pub use m2dqn::{M2dqnConfig, QHeadKind};
 pub use maql::MaqlConfig;
 pub use oracle::EquilibriumPlayer;
 

@@ -4,6 +4,13 @@
 //! - **Q-values** (M2DQN): |A|·N outputs, |A| = N^M joint Red actions, N Blue
 //!   actions; Q(s, a, b) is output index a·N + b, so one output row reshaped
 //!   row-major to |A| × N is the matrix game G_ab of SPEC §2 ([`QLayout`]).
+//! - **Additive Q-values** (M2DQN `head = "additive"`): N·(1 + M·N) outputs,
+//!   u_b at index b and w_{i,k,b} (jammer i on target k, head b) at index
+//!   N + (i·N + k)·N + b, read as Q(s, a, b) = u_b + Σ_i w_{i,a_i,b}
+//!   ([`AdditiveQ`]). This is the shape of the game's Q* exactly: the reward
+//!   is Σ_i c_t(i, a_i, b) + switch(h, b) (SPEC §1.4) and the rest of
+//!   Q*(s, a, b) = r + γ·V*_{t+1}(b) depends on b alone, so nothing is lost,
+//!   while every sample of (a, b) now trains the M + 1 outputs it sums.
 //! - **Factorised policy** (M2AC actor): M·N logits, jammer i's logits at
 //!   indices i·N … i·N+N−1. Each jammer has its own softmax,
 //!   π_i(k|s) = exp(z_{i,k}) / Σ_j exp(z_{i,j}), and the joint Red action
@@ -113,6 +120,155 @@ impl QLayout {
                 ));
             }
             out[k] = q[[k, a[k] * self.blue + b[k]]];
+        }
+        Ok(())
+    }
+}
+
+/// Layout of the additive Q head (module doc): Q(s, a, b) = u_b + Σ_i w_{i,a_i,b}.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AdditiveQ {
+    m: usize,
+    n: usize,
+    n_joint: usize,
+}
+
+impl AdditiveQ {
+    /// `jammers` = M, `targets` = N (Blue's nodes, also Blue's N actions).
+    pub fn new(jammers: usize, targets: usize) -> Result<Self> {
+        let p = FactorisedPolicy::new(jammers, targets)?;
+        Ok(AdditiveQ {
+            m: jammers,
+            n: targets,
+            n_joint: p.n_joint(),
+        })
+    }
+    /// |A| = N^M.
+    pub fn red_actions(&self) -> usize {
+        self.n_joint
+    }
+    /// N.
+    pub fn blue_actions(&self) -> usize {
+        self.n
+    }
+    /// Network output size N·(1 + M·N).
+    pub fn n_outputs(&self) -> usize {
+        self.n * (1 + self.m * self.n)
+    }
+    /// Output index of w_{i,k,b}.
+    fn term(&self, i: usize, k: usize, b: usize) -> usize {
+        self.n + (i * self.n + k) * self.n + b
+    }
+
+    fn check_row(&self, len: usize, what: &str) -> Result<()> {
+        if len != self.n_outputs() {
+            return Err(model_err(
+                what,
+                format!("row of {len} outputs, expected {}", self.n_outputs()),
+            ));
+        }
+        Ok(())
+    }
+
+    fn check_action(&self, a: usize, b: usize, what: &str) -> Result<()> {
+        if a >= self.n_joint || b >= self.n {
+            return Err(model_err(
+                what,
+                format!("action ({a}, {b}) outside {}×{}", self.n_joint, self.n),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Q(s, a, b) from one output row.
+    pub fn entry<T: Scalar>(&self, row: ArrayView1<T>, a: usize, b: usize) -> Result<T> {
+        self.check_row(row.len(), "additive Q entry")?;
+        self.check_action(a, b, "additive Q entry")?;
+        let mut rest = a;
+        let mut q = row[b];
+        for i in 0..self.m {
+            q += row[self.term(i, rest % self.n, b)];
+            rest /= self.n;
+        }
+        Ok(q)
+    }
+
+    /// Adds `g` = ∂ℒ/∂Q(s, a, b) to the M + 1 outputs that Q(s, a, b) sums
+    /// (each has ∂Q/∂output = 1).
+    pub fn add_entry_grad<T: Scalar>(
+        &self,
+        a: usize,
+        b: usize,
+        g: T,
+        mut d_row: ArrayViewMut1<T>,
+    ) -> Result<()> {
+        self.check_row(d_row.len(), "additive Q gradient")?;
+        self.check_action(a, b, "additive Q gradient")?;
+        let mut rest = a;
+        d_row[b] += g;
+        for i in 0..self.m {
+            d_row[self.term(i, rest % self.n, b)] += g;
+            rest /= self.n;
+        }
+        Ok(())
+    }
+
+    /// Writes the whole |A| × N game of one output row, times `scale`, into
+    /// `out`, row a = Σ_i a_i·N^i as in the dense layout.
+    pub fn matrix_into<T: Scalar>(
+        &self,
+        row: ArrayView1<T>,
+        scale: f64,
+        out: &mut ndarray::Array2<f64>,
+    ) -> Result<()> {
+        self.check_row(row.len(), "additive Q matrix")?;
+        if out.dim() != (self.n_joint, self.n) {
+            return Err(model_err(
+                "additive Q matrix",
+                format!(
+                    "output is {:?}, expected {}×{}",
+                    out.dim(),
+                    self.n_joint,
+                    self.n
+                ),
+            ));
+        }
+        let (m, n) = (self.m, self.n);
+        let w: Vec<f64> = row.iter().map(|v| v.as_f64() * scale).collect();
+        // partial[i·N + b] = u_b + Σ_{j ≥ i} w_{j,a_j,b}: when the base-N
+        // counter of targets increments, only the digits that changed (and
+        // the sums below them) are recomputed.
+        let mut digits = vec![0usize; m];
+        let mut partial = vec![0.0f64; m * n];
+        let rebuild = |partial: &mut [f64], digits: &[usize], from: usize| {
+            for i in (0..=from).rev() {
+                for b in 0..n {
+                    let above = if i + 1 < m {
+                        partial[(i + 1) * n + b]
+                    } else {
+                        w[b]
+                    };
+                    partial[i * n + b] = above + w[n + (i * n + digits[i]) * n + b];
+                }
+            }
+        };
+        rebuild(&mut partial, &digits, m - 1);
+        for (a, mut q) in out.rows_mut().into_iter().enumerate() {
+            if a > 0 {
+                let mut top = 0;
+                for (i, d) in digits.iter_mut().enumerate() {
+                    top = i;
+                    *d += 1;
+                    if *d < n {
+                        break;
+                    }
+                    *d = 0;
+                }
+                rebuild(&mut partial, &digits, top);
+            }
+            for b in 0..n {
+                q[b] = partial[b];
+            }
         }
         Ok(())
     }

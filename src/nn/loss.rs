@@ -8,6 +8,9 @@
 //! - [`squared_error_selected`]: ℒ = (1/B) Σ_k w_k·½(Y_{k,j_k} − y_k)²,
 //!   ∂ℒ/∂Y_{k,j_k} = w_k (Y_{k,j_k} − y_k)/B (w_k = 1 if no weights).
 //!   M2DQN: j_k = a_k·N + b_k, y_k = r_k + γ·val[Q_target(s'_k)].
+//! - [`squared_error_additive`]: the same loss on Q(s_k, a_k, b_k) read
+//!   through the additive head, Q = u_b + Σ_i w_{i,a_i,b}; each of the M + 1
+//!   summed outputs gets ∂ℒ/∂Q = (Q − y_k)/B.
 //! - [`critic_loss`] (M2AC, SPEC §3.3): δ_k = y_k − V(s_k) with the target
 //!   y_k = r_k + γV_target(s'_k) held constant; ℒ = (1/B) Σ_k ρ_k δ_k²/2,
 //!   ∂ℒ/∂V(s_k) = −ρ_k δ_k / B.
@@ -21,7 +24,7 @@
 
 use ndarray::{Array2, ArrayView2};
 
-use super::{FactorisedPolicy, Scalar, model_err};
+use super::{AdditiveQ, FactorisedPolicy, Scalar, model_err};
 use crate::Result;
 
 fn check_batch<T>(
@@ -77,6 +80,33 @@ pub fn squared_error_selected<T: Scalar>(
         let e = out[[k, j]] - y;
         loss += w * half * e * e;
         d_out[[k, j]] = w * e * inv_b;
+    }
+    Ok(loss * inv_b)
+}
+
+/// Mean ½(Q(s_k, a_k, b_k) − y_k)² through the additive head (module doc).
+pub fn squared_error_additive<T: Scalar>(
+    head: &AdditiveQ,
+    out: ArrayView2<T>,
+    a: &[usize],
+    b: &[usize],
+    target: &[T],
+    d_out: &mut Array2<T>,
+) -> Result<T> {
+    check_batch(
+        "additive squared-error loss",
+        &out,
+        d_out,
+        &[a.len(), b.len(), target.len()],
+    )?;
+    let inv_b = T::one() / T::cast_from(out.nrows() as f64);
+    let half = T::cast_from(0.5);
+    d_out.fill(T::zero());
+    let mut loss = T::zero();
+    for k in 0..out.nrows() {
+        let e = head.entry(out.row(k), a[k], b[k])? - target[k];
+        loss += half * e * e;
+        head.add_entry_grad(a[k], b[k], e * inv_b, d_out.row_mut(k))?;
     }
     Ok(loss * inv_b)
 }

@@ -61,7 +61,7 @@ pub mod mlp;
 pub use adam::{Adam, AdamHyper, clip_global_norm};
 pub use checkpoint::{load, load_matching, save};
 pub use config::NetConfig;
-pub use heads::{FactorisedPolicy, QLayout, values};
+pub use heads::{AdditiveQ, FactorisedPolicy, QLayout, values};
 pub use mlp::{Activation, Mlp, Params, RowScratch, Workspace};
 
 use ndarray::NdFloat;
