@@ -334,6 +334,13 @@ fn figures_and_report_from_stored_tables() {
     // The machines and the sensitivity grid.
     assert!(md.contains("Test CPU 9000 (2 cores)") && md.contains("Intel Xeon Gold 5218"));
     assert!(md.contains(r#"`{"w_member":0.2}`"#), "{md}");
+    // Every stored value estimate is V*₀ − 1: the error column is −1/V*₀.
+    let sens = row(r#"| 3v3 | `{"w_member":0.2}` | M2AC |"#);
+    assert!(sens.contains("50.8846 ± 0.0000 ["), "{sens}");
+    assert!(
+        sens.contains(&format!("| {:.2} % |", -100.0 / 51.8846)),
+        "{sens}"
+    );
     for csv in [
         "table4_train_time.csv",
         "train_time_ratios.csv",

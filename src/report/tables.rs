@@ -522,25 +522,31 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
     let _ = writeln!(md, "## Sensitivity\n");
     let _ = writeln!(
         md,
-        "Exploitability of M2AC's decision and of the LP learners' policies per grid setting \
+        "Value estimate at s₀ (what the decision rule promises; its error in % of V*₀) and \
+         exploitability of M2AC's decision and of the LP learners' policies per grid setting \
          (the run's `axes`), mean ± std over seeds.\n"
     );
     let _ = writeln!(
         md,
-        "| size | setting | algorithm | LP solver | runs | V*₀ | exploitability | % of V* |"
+        "| size | setting | algorithm | LP solver | runs | V*₀ | value estimate s₀ | error % of V* \
+         | exploitability | % of V* |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for ((size, axes, key), runs) in &groups {
         let ex: Vec<f64> = runs.iter().map(|r| r.exploitability).collect();
+        let est: Vec<f64> = runs.iter().map(|r| r.value_estimate_s0).collect();
         let vstar = mean(&runs.iter().map(|r| r.exact_value_s0).collect::<Vec<_>>());
         let name = format!("{size}/{axes}/{key}/expl");
+        let est_name = format!("{size}/{axes}/{key}/estimate");
         let _ = writeln!(
             md,
-            "| {size} | `{axes}` | {} | {} | {} | {vstar:.4} | {} | {} |",
+            "| {size} | `{axes}` | {} | {} | {} | {vstar:.4} | {} | {} | {} | {} |",
             algorithm_label(key),
             distinct(runs, |r| r.lp_solver.as_str()),
             runs.len(),
+            summary(&est, 4, &est_name),
+            pct(mean(&est) - vstar, vstar),
             summary(&ex, 4, &name),
             pct(mean(&ex), vstar),
         );
@@ -552,6 +558,8 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
             distinct(runs, |r| r.lp_solver.as_str()),
             runs.len().to_string(),
             format!("{vstar}"),
+            format!("{}", mean(&est)),
+            format!("{}", std(&est)),
             format!("{}", mean(&ex)),
             format!("{}", std(&ex)),
             lo,
@@ -569,6 +577,8 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
                 "lp_solver",
                 "runs",
                 "exact_value_s0",
+                "value_estimate_mean",
+                "value_estimate_std",
                 "exploitability_mean",
                 "exploitability_std",
                 "exploitability_ci_lo",
