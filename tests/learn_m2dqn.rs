@@ -211,3 +211,37 @@ fn bad_values_name_the_key() {
         "{text}"
     );
 }
+
+/// The default budget on a scenario with a value target (3v3 or 4v4):
+/// val Q(s_0) within 3 % of V*_0 (from the exact solver). Slow (~20 s on
+/// 3v3, ~2 min on 4v4), so not part of CI:
+/// `M2DQN_SCENARIO=4v4 M2DQN_SEED=2 cargo test --release --test learn_m2dqn -- --ignored`
+/// (`M2DQN_SET="k=v;k=v"` adds overrides, e.g. `m2dqn.head=\"dense\"`).
+#[test]
+#[ignore]
+fn default_budget_meets_the_value_target() {
+    let var = |k: &str| std::env::var(k).ok();
+    let sets: Vec<String> = var("M2DQN_SET")
+        .map(|v| v.split(';').map(str::to_string).collect())
+        .unwrap_or_default();
+    let config = RunConfig {
+        scenario: var("M2DQN_SCENARIO").unwrap_or_else(|| "3v3".into()),
+        algorithm: Algorithm::M2dqn,
+        seed: var("M2DQN_SEED").and_then(|v| v.parse().ok()).unwrap_or(1),
+        ..RunConfig::default()
+    }
+    .with_overrides(&sets)
+    .expect("valid M2DQN_SET");
+    let s = run(&config).summary;
+    let rel = (s.value_estimate_s0 - s.exact_value_s0) / s.exact_value_s0;
+    eprintln!(
+        "{} seed {}: val Q(s_0) = {:.4}, V*_0 = {:.4} ({:+.2} %), exploitability {:.4}",
+        config.scenario,
+        config.seed,
+        s.value_estimate_s0,
+        s.exact_value_s0,
+        100.0 * rel,
+        s.exploitability
+    );
+    assert!(rel.abs() <= 0.03, "value error {:+.2} %", 100.0 * rel);
+}

@@ -47,7 +47,7 @@
 //! V*_0 on 4v4 (1024 entries per state). `double = true` removes most of
 //! the remaining bias by valuing the online network's strategies on the
 //! target network (the double estimator), at the price of a second forward
-//! pass per update and a more exploitable policy (results/m2dqn-variants).
+//! pass per update (results/m2dqn-variants).
 //!
 //! Decision at s: L(Q_θ(s)), one forward pass and one LP per call.
 //!
@@ -97,10 +97,13 @@ pub struct M2dqnConfig {
     /// y_k = r_k + γ·x^T Q_θ'(s'_k) y, instead of val[Q_θ'(s'_k)] (still one LP
     /// per sample, plus the online network's forward pass on s'). The value
     /// noise the LP selects is then not the noise it reports, which removes
-    /// most of the overestimation of the module doc (measured, 4v4 seed 2,
-    /// lr_end 0.00005: +0.5 % instead of +5.9 %). Default false: SPEC §3.2's
-    /// target val[Q_θ'(s')], which the other defaults already bring within
-    /// 2 % at 3v3 and 4v4.
+    /// much of the overestimation of the module doc. Measured
+    /// (results/m2dqn-variants, ds, seeds 1/2, % of V*_0): with the dense
+    /// head, 4v4 +26 % / +38 % instead of +56 % / +58 %; with the additive
+    /// head, 3v3 −0.8 % / +0.5 % (exploitability 5–8 % instead of 11 %) and
+    /// 4v4 +1.6 % / +0.6 % instead of +0.9 % / +1.7 %. Default false: SPEC
+    /// §3.2's target val[Q_θ'(s')], which the additive head already brings
+    /// within 2 % at 3v3 and 4v4.
     pub double: bool,
     /// Adam's learning rate at the last episode; it decays geometrically from
     /// `net.lr` at the first, lr_e = lr·(lr_end/lr)^(e/episodes). Default
@@ -110,9 +113,10 @@ pub struct M2dqnConfig {
     /// rows turns that jitter into an upward bias of val Q, and bootstrapping
     /// sums the bias over the horizon. Measured (ds, seeds 1/2, val Q(s_0)
     /// − V*_0 in % of V*_0): lr_end 0.00005 gave 3v3 −0.7 / +0.8 and 4v4
-    /// +1.9 / +5.9; 0.00001 gives 3v3 −1.8 / +0.1 and 4v4 +0.9 / +1.6. A
-    /// constant 0.0005 settled ~35 % high on 3v3 (dense head;
-    /// results/paper-lr-m2dqn). Set equal to `net.lr` for a constant rate.
+    /// +1.9 / +5.9; 0.00001 gives 3v3 −1.8 / +0.1 and 4v4 +0.9 / +1.6. The
+    /// paper's constant 0.0005 ends 3v3 at +1.9 / +10.8
+    /// (results/paper-lr-m2dqn; the dense head settled ~35 % high). Set equal
+    /// to `net.lr` for a constant rate.
     pub lr_end: f64,
     /// Samples per update. Default 32 (paper §4.1); each costs one LP.
     pub batch_size: usize,
@@ -274,8 +278,10 @@ pub enum QHeadKind {
     /// |A|·N outputs, Q(s, a, b) at index a·N + b ([`QLayout`]), the network
     /// of paper Algorithm 1. Each unit learns only from samples of its own
     /// (a, b), so val Q(s_0) overestimates V*_0 (module doc): measured at the
-    /// default budget +1.6% / +4.2% on 3v3 and +87% / +70% on 4v4 (seeds 1/2,
-    /// ds; results/m2dqn-dense).
+    /// default budget (ds, seeds 1/2; results/m2dqn-variants) +2.4 % / +0.5 %
+    /// on 3v3 but +56 % / +58 % on 4v4, against +0.9 % / +1.7 % for the
+    /// additive head; its policy is also twice as exploitable (23–24 % of
+    /// V*_0 against 9–11 %).
     Dense,
 }
 
