@@ -43,11 +43,11 @@
 //! start (`out_init_scale`) and sampling mostly from the LP strategies
 //! (`*_eps_*`) — are why the defaults differ from a textbook DQN. With the
 //! dense head every unit (a, b) learns only from samples of (a, b), and the
-//! bias grows with |A|: at the default budget val Q(s_0) ends +70–87 % above
-//! V*_0 on 4v4 (1024 entries per state). `double = true` removes most of
-//! the remaining bias by valuing the online network's strategies on the
-//! target network (the double estimator), at the price of a second forward
-//! pass per update (results/m2dqn-variants).
+//! bias grows with |A|: at the default budget val Q(s_0) ends +56–58 % above
+//! V*_0 on 4v4 (1024 entries per state). `double = true` values the online
+//! network's strategies on the target network (the double estimator), which
+//! halves the dense head's bias, at the price of a second forward pass per
+//! update (results/m2dqn-variants).
 //!
 //! Decision at s: L(Q_θ(s)), one forward pass and one LP per call.
 //!
@@ -77,11 +77,11 @@ pub struct M2dqnConfig {
     /// Training episodes. Default 2500: with exploring starts an episode is
     /// ~T/2 = 25 steps, so ~64 000 steps and ~16 000 updates at
     /// `train_every` = 4 (~160 target copies for a 50-step horizon). val
-    /// Q(s_0) rises to V*_0 in ~700 episodes, overshoots by up to ~30 % and
-    /// settles over the rest (4v4, seed 2: 97.7 at episode 1000, 77.1 at
-    /// 2500 against V*_0 = 75.86). At this budget 3v3 and 4v4 end within
-    /// 2 % of V*_0 (results/table4); 5v5 has no quality target and its
-    /// budget is set by its LP cost.
+    /// Q(s_0) rises to V*_0 in ~750 episodes, overshoots by up to ~20 % and
+    /// settles over the rest (4v4, ds, seed 2: 90.6 at episode 1000, 77.1 at
+    /// 2500 against V*_0 = 75.86; still falling slowly). At this budget 3v3
+    /// and 4v4 end within 2 % of V*_0 (results/table4); 5v5 has no quality
+    /// target and its budget is set by its LP cost.
     pub episodes: usize,
     /// The Q-network: hidden [64, 64], ReLU, Adam; lr 0.001 (twice the
     /// paper's 0.0005, decayed to `lr_end`): the faster early fit lowers the
@@ -283,15 +283,6 @@ pub enum QHeadKind {
     /// additive head; its policy is also twice as exploitable (23–24 % of
     /// V*_0 against 9–11 %).
     Dense,
-}
-
-impl QHeadKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            QHeadKind::Additive => "additive",
-            QHeadKind::Dense => "dense",
-        }
-    }
 }
 
 /// The head in use: how one output row becomes the state's matrix game.
@@ -587,6 +578,8 @@ impl Trainer {
                 learner
                     .head
                     .fill_game(q_next.row(k), learner.q_scale, &mut self.g_eval)?;
+                // x^T G y, G the target network's game (the committed
+                // m2dqn-variants runs were made with this summation order).
                 let xg = ndarray::Array1::from(sol.x).dot(&self.g_eval);
                 xg.iter().zip(&sol.y).map(|(v, y)| v * y).sum()
             } else {
