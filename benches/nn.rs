@@ -1,7 +1,8 @@
 //! One training step (forward + loss + backward + Adam) at batch 32 for the
-//! real network shapes: M2DQN's Q-network (N^M·N outputs) and M2AC's actor
-//! (M·N logits) and critic (1 output), at 3v3, 4v4 and 5v5, f32, default
-//! hidden widths. obs_dim = 2(M+N) + N² + M² + 1.
+//! real network shapes: M2DQN's Q-network with the dense head (N^M·N
+//! outputs) and the additive head (N·(1 + M·N) outputs, the default), and
+//! M2AC's actor (M·N logits) and critic (1 output), at 3v3, 4v4 and 5v5,
+//! f32, default hidden widths. obs_dim = 2(M+N) + N² + M² + 1.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -10,13 +11,14 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ndarray::Array2;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use uavcj::nn::{Adam, FactorisedPolicy, Mlp, NetConfig, QLayout, loss};
+use uavcj::nn::{Adam, AdditiveQ, FactorisedPolicy, Mlp, NetConfig, QLayout, loss};
 
 const BATCH: usize = 32;
 const N_BATCHES: usize = 64;
 
 enum Head {
     Q(QLayout),
+    AdditiveQ(AdditiveQ),
     Actor(FactorisedPolicy),
     Critic,
 }
@@ -26,6 +28,7 @@ fn bench_step(c: &mut Criterion, name: &str, obs_dim: usize, head: Head) {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
     let outputs = match &head {
         Head::Q(q) => q.n_outputs(),
+        Head::AdditiveQ(q) => q.n_outputs(),
         Head::Actor(p) => p.n_logits(),
         Head::Critic => 1,
     };
@@ -48,6 +51,7 @@ fn bench_step(c: &mut Criterion, name: &str, obs_dim: usize, head: Head) {
     let rho: Vec<f32> = (0..BATCH)
         .map(|_| 2.0 * rng.random::<f32>() - 1.0)
         .collect();
+    // Dense head: output indices; additive head: the (a, b) pairs.
     let (index, actions): (Vec<usize>, Vec<usize>) = match &head {
         Head::Q(q) => {
             let idx = (0..BATCH)
@@ -60,6 +64,14 @@ fn bench_step(c: &mut Criterion, name: &str, obs_dim: usize, head: Head) {
                 .collect();
             (idx, vec![])
         }
+        Head::AdditiveQ(q) => (
+            (0..BATCH)
+                .map(|_| rng.random_range(0..q.red_actions()))
+                .collect(),
+            (0..BATCH)
+                .map(|_| rng.random_range(0..q.blue_actions()))
+                .collect(),
+        ),
         Head::Actor(p) => (
             vec![],
             (0..BATCH)
@@ -81,6 +93,9 @@ fn bench_step(c: &mut Criterion, name: &str, obs_dim: usize, head: Head) {
             let out = net.forward(black_box(x.view()), &mut ws).expect("shapes");
             let l = match &head {
                 Head::Q(_) => loss::squared_error_selected(out, &index, target, None, &mut d_out),
+                Head::AdditiveQ(q) => {
+                    loss::squared_error_additive(q, out, &index, &actions, target, &mut d_out)
+                }
                 Head::Actor(p) => loss::actor_loss(p, out, &actions, &rho, &mut d_out),
                 Head::Critic => loss::critic_loss(out, target, &rho, &mut d_out),
             }
@@ -105,6 +120,12 @@ fn train_steps(c: &mut Criterion) {
             &format!("q_net_{size}_{}out", joint * n),
             obs_dim,
             Head::Q(QLayout::new(joint, n).expect("layout")),
+        );
+        bench_step(
+            c,
+            &format!("q_net_additive_{size}_{}out", n * (1 + m * n)),
+            obs_dim,
+            Head::AdditiveQ(AdditiveQ::new(m, n).expect("additive head")),
         );
         bench_step(
             c,
