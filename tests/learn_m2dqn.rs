@@ -48,9 +48,9 @@ fn learns_the_toy_value_and_a_fresh_network_does_not() {
     }
 }
 
-fn learns_the_toy_value_with(head: &str) {
+fn learns_the_toy_value_with(variant: &str) {
     let trained = run(&toy_config(&[
-        head,
+        variant,
         "m2dqn.episodes=600",
         // The default decay to 1e-5 is for 2500 episodes; at this budget it
         // freezes the dense head early (exploitability 4.3 against uniform
@@ -71,13 +71,13 @@ fn learns_the_toy_value_with(head: &str) {
     let rel = (s.value_estimate_s0 - TOY_VALUE).abs() / TOY_VALUE;
     assert!(
         rel < 0.05,
-        "{head}: trained val Q(s_0) = {} vs V* {TOY_VALUE}",
+        "{variant}: trained val Q(s_0) = {} vs V* {TOY_VALUE}",
         s.value_estimate_s0
     );
     assert!(s.exploitability >= -1e-9);
     assert!(
         s.exploitability < 0.5 * uniform_expl,
-        "{head}: exploitability {} vs uniform play's {uniform_expl}",
+        "{variant}: exploitability {} vs uniform play's {uniform_expl}",
         s.exploitability
     );
     assert!(s.env_steps > 0 && s.train_seconds > 0.0);
@@ -94,12 +94,12 @@ fn learns_the_toy_value_with(head: &str) {
         .unwrap();
     assert!((last_eps.value - 0.1).abs() < 1e-12);
 
-    let fresh = run(&toy_config(&[head, "m2dqn.episodes=1"]));
+    let fresh = run(&toy_config(&[variant, "m2dqn.episodes=1"]));
     let f = &fresh.summary;
     let rel = (f.value_estimate_s0 - TOY_VALUE).abs() / TOY_VALUE;
     assert!(
         rel > 0.5,
-        "{head}: fresh val Q(s_0) = {}",
+        "{variant}: fresh val Q(s_0) = {}",
         f.value_estimate_s0
     );
 }

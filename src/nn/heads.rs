@@ -248,7 +248,7 @@ impl AdditiveQ {
                     } else {
                         w[b]
                     };
-                    partial[i * n + b] = above + w[n + (i * n + digits[i]) * n + b];
+                    partial[i * n + b] = above + w[self.term(i, digits[i], b)];
                 }
             }
         };
