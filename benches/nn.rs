@@ -51,34 +51,15 @@ fn bench_step(c: &mut Criterion, name: &str, obs_dim: usize, head: Head) {
     let rho: Vec<f32> = (0..BATCH)
         .map(|_| 2.0 * rng.random::<f32>() - 1.0)
         .collect();
-    // Dense head: output indices; additive head: the (a, b) pairs.
-    let (index, actions): (Vec<usize>, Vec<usize>) = match &head {
-        Head::Q(q) => {
-            let idx = (0..BATCH)
-                .map(|_| {
-                    q.index(
-                        rng.random_range(0..q.red_actions()),
-                        rng.random_range(0..q.blue_actions()),
-                    )
-                })
-                .collect();
-            (idx, vec![])
-        }
-        Head::AdditiveQ(q) => (
-            (0..BATCH)
-                .map(|_| rng.random_range(0..q.red_actions()))
-                .collect(),
-            (0..BATCH)
-                .map(|_| rng.random_range(0..q.blue_actions()))
-                .collect(),
-        ),
-        Head::Actor(p) => (
-            vec![],
-            (0..BATCH)
-                .map(|_| rng.random_range(0..p.n_joint()))
-                .collect(),
-        ),
-        Head::Critic => (vec![], vec![]),
+    // Random samples: the dense head's output indices, the additive head's
+    // (a, b) pairs, the actor's joint actions.
+    let mut draw =
+        |k: usize| -> Vec<usize> { (0..BATCH).map(|_| rng.random_range(0..k)).collect() };
+    let (index, red, blue): (Vec<usize>, Vec<usize>, Vec<usize>) = match &head {
+        Head::Q(q) => (draw(q.n_outputs()), vec![], vec![]),
+        Head::AdditiveQ(q) => (vec![], draw(q.red_actions()), draw(q.blue_actions())),
+        Head::Actor(p) => (vec![], draw(p.n_joint()), vec![]),
+        Head::Critic => (vec![], vec![], vec![]),
     };
     let mut group = c.benchmark_group("train_step_b32");
     group
@@ -94,9 +75,9 @@ fn bench_step(c: &mut Criterion, name: &str, obs_dim: usize, head: Head) {
             let l = match &head {
                 Head::Q(_) => loss::squared_error_selected(out, &index, target, None, &mut d_out),
                 Head::AdditiveQ(q) => {
-                    loss::squared_error_additive(q, out, &index, &actions, target, &mut d_out)
+                    loss::squared_error_additive(q, out, &red, &blue, target, &mut d_out)
                 }
-                Head::Actor(p) => loss::actor_loss(p, out, &actions, &rho, &mut d_out),
+                Head::Actor(p) => loss::actor_loss(p, out, &red, &rho, &mut d_out),
                 Head::Critic => loss::critic_loss(out, target, &rho, &mut d_out),
             }
             .expect("shapes");

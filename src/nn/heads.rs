@@ -234,7 +234,7 @@ impl AdditiveQ {
             ));
         }
         let (m, n) = (self.m, self.n);
-        let w: Vec<f64> = row.iter().map(|v| v.as_f64() * scale).collect();
+        let w = |j: usize| row[j].as_f64() * scale;
         // partial[i·N + b] = u_b + Σ_{j ≥ i} w_{j,a_j,b}: when the base-N
         // counter of targets increments, only the digits that changed (and
         // the sums below them) are recomputed.
@@ -246,9 +246,9 @@ impl AdditiveQ {
                     let above = if i + 1 < m {
                         partial[(i + 1) * n + b]
                     } else {
-                        w[b]
+                        w(b)
                     };
-                    partial[i * n + b] = above + w[self.term(i, digits[i], b)];
+                    partial[i * n + b] = above + w(self.term(i, digits[i], b));
                 }
             }
         };

@@ -40,6 +40,12 @@ pub enum Activation {
     Tanh,
 }
 
+/// max(v, 0), written `v < 0` rather than `max` so a NaN propagates instead
+/// of vanishing.
+fn relu<T: Scalar>(v: T) -> T {
+    if v < T::zero() { T::zero() } else { v }
+}
+
 impl Activation {
     /// The config spelling.
     pub fn name(self) -> &'static str {
@@ -51,19 +57,15 @@ impl Activation {
 
     fn apply<T: Scalar>(self, z: &mut Array2<T>) {
         match self {
-            // `z < 0` rather than `max` so a NaN propagates instead of vanishing.
-            Activation::Relu => z.mapv_inplace(|v| if v < T::zero() { T::zero() } else { v }),
+            Activation::Relu => z.mapv_inplace(relu),
             Activation::Tanh => z.mapv_inplace(|v| v.tanh()),
         }
     }
 
+    /// [`apply`](Self::apply) on one row (the decision path).
     fn apply_slice<T: Scalar>(self, z: &mut [T]) {
         match self {
-            Activation::Relu => z.iter_mut().for_each(|v| {
-                if *v < T::zero() {
-                    *v = T::zero()
-                }
-            }),
+            Activation::Relu => z.iter_mut().for_each(|v| *v = relu(*v)),
             Activation::Tanh => z.iter_mut().for_each(|v| *v = v.tanh()),
         }
     }

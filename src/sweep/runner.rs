@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use super::grid::GridRun;
 use super::progress::Progress;
-use crate::learn::{self, Algorithm};
+use crate::learn::{self, Algorithm, QHeadKind};
 use crate::{Error, Result, store};
 
 /// The directory of the runs inside a grid dir.
@@ -211,7 +211,9 @@ fn run_one(runs_root: &Path, run: &GridRun, progress: &Progress) -> Result<()> {
 
 /// Rough training cost of one environment step in microseconds, from the
 /// measured LP and network medians (README): an LP solve of an |A|×N game
-/// grows about linearly in |A|; a network step about linearly in |A| too.
+/// grows about linearly in |A|; a dense Q-network step about linearly in
+/// |A| too, an additive one in its N·(1 + M·N) outputs (criterion
+/// `train_step_b32/q_net_additive_*`: 45 / 56 / 74 µs for 30 / 68 / 130).
 /// Good to a factor of a few: enough to plan a budget.
 fn step_cost_us(run: &GridRun) -> f64 {
     let a = run.resolved.game.num_actions() as f64;
@@ -221,7 +223,16 @@ fn step_cost_us(run: &GridRun) -> f64 {
         crate::lp::LpMethod::Ds => 30.0 * scale.powf(0.9),
         crate::lp::LpMethod::Ipm => 121.0 * scale.powf(1.06),
     };
-    let nn_us = 58.0 * scale.powf(1.05);
+    let q_net_us = match c.m2dqn.head {
+        QHeadKind::Dense => 58.0 * scale.powf(1.05),
+        QHeadKind::Additive => {
+            let (m, n) = (
+                run.resolved.game.red_count(),
+                run.resolved.game.blue_count(),
+            );
+            40.0 + 0.26 * (n * (1 + m * n)) as f64
+        }
+    };
     match c.algorithm {
         // One LP per step (the target's LP is the next acting LP), plus
         // the table bookkeeping.
@@ -230,7 +241,7 @@ fn step_cost_us(run: &GridRun) -> f64 {
         // of targets, one LP each, plus the network step.
         Algorithm::M2dqn => {
             let every = c.m2dqn.train_every.max(1) as f64;
-            lp_us + (c.m2dqn.batch_size as f64 * lp_us + nn_us) / every
+            lp_us + (c.m2dqn.batch_size as f64 * lp_us + q_net_us) / every
         }
         // An actor and a critic step per thread step, no LP (measured
         // ~240 µs on 3v3 and ~300 µs on 5v5, refit included).
