@@ -87,55 +87,114 @@ pub fn game_param_key_list() -> String {
         .join(", ")
 }
 
-impl GameParams {
-    /// Applies one `key=value` override (the text after `--set`). The value
-    /// is read as a TOML value, so `gamma=0.9` and `initial_head=2` work.
-    pub fn apply_override(&mut self, assignment: &str) -> Result<()> {
-        let origin = format!("--set {assignment}");
-        let (key, value) = assignment
-            .split_once('=')
-            .ok_or_else(|| Error::input(&origin, "expected key=value, e.g. --set gamma=0.95"))?;
-        let key = key.trim();
-        let value = value.trim();
-        if !GAME_PARAM_KEYS.iter().any(|(k, _)| *k == key) {
-            return Err(Error::input(
-                &origin,
-                format!(
-                    "unknown key `{key}`; valid keys are {}",
-                    game_param_key_list()
-                ),
-            ));
-        }
-        let parsed: toml::Value = toml::from_str(&format!("v = {value}"))
-            .map_err(|_| Error::input(&origin, format!("`{value}` is not a number")))
-            .and_then(|t: toml::Table| {
-                t.get("v")
-                    .cloned()
-                    .ok_or_else(|| Error::input(&origin, "missing value"))
-            })?;
-        let mut table = toml::Table::try_from(&*self).map_err(|e| {
-            Error::input(&origin, format!("could not represent the parameters: {e}"))
-        })?;
-        // Integers are accepted where a float is expected (`speed_mps=5`).
-        let is_float_key = key != "initial_head";
-        let parsed = match parsed {
-            toml::Value::Integer(i) if is_float_key => toml::Value::Float(i as f64),
-            other => other,
-        };
-        table.insert(key.to_string(), parsed);
-        let updated: GameParams = table.try_into().map_err(|_| {
-            let expected = if is_float_key {
-                "a number"
-            } else {
-                "a non-negative integer"
-            };
+/// One `key=value` assignment (`--set`), parsed once into a dotted key and
+/// a typed TOML value (`0.5`, `"ds"`, `[64, 64]`, `true`; a bare word that
+/// is not TOML is a string, so `algorithm=maql` works).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    pub key: String,
+    pub value: toml::Value,
+    /// The assignment as the user wrote it, for messages.
+    pub text: String,
+}
+
+impl Override {
+    /// Parses `key=value`.
+    pub fn parse(text: &str) -> Result<Override> {
+        let (key, value) = text.split_once('=').ok_or_else(|| {
             Error::input(
-                &origin,
-                format!("key `{key}` expects {expected}, got `{value}`"),
+                format!("--set {text}"),
+                "expected key=value, e.g. --set m2ac.episodes=100",
             )
         })?;
-        *self = updated;
+        let key = key.trim();
+        if key.is_empty() || key.split('.').any(str::is_empty) {
+            return Err(Error::input(
+                format!("--set {text}"),
+                "the key is empty or has an empty segment",
+            ));
+        }
+        Ok(Override {
+            key: key.to_string(),
+            value: parse_toml_value(value.trim()),
+            text: text.to_string(),
+        })
+    }
+
+    /// Parses every assignment, in order.
+    pub fn parse_all(texts: &[String]) -> Result<Vec<Override>> {
+        texts.iter().map(|t| Override::parse(t)).collect()
+    }
+
+    /// Where the assignment came from, for errors.
+    pub fn origin(&self) -> String {
+        format!("--set {}", self.text)
+    }
+}
+
+/// Reads `value` as a TOML value; a bare word that is not TOML is taken as
+/// a string.
+pub fn parse_toml_value(value: &str) -> toml::Value {
+    match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(value.into())),
+        Err(_) => toml::Value::String(value.into()),
+    }
+}
+
+/// A short rendering of a TOML value for messages (`0.5`, `"abc"`).
+fn value_text(v: &toml::Value) -> String {
+    v.to_string()
+}
+
+impl GameParams {
+    /// Sets one parameter from a typed value. Integers are accepted where a
+    /// float is expected (`speed_mps=5`). The error says what was expected;
+    /// on error the parameters are unchanged.
+    pub fn set(&mut self, key: &str, value: &toml::Value) -> std::result::Result<(), String> {
+        let float = |v: &toml::Value| match v {
+            toml::Value::Float(f) => Some(*f),
+            toml::Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        };
+        let slot = match key {
+            "speed_mps" => &mut self.speed_mps,
+            "step_s" => &mut self.step_s,
+            "power_ratio" => &mut self.power_ratio,
+            "alpha" => &mut self.alpha,
+            "w_head" => &mut self.w_head,
+            "w_member" => &mut self.w_member,
+            "switch_cost" => &mut self.switch_cost,
+            "gamma" => &mut self.gamma,
+            "initial_head" => {
+                return match value {
+                    toml::Value::Integer(i) if *i >= 0 => {
+                        self.initial_head = *i as usize;
+                        Ok(())
+                    }
+                    other => Err(format!(
+                        "key `initial_head` expects a non-negative integer, got `{}`",
+                        value_text(other)
+                    )),
+                };
+            }
+            _ => {
+                return Err(format!(
+                    "unknown key `{key}`; valid keys are {}",
+                    game_param_key_list()
+                ));
+            }
+        };
+        *slot = float(value).ok_or_else(|| {
+            format!("key `{key}` expects a number, got `{}`", value_text(value))
+        })?;
         Ok(())
+    }
+
+    /// Applies one `key=value` override (the text after `--set`).
+    pub fn apply_override(&mut self, assignment: &str) -> Result<()> {
+        let o = Override::parse(assignment)?;
+        self.set(&o.key, &o.value)
+            .map_err(|m| Error::input(o.origin(), m))
     }
 
     /// Checks every value against its range. `blue_nodes` is N, for

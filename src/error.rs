@@ -25,6 +25,20 @@ pub enum Error {
     #[error("{what}: {message}")]
     Model { what: String, message: String },
 
+    /// A results table that cannot be read back (not Parquet, another
+    /// schema) or built.
+    #[error("results table {}: {message}", path.display())]
+    Table { path: PathBuf, message: String },
+
+    /// A figure that could not be drawn (font, backend).
+    #[error("figure {name}: {message}")]
+    Figure { name: String, message: String },
+
+    /// An internal fault: a learner asked about a state outside its game, a
+    /// worker pool that could not start, runs of a sweep that failed.
+    #[error("{what}: {message}")]
+    Internal { what: String, message: String },
+
     /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]
     Io {

@@ -6,20 +6,28 @@
 //! - [`exact`]: backward-induction equilibrium, exact evaluation, best
 //!   response and exploitability (SPEC §1.5–1.6);
 //! - [`nn`]: hand-written ndarray networks for the learners;
+//! - [`learn`]: the learner interface and one module per learner (SPEC §3);
+//! - [`run`]: one run end to end: config, training, exact judgement (SPEC §4);
 //! - [`report`]: the paper's figures and tables from stored Parquet only;
 //! - [`store`]: the Parquet tables of runs and grids;
 //! - [`sweep`]: grids of runs, resumable and shardable;
-//! - [`cli`]: one module per subcommand of the `uavcj` binary.
+//! - [`cli`]: one module per subcommand of the `uavcj` binary;
+//! - [`rng`], [`stats`], [`fsio`]: seeded streams, summary statistics and
+//!   atomic writes, shared by every layer.
 
 pub mod cli;
 pub mod config;
 pub mod error;
 pub mod exact;
+pub mod fsio;
 pub mod game;
 pub mod learn;
 pub mod lp;
 pub mod nn;
 pub mod report;
+pub mod rng;
+pub mod run;
+pub mod stats;
 pub mod store;
 pub mod sweep;
 

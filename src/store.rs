@@ -12,14 +12,81 @@
 //! `f64` → Float64, `Option<i64>` → nullable Int64. Readers check every
 //! column's name and type and name the file in their errors.
 
+use std::fmt;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::str::FromStr;
 
 use polars::prelude::{Column, DataFrame, DataType, ParquetReader, ParquetWriter, SerReader};
 use serde::{Deserialize, Serialize};
 
-use crate::learn::{ResolvedRun, RunOutput};
+use crate::fsio::{io_error, write_atomic, write_atomic_with};
 use crate::{Error, Result};
+
+/// The version of the tables' schema this build writes (column
+/// `runs.schema_version`). Version 1 is the same tables without that
+/// column; it is read as version 1.
+pub const SCHEMA_VERSION: i64 = 2;
+
+/// The metric names of the `curves` table (column `metric`).
+pub mod metric {
+    /// Exact J(greedy Red of the view, Blue of the view) from s_0.
+    pub const EVAL_RETURN: &str = "eval_return";
+    /// The view's value prediction at s_0 (M2AC: critic V_n(s_0)).
+    pub const VIEW_VALUE_S0: &str = "view_value_s0";
+    /// The value the decision rule promises at s_0.
+    pub const VALUE_ESTIMATE_S0: &str = "value_estimate_s0";
+    /// Exact exploitability of Red's decision policy (SPEC §1.6).
+    pub const EXPLOITABILITY: &str = "exploitability";
+    /// Exact J(decision policy, equilibrium Blue) from s_0.
+    pub const J_VS_MPE_BLUE: &str = "j_vs_mpe_blue";
+    /// Mean losses over the episodes since the previous checkpoint.
+    pub const ACTOR_LOSS: &str = "actor_loss";
+    pub const CRITIC_LOSS: &str = "critic_loss";
+    pub const Q_LOSS: &str = "q_loss";
+    /// Current exploration rate.
+    pub const EPSILON: &str = "epsilon";
+}
+
+/// A series of the `decision_rewards` table (column `series`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Series {
+    /// M2AC's actor n against Blue n (`thread-<n>`).
+    Thread(usize),
+    /// An LP learner's x against its own y (`lp-policy`).
+    LpPolicy,
+    /// Red's decision policy against the equilibrium Blue (`decision-vs-mpe`).
+    DecisionVsMpe,
+    /// The exact equilibrium (`mpe`).
+    Mpe,
+}
+
+impl fmt::Display for Series {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Series::Thread(n) => write!(f, "thread-{n}"),
+            Series::LpPolicy => f.write_str("lp-policy"),
+            Series::DecisionVsMpe => f.write_str("decision-vs-mpe"),
+            Series::Mpe => f.write_str("mpe"),
+        }
+    }
+}
+
+impl FromStr for Series {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "lp-policy" => Ok(Series::LpPolicy),
+            "decision-vs-mpe" => Ok(Series::DecisionVsMpe),
+            "mpe" => Ok(Series::Mpe),
+            _ => s
+                .strip_prefix("thread-")
+                .and_then(|n| n.parse().ok())
+                .map(Series::Thread)
+                .ok_or_else(|| format!("unknown decision-reward series {s:?}")),
+        }
+    }
+}
 
 /// The marker file written last into a finished run directory.
 pub const COMPLETE: &str = "COMPLETE";
@@ -175,10 +242,32 @@ pub trait Record: Sized + Clone {
 }
 
 fn table_error(path: &Path, message: impl Into<String>) -> Error {
-    Error::Model {
-        what: format!("results table {}", path.display()),
+    Error::Table {
+        path: path.to_path_buf(),
         message: message.into(),
     }
+}
+
+/// The schema version of a data frame: its `schema_version` column (runs
+/// table), else 1.
+fn schema_version_of(df: &DataFrame) -> Option<i64> {
+    let column = df.column("schema_version").ok()?;
+    column.i64().ok()?.get(0)
+}
+
+/// A schema mismatch, with the version the file was written by.
+fn schema_error(df: &DataFrame, path: &Path, message: String) -> Error {
+    let version = schema_version_of(df).map_or_else(
+        || "an older build".to_string(),
+        |v| format!("results schema version {v}"),
+    );
+    table_error(
+        path,
+        format!(
+            "{message}: the table was written by {version}; this build reads versions 1 to \
+             {SCHEMA_VERSION} — rerun the grid's sweep with this build to rewrite it"
+        ),
+    )
 }
 
 /// Checks that `df` has exactly the columns of `schema`, in any order.
@@ -186,9 +275,10 @@ fn check_schema(df: &DataFrame, schema: &[(&str, DataType)], path: &Path) -> Res
     for (name, dtype) in schema {
         let column = df
             .column(name)
-            .map_err(|_| table_error(path, format!("missing column `{name}` ({dtype})")))?;
+            .map_err(|_| schema_error(df, path, format!("missing column `{name}` ({dtype})")))?;
         if column.dtype() != dtype {
-            return Err(table_error(
+            return Err(schema_error(
+                df,
                 path,
                 format!(
                     "column `{name}` has type {}, expected {dtype}",
@@ -199,7 +289,7 @@ fn check_schema(df: &DataFrame, schema: &[(&str, DataType)], path: &Path) -> Res
     }
     for name in df.get_column_names() {
         if !schema.iter().any(|(n, _)| *n == name.as_str()) {
-            return Err(table_error(path, format!("unexpected column `{name}`")));
+            return Err(schema_error(df, path, format!("unexpected column `{name}`")));
         }
     }
     Ok(())
@@ -234,8 +324,8 @@ macro_rules! record {
                         rows.iter().map(|r| r.$field.clone()).collect(),
                     ),
                 )*];
-                DataFrame::new(rows.len(), columns).map_err(|e| Error::Model {
-                    what: format!("table {}", Table::$table),
+                DataFrame::new(rows.len(), columns).map_err(|e| Error::Table {
+                    path: PathBuf::from(Table::$table.file_name()),
                     message: e.to_string(),
                 })
             }
@@ -313,12 +403,14 @@ record! {
         pub crate_version: String,
         pub cpu_model: String,
         pub cpu_cores: i64,
+        /// [`SCHEMA_VERSION`] of the build that wrote the row.
+        pub schema_version: i64,
     }
 }
 
 record! {
     /// Table `curves`: one training-curve point (metric names are
-    /// `uavcj::learn::metric::*`; thread null for whole-learner metrics).
+    /// [`metric`]`::*`; thread null for whole-learner metrics).
     pub struct CurveRecord in Curves {
         pub run_id: String,
         pub episode: i64,
@@ -364,8 +456,8 @@ record! {
 }
 
 record! {
-    /// Table `decision_rewards`: expected reward per step of one series
-    /// (`"thread-<n>"`, "lp-policy", "decision-vs-mpe", "mpe").
+    /// Table `decision_rewards`: expected reward per step of one
+    /// [`Series`] (`"thread-<n>"`, "lp-policy", "decision-vs-mpe", "mpe").
     pub struct DecisionRewardRecord in DecisionRewards {
         pub run_id: String,
         pub series: String,
@@ -390,58 +482,15 @@ record! {
 // Files
 // ---------------------------------------------------------------------------
 
-fn io_error(path: &Path, source: std::io::Error) -> Error {
-    Error::Io {
-        path: path.to_path_buf(),
-        source,
-    }
-}
-
-/// A temporary sibling of `path`, unique within this process and across
-/// processes (pid), so concurrent writers never share one.
-fn temp_sibling(path: &Path) -> PathBuf {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let name = path
-        .file_name()
-        .map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
-    path.with_file_name(format!(".{name}.tmp-{}-{n}", std::process::id()))
-}
-
-/// Writes `path` atomically: a temporary sibling, flushed to disk, renamed
-/// over `path`. `write` fills the file.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut std::fs::File) -> Result<()>,
-) -> Result<()> {
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(|e| io_error(parent, e))?;
-    }
-    let tmp = temp_sibling(path);
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp).map_err(|e| io_error(&tmp, e))?;
-        write(&mut file)?;
-        file.sync_all().map_err(|e| io_error(&tmp, e))?;
-        std::fs::rename(&tmp, path).map_err(|e| io_error(path, e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
 /// Writes a small text file atomically.
 pub fn write_text_atomic(path: &Path, text: &str) -> Result<()> {
-    write_atomic(path, |f| {
-        use std::io::Write as _;
-        f.write_all(text.as_bytes()).map_err(|e| io_error(path, e))
-    })
+    write_atomic(path, text.as_bytes())
 }
 
 /// Writes `rows` as one Parquet file at `path` (atomic).
 pub fn write_table<R: Record>(path: &Path, rows: &[R]) -> Result<()> {
     let mut df = R::to_frame(rows)?;
-    write_atomic(path, |file| {
+    write_atomic_with(path, |file| {
         ParquetWriter::new(file)
             .finish(&mut df)
             .map(|_| ())
@@ -456,6 +505,16 @@ pub fn read_table<R: Record>(path: &Path) -> Result<Vec<R>> {
     let df = ParquetReader::new(file)
         .finish()
         .map_err(|e| table_error(path, format!("not a readable Parquet file: {e}")))?;
+    let df = if R::TABLE == Table::Runs && df.column("schema_version").is_err() {
+        // Version 1: the same runs table without the version column.
+        let mut df = df;
+        let ones = Column::new("schema_version".into(), vec![1i64; df.height()]);
+        df.with_column(ones)
+            .map_err(|e| table_error(path, e.to_string()))?;
+        df
+    } else {
+        df
+    };
     R::from_frame(&df, path)
 }
 
@@ -538,7 +597,7 @@ impl Results {
 }
 
 // ---------------------------------------------------------------------------
-// From a run's output to records
+// Run identity and files
 // ---------------------------------------------------------------------------
 
 /// A run's identity in the store.
@@ -557,36 +616,12 @@ pub struct RunIds {
 /// 8 hex digits of FNV-1a (64 bit, folded to 32) of `text`: the hash part
 /// of a run id. Stable across platforms and builds, unlike `std`'s hasher.
 pub fn config_hash(text: &str) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for byte in text.bytes() {
-        h ^= u64::from(byte);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
+    let h = crate::rng::fnv1a64(text.as_bytes());
     format!("{:08x}", (h ^ (h >> 32)) as u32)
 }
 
-/// The run id of `resolved`: `3v3__m2dqn-ds__seed1__<hash>`
-/// (`3v3__m2ac__seed1__<hash>` for M2AC), with `extra` (readable extra-axis
-/// coordinates such as `w_member0.1`) inserted before the hash.
-pub fn run_id(resolved: &ResolvedRun, extra: &[String]) -> (String, String) {
-    let hash = config_hash(&resolved.resolved_toml());
-    let c = &resolved.config;
-    let algo = match resolved.lp_method() {
-        Some(lp) => format!("{}-{}", c.algorithm.as_str(), lp.as_str()),
-        None => c.algorithm.as_str().to_string(),
-    };
-    let mut parts = vec![
-        sanitize(resolved.game.name()),
-        algo,
-        format!("seed{}", c.seed),
-    ];
-    parts.extend(extra.iter().map(|e| sanitize(e)));
-    parts.push(hash.clone());
-    (parts.join("__"), hash)
-}
-
 /// Keeps a path component readable and safe: letters, digits and `.-_`.
-fn sanitize(s: &str) -> String {
+pub fn sanitize(s: &str) -> String {
     s.chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
@@ -619,126 +654,6 @@ pub fn cpu_cores() -> i64 {
     std::thread::available_parallelism().map_or(1, |n| n.get() as i64)
 }
 
-fn opt(v: Option<usize>) -> Option<i64> {
-    v.map(|x| x as i64)
-}
-
-/// A run's seven tables from its output and ids.
-pub fn records(ids: &RunIds, resolved: &ResolvedRun, output: &RunOutput) -> Results {
-    let s = &output.summary;
-    let p = resolved.game.params();
-    let id = &ids.run_id;
-    let run = RunRecord {
-        run_id: id.clone(),
-        grid: ids.grid.clone(),
-        scenario: s.scenario.clone(),
-        algorithm: s.algorithm.as_str().into(),
-        lp_method: s.lp_method.clone(),
-        lp_solver: s.lp_solver.clone(),
-        exact_lp_solver: s.exact_lp_solver.clone(),
-        seed: s.seed as i64,
-        episodes: s.episodes as i64,
-        env_steps: s.env_steps as i64,
-        train_seconds: s.train_seconds,
-        decision_latency_mean_us: s.decision_latency_mean_us,
-        decision_latency_std_us: s.decision_latency_std_us,
-        decision_latency_p50_us: s.decision_latency_p50_us,
-        decision_latency_p99_us: s.decision_latency_p99_us,
-        value_estimate_s0: s.value_estimate_s0,
-        exact_value_s0: s.exact_value_s0,
-        j_vs_mpe_blue: s.j_vs_mpe_blue,
-        exploitability: s.exploitability,
-        decided_thread_s0: opt(s.decided_thread_s0),
-        speed_mps: p.speed_mps,
-        step_s: p.step_s,
-        power_ratio: p.power_ratio,
-        alpha: p.alpha,
-        w_head: p.w_head,
-        w_member: p.w_member,
-        switch_cost: p.switch_cost,
-        gamma: p.gamma,
-        initial_head: p.initial_head as i64,
-        axes: ids.axes.clone(),
-        config_hash: ids.config_hash.clone(),
-        git_commit: GIT_COMMIT.into(),
-        crate_version: env!("CARGO_PKG_VERSION").into(),
-        cpu_model: cpu_model(),
-        cpu_cores: cpu_cores(),
-    };
-    Results {
-        runs: vec![run],
-        curves: output
-            .curves
-            .iter()
-            .map(|c| CurveRecord {
-                run_id: id.clone(),
-                episode: c.episode as i64,
-                thread: opt(c.thread),
-                metric: c.metric.clone(),
-                value: c.value,
-            })
-            .collect(),
-        decisions: output
-            .latencies_us
-            .iter()
-            .enumerate()
-            .map(|(i, &latency_us)| DecisionRecord {
-                run_id: id.clone(),
-                sample: i as i64,
-                latency_us,
-            })
-            .collect(),
-        policy: output
-            .policy
-            .iter()
-            .map(|c| PolicyRecord {
-                run_id: id.clone(),
-                thread: opt(c.thread),
-                jammer: c.jammer as i64,
-                target: c.target as i64,
-                prob: c.prob,
-            })
-            .collect(),
-        forecast: output
-            .forecast
-            .iter()
-            .map(|r| ForecastRecord {
-                run_id: id.clone(),
-                thread: opt(r.thread),
-                step: r.step as i64,
-                forecast: r.forecast,
-                actual_mean: r.actual_mean,
-                actual_std: r.actual_std,
-                exact: r.exact,
-                episodes: r.episodes as i64,
-            })
-            .collect(),
-        decision_rewards: output
-            .decision_rewards
-            .iter()
-            .map(|r| DecisionRewardRecord {
-                run_id: id.clone(),
-                series: r.series.clone(),
-                thread: opt(r.thread),
-                step: r.step as i64,
-                reward: r.reward,
-            })
-            .collect(),
-        threads: s
-            .thread_values_s0
-            .iter()
-            .zip(&s.thread_br_values_s0)
-            .enumerate()
-            .map(|(n, (&critic_value_s0, &br_value_s0))| ThreadRecord {
-                run_id: id.clone(),
-                thread: n as i64,
-                critic_value_s0,
-                br_value_s0,
-            })
-            .collect(),
-    }
-}
-
 /// Writes a finished run's files into `dir`: `config.toml`, the seven
 /// tables, and the [`COMPLETE`] marker last.
 pub fn write_run_files(dir: &Path, config_toml: &str, tables: &Results) -> Result<()> {
@@ -751,23 +666,6 @@ pub fn write_run_files(dir: &Path, config_toml: &str, tables: &Results) -> Resul
 /// True if `dir` is a finished run directory.
 pub fn is_complete(dir: &Path) -> bool {
     dir.join(COMPLETE).is_file()
-}
-
-/// Writes one run (`uavcj run --out DIR`) as a run directory: its id has
-/// no extra coordinates and its grid is "run".
-pub fn write_run(dir: &Path, resolved: &ResolvedRun, output: &RunOutput) -> Result<()> {
-    let (run_id, config_hash) = run_id(resolved, &[]);
-    let ids = RunIds {
-        run_id,
-        grid: "run".into(),
-        axes: "{}".into(),
-        config_hash,
-    };
-    write_run_files(
-        dir,
-        &resolved.resolved_toml(),
-        &records(&ids, resolved, output),
-    )
 }
 
 /// Combines the tables of `run_dirs` (complete runs; sorted by the caller

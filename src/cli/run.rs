@@ -7,27 +7,13 @@ use std::path::PathBuf;
 use clap::Args;
 
 use crate::cli::LpArg;
-use crate::learn::{self, Algorithm, NullObserver, RunConfig, RunOutput};
+use crate::learn::{Algorithm, NullObserver};
+use crate::run::{self, RunConfig, RunOutput};
 use crate::{Error, Result};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum AlgorithmArg {
-    /// Minimax actor–critic: N parallel threads, no LP (the paper's method).
-    M2ac,
-    /// Minimax DQN with one LP per target sample.
-    M2dqn,
-    /// Tabular minimax-Q with an LP per update and per decision.
-    Maql,
-}
-
-impl From<AlgorithmArg> for Algorithm {
-    fn from(a: AlgorithmArg) -> Algorithm {
-        match a {
-            AlgorithmArg::M2ac => Algorithm::M2ac,
-            AlgorithmArg::M2dqn => Algorithm::M2dqn,
-            AlgorithmArg::Maql => Algorithm::Maql,
-        }
-    }
+/// Parses `--algorithm` against the registered learners.
+fn parse_algorithm(s: &str) -> std::result::Result<Algorithm, String> {
+    s.parse()
 }
 
 const RUN_HELP: &str = "\
@@ -44,9 +30,10 @@ pub struct RunArgs {
     #[arg(long, value_name = "NAME|FILE")]
     pub scenario: Option<String>,
 
-    /// The learner to train.
-    #[arg(long, value_enum)]
-    pub algorithm: Option<AlgorithmArg>,
+    /// The learner to train: m2ac (minimax actor–critic, no LP), m2dqn
+    /// (minimax DQN, an LP per target) or maql (tabular minimax-Q).
+    #[arg(long, value_parser = parse_algorithm)]
+    pub algorithm: Option<Algorithm>,
 
     /// LP method of MAQL and M2DQN (M2AC uses no LP).
     #[arg(long, value_enum)]
@@ -94,7 +81,7 @@ pub fn config_from_args(args: &RunArgs) -> Result<RunConfig> {
         config.scenario = s.clone();
     }
     if let Some(a) = args.algorithm {
-        config.algorithm = a.into();
+        config.algorithm = a;
     }
     if let Some(lp) = args.lp {
         config.lp = lp.into();
@@ -116,9 +103,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
         print!("{}", resolved.resolved_toml());
         return Ok(());
     }
-    let output = learn::run(&resolved, &NullObserver)?;
+    let output = run::run(&resolved, &NullObserver)?;
     if let Some(dir) = &args.out {
-        crate::store::write_run(dir, &resolved, &output)?;
+        run::record::write_run(dir, &resolved, &output)?;
     }
     if args.json {
         println!("{}", to_json(&output));

@@ -45,16 +45,10 @@ pub struct SolveArgs {
 
 /// Red's per-jammer target marginals at a strategy x: `marg[i][j]` = P(a_i = j).
 pub fn red_marginals(game: &Game, x: &[f64]) -> Vec<Vec<f64>> {
-    let (m, n) = (game.red_count(), game.blue_count());
-    let mut marg = vec![vec![0.0; n]; m];
-    for (a, &p) in x.iter().enumerate() {
-        let mut rest = a;
-        for row in marg.iter_mut() {
-            row[rest % n] += p;
-            rest /= n;
-        }
-    }
-    marg
+    game.jammer_marginals(x)
+        .chunks(game.blue_count())
+        .map(<[f64]>::to_vec)
+        .collect()
 }
 
 /// Red's most likely joint actions: (index, probability), most likely first.

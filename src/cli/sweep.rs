@@ -145,7 +145,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         for (id, e) in &report.failed {
             eprintln!("failed: {id}: {e}");
         }
-        return Err(Error::Model {
+        return Err(Error::Internal {
             what: format!("sweep {}", grid.name),
             message: format!("{} of {} runs failed", report.failed.len(), runs.len()),
         });

@@ -240,6 +240,20 @@ impl Game {
         targets.iter().rev().fold(0, |acc, &d| acc * self.n + d)
     }
 
+    /// Each jammer's target marginals under a joint strategy `x` over the
+    /// |A| actions: entry i·N + j is P(a_i = j).
+    pub fn jammer_marginals(&self, x: &[f64]) -> Vec<f64> {
+        let mut marg = vec![0.0; self.m * self.n];
+        for (a, &p) in x.iter().enumerate() {
+            let mut rest = a;
+            for i in 0..self.m {
+                marg[i * self.n + rest % self.n] += p;
+                rest /= self.n;
+            }
+        }
+        marg
+    }
+
     /// Red positions at step t (t ≤ T).
     pub fn red_positions(&self, t: usize) -> &[Point] {
         &self.red_pos[t]

@@ -24,14 +24,14 @@
 //! ```
 //!
 //! (δ uses the critic before its update; the actor's coefficient ρδ is a
-//! constant, [`loss::actor_loss`].) Updates start once D_n holds `warmup`
-//! transitions, happen every `update_every` steps, and the actor joins after
+//! constant, [`loss::actor_loss`].) Updates start once D_n holds `learning_starts`
+//! transitions, happen every `train_every` steps, and the actor joins after
 //! `actor_delay` critic updates. The critic's network outputs V/`value_scale`,
 //! so its outputs are O(1) whatever the reward magnitude; every equation
 //! above, ρδ and c_H included, is in reward units.
 //!
 //! ε decays linearly from `epsilon_start` to `epsilon_end`, and c_H from
-//! `entropy_coef` to `entropy_end`, over the first `epsilon_decay` fraction of the
+//! `entropy_coef` to `entropy_end`, over the first `epsilon_decay_fraction` fraction of the
 //! thread's episodes. Training episodes start
 //! at [`TrainContext::start_state`]'s distribution.
 //!
@@ -59,97 +59,73 @@ use serde::{Deserialize, Serialize};
 
 use super::replay::Replay;
 use super::{
-    Algorithm, Decision, Learner, Observer, Rng64, TrainContext, ViewAt, metric, rng_stream,
+    Decision, Learner, LearnerConfig, LinearSchedule, Observer, TrainContext, ViewAt, check_unit,
+    section_toml,
 };
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
+use crate::lp::LpMethod;
+use crate::rng::{Rng64, rng_stream};
+use crate::store::metric;
 use crate::nn::{Adam, FactorisedPolicy, Mlp, NetConfig, Params, RowScratch, Workspace, loss};
 
+/// The old spellings of M2AC's keys, (old, current); both are accepted.
+pub const KEY_ALIASES: &[(&str, &str)] = &[
+    ("epsilon_decay", "epsilon_decay_fraction"),
+    ("replay_size", "buffer_size"),
+    ("warmup", "learning_starts"),
+    ("update_every", "train_every"),
+    ("batch", "batch_size"),
+];
+
 /// M2AC hyper-parameters (config table `[m2ac]`; sub-tables `[m2ac.actor]`
-/// and `[m2ac.critic]`).
+/// and `[m2ac.critic]`, whose missing keys keep these defaults). Why each
+/// default was chosen, with the runs that chose it: paper.md, appendix A.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct M2acConfig {
-    /// Training episodes *per thread* (default 900). One default for every
-    /// scenario: the per-thread problem (a 50-step MDP against a fixed Blue)
-    /// hardly grows with N. 900 is what the hardest thread needs (5v5's
-    /// middle node, whose head is worth least more than a member) for its
-    /// actor at s_0 — a state that only exploring starts visit with
-    /// h ≠ n — to reach ≥ 0.9 on its head; at 600 it stays near 0.3.
+    /// Training episodes *per thread* (default 900): what the hardest
+    /// thread needs for its actor at s_0 to settle on its head.
     pub episodes: usize,
-    /// Exploration rate at the first episode (default 0.5: half the early
-    /// actions are uniform over the N^M joint actions).
+    /// Exploration rate at the first episode (default 0.5).
     pub epsilon_start: f64,
     /// Exploration rate after the decay (default 0.02).
     pub epsilon_end: f64,
-    /// Fraction of the episodes over which ε and the entropy bonus decay
-    /// linearly (default 0.8: at 0.5 the slowly separating threads of 5v5
-    /// lost the entropy bonus before leaving a wrong target).
-    pub epsilon_decay: f64,
-    /// Truncation of the importance ratio π/β (default 2.0): old, off-policy
-    /// samples keep some weight, but one unlikely action cannot dominate a
-    /// batch.
+    /// Fraction of the episodes over which ε and the entropy bonus move
+    /// linearly to their end values (default 0.8).
+    pub epsilon_decay_fraction: f64,
+    /// Truncation of the importance ratio π/β (default 2.0): old samples
+    /// keep some weight, one unlikely action cannot dominate a batch.
     pub rho_max: f64,
-    /// Soft target-critic update rate (default 0.01: the target averages
-    /// the last ~100 updates).
+    /// Soft target-critic update rate (default 0.01).
     pub tau: f64,
-    /// Replay capacity per thread in transitions (default 20 000: the
-    /// last ~800 episodes, so stale behaviour is down-weighted by ρ).
-    pub replay_size: usize,
+    /// Replay capacity per thread in transitions (default 20 000).
+    pub buffer_size: usize,
     /// Transitions collected before the first update (default 500).
-    pub warmup: usize,
-    /// Critic updates before the actor's first update (default 1000). Until
-    /// the critic has a rough baseline, δ ≈ r > 0 for every sampled action,
-    /// and the actor reinforces whatever it happens to sample; with the
-    /// truncated ratio ρ = π/β the other actions then lose all weight and
-    /// the softmax collapses on a poor target.
+    pub learning_starts: usize,
+    /// Critic updates before the actor's first update (default 1000): until
+    /// the critic has a baseline, δ ≈ r > 0 reinforces whatever is sampled.
     pub actor_delay: usize,
     /// Environment steps per update (default 1: the paper updates every step).
-    pub update_every: usize,
-    /// Batch size of every update (default 32, paper §4.1).
-    pub batch: usize,
+    pub train_every: usize,
+    /// Samples per update (default 32, paper §4.1).
+    pub batch_size: usize,
     /// Entropy-bonus coefficient c_H at the first episode, in reward units
-    /// (default 0.1; at 0.05, seed 2 of 5v5 left thread 0 collapsed on a
-    /// member, 19 % below its best response); it decays linearly to `entropy_end` with ε (over the first
-    /// `epsilon_decay` of the episodes). Without it the softmaxes of a
-    /// thread whose head is worth little more than a member collapse early
-    /// on whatever target the noisy δ favoured, and the truncated ratio
-    /// ρ = π/β ≈ 0 then gives the better target no gradient (4v4 thread 1
-    /// stuck 13 % below its best response); kept at 0.05 to the end it holds
-    /// the middle nodes' actors (head ~0.1 reward better than a member per
-    /// step) near 0.3 on their head, hence the decay.
+    /// (default 0.1): keeps a softmax from collapsing early on whatever
+    /// target the noisy δ favoured.
     pub entropy_coef: f64,
-    /// Floor of the entropy coefficient, in reward units (default 0.005):
-    /// c_H decays linearly from `entropy_coef` to this, not to 0. At s_0
-    /// Red is still ~15 km away and a jammer's head is worth only ~0.07
-    /// reward more than a member; once c_H reached 0 a softmax that had
-    /// drifted onto a member stayed there (its exploratory samples of the
-    /// head get ρ = π/β ≈ 0, hence no gradient), so some seeds ended with a
-    /// thread at 0.001 on its head. The floor keeps that drift reversible,
-    /// and is small enough for π ∝ exp(A/c_H) to put ≥ 0.99 on a head that
-    /// is 0.07 better (at 0.01–0.02 the middle nodes stayed at 0.05–0.45,
-    /// at 0.003 a 5v5 thread collapsed again). A lower clip on the actor's
-    /// ratio (ρ ≥ 0.1 or 0.3) instead was far worse: the uniformly explored
-    /// joint actions, with δ ≪ 0, then dominate the actor's gradient.
+    /// Floor c_H decays to (default 0.005): keeps a drift onto a member
+    /// reversible, small enough for the actor to commit to its head.
     pub entropy_end: f64,
-    /// Networks output V/value_scale (default 50: the game values are
-    /// 0…~80 reward units, so outputs stay O(1)).
+    /// Networks output V/value_scale (default 50, the order of V*_0), so
+    /// outputs stay O(1).
     pub value_scale: f64,
-    /// On-policy rollouts per thread for the final critic refit (Step 15,
-    /// default 300 ≥ T·N = 250 at 5v5, so every state starts at least one
-    /// rollout; 0 skips the refit).
+    /// On-policy rollouts per thread for the final critic refit (Step 15;
+    /// default 300 ≥ T·N at 5v5, so every state starts one; 0 skips it).
     pub critic_refit_episodes: usize,
     /// Adam steps of the critic refit (default 3000).
     pub critic_refit_steps: usize,
-    /// Actor network (default hidden [64, 64], relu, lr 1.5e-4; a
-    /// `[m2ac.actor]` table fills its missing keys from the network
-    /// defaults, lr 5e-4, so give `lr` with it). At lr 5e-4 the noise of
-    /// the single-sample advantages at s_0 moved some threads' softmaxes
-    /// onto a member or collapsed an outer thread early (critic ~9 % below
-    /// its best response), on different threads for different seeds; at
-    /// 2.5e-4 seed 3 of 3v3 still ended with a thread at 0.0007 on its
-    /// head; at 1.5e-4 every thread of 3v3, 4v4 and 5v5, seeds 1–3, ends
-    /// ≥ 0.93 on its head at the same 900 episodes (critics within 1 %).
+    /// Actor network (default hidden [64, 64], relu, lr 1.5e-4).
     pub actor: NetConfig,
     /// Critic network (default hidden [64, 64], relu, lr 5e-4).
     pub critic: NetConfig,
@@ -161,14 +137,14 @@ impl Default for M2acConfig {
             episodes: 900,
             epsilon_start: 0.5,
             epsilon_end: 0.02,
-            epsilon_decay: 0.8,
+            epsilon_decay_fraction: 0.8,
             rho_max: 2.0,
             tau: 0.01,
-            replay_size: 20_000,
-            warmup: 500,
+            buffer_size: 20_000,
+            learning_starts: 500,
             actor_delay: 1000,
-            update_every: 1,
-            batch: 32,
+            train_every: 1,
+            batch_size: 32,
             entropy_coef: 0.1,
             entropy_end: 0.005,
             value_scale: 50.0,
@@ -183,36 +159,29 @@ impl Default for M2acConfig {
     }
 }
 
-impl M2acConfig {
-    /// Rejects impossible values, naming `origin` and the key.
-    pub fn validate(&self, origin: &str) -> Result<()> {
+impl LearnerConfig for M2acConfig {
+    fn validate(&self, origin: &str) -> Result<()> {
         let err = |key: &str, what: &str| Error::input(format!("{origin}: key `{key}`"), what);
         if self.episodes == 0 {
             return Err(err("episodes", "must be at least 1"));
         }
-        for (key, v) in [
-            ("epsilon_start", self.epsilon_start),
-            ("epsilon_end", self.epsilon_end),
-            ("epsilon_decay", self.epsilon_decay),
-        ] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(err(key, "must be a number in [0, 1]"));
-            }
-        }
+        check_unit(origin, "epsilon_start", self.epsilon_start)?;
+        check_unit(origin, "epsilon_end", self.epsilon_end)?;
+        check_unit(origin, "epsilon_decay_fraction", self.epsilon_decay_fraction)?;
         if !(self.rho_max.is_finite() && self.rho_max > 0.0) {
             return Err(err("rho_max", "must be a finite number > 0"));
         }
         if !(self.tau > 0.0 && self.tau <= 1.0) {
             return Err(err("tau", "must be a number in (0, 1]"));
         }
-        if self.update_every == 0 {
-            return Err(err("update_every", "must be at least 1"));
+        if self.train_every == 0 {
+            return Err(err("train_every", "must be at least 1"));
         }
-        if self.batch == 0 {
-            return Err(err("batch", "must be at least 1"));
+        if self.batch_size == 0 {
+            return Err(err("batch_size", "must be at least 1"));
         }
-        if self.replay_size < self.batch {
-            return Err(err("replay_size", "must be at least `batch`"));
+        if self.buffer_size < self.batch_size {
+            return Err(err("buffer_size", "must be at least `batch_size`"));
         }
         if !(self.entropy_coef.is_finite() && self.entropy_coef >= 0.0) {
             return Err(err("entropy_coef", "must be a finite number ≥ 0"));
@@ -234,24 +203,51 @@ impl M2acConfig {
         Ok(())
     }
 
-    /// How far the decay has gone after `episode` episodes, in [0, 1].
-    fn decay(&self, episode: usize) -> f64 {
-        let span = self.epsilon_decay * self.episodes as f64;
-        if span > 0.0 {
-            (episode as f64 / span).min(1.0)
-        } else {
-            1.0
+    fn episodes(&self) -> usize {
+        self.episodes
+    }
+
+    fn threads(&self, game: &Game) -> usize {
+        game.blue_count()
+    }
+
+    fn train(&self, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
+        train(self, ctx)
+    }
+
+    /// An actor and a critic step per thread step, no LP (benches/learn).
+    fn step_cost_us(&self, game: &Game, _lp: LpMethod) -> f64 {
+        150.0 + 30.0 * game.blue_count() as f64
+    }
+
+    fn to_toml(&self) -> toml::Value {
+        section_toml(self)
+    }
+}
+
+impl M2acConfig {
+    /// ε over a thread's episodes.
+    fn epsilon_schedule(&self) -> LinearSchedule {
+        LinearSchedule {
+            start: self.epsilon_start,
+            end: self.epsilon_end,
+            fraction: self.epsilon_decay_fraction,
         }
     }
 
     /// ε after `episode` of the thread's episodes.
     fn epsilon(&self, episode: usize) -> f64 {
-        self.epsilon_start + (self.epsilon_end - self.epsilon_start) * self.decay(episode)
+        self.epsilon_schedule().at(episode, self.episodes)
     }
 
-    /// c_H after `episode` of the thread's episodes.
+    /// c_H after `episode` of the thread's episodes (decays with ε).
     fn entropy(&self, episode: usize) -> f64 {
-        self.entropy_coef + (self.entropy_end - self.entropy_coef) * self.decay(episode)
+        LinearSchedule {
+            start: self.entropy_coef,
+            end: self.entropy_end,
+            ..self.epsilon_schedule()
+        }
+        .at(episode, self.episodes)
     }
 }
 
@@ -326,7 +322,7 @@ impl Shared<'_> {
 }
 
 fn row_mut(x: &mut Array2<f32>, k: usize) -> Result<&mut [f32]> {
-    x.row_mut(k).into_slice().ok_or_else(|| Error::Model {
+    x.row_mut(k).into_slice().ok_or_else(|| Error::Internal {
         what: "m2ac".into(),
         message: "observation buffer is not contiguous".into(),
     })
@@ -345,12 +341,12 @@ impl Thread {
         let actor = Mlp::<f32>::from_config(d, policy.n_logits(), &cfg.actor, &mut rng_init)?;
         let critic = Mlp::<f32>::from_config(d, 1, &cfg.critic, &mut rng_init)?;
         let target = critic.clone();
-        let b = cfg.batch;
+        let b = cfg.batch_size;
         Ok(Thread {
             n,
             actor_opt: Adam::from_config(&actor, &cfg.actor),
             critic_opt: Adam::from_config(&critic, &cfg.critic),
-            replay: Replay::new(cfg.replay_size),
+            replay: Replay::new(cfg.buffer_size),
             rng_act: rng_stream(seed, &format!("m2ac/thread{n}/act")),
             rng_replay: rng_stream(seed, &format!("m2ac/thread{n}/replay")),
             rng_start: rng_stream(seed, &format!("m2ac/thread{n}/start")),
@@ -386,7 +382,7 @@ impl Thread {
     /// Trains until `until` episodes are done.
     fn train_until(&mut self, until: usize, sh: &Shared) -> Result<()> {
         let (game, cfg) = (sh.game, sh.cfg);
-        let warmup = cfg.warmup.max(cfg.batch);
+        let learning_starts = cfg.learning_starts.max(cfg.batch_size);
         while self.episodes_done < until {
             let eps = cfg.epsilon(self.episodes_done);
             let mut s = sh.start_state(&mut self.rng_start);
@@ -406,8 +402,8 @@ impl Thread {
                     beta: beta as f32,
                 });
                 self.env_steps += 1;
-                if self.replay.len() >= warmup
-                    && self.env_steps.is_multiple_of(cfg.update_every as u64)
+                if self.replay.len() >= learning_starts
+                    && self.env_steps.is_multiple_of(cfg.train_every as u64)
                 {
                     self.update(sh)?;
                 }
@@ -422,7 +418,7 @@ impl Thread {
     /// One actor and critic update on a replay batch (module doc).
     fn update(&mut self, sh: &Shared) -> Result<()> {
         let (game, cfg) = (sh.game, sh.cfg);
-        let b = cfg.batch;
+        let b = cfg.batch_size;
         let scale = cfg.value_scale as f32;
         let gamma = game.gamma() as f32;
         self.replay
@@ -553,7 +549,7 @@ impl Thread {
                 (s, (sum[i] / f64::from(count[i]) / cfg.value_scale) as f32)
             })
             .collect();
-        let b = cfg.batch;
+        let b = cfg.batch_size;
         let ones = vec![1.0f32; b];
         for _ in 0..cfg.critic_refit_steps {
             for k in 0..b {
@@ -616,7 +612,7 @@ impl M2acLearner {
 
     fn check_state(&self, s: State) -> Result<()> {
         if s.t >= self.game.steps() || s.head >= self.game.blue_count() {
-            return Err(Error::Model {
+            return Err(Error::Internal {
                 what: "m2ac".into(),
                 message: format!("state {s:?} is outside the game"),
             });
@@ -660,9 +656,6 @@ impl M2acLearner {
 }
 
 impl Learner for M2acLearner {
-    fn algorithm(&self) -> Algorithm {
-        Algorithm::M2ac
-    }
     fn views(&self) -> usize {
         self.actors.len()
     }
@@ -671,7 +664,7 @@ impl Learner for M2acLearner {
     }
     fn view(&mut self, k: usize, s: State) -> Result<ViewAt> {
         if k >= self.actors.len() {
-            return Err(Error::Model {
+            return Err(Error::Internal {
                 what: "m2ac".into(),
                 message: format!("view {k} of {}", self.actors.len()),
             });
@@ -708,12 +701,6 @@ impl Learner for M2acLearner {
         }
         let logits = self.actors[best.0].forward_row(&self.obs_row, &mut self.row)?;
         self.policy.sample(ndarray::ArrayView1::from(logits), rng)
-    }
-    fn decide_greedy(&mut self, s: State) -> Result<usize> {
-        self.observe(s)?;
-        let n = self.argmin_thread()?;
-        let logits = self.actors[n].forward(self.obs.view(), &mut self.ws_actor)?;
-        self.policy.greedy(logits.row(0))
     }
     fn value_estimate(&mut self, s: State) -> Result<f64> {
         self.observe(s)?;

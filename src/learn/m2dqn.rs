@@ -16,18 +16,19 @@
 //!
 //! Acting (self-play, both sides off the online network):
 //!   a ~ (1 − ε_R)·x(s) + ε_R·uniform(A),   b ~ (1 − ε_B)·y(s) + ε_B·uniform(N),
-//! with ε_R, ε_B decaying linearly (`red_eps_*`, `blue_eps_*`, `eps_decay_frac`).
+//! with ε_R, ε_B decaying linearly (`epsilon_*`, `blue_epsilon_*`,
+//! `epsilon_decay_fraction`).
 //!
 //! Every `train_every` environment steps, once the replay buffer D holds
-//! `warmup` transitions, one update on a uniform batch of B = 32 (s, a, b, r, s'):
+//! `learning_starts` transitions, one update on a uniform batch of B = 32 (s, a, b, r, s'):
 //!
 //!   y_k = r_k + γ · val[Q_θ'(s'_k)]      (one LP per sample; val = 0 if s'_k is terminal)
 //!   ℒ(θ) = (1/B) Σ_k ½ (Q_θ(s_k, a_k, b_k) − y_k)²
 //!          (`squared_error_additive`, `squared_error_selected` for the dense head)
 //!   θ ← Adam(θ, ∇_θ ℒ),   θ' ← θ every `target_period` updates (hard copy).
 //!
-//! The network works in units of `q_scale` reward: it outputs Q/q_scale and
-//! is fitted to y/q_scale. L is invariant to a positive scaling (same x, y;
+//! The network works in units of `value_scale` reward: it outputs Q/value_scale and
+//! is fitted to y/value_scale. L is invariant to a positive scaling (same x, y;
 //! value scaled), so this only changes the optimisation's conditioning: the
 //! values (~50–80) become O(1), which Adam (whose steps are ~lr per weight
 //! whatever the gradient's size) reaches in hundreds instead of tens of
@@ -41,13 +42,12 @@
 //! the M + 1 units its entry sums, so every unit sees ~|A|/N times more data
 //! than a dense unit), the decaying learning rate (`lr_end`), the Q ≡ 0
 //! start (`out_init_scale`) and sampling mostly from the LP strategies
-//! (`*_eps_*`) — are why the defaults differ from a textbook DQN. With the
-//! dense head every unit (a, b) learns only from samples of (a, b), and the
-//! bias grows with |A|: at the default budget val Q(s_0) ends +56–58 % above
-//! V*_0 on 4v4 (1024 entries per state). `double = true` values the online
-//! network's strategies on the target network (the double estimator), which
-//! halves the dense head's bias, at the price of a second forward pass per
-//! update (results/m2dqn-variants).
+//! (`epsilon_*`) — are why the defaults differ from a textbook DQN. With the
+//! dense head every unit (a, b) learns only from samples of (a, b), so the
+//! bias grows with |A|. `double = true` values the online network's
+//! strategies on the target network (the double estimator), at the price of
+//! a second forward pass per update. The measured effect of each knob is in
+//! paper.md and `results/m2dqn-variants`.
 //!
 //! Decision at s: L(Q_θ(s)), one forward pass and one LP per call.
 //!
@@ -62,109 +62,80 @@ use serde::{Deserialize, Serialize};
 
 use super::replay::Replay;
 use super::{
-    Algorithm, Decision, Learner, Rng64, TrainContext, ViewAt, argmax, metric, rng_stream,
-    sample_index,
+    Decision, Learner, LearnerConfig, LinearSchedule, TrainContext, ViewAt, check_unit,
+    section_toml,
 };
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
-use crate::lp::{Backend, GameSolution};
+use crate::lp::{Backend, GameSolution, LpMethod, lp_cost_us};
+use crate::rng::{Rng64, rng_stream, sample_index};
+use crate::store::metric;
 use crate::nn::{Adam, AdditiveQ, Mlp, NetConfig, Params, QLayout, Workspace, loss};
 
-/// Hyper-parameters of M2DQN (table `[m2dqn]`; the network is `[m2dqn.net]`).
+/// The old spellings of M2DQN's keys, (old, current); both are accepted.
+pub const KEY_ALIASES: &[(&str, &str)] = &[
+    ("red_eps_start", "epsilon_start"),
+    ("red_eps_end", "epsilon_end"),
+    ("blue_eps_start", "blue_epsilon_start"),
+    ("blue_eps_end", "blue_epsilon_end"),
+    ("eps_decay_frac", "epsilon_decay_fraction"),
+    ("replay_size", "buffer_size"),
+    ("warmup", "learning_starts"),
+    ("q_scale", "value_scale"),
+];
+
+/// Hyper-parameters of M2DQN (table `[m2dqn]`; the network is `[m2dqn.net]`,
+/// whose missing keys keep these defaults). Why each default was chosen,
+/// with the runs that chose it: paper.md, appendix A.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct M2dqnConfig {
-    /// Training episodes. Default 2500: with exploring starts an episode is
-    /// ~T/2 = 25 steps, so ~64 000 steps and ~16 000 updates at
-    /// `train_every` = 4 (~160 target copies for a 50-step horizon). val
-    /// Q(s_0) rises to V*_0 in ~750 episodes, overshoots by up to ~20 % and
-    /// settles over the rest (4v4, ds, seed 2: 90.6 at episode 1000, 77.1 at
-    /// 2500 against V*_0 = 75.86; still falling slowly). At this budget 3v3
-    /// and 4v4 end within 2 % of V*_0 (results/table4); 5v5 has no quality
-    /// target and its budget is set by its LP cost.
+    /// Training episodes (default 2500).
     pub episodes: usize,
-    /// The Q-network: hidden [64, 64], ReLU, Adam; lr 0.001 (twice the
-    /// paper's 0.0005, decayed to `lr_end`): the faster early fit lowers the
-    /// overestimation built up while the bootstrapped values rise (3v3, 1500
-    /// episodes, ε from 1.0: val Q(s_0) +19% at 0.0005, +8% at 0.001).
+    /// The Q-network (default hidden [64, 64], relu, lr 0.001 decaying to
+    /// `lr_end`): the faster early fit lowers the overestimation built up
+    /// while the bootstrapped values rise.
     pub net: NetConfig,
-    /// How the network's outputs make the |A|·N Q-values of a state.
-    /// Default `additive`; `dense` is the literal one-output-per-(a, b) head.
-    /// See [`QHeadKind`].
+    /// How the network's outputs make the |A|·N Q-values of a state
+    /// (default `additive`; `dense` is Algorithm 1's head). See [`QHeadKind`].
     pub head: QHeadKind,
-    /// Bootstrap with the double estimator: the strategies (x, y) =
-    /// L(Q_θ(s')) of the online network, valued on the target network,
-    /// y_k = r_k + γ·x^T Q_θ'(s'_k) y, instead of val[Q_θ'(s'_k)] (still one LP
-    /// per sample, plus the online network's forward pass on s'). The value
-    /// noise the LP selects is then not the noise it reports, which removes
-    /// much of the overestimation of the module doc. Measured
-    /// (results/m2dqn-variants, ds, seeds 1/2, % of V*_0): with the dense
-    /// head, 4v4 +26 % / +38 % instead of +56 % / +58 %; with the additive
-    /// head, 3v3 −0.8 % / +0.5 % (exploitability 5–8 % instead of 11 %) and
-    /// 4v4 +1.6 % / +0.6 % instead of +0.9 % / +1.7 %. Default false: SPEC
-    /// §3.2's target val[Q_θ'(s')], which the additive head already brings
-    /// within 2 % at 3v3 and 4v4.
+    /// Bootstrap with the double estimator (default false): the online
+    /// network's LP strategies (x, y) valued on the target network,
+    /// y_k = r_k + γ·xᵀ Q_θ'(s'_k) y, instead of SPEC §3.2's val[Q_θ'(s'_k)].
     pub double: bool,
-    /// Adam's learning rate at the last episode; it decays geometrically from
-    /// `net.lr` at the first, lr_e = lr·(lr_end/lr)^(e/episodes). Default
-    /// 0.00001 (a fiftieth of the paper's 0.0005). Why: near convergence Adam
-    /// moves every weight by ~lr per update whatever the gradient, so the
-    /// fitted Q entries jitter by an amount ∝ lr; the LP's max over |A| noisy
-    /// rows turns that jitter into an upward bias of val Q, and bootstrapping
-    /// sums the bias over the horizon. Measured (ds, seeds 1/2, val Q(s_0)
-    /// − V*_0 in % of V*_0): lr_end 0.00005 gave 3v3 −0.7 / +0.8 and 4v4
-    /// +1.9 / +5.9; 0.00001 gives 3v3 −1.8 / +0.1 and 4v4 +0.9 / +1.6. The
-    /// paper's constant 0.0005 ends 3v3 at +1.9 / +10.8
-    /// (results/paper-lr-m2dqn; the dense head settled ~35 % high). Set equal
-    /// to `net.lr` for a constant rate.
+    /// Adam's learning rate at the last episode (default 1e-5); it decays
+    /// geometrically from `net.lr`, lr_e = lr·(lr_end/lr)^(e/episodes), since
+    /// the LP's max over jittering entries turns a large late rate into an
+    /// upward bias of val Q. Equal to `net.lr` for a constant rate.
     pub lr_end: f64,
-    /// Samples per update. Default 32 (paper §4.1); each costs one LP.
+    /// Samples per update (default 32, paper §4.1); each costs one LP.
     pub batch_size: usize,
-    /// Replay capacity in transitions. Default 20 000: the game has only T·N
-    /// (≤ 250) states, so a buffer of roughly the last 800 episodes covers
-    /// every state many times while old ε-heavy data ages out.
-    pub replay_size: usize,
-    /// Transitions stored before the first update. Default 500: ~20
-    /// exploring-start episodes, so the first batches already span every t.
-    pub warmup: usize,
-    /// One update every this many environment steps. Default 4 (as in DQN):
-    /// an update costs `batch_size` LPs, an environment step one; updating
-    /// every step would spend 4× the LP time for little gain on a
-    /// deterministic game whose states are revisited constantly.
+    /// Replay capacity in transitions (default 20 000).
+    pub buffer_size: usize,
+    /// Transitions stored before the first update (default 500).
+    pub learning_starts: usize,
+    /// One update every this many environment steps (default 4, as in DQN).
     pub train_every: usize,
-    /// Updates between hard copies θ' ← θ. Default 100: each copy moves the
-    /// bootstrapped value one step further back, so the value needs ≥ 50
-    /// copies to see the whole horizon; 30 was unstable on 3v3 (val Q(s_0)
-    /// swung between 76 and 229) and 150 propagated too slowly for 2500
-    /// episodes.
+    /// Updates between hard copies θ' ← θ (default 100).
     pub target_period: usize,
-    /// Output unit of the network, in reward units (see the module doc).
-    /// Default 50, the order of V*_0 (52, 76, 60 on 3v3/4v4/5v5).
-    pub q_scale: f64,
-    /// Factor on the output layer's initial weights (its biases start at 0).
-    /// Default 0.0: the network starts at Q ≡ 0. A randomly initialised
-    /// output layer gives each of the |A|·N entries O(1) noise, i.e. O(q_scale)
-    /// reward; max over |A| rows of noise is strongly positive, and bootstrapping
-    /// compounds that bias over the 50-step horizon (measured on 3v3 with the
-    /// default 1.0 of Xavier: val Q(s_0) rose to ~3× V*_0 before decaying).
+    /// Output unit of the network, in reward units (default 50, the order
+    /// of V*_0; module doc).
+    pub value_scale: f64,
+    /// Factor on the output layer's initial weights, biases start at 0
+    /// (default 0: Q ≡ 0 at the start, since random outputs bias the LP's
+    /// max upwards and bootstrapping compounds it).
     pub out_init_scale: f64,
-    /// Red's exploration rate at the first episode. Default 0.5: half
-    /// uniform play still spreads the replay over the joint actions, and the
-    /// other half samples the LP strategy, whose overestimated entries then
-    /// get corrected (3v3: ε from 1.0 overshot val Q(s_0) to 2.1× V*_0 and
-    /// unwound more slowly than from 0.5, which peaked at 1.4×).
-    pub red_eps_start: f64,
-    /// Red's final exploration rate. Default 0.1: keeps revisiting actions
-    /// outside the support of x, whose Q entries the LP still reads.
-    pub red_eps_end: f64,
-    /// Blue's exploration rate at the first episode. Default 0.5 (as Red).
-    pub blue_eps_start: f64,
-    /// Blue's final exploration rate. Default 0.1.
-    pub blue_eps_end: f64,
-    /// Fraction of `episodes` over which both ε decay linearly from start to
-    /// end (then stay at end). Default 0.3: most of the run then samples
-    /// the strategies whose entries the LP reads.
-    pub eps_decay_frac: f64,
+    /// Red's exploration rate at the first episode (default 0.5).
+    pub epsilon_start: f64,
+    /// Red's final exploration rate (default 0.1).
+    pub epsilon_end: f64,
+    /// Blue's exploration rate at the first episode (default 0.5).
+    pub blue_epsilon_start: f64,
+    /// Blue's final exploration rate (default 0.1).
+    pub blue_epsilon_end: f64,
+    /// Fraction of the episodes over which both ε move linearly to their
+    /// end values (default 0.3).
+    pub epsilon_decay_fraction: f64,
 }
 
 impl Default for M2dqnConfig {
@@ -179,29 +150,28 @@ impl Default for M2dqnConfig {
             double: false,
             lr_end: 1e-5,
             batch_size: 32,
-            replay_size: 20_000,
-            warmup: 500,
+            buffer_size: 20_000,
+            learning_starts: 500,
             train_every: 4,
             target_period: 100,
-            q_scale: 50.0,
+            value_scale: 50.0,
             out_init_scale: 0.0,
-            red_eps_start: 0.5,
-            red_eps_end: 0.1,
-            blue_eps_start: 0.5,
-            blue_eps_end: 0.1,
-            eps_decay_frac: 0.3,
+            epsilon_start: 0.5,
+            epsilon_end: 0.1,
+            blue_epsilon_start: 0.5,
+            blue_epsilon_end: 0.1,
+            epsilon_decay_fraction: 0.3,
         }
     }
 }
 
-impl M2dqnConfig {
-    /// Rejects impossible values, naming the key.
-    pub fn validate(&self, origin: &str) -> Result<()> {
+impl LearnerConfig for M2dqnConfig {
+    fn validate(&self, origin: &str) -> Result<()> {
         let at = |key: &str| format!("{origin}: key `{key}`");
         for (key, v) in [
             ("episodes", self.episodes),
             ("batch_size", self.batch_size),
-            ("replay_size", self.replay_size),
+            ("buffer_size", self.buffer_size),
             ("train_every", self.train_every),
             ("target_period", self.target_period),
         ] {
@@ -209,20 +179,20 @@ impl M2dqnConfig {
                 return Err(Error::input(at(key), "must be at least 1"));
             }
         }
-        if self.warmup > self.replay_size {
+        if self.learning_starts > self.buffer_size {
             return Err(Error::input(
-                at("warmup"),
+                at("learning_starts"),
                 format!(
-                    "{} exceeds `replay_size` = {}: the buffer could never hold that many",
-                    self.warmup, self.replay_size
+                    "{} exceeds `buffer_size` = {}: the buffer could never hold that many",
+                    self.learning_starts, self.buffer_size
                 ),
             ));
         }
         if !(self.lr_end.is_finite() && self.lr_end > 0.0) {
             return Err(Error::input(at("lr_end"), "must be a finite number > 0"));
         }
-        if !(self.q_scale.is_finite() && self.q_scale > 0.0) {
-            return Err(Error::input(at("q_scale"), "must be a finite number > 0"));
+        if !(self.value_scale.is_finite() && self.value_scale > 0.0) {
+            return Err(Error::input(at("value_scale"), "must be a finite number > 0"));
         }
         if !(self.out_init_scale.is_finite() && self.out_init_scale >= 0.0) {
             return Err(Error::input(
@@ -230,20 +200,46 @@ impl M2dqnConfig {
                 "must be a finite number ≥ 0",
             ));
         }
-        for (key, v) in [
-            ("red_eps_start", self.red_eps_start),
-            ("red_eps_end", self.red_eps_end),
-            ("blue_eps_start", self.blue_eps_start),
-            ("blue_eps_end", self.blue_eps_end),
-            ("eps_decay_frac", self.eps_decay_frac),
-        ] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(Error::input(at(key), "must be a number in [0, 1]"));
-            }
-        }
-        self.net.validate(&format!("{origin} [net]"))
+        check_unit(origin, "epsilon_start", self.epsilon_start)?;
+        check_unit(origin, "epsilon_end", self.epsilon_end)?;
+        check_unit(origin, "blue_epsilon_start", self.blue_epsilon_start)?;
+        check_unit(origin, "blue_epsilon_end", self.blue_epsilon_end)?;
+        check_unit(origin, "epsilon_decay_fraction", self.epsilon_decay_fraction)?;
+        self.net.validate(&format!("{origin} [m2dqn.net]"))
     }
 
+    fn episodes(&self) -> usize {
+        self.episodes
+    }
+
+    fn train(&self, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
+        train(self, ctx)
+    }
+
+    /// An acting LP every step; every `train_every` steps a mini-batch of
+    /// targets, one LP each, plus the network step. An LP of an |A|×N game
+    /// costs about linearly in |A|; a dense Q-network step too, an additive
+    /// one linearly in its N·(1 + M·N) outputs (benches/lp, benches/nn).
+    fn step_cost_us(&self, game: &Game, lp: LpMethod) -> f64 {
+        let lp_us = lp_cost_us(lp, game.num_actions());
+        let scale = game.num_actions() as f64 / 27.0;
+        let q_net_us = match self.head {
+            QHeadKind::Dense => 58.0 * scale.powf(1.05),
+            QHeadKind::Additive => {
+                let (m, n) = (game.red_count(), game.blue_count());
+                40.0 + 0.26 * (n * (1 + m * n)) as f64
+            }
+        };
+        let every = self.train_every.max(1) as f64;
+        lp_us + (self.batch_size as f64 * lp_us + q_net_us) / every
+    }
+
+    fn to_toml(&self) -> toml::Value {
+        section_toml(self)
+    }
+}
+
+impl M2dqnConfig {
     /// Adam's learning rate for `episode` (from 0): geometric decay from
     /// `net.lr` towards `lr_end`.
     fn learning_rate(&self, episode: usize) -> f64 {
@@ -251,15 +247,17 @@ impl M2dqnConfig {
         self.net.lr * (self.lr_end / self.net.lr).powf(f)
     }
 
-    /// Linear decay from `start` to `end` over the first `eps_decay_frac` of
-    /// the episodes; `episode` counts from 0.
-    fn epsilon(&self, start: f64, end: f64, episode: usize) -> f64 {
-        let span = self.eps_decay_frac * self.episodes as f64;
-        if span <= 0.0 {
-            return end;
-        }
-        let f = (episode as f64 / span).min(1.0);
-        start + (end - start) * f
+    /// (ε_R, ε_B) during `episode` (from 0).
+    fn epsilons(&self, episode: usize) -> (f64, f64) {
+        let schedule = |start, end| LinearSchedule {
+            start,
+            end,
+            fraction: self.epsilon_decay_fraction,
+        };
+        (
+            schedule(self.epsilon_start, self.epsilon_end).at(episode, self.episodes),
+            schedule(self.blue_epsilon_start, self.blue_epsilon_end).at(episode, self.episodes),
+        )
     }
 }
 
@@ -277,11 +275,7 @@ pub enum QHeadKind {
     Additive,
     /// |A|·N outputs, Q(s, a, b) at index a·N + b ([`QLayout`]), the network
     /// of paper Algorithm 1. Each unit learns only from samples of its own
-    /// (a, b), so val Q(s_0) overestimates V*_0 (module doc): measured at the
-    /// default budget (ds, seeds 1/2; results/m2dqn-variants) +2.4 % / +0.5 %
-    /// on 3v3 but +56 % / +58 % on 4v4, against +0.9 % / +1.7 % for the
-    /// additive head; its policy is also twice as exploitable (23–24 % of
-    /// V*_0 against 9–11 %).
+    /// (a, b), so val Q(s_0) overestimates V*_0 more (module doc).
     Dense,
 }
 
@@ -313,21 +307,21 @@ impl QHead {
             QHead::Dense(l) => (l.red_actions(), l.blue_actions()),
         }
     }
-    /// Writes one output row (units of `q_scale`) into the |A| × N game `g`
+    /// Writes one output row (units of `value_scale`) into the |A| × N game `g`
     /// in reward units.
     fn fill_game(
         &self,
         row: ndarray::ArrayView1<f32>,
-        q_scale: f64,
+        value_scale: f64,
         g: &mut Array2<f64>,
     ) -> Result<()> {
         match self {
-            QHead::Additive(h) => h.matrix_into(row, q_scale, g),
+            QHead::Additive(h) => h.matrix_into(row, value_scale, g),
             QHead::Dense(l) => {
                 let m = l.matrix(row)?;
                 ndarray::Zip::from(g)
                     .and(&m)
-                    .for_each(|d, &q| *d = f64::from(q) * q_scale);
+                    .for_each(|d, &q| *d = f64::from(q) * value_scale);
                 Ok(())
             }
         }
@@ -370,7 +364,7 @@ pub struct M2dqn {
     game: Game,
     backend: Backend,
     head: QHead,
-    q_scale: f64,
+    value_scale: f64,
     online: Mlp<f32>,
     /// Batch-1 forward buffers for decisions.
     ws1: Workspace<f32>,
@@ -397,7 +391,7 @@ impl M2dqn {
             game: game.clone(),
             backend,
             head,
-            q_scale: cfg.q_scale,
+            value_scale: cfg.value_scale,
             online,
         })
     }
@@ -416,7 +410,7 @@ impl M2dqn {
             .ok_or_else(|| model_err("observation buffer is not contiguous"))?;
         self.game.observe_into(s, obs);
         let out = self.online.forward(self.obs1.view(), &mut self.ws1)?;
-        self.head.fill_game(out.row(0), self.q_scale, &mut self.g)?;
+        self.head.fill_game(out.row(0), self.value_scale, &mut self.g)?;
         self.backend.solve(self.g.view())
     }
 
@@ -447,16 +441,13 @@ impl M2dqn {
 }
 
 fn model_err(message: impl Into<String>) -> Error {
-    Error::Model {
+    Error::Internal {
         what: "m2dqn".into(),
         message: message.into(),
     }
 }
 
 impl Learner for M2dqn {
-    fn algorithm(&self) -> Algorithm {
-        Algorithm::M2dqn
-    }
     fn views(&self) -> usize {
         1
     }
@@ -482,10 +473,6 @@ impl Learner for M2dqn {
     fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
         let sol = self.solve_fresh(s)?;
         Ok(sample_index(&sol.x, rng))
-    }
-    fn decide_greedy(&mut self, s: State) -> Result<usize> {
-        let sol = self.solve_fresh(s)?;
-        Ok(argmax(&sol.x))
     }
 }
 
@@ -533,7 +520,7 @@ impl Trainer {
             b: vec![0; bsz],
             sel: vec![0; bsz],
             y: vec![0.0; bsz],
-            replay: Replay::new(cfg.replay_size),
+            replay: Replay::new(cfg.buffer_size),
             updates: 0,
             loss_sum: 0.0,
             loss_count: 0,
@@ -544,7 +531,7 @@ impl Trainer {
     fn update(&mut self, learner: &mut M2dqn, cfg: &M2dqnConfig, rng: &mut Rng64) -> Result<()> {
         let game = &learner.game;
         let gamma = game.gamma();
-        let inv_scale = 1.0 / learner.q_scale;
+        let inv_scale = 1.0 / learner.value_scale;
         self.replay
             .sample_indices(cfg.batch_size, rng, &mut self.idx);
         for (k, &i) in self.idx.iter().enumerate() {
@@ -573,11 +560,11 @@ impl Trainer {
             } else if let Some(qo) = &q_next_online {
                 learner
                     .head
-                    .fill_game(qo.row(k), learner.q_scale, &mut self.g)?;
+                    .fill_game(qo.row(k), learner.value_scale, &mut self.g)?;
                 let sol = learner.backend.solve(self.g.view())?;
                 learner
                     .head
-                    .fill_game(q_next.row(k), learner.q_scale, &mut self.g_eval)?;
+                    .fill_game(q_next.row(k), learner.value_scale, &mut self.g_eval)?;
                 // x^T G y, G the target network's game (the committed
                 // m2dqn-variants runs were made with this summation order).
                 let xg = ndarray::Array1::from(sol.x).dot(&self.g_eval);
@@ -585,7 +572,7 @@ impl Trainer {
             } else {
                 learner
                     .head
-                    .fill_game(q_next.row(k), learner.q_scale, &mut self.g)?;
+                    .fill_game(q_next.row(k), learner.value_scale, &mut self.g)?;
                 learner.backend.solve(self.g.view())?.value
             };
             self.y[k] = ((tr.r + gamma * boot) * inv_scale) as f32;
@@ -604,7 +591,7 @@ impl Trainer {
             self.target.copy_from(&learner.online)?;
         }
         // Reported in reward² units.
-        self.loss_sum += f64::from(l) * learner.q_scale * learner.q_scale;
+        self.loss_sum += f64::from(l) * learner.value_scale * learner.value_scale;
         self.loss_count += 1;
         Ok(())
     }
@@ -633,8 +620,7 @@ pub fn train(cfg: &M2dqnConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learne
     let (n_red, n_blue) = (game.num_actions(), game.blue_count());
     let mut steps_total: u64 = 0;
     for episode in 0..cfg.episodes {
-        let eps_red = cfg.epsilon(cfg.red_eps_start, cfg.red_eps_end, episode);
-        let eps_blue = cfg.epsilon(cfg.blue_eps_start, cfg.blue_eps_end, episode);
+        let (eps_red, eps_blue) = cfg.epsilons(episode);
         trainer.adam.hyper.lr = cfg.learning_rate(episode);
         let start = ctx.start_state(&mut start_rng);
         let steps = ctx.time(|| -> Result<u64> {
@@ -672,7 +658,7 @@ pub fn train(cfg: &M2dqnConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learne
                 });
                 steps += 1;
                 steps_total += 1;
-                if trainer.replay.len() >= cfg.warmup.max(1)
+                if trainer.replay.len() >= cfg.learning_starts.max(1)
                     && steps_total.is_multiple_of(cfg.train_every as u64)
                 {
                     trainer.update(&mut learner, cfg, &mut batch_rng)?;

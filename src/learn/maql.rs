@@ -26,7 +26,7 @@
 //! learns fastest.
 //!
 //! ε_R and ε_B fall linearly from their `_start` to their `_end` value over
-//! the first `epsilon_decay` fraction of the episodes and then stay. Every
+//! the first `epsilon_decay_fraction` of the episodes and then stay. Every
 //! episode starts at `ctx.start_state` (exploring starts, SPEC §3) and runs
 //! to the terminal step T.
 //!
@@ -48,62 +48,57 @@ use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
 use super::{
-    Algorithm, Decision, Learner, Rng64, TrainContext, ViewAt, argmax, metric, rng_stream,
-    sample_index,
+    Decision, Learner, LearnerConfig, LinearSchedule, TrainContext, ViewAt, check_unit,
+    section_toml,
 };
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
-use crate::lp::{Backend, GameSolution};
+use crate::lp::{Backend, GameSolution, LpMethod, lp_cost_us};
+use crate::rng::{Rng64, rng_stream, sample_index};
+use crate::store::metric;
 use rand::Rng;
 
+/// The old spellings of MAQL's keys, (old, current); both are accepted.
+pub const KEY_ALIASES: &[(&str, &str)] = &[
+    ("epsilon_red_start", "epsilon_start"),
+    ("epsilon_red_end", "epsilon_end"),
+    ("epsilon_blue_start", "blue_epsilon_start"),
+    ("epsilon_blue_end", "blue_epsilon_end"),
+    ("epsilon_decay", "epsilon_decay_fraction"),
+];
+
 /// Hyper-parameters of tabular minimax-Q (SPEC §3.1). The paper states none
-/// of them beyond γ (a game parameter); these defaults are the project's.
+/// of them beyond γ (a game parameter); these defaults are the project's,
+/// and why each was chosen is in paper.md, appendix A.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MaqlConfig {
-    /// Training episodes (default 20 000). On 3v3 this brings val Q(s_0)
-    /// within 1% of V*_0 and the exploitability of Red's LP policy below 2%
-    /// of V*_0 with either LP method (measured: 0.4–0.5% for both). Larger
-    /// games need their own value, set per scenario by the experiment grids:
-    /// 3000 for 4v4 and 400 for 5v5 keep one seed's six runs (3 sizes × 2 LP
-    /// methods) within about 600 s on one core; there the table (1024 and
-    /// 15 625 entries per state) is far from converged.
+    /// Training episodes (default 20 000, what 3v3 needs; the grids set
+    /// larger games' budgets per scenario).
     pub episodes: usize,
     /// Exponent ω of the per-entry learning rate α = 1/(1 + n)^ω (default
-    /// 0.0, i.e. α = 1). Rewards and transitions are deterministic, so a
-    /// target carries no noise to average out; it is only stale while the
-    /// values of later steps are still being learnt, and averaging in those
-    /// stale targets (ω > 0) is what slows minimax-Q down here. With α = 1
-    /// each update is an asynchronous backward-induction step, exact once
-    /// Q(s') is. ω in (0.5, 1] gives the classic stochastic-approximation
-    /// schedule for stochastic games.
+    /// 0, i.e. α = 1: the game is deterministic, so a target carries no
+    /// noise to average, only staleness). ω in (0.5, 1] is the classic
+    /// stochastic-approximation schedule.
     pub alpha_omega: f64,
-    /// Initial value of every Q entry (default 0.0). The rewards are
-    /// non-negative, so 0 is pessimistic for Red and optimistic for Blue.
+    /// Initial value of every Q entry (default 0: the rewards are
+    /// non-negative, so pessimistic for Red and optimistic for Blue).
     pub q_init: f64,
-    /// Red's exploration rate at the first episode (default 0.8). Red's
-    /// behaviour does not change which states are visited (the next state
-    /// is (t + 1, b), Blue's choice), and the target uses the LP of Q(s'),
-    /// not Red's behaviour, so heavy Red exploration costs no accuracy. It
-    /// keeps every joint action's entry fresh: an entry last updated while
-    /// later steps were still undervalued is stale-low, and the LP never
-    /// puts weight on it until exploration refreshes it. With ε_R = 0.1
-    /// val Q(s_0) stalled about 1% below V*_0 on 3v3; with 0.8, ~0.4%.
-    pub epsilon_red_start: f64,
-    /// Red's exploration rate after the decay (default 0.8: constant, for
-    /// the reason above).
-    pub epsilon_red_end: f64,
-    /// Blue's exploration rate at the first episode (default 0.5). Blue's
-    /// action is the next head, so ε_B decides which states get visited.
-    pub epsilon_blue_start: f64,
-    /// Blue's exploration rate after the decay (default 0.3): enough to keep
-    /// visiting the heads the equilibrium Blue avoids, whose values Red's
-    /// exploitability depends on.
-    pub epsilon_blue_end: f64,
-    /// Fraction of the episodes over which both ε fall linearly from start
-    /// to end (default 0.8), leaving the last part to refine the values of
-    /// the strategies actually played.
-    pub epsilon_decay: f64,
+    /// Red's exploration rate at the first episode (default 0.8): Red's
+    /// behaviour changes no visited state or target, and heavy exploration
+    /// keeps every joint action's entry fresh.
+    pub epsilon_start: f64,
+    /// Red's exploration rate after the decay (default 0.8: constant).
+    pub epsilon_end: f64,
+    /// Blue's exploration rate at the first episode (default 0.5); Blue's
+    /// action is the next head, so it decides which states are visited.
+    pub blue_epsilon_start: f64,
+    /// Blue's exploration rate after the decay (default 0.3): keeps visiting
+    /// the heads the equilibrium Blue avoids.
+    pub blue_epsilon_end: f64,
+    /// Fraction of the episodes over which both ε move linearly to their
+    /// end values (default 0.8).
+    pub epsilon_decay_fraction: f64,
 }
 
 impl Default for MaqlConfig {
@@ -112,68 +107,65 @@ impl Default for MaqlConfig {
             episodes: 20_000,
             alpha_omega: 0.0,
             q_init: 0.0,
-            epsilon_red_start: 0.8,
-            epsilon_red_end: 0.8,
-            epsilon_blue_start: 0.5,
-            epsilon_blue_end: 0.3,
-            epsilon_decay: 0.8,
+            epsilon_start: 0.8,
+            epsilon_end: 0.8,
+            blue_epsilon_start: 0.5,
+            blue_epsilon_end: 0.3,
+            epsilon_decay_fraction: 0.8,
         }
     }
 }
 
-impl MaqlConfig {
-    /// Checks every key; errors name `origin` and the key.
-    pub fn validate(&self, origin: &str) -> Result<()> {
+impl LearnerConfig for MaqlConfig {
+    fn validate(&self, origin: &str) -> Result<()> {
         let key = |k: &str| format!("{origin}: key `{k}`");
         if self.episodes == 0 {
             return Err(Error::input(key("episodes"), "must be at least 1"));
         }
-        if !(0.0..=1.0).contains(&self.alpha_omega) {
-            return Err(Error::input(
-                key("alpha_omega"),
-                format!("must be in [0, 1], got {}", self.alpha_omega),
-            ));
-        }
+        check_unit(origin, "alpha_omega", self.alpha_omega)?;
         if !self.q_init.is_finite() {
             return Err(Error::input(
                 key("q_init"),
                 format!("must be a finite number, got {}", self.q_init),
             ));
         }
-        for (k, v) in [
-            ("epsilon_red_start", self.epsilon_red_start),
-            ("epsilon_red_end", self.epsilon_red_end),
-            ("epsilon_blue_start", self.epsilon_blue_start),
-            ("epsilon_blue_end", self.epsilon_blue_end),
-        ] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(Error::input(
-                    key(k),
-                    format!("must be a probability in [0, 1], got {v}"),
-                ));
-            }
-        }
-        if !(self.epsilon_decay > 0.0 && self.epsilon_decay <= 1.0) {
-            return Err(Error::input(
-                key("epsilon_decay"),
-                format!(
-                    "must be a fraction of the episodes in (0, 1], got {}",
-                    self.epsilon_decay
-                ),
-            ));
-        }
-        Ok(())
+        check_unit(origin, "epsilon_start", self.epsilon_start)?;
+        check_unit(origin, "epsilon_end", self.epsilon_end)?;
+        check_unit(origin, "blue_epsilon_start", self.blue_epsilon_start)?;
+        check_unit(origin, "blue_epsilon_end", self.blue_epsilon_end)?;
+        check_unit(origin, "epsilon_decay_fraction", self.epsilon_decay_fraction)
     }
 
-    /// (ε_R, ε_B) during episode `e` (0-based): linear from start to end over
-    /// the first `epsilon_decay·episodes` episodes, then constant.
+    fn episodes(&self) -> usize {
+        self.episodes
+    }
+
+    fn train(&self, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
+        train(self, ctx)
+    }
+
+    /// One LP per step (the target's LP is the next acting LP), plus the
+    /// table bookkeeping.
+    fn step_cost_us(&self, game: &Game, lp: LpMethod) -> f64 {
+        lp_cost_us(lp, game.num_actions()) + 40.0
+    }
+
+    fn to_toml(&self) -> toml::Value {
+        section_toml(self)
+    }
+}
+
+impl MaqlConfig {
+    /// (ε_R, ε_B) during episode `e` (0-based).
     fn epsilons(&self, e: usize) -> (f64, f64) {
-        let span = (self.epsilon_decay * self.episodes as f64).max(1.0);
-        let f = (e as f64 / span).min(1.0);
-        let lerp = |a: f64, b: f64| a + (b - a) * f;
+        let schedule = |start, end| LinearSchedule {
+            start,
+            end,
+            fraction: self.epsilon_decay_fraction,
+        };
         (
-            lerp(self.epsilon_red_start, self.epsilon_red_end),
-            lerp(self.epsilon_blue_start, self.epsilon_blue_end),
+            schedule(self.epsilon_start, self.epsilon_end).at(e, self.episodes),
+            schedule(self.blue_epsilon_start, self.blue_epsilon_end).at(e, self.episodes),
         )
     }
 }
@@ -287,9 +279,6 @@ impl Maql {
 }
 
 impl Learner for Maql {
-    fn algorithm(&self) -> Algorithm {
-        Algorithm::Maql
-    }
 
     fn views(&self) -> usize {
         1
@@ -323,9 +312,6 @@ impl Learner for Maql {
         Ok(sample_index(&sol.x, rng))
     }
 
-    fn decide_greedy(&mut self, s: State) -> Result<usize> {
-        Ok(argmax(&self.solve(s)?.x))
-    }
 }
 
 /// Trains tabular minimax-Q for `cfg.episodes` episodes, checkpointing at

@@ -5,7 +5,8 @@
 //! the run pipeline, the store and the report, and a zero-exploitability
 //! baseline beside the learners.
 
-use super::{Algorithm, Decision, Learner, Rng64, ViewAt, argmax, sample_index};
+use super::{Decision, Learner, ViewAt};
+use crate::rng::{Rng64, sample_index};
 use crate::error::Result;
 use crate::exact::Equilibrium;
 use crate::game::State;
@@ -23,9 +24,6 @@ impl EquilibriumPlayer {
 
 impl Learner for EquilibriumPlayer {
     /// Reported as the tabular learner: it is what MAQL converges to.
-    fn algorithm(&self) -> Algorithm {
-        Algorithm::Maql
-    }
     fn views(&self) -> usize {
         1
     }
@@ -48,8 +46,5 @@ impl Learner for EquilibriumPlayer {
     }
     fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
         Ok(sample_index(self.eq.red.at(s), rng))
-    }
-    fn decide_greedy(&mut self, s: State) -> Result<usize> {
-        Ok(argmax(self.eq.red.at(s)))
     }
 }

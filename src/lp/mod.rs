@@ -275,6 +275,17 @@ impl fmt::Display for Backend {
     }
 }
 
+/// A rough cost of one solve of a `rows`×N stage game with `method`, in
+/// microseconds, from the benchmark medians (benches/lp, 27 to 3125 rows):
+/// about linear in the rows. For budget planning only.
+pub fn lp_cost_us(method: LpMethod, rows: usize) -> f64 {
+    let scale = rows as f64 / 27.0;
+    match method {
+        LpMethod::Ds => 30.0 * scale.powf(0.9),
+        LpMethod::Ipm => 121.0 * scale.powf(1.06),
+    }
+}
+
 /// Solves G with the backend [`Backend::for_method`] picks for `method`.
 pub fn solve(g: ArrayView2<f64>, method: LpMethod) -> Result<GameSolution> {
     Backend::for_method(method).solve(g)

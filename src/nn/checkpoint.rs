@@ -13,8 +13,8 @@
 //! an unreadable file is an `Error::Io`.
 
 use std::fs;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+
+use std::path::Path;
 
 use ndarray::{Array1, Array2};
 use serde::{Deserialize, Serialize};
@@ -98,35 +98,13 @@ pub fn save<T: Scalar>(path: &Path, net: &Mlp<T>, adam: Option<&Adam<T>>) -> Res
         adam,
     };
     let text = serde_json::to_string(&rec).map_err(|e| model_err(what(path), e.to_string()))?;
-    write_atomic(path, text.as_bytes())
+    crate::fsio::write_atomic(path, text.as_bytes())
 }
 
 fn what(path: &Path) -> String {
     format!("model file {}", path.display())
 }
 
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |p: &Path| {
-        let p: PathBuf = p.to_path_buf();
-        move |source| Error::Io { path: p, source }
-    };
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_else(|| "model".into());
-    name.push(format!(".tmp{}", std::process::id()));
-    let tmp = path.with_file_name(name);
-    let result = (|| {
-        let mut f = fs::File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
-        fs::rename(&tmp, path).map_err(io(path))
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp); // best effort; the original error matters
-    }
-    result
-}
 
 /// Reads a network and its optimiser state (if saved) from `path`.
 pub fn load<T: Scalar>(path: &Path) -> Result<(Mlp<T>, Option<Adam<T>>)> {

@@ -11,9 +11,10 @@ use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::stats::{mean, std};
-use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label, write_atomic};
-use crate::learn::metric;
+use crate::stats::{mean, std};
+use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label};
+use crate::fsio::write_atomic;
+use crate::store::metric;
 use crate::store::{ForecastRecord, Results, RunRecord};
 use crate::{Error, Result};
 

@@ -17,7 +17,6 @@
 
 pub mod figures;
 pub mod published;
-pub mod stats;
 pub mod tables;
 
 use std::path::{Path, PathBuf};
@@ -94,17 +93,6 @@ fn load_grid(grid_dir: &Path) -> Result<Results> {
             grid_dir.display().to_string(),
             format!("corrupt stored table: {other}"),
         ),
-    })
-}
-
-/// Writes `bytes` to `path` atomically (the store's temp file + rename).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    crate::store::write_atomic(path, |f| {
-        use std::io::Write as _;
-        f.write_all(bytes).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })
     })
 }
 

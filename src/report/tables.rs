@@ -14,8 +14,9 @@ use std::path::Path;
 
 use super::figures::{FigureNote, decision_samples_s, decision_time_s, is_default_axes};
 use super::published::hmm;
-use super::stats::{bootstrap_ci, mean, quantile, std};
-use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label, write_atomic};
+use crate::stats::{bootstrap_ci, mean, quantile, std};
+use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label};
+use crate::fsio::write_atomic;
 use crate::Result;
 use crate::store::{Results, RunRecord};
 
@@ -143,8 +144,8 @@ pub fn build(results: &Results, published: &Published, figures: Option<&[FigureN
          over seeds ({} resamples, seeded), shown with ≥ {} runs.\n",
         results.runs.len(),
         cells.values().map(Vec::len).sum::<usize>(),
-        super::stats::BOOTSTRAP_REPS,
-        super::stats::BOOTSTRAP_MIN_RUNS,
+        crate::stats::BOOTSTRAP_REPS,
+        crate::stats::BOOTSTRAP_MIN_RUNS,
     );
     machine_section(&mut md, results, published);
     table4_section(&mut md, &mut csvs, &order, published);

@@ -25,7 +25,10 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::learn::{Algorithm, ResolvedRun, RunConfig, parse_toml_value, set_dotted};
+use crate::config::Override;
+use crate::learn::Algorithm;
+use crate::run::config::{canonical_key, set_dotted};
+use crate::run::{ResolvedRun, RunConfig, record};
 use crate::store;
 use crate::{Error, Result};
 
@@ -60,21 +63,12 @@ pub struct GridRun {
 impl GridRun {
     /// Training episodes of the run's learner (M2AC: per thread).
     pub fn episodes(&self) -> usize {
-        let c = &self.resolved.config;
-        match c.algorithm {
-            Algorithm::Maql => c.maql.episodes,
-            Algorithm::M2dqn => c.m2dqn.episodes,
-            Algorithm::M2ac => c.m2ac.episodes,
-        }
+        self.resolved.config.learner().episodes()
     }
 
     /// Training episodes over all threads (M2AC trains N threads).
     pub fn total_episodes(&self) -> usize {
-        let threads = match self.resolved.config.algorithm {
-            Algorithm::M2ac => self.resolved.game.blue_count(),
-            _ => 1,
-        };
-        self.episodes() * threads
+        self.resolved.total_episodes()
     }
 }
 
@@ -209,15 +203,9 @@ impl Grid {
             for v in &values {
                 check_assignment(&origin, &key, v)?;
             }
-            // `w_member` and `params.w_member` are the same axis.
-            let canonical = if crate::config::GAME_PARAM_KEYS
-                .iter()
-                .any(|(k, _)| *k == key)
-            {
-                format!("params.{key}")
-            } else {
-                key
-            };
+            // `w_member` and `params.w_member` are the same axis, and so
+            // are an old and a new spelling of a learner key.
+            let canonical = canonical_key(&key);
             if axes.insert(canonical.clone(), values).is_some() {
                 return Err(Error::input(
                     origin,
@@ -274,15 +262,9 @@ impl Grid {
         }
 
         // --set
-        let mut set_pairs = Vec::new();
-        for o in overrides {
-            let origin = format!("--set {o}");
-            let (key, value) = o.split_once('=').ok_or_else(|| {
-                Error::input(&origin, "expected key=value, e.g. --set m2ac.episodes=100")
-            })?;
-            let value = parse_toml_value(value.trim());
-            check_assignment(&origin, key.trim(), &value)?;
-            set_pairs.push((key.trim().to_string(), value));
+        let set_pairs = Override::parse_all(overrides)?;
+        for o in &set_pairs {
+            check_assignment(&o.origin(), &o.key, &o.value)?;
         }
 
         // The cartesian product, in axis order; the extra axes vary fastest.
@@ -340,12 +322,12 @@ impl Grid {
                     axes_json.insert(short_key(key).to_string(), json_value(value));
                 }
             }
-            for (key, value) in &set_pairs {
-                set_dotted(&mut table, key, value.clone())?;
+            for o in &set_pairs {
+                set_dotted(&mut table, &o.key, o.value.clone())?;
             }
             let config = RunConfig::from_table(table, &origin)?;
             let resolved = config.resolve(&origin)?;
-            let (run_id, config_hash) = store::run_id(&resolved, &readable);
+            let (run_id, config_hash) = record::run_id(&resolved, &readable);
             let config_toml = resolved.resolved_toml();
             runs.entry(run_id.clone()).or_insert(GridRun {
                 ids: store::RunIds {

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use super::grid::GridRun;
 use super::progress::Progress;
-use crate::learn::{self, Algorithm, QHeadKind};
+use crate::run;
 use crate::{Error, Result, store};
 
 /// The directory of the runs inside a grid dir.
@@ -113,7 +113,7 @@ pub fn run_all(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
-        .map_err(|e| Error::Model {
+        .map_err(|e| Error::Internal {
             what: "thread pool".into(),
             message: e.to_string(),
         })?;
@@ -149,7 +149,7 @@ pub fn run_all(
                 .into_inner()
                 .unwrap_or_else(|e| e.into_inner())
                 .unwrap_or_else(|| {
-                    Err(Error::Model {
+                    Err(Error::Internal {
                         what: r.ids.run_id.clone(),
                         message: "the run was never started".into(),
                     })
@@ -175,8 +175,8 @@ fn run_one(runs_root: &Path, run: &GridRun, progress: &Progress) -> Result<()> {
     let _ = std::fs::remove_dir_all(&tmp);
     let observer = progress.start_run(id, run.total_episodes());
     let result = (|| {
-        let output = learn::run(&run.resolved, &observer)?;
-        let tables = store::records(&run.ids, &run.resolved, &output);
+        let output = run::run(&run.resolved, &observer)?;
+        let tables = run::record::records(&run.ids, &run.resolved, &output);
         store::write_run_files(&tmp, &run.config_toml, &tables)?;
         let dest = runs_root.join(id);
         if dest.exists() {
@@ -209,44 +209,12 @@ fn run_one(runs_root: &Path, run: &GridRun, progress: &Progress) -> Result<()> {
     }
 }
 
-/// Rough training cost of one environment step in microseconds, from the
-/// measured LP and network medians (README): an LP solve of an |A|×N game
-/// grows about linearly in |A|; a dense Q-network step about linearly in
-/// |A| too, an additive one in its N·(1 + M·N) outputs (criterion
-/// `train_step_b32/q_net_additive_*`: 45 / 56 / 74 µs for 30 / 68 / 130).
-/// Good to a factor of a few: enough to plan a budget.
+/// Rough training cost of one environment step in microseconds, as the
+/// run's learner estimates it from the benchmark medians: enough to plan a
+/// budget and to start the longest runs first.
 fn step_cost_us(run: &GridRun) -> f64 {
-    let a = run.resolved.game.num_actions() as f64;
-    let scale = a / 27.0;
-    let c = &run.resolved.config;
-    let lp_us = match c.lp {
-        crate::lp::LpMethod::Ds => 30.0 * scale.powf(0.9),
-        crate::lp::LpMethod::Ipm => 121.0 * scale.powf(1.06),
-    };
-    let q_net_us = match c.m2dqn.head {
-        QHeadKind::Dense => 58.0 * scale.powf(1.05),
-        QHeadKind::Additive => {
-            let (m, n) = (
-                run.resolved.game.red_count(),
-                run.resolved.game.blue_count(),
-            );
-            40.0 + 0.26 * (n * (1 + m * n)) as f64
-        }
-    };
-    match c.algorithm {
-        // One LP per step (the target's LP is the next acting LP), plus
-        // the table bookkeeping.
-        Algorithm::Maql => lp_us + 40.0,
-        // An acting LP every step; every `train_every` steps a mini-batch
-        // of targets, one LP each, plus the network step.
-        Algorithm::M2dqn => {
-            let every = c.m2dqn.train_every.max(1) as f64;
-            lp_us + (c.m2dqn.batch_size as f64 * lp_us + q_net_us) / every
-        }
-        // An actor and a critic step per thread step, no LP (measured
-        // ~240 µs on 3v3 and ~300 µs on 5v5, refit included).
-        Algorithm::M2ac => 150.0 + 30.0 * run.resolved.game.blue_count() as f64,
-    }
+    let r = &run.resolved;
+    r.config.learner().step_cost_us(&r.game, r.config.lp)
 }
 
 /// Expected training environment steps of a run: with exploring starts an

@@ -1,9 +1,10 @@
-//! Summary statistics of the report: mean, sample standard deviation,
-//! percentiles and a seeded stratified-bootstrap confidence interval
+//! Summary statistics, one convention everywhere: mean, sample standard
+//! deviation (n − 1), quantiles by linear interpolation between order
+//! statistics, and a seeded stratified-bootstrap confidence interval
 //! (rliable, Agarwal et al. 2021: resample runs with replacement within each
 //! stratum, recompute the statistic, take the 2.5/97.5 % percentiles).
 
-use crate::learn::{Rng64, rng_stream};
+use crate::rng::{Rng64, rng_stream};
 use rand::Rng;
 
 /// Bootstrap resamples per interval: enough for stable 2.5/97.5 %
@@ -37,14 +38,40 @@ pub fn std(v: &[f64]) -> f64 {
 /// The q-quantile (0 ≤ q ≤ 1) of `v` by linear interpolation between order
 /// statistics; NaN for no values.
 pub fn quantile(v: &[f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
+    quantile_sorted(&s, q)
+}
+
+/// [`quantile`] of values already sorted ascending.
+pub fn quantile_sorted(s: &[f64], q: f64) -> f64 {
+    if s.is_empty() {
+        return f64::NAN;
+    }
     let pos = q.clamp(0.0, 1.0) * (s.len() - 1) as f64;
     let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
     s[lo] + (s[hi] - s[lo]) * (pos - lo as f64)
+}
+
+/// Mean, standard deviation, median and 99th percentile of a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    pub mean: f64,
+    pub std: f64,
+    pub p50: f64,
+    pub p99: f64,
+}
+
+impl Summary {
+    /// The summary of `sorted` (ascending); NaN fields for no values.
+    pub fn of_sorted(sorted: &[f64]) -> Summary {
+        Summary {
+            mean: mean(sorted),
+            std: std(sorted),
+            p50: quantile_sorted(sorted, 0.5),
+            p99: quantile_sorted(sorted, 0.99),
+        }
+    }
 }
 
 /// 95 % stratified-bootstrap interval of the mean over all values: each

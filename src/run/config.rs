@@ -1,0 +1,391 @@
+//! A run's configuration: every key of SPEC §1–§3 with its default, the one
+//! vocabulary of learner keys (old spellings accepted as aliases), `--set`
+//! overrides, and resolution into a checked run (the game built, every value
+//! validated) before any work starts.
+//!
+//! Every entry point — `run --config`, `run --set`, a grid's `[base]`, axes
+//! and `[per_scenario]` — goes through [`RunConfig::from_table`], which
+//! (1) renames old learner keys to the current ones, (2) merges the given
+//! tables onto the defaults key by key (a partial `[m2ac.actor]` keeps the
+//! actor's other defaults), (3) deserialises with unknown keys refused.
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{GAME_PARAM_KEYS, GameParams, Override};
+use crate::error::{Error, Result};
+use crate::game::{Game, Scenario};
+use crate::learn::{Algorithm, LearnerConfig, LearnerTables, section_toml};
+use crate::lp::LpMethod;
+
+/// How a run is judged (not part of training).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvalConfig {
+    /// Number of evaluation checkpoints spread evenly over training (the
+    /// last one is at the end). Each records the exact evaluation return per
+    /// view, the value estimate at s_0 and the exact exploitability.
+    pub checkpoints: usize,
+    /// Timed evaluation episodes for decision latency, after one warm-up
+    /// episode; every decision of every episode is one latency sample.
+    pub latency_episodes: usize,
+    /// Sampled episodes per view for the critic-forecast figure (error bars).
+    pub forecast_episodes: usize,
+}
+
+impl Default for EvalConfig {
+    fn default() -> Self {
+        EvalConfig {
+            checkpoints: 20,
+            latency_episodes: 20,
+            forecast_episodes: 20,
+        }
+    }
+}
+
+impl EvalConfig {
+    fn validate(&self, origin: &str) -> Result<()> {
+        for (key, v) in [
+            ("checkpoints", self.checkpoints),
+            ("latency_episodes", self.latency_episodes),
+            ("forecast_episodes", self.forecast_episodes),
+        ] {
+            if v == 0 {
+                return Err(Error::input(
+                    format!("{origin}: key `eval.{key}`"),
+                    "must be at least 1",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The keys of a run config that are not a learner's table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct CommonKeys {
+    scenario: String,
+    algorithm: Algorithm,
+    lp: LpMethod,
+    seed: u64,
+    exploring_starts: bool,
+    params: toml::Table,
+    eval: EvalConfig,
+}
+
+impl Default for CommonKeys {
+    fn default() -> Self {
+        let c = RunConfig::default();
+        CommonKeys {
+            scenario: c.scenario,
+            algorithm: c.algorithm,
+            lp: c.lp,
+            seed: c.seed,
+            exploring_starts: c.exploring_starts,
+            params: c.params,
+            eval: c.eval,
+        }
+    }
+}
+
+/// The top-level keys of [`CommonKeys`], for the unknown-key message.
+const COMMON_KEYS: [&str; 7] = [
+    "scenario",
+    "algorithm",
+    "lp",
+    "seed",
+    "exploring_starts",
+    "params",
+    "eval",
+];
+
+/// One run's configuration: every key of SPEC §1–§3. All keys have
+/// defaults; unknown keys are errors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    /// A built-in scenario name or a scenario TOML file.
+    pub scenario: String,
+    pub algorithm: Algorithm,
+    /// LP method for MAQL and M2DQN (ignored by M2AC).
+    pub lp: LpMethod,
+    /// The run's one seed; every random stream derives from it by name.
+    pub seed: u64,
+    /// SPEC §3: training episodes start at a uniformly random (t0, h);
+    /// evaluation always starts at s_0.
+    pub exploring_starts: bool,
+    /// Game parameters overriding the scenario's (keys of SPEC §1.2–1.4).
+    pub params: toml::Table,
+    pub eval: EvalConfig,
+    /// Every learner's table; only `algorithm`'s is used.
+    pub learners: LearnerTables,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            scenario: "3v3".into(),
+            algorithm: Algorithm::M2ac,
+            lp: LpMethod::Ds,
+            seed: 1,
+            exploring_starts: true,
+            params: toml::Table::new(),
+            eval: EvalConfig::default(),
+            learners: LearnerTables::default(),
+        }
+    }
+}
+
+/// True if `key` is a game parameter's bare spelling (`w_member`).
+pub fn is_game_param(key: &str) -> bool {
+    GAME_PARAM_KEYS.iter().any(|(k, _)| *k == key)
+}
+
+/// The canonical dotted form of a key: a bare game parameter means
+/// `params.<key>`; an old learner key spelling becomes the current one.
+pub fn canonical_key(key: &str) -> String {
+    if is_game_param(key) {
+        return format!("params.{key}");
+    }
+    if let Some((table, rest)) = key.split_once('.')
+        && let Ok(algorithm) = table.parse::<Algorithm>()
+    {
+        let (first, tail) = rest.split_once('.').map_or((rest, None), |(f, t)| (f, Some(t)));
+        if let Some((_, new)) = algorithm.key_aliases().iter().find(|(old, _)| *old == first) {
+            return match tail {
+                Some(t) => format!("{table}.{new}.{t}"),
+                None => format!("{table}.{new}"),
+            };
+        }
+    }
+    key.to_string()
+}
+
+/// Sets a dotted `key` (`m2ac.tau`, `eval.checkpoints`; a bare game
+/// parameter such as `w_member` means `params.w_member`) in a config table.
+pub fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<()> {
+    let canonical = canonical_key(key);
+    let path: Vec<&str> = canonical.split('.').collect();
+    let mut t = table;
+    for (i, part) in path.iter().enumerate() {
+        if part.is_empty() {
+            return Err(Error::input(format!("key `{key}`"), "empty key segment"));
+        }
+        if i + 1 == path.len() {
+            t.insert(part.to_string(), value);
+            return Ok(());
+        }
+        let entry = t
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry.as_table_mut().ok_or_else(|| {
+            Error::input(format!("key `{key}`"), format!("`{part}` is not a table"))
+        })?;
+    }
+    Ok(())
+}
+
+/// Merges `over` onto `base` key by key; nested tables merge, every other
+/// value replaces.
+fn merge_onto(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_onto(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// Renames a learner table's old key spellings to the current ones; both
+/// spellings at once is an error naming them.
+fn rename_aliases(table: &mut toml::Table, algorithm: Algorithm, origin: &str) -> Result<()> {
+    for (old, new) in algorithm.key_aliases() {
+        if let Some(v) = table.remove(*old) {
+            if table.contains_key(*new) {
+                return Err(Error::input(
+                    format!("{origin}: key `{algorithm}.{old}`"),
+                    format!("is the old name of `{algorithm}.{new}`, which is also given; keep one"),
+                ));
+            }
+            table.insert((*new).to_string(), v);
+        }
+    }
+    Ok(())
+}
+
+impl RunConfig {
+    /// Parses a config table; `origin` names its file for errors. Old
+    /// learner key spellings are renamed, and the tables merge onto the
+    /// defaults (module docs).
+    pub fn from_table(mut table: toml::Table, origin: &str) -> Result<RunConfig> {
+        let mut learners = LearnerTables::default();
+        for &algorithm in Algorithm::ALL {
+            let Some(given) = table.remove(algorithm.as_str()) else {
+                continue;
+            };
+            let toml::Value::Table(mut given) = given else {
+                return Err(Error::input(
+                    format!("{origin}: key `{algorithm}`"),
+                    "expected a table of learner keys",
+                ));
+            };
+            rename_aliases(&mut given, algorithm, origin)?;
+            let toml::Value::Table(mut full) = learners.get(algorithm).to_toml() else {
+                unreachable!("a learner config serialises to a table");
+            };
+            merge_onto(&mut full, given);
+            learners.set_from(algorithm, toml::Value::Table(full), origin)?;
+        }
+        if let Some(unknown) = table.keys().find(|k| !COMMON_KEYS.contains(&k.as_str())) {
+            let mut valid: Vec<&str> = COMMON_KEYS.to_vec();
+            valid.extend(Algorithm::ALL.iter().map(|a| a.as_str()));
+            return Err(Error::input(
+                format!("{origin}: key `{unknown}`"),
+                format!("unknown key; valid keys are {}", valid.join(", ")),
+            ));
+        }
+        let common: CommonKeys = crate::learn::typed_section(toml::Value::Table(table), origin)?;
+        Ok(RunConfig {
+            scenario: common.scenario,
+            algorithm: common.algorithm,
+            lp: common.lp,
+            seed: common.seed,
+            exploring_starts: common.exploring_starts,
+            params: common.params,
+            eval: common.eval,
+            learners,
+        })
+    }
+
+    /// As a TOML table (every key, defaults filled in).
+    pub fn to_table(&self) -> toml::Table {
+        let common = CommonKeys {
+            scenario: self.scenario.clone(),
+            algorithm: self.algorithm,
+            lp: self.lp,
+            seed: self.seed,
+            exploring_starts: self.exploring_starts,
+            params: self.params.clone(),
+            eval: self.eval.clone(),
+        };
+        let toml::Value::Table(mut t) = section_toml(&common) else {
+            unreachable!("the common keys serialise to a table");
+        };
+        for &a in Algorithm::ALL {
+            t.insert(a.as_str().into(), self.learners.get(a).to_toml());
+        }
+        t
+    }
+
+    /// The table of the learner this run trains.
+    pub fn learner(&self) -> &dyn LearnerConfig {
+        self.learners.get(self.algorithm)
+    }
+
+    /// Applies `key=value` overrides (`--set`), in order; each is parsed
+    /// once and checked on its own, so an error names the assignment.
+    pub fn with_overrides(&self, overrides: &[String]) -> Result<RunConfig> {
+        self.with_parsed_overrides(&Override::parse_all(overrides)?)
+    }
+
+    /// [`with_overrides`](Self::with_overrides) for parsed assignments.
+    pub fn with_parsed_overrides(&self, overrides: &[Override]) -> Result<RunConfig> {
+        let mut table = self.to_table();
+        for o in overrides {
+            set_dotted(&mut table, &o.key, o.value.clone())
+                .map_err(|e| Error::input(o.origin(), e.to_string()))?;
+            RunConfig::from_table(table.clone(), &o.origin())?;
+        }
+        RunConfig::from_table(table, "--set")
+    }
+
+    /// Builds the game and checks every value, naming `origin` (a file or
+    /// flag) and the key in errors.
+    pub fn resolve(&self, origin: &str) -> Result<ResolvedRun> {
+        let mut scenario = Scenario::load(&self.scenario)
+            .map_err(|e| Error::input(format!("{origin}: key `scenario`"), e.to_string()))?;
+        for (key, value) in &self.params {
+            scenario
+                .params
+                .set(key, value)
+                .map_err(|m| Error::input(format!("{origin}: key `params.{key}`"), m))?;
+        }
+        scenario
+            .params
+            .validate(scenario.blue_count(), &format!("{origin} [params]"))?;
+        self.eval.validate(origin)?;
+        self.learner()
+            .validate(&format!("{origin} [{}]", self.algorithm))?;
+        let game = Game::new(scenario)?;
+        Ok(ResolvedRun {
+            config: self.clone(),
+            game,
+        })
+    }
+}
+
+/// A checked run: its config and the game it plays.
+#[derive(Debug, Clone)]
+pub struct ResolvedRun {
+    pub config: RunConfig,
+    pub game: Game,
+}
+
+impl ResolvedRun {
+    /// The LP method the learner uses (None for M2AC).
+    pub fn lp_method(&self) -> Option<LpMethod> {
+        self.config.algorithm.uses_lp().then_some(self.config.lp)
+    }
+
+    /// Training episodes over all threads (M2AC trains N threads).
+    pub fn total_episodes(&self) -> usize {
+        let learner = self.config.learner();
+        learner.episodes() * learner.threads(&self.game)
+    }
+
+    /// The fully resolved configuration as a table: the scenario's data and
+    /// every game parameter written out, and only the chosen learner's table
+    /// (so changing another learner's keys does not change this run).
+    fn resolved_table(&self) -> toml::Table {
+        let c = &self.config;
+        let mut t = toml::Table::new();
+        t.insert("scenario".into(), self.game.name().to_string().into());
+        t.insert("algorithm".into(), c.algorithm.as_str().into());
+        if let Some(lp) = self.lp_method() {
+            t.insert("lp".into(), lp.as_str().into());
+        }
+        t.insert("seed".into(), toml::Value::Integer(c.seed as i64));
+        t.insert("exploring_starts".into(), c.exploring_starts.into());
+        t.insert("eval".into(), section_toml(&c.eval));
+        t.insert(c.algorithm.as_str().into(), c.learner().to_toml());
+        let params: &GameParams = self.game.params();
+        t.insert("params".into(), section_toml(params));
+        let mut scenario = toml::Table::try_from(self.game.scenario())
+            .expect("a scenario is representable as TOML");
+        scenario.remove("params");
+        t.insert("scenario_data".into(), toml::Value::Table(scenario));
+        t
+    }
+
+    /// The resolved configuration as TOML, written beside the run's results.
+    pub fn resolved_toml(&self) -> String {
+        toml::to_string(&self.resolved_table()).expect("a TOML table always serialises")
+    }
+
+    /// The text the run id hashes: [`resolved_toml`](Self::resolved_toml)
+    /// with the learner's keys under their first spellings (the aliases), so
+    /// the ids of results stored before a key was renamed stay valid.
+    pub fn hash_text(&self) -> String {
+        let mut t = self.resolved_table();
+        let a = self.config.algorithm;
+        if let Some(toml::Value::Table(learner)) = t.get_mut(a.as_str()) {
+            for (old, new) in a.key_aliases() {
+                if let Some(v) = learner.remove(*new) {
+                    learner.insert((*old).to_string(), v);
+                }
+            }
+        }
+        toml::to_string(&t).expect("a TOML table always serialises")
+    }
+}

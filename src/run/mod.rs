@@ -1,0 +1,247 @@
+//! One run, end to end (SPEC §4): solve the exact equilibrium, train the
+//! configured learner, judge it exactly, time its decisions, and collect
+//! what the store keeps. The caller (the `run` command or the sweep)
+//! decides where it goes.
+//!
+//! - [`config`]: the run config, overrides, resolution into a checked run;
+//! - [`artifacts`]: the data behind the paper's figures (latency samples,
+//!   heatmap, forecast, decision returns), computed from the learner's views;
+//! - [`record`]: the run id and the store's records of one run.
+//!
+//! **Evaluation is exact.** "Evaluation return" is J(greedy Red of the view,
+//! Blue of the view) from s_0 by exact backward recursion (SPEC §1.6), not a
+//! noisy rollout; exploitability and J against the equilibrium Blue likewise.
+//! Evaluation time is excluded from the training time (SPEC §4).
+
+pub mod artifacts;
+pub mod config;
+pub mod record;
+
+use std::sync::Mutex;
+
+use serde::Serialize;
+
+use crate::error::Result;
+use crate::exact::{self, PolicyTable};
+use crate::learn::{Algorithm, Learner, Observer, TrainContext, eval};
+use crate::lp::Backend;
+use crate::stats;
+use crate::store::Series;
+
+pub use artifacts::{DecisionReward, ForecastRow, PolicyCell};
+pub use config::{EvalConfig, ResolvedRun, RunConfig};
+
+/// One recorded curve point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurvePoint {
+    pub episode: usize,
+    pub thread: Option<usize>,
+    pub metric: String,
+    pub value: f64,
+}
+
+/// An observer that keeps every point and forwards progress to another.
+pub struct Recorder<'a> {
+    points: Mutex<Vec<CurvePoint>>,
+    forward: &'a dyn Observer,
+}
+
+impl<'a> Recorder<'a> {
+    pub fn new(forward: &'a dyn Observer) -> Self {
+        Recorder {
+            points: Mutex::new(Vec::new()),
+            forward,
+        }
+    }
+    /// The points in a canonical order (metric, thread, episode).
+    pub fn into_points(self) -> Vec<CurvePoint> {
+        let mut p = self.points.into_inner().unwrap_or_else(|e| e.into_inner());
+        p.sort_by(|a, b| (&a.metric, a.thread, a.episode).cmp(&(&b.metric, b.thread, b.episode)));
+        p
+    }
+}
+
+impl Observer for Recorder<'_> {
+    fn record(&self, episode: usize, thread: Option<usize>, metric: &str, value: f64) {
+        self.points
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(CurvePoint {
+                episode,
+                thread,
+                metric: metric.to_string(),
+                value,
+            });
+        self.forward.record(episode, thread, metric, value);
+    }
+    fn advance(&self, episodes: usize) {
+        self.forward.advance(episodes);
+    }
+    fn set_total(&self, episodes: usize) {
+        self.forward.set_total(episodes);
+    }
+}
+
+/// The one-row summary of a run (the `runs` table and `uavcj run --json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSummary {
+    pub scenario: String,
+    pub algorithm: Algorithm,
+    /// "ds"/"ipm" for the LP learners, "none" for M2AC.
+    pub lp_method: String,
+    /// The LP backend the learner ran ("none" for M2AC).
+    pub lp_solver: String,
+    /// The LP backend of the exact ground truth.
+    pub exact_lp_solver: String,
+    pub seed: u64,
+    /// Training episodes (M2AC: per thread).
+    pub episodes: usize,
+    /// Environment steps taken in training (all threads).
+    pub env_steps: u64,
+    pub train_seconds: f64,
+    pub value_estimate_s0: f64,
+    /// V*_0(s_0).
+    pub exact_value_s0: f64,
+    pub j_vs_mpe_blue: f64,
+    pub exploitability: f64,
+    pub decision_latency_mean_us: f64,
+    pub decision_latency_std_us: f64,
+    pub decision_latency_p50_us: f64,
+    pub decision_latency_p99_us: f64,
+    /// M2AC: each thread's critic at s_0; empty otherwise.
+    pub thread_values_s0: Vec<f64>,
+    /// M2AC: exact value at s_0 of Red's best response to constant Blue n.
+    pub thread_br_values_s0: Vec<f64>,
+    /// M2AC: the thread the decision rule picks at s_0.
+    pub decided_thread_s0: Option<usize>,
+}
+
+impl RunSummary {
+    /// The summary with its wall-clock fields zeroed: what must be identical
+    /// between two runs of the same config and seed (SPEC: timings aside).
+    pub fn without_timings(&self) -> RunSummary {
+        RunSummary {
+            train_seconds: 0.0,
+            decision_latency_mean_us: 0.0,
+            decision_latency_std_us: 0.0,
+            decision_latency_p50_us: 0.0,
+            decision_latency_p99_us: 0.0,
+            ..self.clone()
+        }
+    }
+}
+
+/// Everything one run produces.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    pub summary: RunSummary,
+    pub curves: Vec<CurvePoint>,
+    /// Every decision-latency sample, microseconds, sorted.
+    pub latencies_us: Vec<f64>,
+    pub policy: Vec<PolicyCell>,
+    pub forecast: Vec<ForecastRow>,
+    pub decision_rewards: Vec<DecisionReward>,
+}
+
+/// Trains, evaluates and collects one run. `observer` sees every curve
+/// point and the progress as they happen.
+pub fn run(resolved: &ResolvedRun, observer: &dyn Observer) -> Result<RunOutput> {
+    run_with(resolved, observer, |ctx| resolved.config.learner().train(ctx))
+}
+
+/// [`run`] with any training function in place of the configured learner
+/// (tests drive the pipeline with a learner whose answers are known).
+pub fn run_with(
+    resolved: &ResolvedRun,
+    observer: &dyn Observer,
+    train: impl FnOnce(&mut TrainContext) -> Result<Box<dyn Learner>>,
+) -> Result<RunOutput> {
+    let game = &resolved.game;
+    let c = &resolved.config;
+    let backend = Backend::for_method(c.lp);
+    let eq = exact::solve_equilibrium(game, backend)?;
+    let recorder = Recorder::new(observer);
+    let mut ctx = TrainContext::new(
+        game,
+        &eq,
+        backend,
+        c.seed,
+        c.exploring_starts,
+        &recorder,
+        c.eval.checkpoints,
+    );
+    let mut learner = train(&mut ctx)?;
+    let (train_time, env_steps) = (ctx.train_time(), ctx.env_steps());
+    let learner = learner.as_mut();
+    let s0 = game.initial_state();
+
+    let judged = eval::judge(game, &eq, learner)?;
+    let mut latencies_us = artifacts::measure_latency(game, &eq, learner, c)?;
+    latencies_us.sort_by(f64::total_cmp);
+    let latency = stats::Summary::of_sorted(&latencies_us);
+
+    let mut thread_values_s0 = Vec::new();
+    let mut thread_br_values_s0 = Vec::new();
+    let mut decided_thread_s0 = None;
+    // Learners with one view per Blue action (M2AC's threads).
+    if learner.view_thread(0).is_some() {
+        for k in 0..learner.views() {
+            thread_values_s0.push(learner.view(k, s0)?.value);
+            let n = learner.view_thread(k).unwrap_or(k);
+            let blue = PolicyTable::blue_pure(game, |_| n)?;
+            let (br, _) = exact::red_best_response(game, &blue)?;
+            thread_br_values_s0.push(br[[s0.t, s0.head]]);
+        }
+        decided_thread_s0 = learner.decision(s0)?.view.into();
+    }
+
+    let policy = artifacts::heatmap(game, learner)?;
+    let forecast = artifacts::forecast(game, learner, c)?;
+    let decision_rewards =
+        artifacts::decision_rewards(game, &eq, learner, &judged.decision_table)?;
+
+    let summary = RunSummary {
+        scenario: game.name().to_string(),
+        algorithm: c.algorithm,
+        lp_method: resolved
+            .lp_method()
+            .map_or("none".into(), |m| m.as_str().into()),
+        lp_solver: if c.algorithm.uses_lp() {
+            backend.name().into()
+        } else {
+            "none".into()
+        },
+        exact_lp_solver: eq.lp_solver.into(),
+        seed: c.seed,
+        episodes: c.learner().episodes(),
+        env_steps,
+        train_seconds: train_time.as_secs_f64(),
+        value_estimate_s0: judged.value_estimate_s0,
+        exact_value_s0: eq.value(s0),
+        j_vs_mpe_blue: judged.j_vs_mpe_blue,
+        exploitability: judged.exploitability,
+        decision_latency_mean_us: latency.mean,
+        decision_latency_std_us: latency.std,
+        decision_latency_p50_us: latency.p50,
+        decision_latency_p99_us: latency.p99,
+        thread_values_s0,
+        thread_br_values_s0,
+        decided_thread_s0,
+    };
+    Ok(RunOutput {
+        summary,
+        curves: recorder.into_points(),
+        latencies_us,
+        policy,
+        forecast,
+        decision_rewards,
+    })
+}
+
+/// The series name of view `thread` in the decision-return table.
+pub(crate) fn view_series(thread: Option<usize>) -> Series {
+    match thread {
+        Some(n) => Series::Thread(n),
+        None => Series::LpPolicy,
+    }
+}

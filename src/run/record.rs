@@ -1,0 +1,171 @@
+//! From a run's output to the store's records: the run id, the seven
+//! tables of one run, and the run directory `uavcj run --out` writes.
+
+use std::path::Path;
+
+use crate::error::Result;
+use crate::store::{
+    CurveRecord, DecisionRecord, DecisionRewardRecord, ForecastRecord, GIT_COMMIT, PolicyRecord,
+    Results, RunIds, RunRecord, SCHEMA_VERSION, ThreadRecord, config_hash, cpu_cores, cpu_model,
+    sanitize, write_run_files,
+};
+
+use super::{ResolvedRun, RunOutput};
+
+/// The run id of `resolved`: `3v3__m2dqn-ds__seed1__<hash>`
+/// (`3v3__m2ac__seed1__<hash>` for M2AC), with `extra` (readable extra-axis
+/// coordinates such as `w_member0.1`) inserted before the hash.
+pub fn run_id(resolved: &ResolvedRun, extra: &[String]) -> (String, String) {
+    let hash = config_hash(&resolved.hash_text());
+    let c = &resolved.config;
+    let algo = match resolved.lp_method() {
+        Some(lp) => format!("{}-{}", c.algorithm.as_str(), lp.as_str()),
+        None => c.algorithm.as_str().to_string(),
+    };
+    let mut parts = vec![
+        sanitize(resolved.game.name()),
+        algo,
+        format!("seed{}", c.seed),
+    ];
+    parts.extend(extra.iter().map(|e| sanitize(e)));
+    parts.push(hash.clone());
+    (parts.join("__"), hash)
+}
+
+fn opt(v: Option<usize>) -> Option<i64> {
+    v.map(|x| x as i64)
+}
+
+/// A run's seven tables from its output and ids.
+pub fn records(ids: &RunIds, resolved: &ResolvedRun, output: &RunOutput) -> Results {
+    let s = &output.summary;
+    let p = resolved.game.params();
+    let id = &ids.run_id;
+    let run = RunRecord {
+        run_id: id.clone(),
+        grid: ids.grid.clone(),
+        scenario: s.scenario.clone(),
+        algorithm: s.algorithm.as_str().into(),
+        lp_method: s.lp_method.clone(),
+        lp_solver: s.lp_solver.clone(),
+        exact_lp_solver: s.exact_lp_solver.clone(),
+        seed: s.seed as i64,
+        episodes: s.episodes as i64,
+        env_steps: s.env_steps as i64,
+        train_seconds: s.train_seconds,
+        decision_latency_mean_us: s.decision_latency_mean_us,
+        decision_latency_std_us: s.decision_latency_std_us,
+        decision_latency_p50_us: s.decision_latency_p50_us,
+        decision_latency_p99_us: s.decision_latency_p99_us,
+        value_estimate_s0: s.value_estimate_s0,
+        exact_value_s0: s.exact_value_s0,
+        j_vs_mpe_blue: s.j_vs_mpe_blue,
+        exploitability: s.exploitability,
+        decided_thread_s0: opt(s.decided_thread_s0),
+        speed_mps: p.speed_mps,
+        step_s: p.step_s,
+        power_ratio: p.power_ratio,
+        alpha: p.alpha,
+        w_head: p.w_head,
+        w_member: p.w_member,
+        switch_cost: p.switch_cost,
+        gamma: p.gamma,
+        initial_head: p.initial_head as i64,
+        axes: ids.axes.clone(),
+        config_hash: ids.config_hash.clone(),
+        git_commit: GIT_COMMIT.into(),
+        crate_version: env!("CARGO_PKG_VERSION").into(),
+        cpu_model: cpu_model(),
+        cpu_cores: cpu_cores(),
+        schema_version: SCHEMA_VERSION,
+    };
+    Results {
+        runs: vec![run],
+        curves: output
+            .curves
+            .iter()
+            .map(|c| CurveRecord {
+                run_id: id.clone(),
+                episode: c.episode as i64,
+                thread: opt(c.thread),
+                metric: c.metric.clone(),
+                value: c.value,
+            })
+            .collect(),
+        decisions: output
+            .latencies_us
+            .iter()
+            .enumerate()
+            .map(|(i, &latency_us)| DecisionRecord {
+                run_id: id.clone(),
+                sample: i as i64,
+                latency_us,
+            })
+            .collect(),
+        policy: output
+            .policy
+            .iter()
+            .map(|c| PolicyRecord {
+                run_id: id.clone(),
+                thread: opt(c.thread),
+                jammer: c.jammer as i64,
+                target: c.target as i64,
+                prob: c.prob,
+            })
+            .collect(),
+        forecast: output
+            .forecast
+            .iter()
+            .map(|r| ForecastRecord {
+                run_id: id.clone(),
+                thread: opt(r.thread),
+                step: r.step as i64,
+                forecast: r.forecast,
+                actual_mean: r.actual_mean,
+                actual_std: r.actual_std,
+                exact: r.exact,
+                episodes: r.episodes as i64,
+            })
+            .collect(),
+        decision_rewards: output
+            .decision_rewards
+            .iter()
+            .map(|r| DecisionRewardRecord {
+                run_id: id.clone(),
+                series: r.series.to_string(),
+                thread: opt(r.thread),
+                step: r.step as i64,
+                reward: r.reward,
+            })
+            .collect(),
+        threads: s
+            .thread_values_s0
+            .iter()
+            .zip(&s.thread_br_values_s0)
+            .enumerate()
+            .map(|(n, (&critic_value_s0, &br_value_s0))| ThreadRecord {
+                run_id: id.clone(),
+                thread: n as i64,
+                critic_value_s0,
+                br_value_s0,
+            })
+            .collect(),
+    }
+}
+
+/// Writes one run (`uavcj run --out DIR`) as a run directory: its id has
+/// no extra coordinates and its grid is "run".
+pub fn write_run(dir: &Path, resolved: &ResolvedRun, output: &RunOutput) -> Result<()> {
+    let (run_id, config_hash) = run_id(resolved, &[]);
+    let ids = RunIds {
+        run_id,
+        grid: "run".into(),
+        axes: "{}".into(),
+        config_hash,
+    };
+    write_run_files(
+        dir,
+        &resolved.resolved_toml(),
+        &records(&ids, resolved, output),
+    )
+}
