@@ -24,10 +24,9 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use uavcj::exact::solve_equilibrium;
 use uavcj::game::State;
-use uavcj::learn::{
-    self, Algorithm, Learner, NullObserver, ResolvedRun, RunConfig, TrainContext, rng_stream,
-    sample_index,
-};
+use uavcj::learn::{Learner, NullObserver, TrainContext};
+use uavcj::rng::{rng_stream, sample_index};
+use uavcj::run::{ResolvedRun, RunConfig};
 use uavcj::lp::{Backend, LpMethod};
 
 const SIZES: [&str; 3] = ["3v3", "4v4", "5v5"];
@@ -64,11 +63,11 @@ fn resolved(size: &str, alg: Algorithm, lp: LpMethod, episodes: usize) -> Resolv
     let mut keys = vec![format!("{alg}.episodes={episodes}")];
     match alg {
         Algorithm::M2ac => keys.extend([
-            "m2ac.warmup=32".to_string(),
+            "m2ac.learning_starts=32".to_string(),
             "m2ac.actor_delay=0".to_string(),
             "m2ac.critic_refit_episodes=0".to_string(),
         ]),
-        Algorithm::M2dqn => keys.push("m2dqn.warmup=32".to_string()),
+        Algorithm::M2dqn => keys.push("m2dqn.learning_starts=32".to_string()),
         Algorithm::Maql => {}
     }
     config
@@ -91,12 +90,7 @@ fn train(r: &ResolvedRun) -> (Box<dyn Learner>, Duration) {
         &NullObserver,
         1,
     );
-    let learner = match c.algorithm {
-        Algorithm::M2ac => learn::m2ac::train(&c.m2ac, &mut ctx),
-        Algorithm::M2dqn => learn::m2dqn::train(&c.m2dqn, &mut ctx),
-        Algorithm::Maql => learn::maql::train(&c.maql, &mut ctx),
-    }
-    .expect("training succeeds");
+    let learner = c.learner().train(&mut ctx).expect("training succeeds");
     (learner, ctx.train_time())
 }
 

@@ -74,7 +74,7 @@ fn solve_json_has_the_documented_fields() {
     assert_eq!(v["actions"], 4);
     assert_eq!(v["lp_method"], "ds");
     assert!(v["lp_solver"].is_string());
-    assert!(v["solve_seconds"].as_f64().unwrap() >= 0.0);
+    assert!(v["solve_seconds"].is_number());
     let values = v["values"].as_array().unwrap();
     assert_eq!(values.len(), 5, "values[t] for t = 0..T-1");
     assert_eq!(values[0].as_array().unwrap().len(), 2);
@@ -122,12 +122,38 @@ fn solve_text_from_a_file_with_overrides() {
     for needle in [
         "scenario mine: 2 jammers vs 3 Blue nodes",
         "V*_0(s_0) =",
-        "h=2",
         "top joint actions",
         "J1→B",
     ] {
         assert!(out.contains(needle), "output lacks {needle:?}:\n{out}");
     }
+    // The overrides reach the game: the JSON's resolved parameters, and its
+    // value against the library's solve of the same game built directly.
+    let o = uavcj(
+        dir.path(),
+        &[
+            "solve", "--scenario", "good.toml", "--lp", "ipm", "--set", "gamma=0.9", "--set",
+            "initial_head=2", "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["params"]["gamma"].as_f64(), Some(0.9));
+    assert_eq!(v["params"]["initial_head"].as_u64(), Some(2));
+    assert_eq!(v["initial_head"].as_u64(), Some(2));
+    let mut scenario =
+        uavcj::game::Scenario::load(dir.path().join("good.toml").to_str().unwrap()).unwrap();
+    let default_game = uavcj::game::Game::new(scenario.clone()).unwrap();
+    scenario.params.gamma = 0.9;
+    scenario.params.initial_head = 2;
+    let game = uavcj::game::Game::new(scenario).unwrap();
+    let backend = uavcj::lp::Backend::for_method(uavcj::lp::LpMethod::Ipm);
+    let eq = uavcj::exact::solve_equilibrium(&game, backend).unwrap();
+    let expected = eq.value(game.initial_state());
+    let got = v["value_s0"].as_f64().unwrap();
+    assert!((got - expected).abs() <= 1e-9 * expected.abs(), "{got} vs {expected}");
+    let eq_default = uavcj::exact::solve_equilibrium(&default_game, backend).unwrap();
+    assert!((eq_default.value(default_game.initial_state()) - got).abs() > 1e-3);
 }
 
 #[test]

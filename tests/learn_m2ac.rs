@@ -5,7 +5,9 @@
 //! response's target (Blue node n, for every jammer), determinism across rayon
 //! pool sizes, and input errors naming the key.
 
-use uavcj::learn::{self, Algorithm, NullObserver, RunConfig, RunOutput, metric};
+use uavcj::learn::{Algorithm, NullObserver};
+use uavcj::run::{self, RunConfig, RunOutput};
+use uavcj::store::metric;
 
 /// Reduced budget for CI (3v3): 450 episodes per thread instead of 900, a
 /// shorter refit, few checkpoints and evaluation episodes.
@@ -18,7 +20,7 @@ fn small_config(seed: u64) -> RunConfig {
     }
     .with_overrides(&[
         "m2ac.episodes=450".into(),
-        "m2ac.warmup=300".into(),
+        "m2ac.learning_starts=300".into(),
         "m2ac.critic_refit_episodes=100".into(),
         "m2ac.critic_refit_steps=2000".into(),
         "eval.checkpoints=3".into(),
@@ -30,7 +32,7 @@ fn small_config(seed: u64) -> RunConfig {
 
 fn run(config: &RunConfig) -> RunOutput {
     let resolved = config.resolve("test").expect("valid config");
-    learn::run(&resolved, &NullObserver).expect("run succeeds")
+    run::run(&resolved, &NullObserver).expect("run succeeds")
 }
 
 /// min over jammers of P(jammer i targets Blue node n) at s_0, thread n.
@@ -179,13 +181,18 @@ fn bad_values_are_input_errors_naming_the_key() {
         ("m2ac.episodes=0", "`episodes`"),
         ("m2ac.epsilon_start=1.5", "`epsilon_start`"),
         ("m2ac.epsilon_end=-0.1", "`epsilon_end`"),
-        ("m2ac.epsilon_decay=2", "`epsilon_decay`"),
+        ("m2ac.epsilon_decay_fraction=2", "`epsilon_decay_fraction`"),
+        // An old spelling is accepted; the error names the current key.
+        ("m2ac.epsilon_decay=2", "`epsilon_decay_fraction`"),
         ("m2ac.rho_max=0", "`rho_max`"),
         ("m2ac.tau=0", "`tau`"),
         ("m2ac.tau=1.5", "`tau`"),
-        ("m2ac.batch=0", "`batch`"),
-        ("m2ac.update_every=0", "`update_every`"),
-        ("m2ac.replay_size=8", "`replay_size`"),
+        ("m2ac.batch_size=0", "`batch_size`"),
+        ("m2ac.batch=0", "`batch_size`"),
+        ("m2ac.train_every=0", "`train_every`"),
+        ("m2ac.update_every=0", "`train_every`"),
+        ("m2ac.buffer_size=8", "`buffer_size`"),
+        ("m2ac.replay_size=8", "`buffer_size`"),
         ("m2ac.entropy_coef=-1", "`entropy_coef`"),
         ("m2ac.entropy_end=-0.1", "`entropy_end`"),
         ("m2ac.value_scale=0", "`value_scale`"),

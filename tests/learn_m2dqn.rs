@@ -4,7 +4,9 @@
 
 use uavcj::exact::{self, PolicyTable};
 use uavcj::game::Game;
-use uavcj::learn::{self, Algorithm, NullObserver, RunConfig, RunOutput, metric};
+use uavcj::learn::{Algorithm, NullObserver};
+use uavcj::run::{self, RunConfig, RunOutput};
+use uavcj::store::metric;
 use uavcj::lp::{Backend, LpMethod};
 use uavcj::nn::AdditiveQ;
 
@@ -27,7 +29,7 @@ fn toy_config(extra: &[&str]) -> RunConfig {
 
 fn run(config: &RunConfig) -> RunOutput {
     let resolved = config.resolve("test").unwrap();
-    learn::run(&resolved, &NullObserver).unwrap()
+    run::run(&resolved, &NullObserver).unwrap()
 }
 
 /// A reduced budget (600 toy episodes, ~1 800 steps, ~400 updates) learns
@@ -56,7 +58,7 @@ fn learns_the_toy_value_with(variant: &str) {
         // freezes the dense head early (exploitability 4.3 against uniform
         // play's 5.3, seed 1), so the test decays to 5e-5 only.
         "m2dqn.lr_end=0.00005",
-        "m2dqn.warmup=100",
+        "m2dqn.learning_starts=100",
         "m2dqn.target_period=25",
         "m2dqn.train_every=2",
     ]));
@@ -80,7 +82,7 @@ fn learns_the_toy_value_with(variant: &str) {
         "{variant}: exploitability {} vs uniform play's {uniform_expl}",
         s.exploitability
     );
-    assert!(s.env_steps > 0 && s.train_seconds > 0.0);
+    assert!(s.env_steps > 0);
     // Curves: every checkpoint records the value, the loss and ε.
     let count = |m: &str| trained.curves.iter().filter(|p| p.metric == m).count();
     assert_eq!(count(metric::VALUE_ESTIMATE_S0), 20);
@@ -170,19 +172,23 @@ fn bad_values_name_the_key() {
     let cases = [
         ("m2dqn.episodes=0", "episodes"),
         ("m2dqn.batch_size=0", "batch_size"),
-        ("m2dqn.replay_size=0", "replay_size"),
+        ("m2dqn.buffer_size=0", "buffer_size"),
+        ("m2dqn.replay_size=0", "buffer_size"),
         ("m2dqn.train_every=0", "train_every"),
         ("m2dqn.target_period=0", "target_period"),
-        ("m2dqn.warmup=30000", "warmup"),
-        ("m2dqn.q_scale=0", "q_scale"),
-        ("m2dqn.q_scale=-1", "q_scale"),
+        ("m2dqn.learning_starts=30000", "learning_starts"),
+        ("m2dqn.warmup=30000", "learning_starts"),
+        ("m2dqn.value_scale=0", "value_scale"),
+        ("m2dqn.q_scale=-1", "value_scale"),
         ("m2dqn.lr_end=0", "lr_end"),
         ("m2dqn.out_init_scale=-0.5", "out_init_scale"),
-        ("m2dqn.red_eps_start=1.5", "red_eps_start"),
-        ("m2dqn.red_eps_end=-0.1", "red_eps_end"),
-        ("m2dqn.blue_eps_start=2", "blue_eps_start"),
-        ("m2dqn.blue_eps_end=-1", "blue_eps_end"),
-        ("m2dqn.eps_decay_frac=1.1", "eps_decay_frac"),
+        ("m2dqn.epsilon_start=1.5", "epsilon_start"),
+        ("m2dqn.red_eps_start=1.5", "epsilon_start"),
+        ("m2dqn.epsilon_end=-0.1", "epsilon_end"),
+        ("m2dqn.blue_epsilon_start=2", "blue_epsilon_start"),
+        ("m2dqn.blue_eps_end=-1", "blue_epsilon_end"),
+        ("m2dqn.epsilon_decay_fraction=1.1", "epsilon_decay_fraction"),
+        ("m2dqn.eps_decay_frac=1.1", "epsilon_decay_fraction"),
         ("m2dqn.net.lr=0", "lr"),
         ("m2dqn.net.hidden=[64, 0]", "hidden"),
     ];

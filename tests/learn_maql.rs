@@ -6,7 +6,9 @@
 //! passing means something was learnt.
 
 use uavcj::exact::{self, PolicyTable, solve_equilibrium};
-use uavcj::learn::{self, Algorithm, NullObserver, RunConfig, RunOutput, metric};
+use uavcj::learn::{Algorithm, NullObserver};
+use uavcj::run::{self, RunConfig, RunOutput};
+use uavcj::store::metric;
 use uavcj::lp::{Backend, LpMethod};
 
 fn config(scenario: &str, lp: LpMethod, episodes: usize) -> RunConfig {
@@ -17,7 +19,7 @@ fn config(scenario: &str, lp: LpMethod, episodes: usize) -> RunConfig {
         seed: 3,
         ..RunConfig::default()
     };
-    c.maql.episodes = episodes;
+    c.learners.maql.episodes = episodes;
     c.eval.checkpoints = 5;
     c.eval.latency_episodes = 2;
     c.eval.forecast_episodes = 2;
@@ -26,7 +28,7 @@ fn config(scenario: &str, lp: LpMethod, episodes: usize) -> RunConfig {
 
 fn run(c: &RunConfig) -> RunOutput {
     let resolved = c.resolve("test").expect("valid config");
-    learn::run(&resolved, &NullObserver).expect("run succeeds")
+    run::run(&resolved, &NullObserver).expect("run succeeds")
 }
 
 /// Runs MAQL and checks |val Q(s_0) − V*_0| and the exploitability against
@@ -63,7 +65,7 @@ fn assert_learns(c: &RunConfig, rel_tol: f64) -> RunOutput {
         s.exploitability
     );
     assert_eq!(s.lp_solver, Backend::for_method(c.lp).name());
-    assert!(s.env_steps >= c.maql.episodes as u64);
+    assert!(s.env_steps >= c.learners.maql.episodes as u64);
     out
 }
 
@@ -97,9 +99,9 @@ fn three_v_three_learns_at_reduced_budget() {
     // At a short budget a greedier Red gets s_0's value up sooner (the
     // default's heavy Red exploration pays off only over the full budget).
     let mut c = config("3v3", LpMethod::Ds, 8000);
-    c.maql.epsilon_red_start = 0.5;
-    c.maql.epsilon_red_end = 0.1;
-    c.maql.epsilon_blue_end = 0.1;
+    c.learners.maql.epsilon_start = 0.5;
+    c.learners.maql.epsilon_end = 0.1;
+    c.learners.maql.blue_epsilon_end = 0.1;
     assert_learns(&c, 0.03);
 }
 
@@ -125,11 +127,13 @@ fn bad_values_are_input_errors_naming_the_key() {
     let base = config("2v2-toy", LpMethod::Ds, 10);
     for (set, key) in [
         ("maql.episodes=0", "episodes"),
-        ("maql.epsilon_red_start=1.5", "epsilon_red_start"),
-        ("maql.epsilon_red_end=-0.1", "epsilon_red_end"),
-        ("maql.epsilon_blue_start=2", "epsilon_blue_start"),
-        ("maql.epsilon_blue_end=nan", "epsilon_blue_end"),
-        ("maql.epsilon_decay=0", "epsilon_decay"),
+        ("maql.epsilon_start=1.5", "epsilon_start"),
+        ("maql.epsilon_red_start=1.5", "epsilon_start"),
+        ("maql.epsilon_end=-0.1", "epsilon_end"),
+        ("maql.blue_epsilon_start=2", "blue_epsilon_start"),
+        ("maql.epsilon_blue_end=nan", "blue_epsilon_end"),
+        ("maql.epsilon_decay_fraction=1.5", "epsilon_decay_fraction"),
+        ("maql.epsilon_decay=1.5", "epsilon_decay_fraction"),
         ("maql.alpha_omega=1.5", "alpha_omega"),
         ("maql.q_init=inf", "q_init"),
     ] {

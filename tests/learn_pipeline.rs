@@ -3,12 +3,12 @@
 
 use uavcj::exact::{Equilibrium, solve_equilibrium};
 use uavcj::game::Game;
-use uavcj::learn::{
-    self, Algorithm, EquilibriumPlayer, Learner, NullObserver, RunConfig, TrainContext, metric,
-};
+use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, TrainContext};
+use uavcj::run::{self, RunConfig, RunOutput};
+use uavcj::store::{Series, metric};
 use uavcj::lp::Backend;
 
-fn oracle_run(scenario: &str) -> (Game, Equilibrium, learn::RunOutput) {
+fn oracle_run(scenario: &str) -> (Game, Equilibrium, RunOutput) {
     let config = RunConfig {
         scenario: scenario.into(),
         algorithm: Algorithm::Maql,
@@ -18,7 +18,7 @@ fn oracle_run(scenario: &str) -> (Game, Equilibrium, learn::RunOutput) {
     let game = resolved.game.clone();
     let eq = solve_equilibrium(&game, Backend::for_method(config.lp)).unwrap();
     let oracle_eq = eq.clone();
-    let out = learn::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
+    let out = run::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
         let mut oracle = EquilibriumPlayer::new(oracle_eq);
         for e in ctx.checkpoint_episodes(10) {
             ctx.checkpoint(e, &mut oracle)?;
@@ -39,7 +39,12 @@ fn equilibrium_player_is_judged_exact() {
     assert!((s.j_vs_mpe_blue - v).abs() < 1e-9);
     assert!(s.exploitability.abs() < 1e-6 * v);
     assert_eq!(out.latencies_us.len(), 20 * game.steps());
-    assert!(s.decision_latency_p50_us <= s.decision_latency_p99_us);
+    // The latency summary is of the stored samples (median by hand).
+    let mut samples = out.latencies_us.clone();
+    samples.sort_by(f64::total_cmp);
+    let n = samples.len();
+    let median = 0.5 * (samples[(n - 1) / 2] + samples[n / 2]);
+    assert_eq!(s.decision_latency_p50_us, median);
 
     // Checkpoints: 10 episodes, 20 requested → one per episode.
     let expl: Vec<_> = out
@@ -69,7 +74,7 @@ fn equilibrium_player_is_judged_exact() {
     let mpe: Vec<f64> = out
         .decision_rewards
         .iter()
-        .filter(|r| r.series == "mpe")
+        .filter(|r| r.series == Series::Mpe)
         .map(|r| r.reward)
         .collect();
     assert_eq!(mpe.len(), game.steps());
@@ -82,7 +87,7 @@ fn equilibrium_player_is_judged_exact() {
     let lp: Vec<f64> = out
         .decision_rewards
         .iter()
-        .filter(|r| r.series == "lp-policy")
+        .filter(|r| r.series == Series::LpPolicy)
         .map(|r| r.reward)
         .collect();
     assert_eq!(lp, mpe);

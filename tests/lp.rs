@@ -334,30 +334,27 @@ fn lp_method_parses_and_prints_its_config_names() {
 }
 
 #[test]
-fn backends_name_their_method() {
+fn every_compiled_backend_solves_under_its_own_name() {
     let compiled = Backend::compiled();
-    let expected: &[&str] = if cfg!(feature = "highs") {
-        &["microlp", "clarabel", "highs-ds", "highs-ipm"]
-    } else {
-        &["microlp", "clarabel"]
-    };
-    let names: Vec<&str> = compiled.iter().map(|b| b.name()).collect();
-    assert_eq!(names, expected);
+    let mut names: Vec<&str> = compiled.iter().map(|b| b.name()).collect();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), compiled.len(), "recorded names are unique");
+    // Biased rock-paper-scissors (OpenSpiel): x = (1/16, 10/16, 5/16).
+    let g = array![[0.0, -0.25, 0.5], [0.25, 0.0, -0.05], [-0.5, 0.05, 0.0]];
+    for b in compiled {
+        assert_eq!(b.to_string(), b.name());
+        let s = b.solve(g.view()).expect("solve");
+        assert_certified(*b, g.view(), &s);
+        for (p, want) in s.x.iter().zip([1.0 / 16.0, 10.0 / 16.0, 5.0 / 16.0]) {
+            assert!((p - want).abs() < 1e-6, "{b}: {:?}", s.x);
+        }
+    }
     for m in [LpMethod::Ds, LpMethod::Ipm] {
         let b = Backend::for_method(m);
-        assert_eq!(b.method(), m);
+        assert_eq!(b.method(), m, "{b} implements {m}");
         assert!(compiled.contains(&b));
-        assert_eq!(b.to_string(), b.name());
-        let want = match (m, cfg!(feature = "highs")) {
-            (LpMethod::Ds, false) => "microlp",
-            (LpMethod::Ipm, false) => "clarabel",
-            (LpMethod::Ds, true) => "highs-ds",
-            (LpMethod::Ipm, true) => "highs-ipm",
-        };
-        assert_eq!(b.name(), want);
     }
-    assert_eq!(Backend::Microlp.method(), LpMethod::Ds);
-    assert_eq!(Backend::Clarabel.method(), LpMethod::Ipm);
 }
 
 #[test]

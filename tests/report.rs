@@ -98,6 +98,7 @@ fn add_run(
         crate_version: "0.1.0".into(),
         cpu_model: "Test CPU 9000".into(),
         cpu_cores: 2,
+        schema_version: uavcj::store::SCHEMA_VERSION,
     });
     for k in 0..50 {
         let base = if m2ac { 40.0 } else { 900.0 };
@@ -471,9 +472,8 @@ mod pipeline {
     //! (J = V*₀ = 51.884614 at 3v3, exploitability 0).
 
     use uavcj::exact::solve_equilibrium;
-    use uavcj::learn::{
-        self, Algorithm, EquilibriumPlayer, Learner, NullObserver, RunConfig, TrainContext,
-    };
+    use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, TrainContext};
+    use uavcj::run::{self, RunConfig};
     use uavcj::lp::Backend;
     use uavcj::store;
 
@@ -487,7 +487,7 @@ mod pipeline {
         };
         let resolved = config.resolve("test").expect("resolve");
         let eq = solve_equilibrium(&resolved.game, Backend::for_method(config.lp)).expect("solve");
-        let out = learn::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
+        let out = run::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
             let mut oracle = EquilibriumPlayer::new(eq);
             for e in ctx.checkpoint_episodes(10) {
                 ctx.checkpoint(e, &mut oracle)?;
@@ -496,7 +496,7 @@ mod pipeline {
         })
         .expect("run");
         let run_dir = tmp.path().join("run");
-        store::write_run(&run_dir, &resolved, &out).expect("write run");
+        run::record::write_run(&run_dir, &resolved, &out).expect("write run");
         let grid = tmp.path().join("grid");
         store::merge_runs(&[run_dir], &grid).expect("merge");
 

@@ -9,9 +9,8 @@ use std::time::{Duration, Instant};
 
 use polars::prelude::{DataType, ParquetReader, SerReader};
 use uavcj::exact::solve_equilibrium;
-use uavcj::learn::{
-    self, Algorithm, EquilibriumPlayer, Learner, NullObserver, RunConfig, TrainContext,
-};
+use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, TrainContext};
+use uavcj::run::{self, RunConfig};
 use uavcj::lp::Backend;
 use uavcj::store::{self, Record, Results, RunRecord, Table};
 
@@ -328,7 +327,7 @@ fn store_round_trip_of_a_known_run() {
     .unwrap();
     let resolved = config.resolve("test").unwrap();
     let eq = solve_equilibrium(&resolved.game, Backend::for_method(config.lp)).unwrap();
-    let out = learn::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
+    let out = run::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
         let mut oracle = EquilibriumPlayer::new(eq);
         for e in ctx.checkpoint_episodes(5) {
             ctx.checkpoint(e, &mut oracle)?;
@@ -338,12 +337,12 @@ fn store_round_trip_of_a_known_run() {
     .unwrap();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
-    store::write_run(&dir, &resolved, &out).unwrap();
+    run::record::write_run(&dir, &resolved, &out).unwrap();
     assert!(store::is_complete(&dir));
     let back = Results::load(&dir).unwrap();
-    let (id, hash) = store::run_id(&resolved, &[]);
+    let (id, hash) = run::record::run_id(&resolved, &[]);
     assert!(id.starts_with("2v2-toy__maql-ds__seed1__") && id.ends_with(&hash));
-    let expected = store::records(
+    let expected = run::record::records(
         &store::RunIds {
             run_id: id.clone(),
             grid: "run".into(),

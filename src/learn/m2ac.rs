@@ -48,6 +48,9 @@
 //!
 //! **Decision.** n* = argmin_n V_φn(s) (ties → lowest n), a ~ π_θn*(·|s).
 //!
+//! One algorithm reads top to bottom in this one file (config, threads,
+//! update, refit, decision), which is why it runs past ~700 lines.
+//!
 //! **Determinism.** The threads share nothing while training (their own
 //! networks, buffers and named streams), and run with rayon's `par_iter_mut`
 //! between checkpoints, so the numbers do not depend on the pool size.

@@ -1,0 +1,166 @@
+//! The run config's entry points agree: `run --set`, `run --config` and a
+//! grid resolve the same keys to the same config; old key spellings are
+//! aliases that keep run ids; the committed grids still expand to their
+//! committed run ids; stored tables of every schema version load.
+
+use std::path::Path;
+
+use uavcj::learn::Algorithm;
+use uavcj::run::{RunConfig, record};
+use uavcj::store::{Results, SCHEMA_VERSION};
+use uavcj::sweep::grid::Grid;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The one run of a grid file's text.
+fn grid_config(text: &str) -> RunConfig {
+    let grid = Grid::parse(text, "g.toml", &[]).expect("the grid parses");
+    assert_eq!(grid.runs.len(), 1);
+    grid.runs[0].resolved.config.clone()
+}
+
+#[test]
+fn a_partial_nested_table_keeps_the_other_defaults_in_every_entry_point() {
+    let via_set = RunConfig::default()
+        .with_overrides(&["m2ac.actor.hidden=[32, 32]".into()])
+        .unwrap();
+    let via_dotted_grid = grid_config("name = 'g'\n[base]\n\"m2ac.actor.hidden\" = [32, 32]\n");
+    let via_table_grid = grid_config("name = 'g'\n[base.m2ac.actor]\nhidden = [32, 32]\n");
+    let table: toml::Table = toml::from_str("[m2ac.actor]\nhidden = [32, 32]\n").unwrap();
+    let via_config_file = RunConfig::from_table(table, "run.toml").unwrap();
+    for c in [&via_dotted_grid, &via_table_grid, &via_config_file] {
+        assert_eq!(c, &via_set);
+    }
+    let actor = &via_set.learners.m2ac.actor;
+    assert_eq!(actor.hidden, vec![32, 32]);
+    // The actor's own default rate (not the network default 5e-4) survives.
+    assert_eq!(actor.lr, RunConfig::default().learners.m2ac.actor.lr);
+    assert_ne!(actor.lr, uavcj::nn::NetConfig::default().lr);
+}
+
+#[test]
+fn old_key_spellings_are_aliases_with_the_same_run_id() {
+    let cases: [(&str, &[&str], &[&str]); 3] = [
+        (
+            "m2ac",
+            &["m2ac.batch=16", "m2ac.update_every=2", "m2ac.replay_size=5000", "m2ac.warmup=100", "m2ac.epsilon_decay=0.5"],
+            &["m2ac.batch_size=16", "m2ac.train_every=2", "m2ac.buffer_size=5000", "m2ac.learning_starts=100", "m2ac.epsilon_decay_fraction=0.5"],
+        ),
+        (
+            "m2dqn",
+            &["m2dqn.red_eps_start=0.4", "m2dqn.blue_eps_end=0.2", "m2dqn.eps_decay_frac=0.5", "m2dqn.q_scale=40", "m2dqn.warmup=64", "m2dqn.replay_size=9000"],
+            &["m2dqn.epsilon_start=0.4", "m2dqn.blue_epsilon_end=0.2", "m2dqn.epsilon_decay_fraction=0.5", "m2dqn.value_scale=40", "m2dqn.learning_starts=64", "m2dqn.buffer_size=9000"],
+        ),
+        (
+            "maql",
+            &["maql.epsilon_red_start=0.7", "maql.epsilon_blue_start=0.4", "maql.epsilon_decay=0.5"],
+            &["maql.epsilon_start=0.7", "maql.blue_epsilon_start=0.4", "maql.epsilon_decay_fraction=0.5"],
+        ),
+    ];
+    for (algorithm, old, new) in cases {
+        let with = |sets: &[&str]| {
+            let mut all = vec![format!("algorithm={algorithm}"), "scenario=2v2-toy".into()];
+            all.extend(sets.iter().map(|s| s.to_string()));
+            RunConfig::default().with_overrides(&all).unwrap()
+        };
+        let (a, b) = (with(old), with(new));
+        assert_eq!(a, b, "{algorithm}");
+        assert_ne!(a, with(&[]), "{algorithm}: the keys took effect");
+        let (ra, rb) = (a.resolve("t").unwrap(), b.resolve("t").unwrap());
+        assert_eq!(record::run_id(&ra, &[]), record::run_id(&rb, &[]));
+        // The config written beside a run uses the current names only.
+        let written = rb.resolved_toml();
+        for o in old {
+            let key = o.split_once('.').unwrap().1.split_once('=').unwrap().0;
+            assert!(!written.contains(&format!("\n{key} =")), "{algorithm}: {key} in\n{written}");
+        }
+        // ... and reads back to the same config.
+        let table: toml::Table = toml::from_str(&written).unwrap();
+        let mut table = table;
+        table.remove("scenario_data");
+        table.insert("scenario".into(), "2v2-toy".into());
+        let back = RunConfig::from_table(table, "config.toml").unwrap();
+        assert_eq!(back.learner().to_toml(), b.learner().to_toml());
+    }
+    // Both spellings of one key at once is an error naming both.
+    let table: toml::Table = toml::from_str("[m2ac]\nbatch = 8\nbatch_size = 16\n").unwrap();
+    let e = RunConfig::from_table(table, "run.toml").unwrap_err().to_string();
+    assert!(e.contains("run.toml") && e.contains("batch") && e.contains("batch_size"), "{e}");
+    // An old name in a grid axis is the same axis as the new one.
+    let e = Grid::parse(
+        "name = 'g'\n[axes]\nalgorithm = ['m2ac']\n\"m2ac.batch\" = [8]\n\"m2ac.batch_size\" = [16]\n",
+        "g.toml",
+        &[],
+    )
+    .map(|_| ())
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("m2ac.batch_size") && e.contains("twice"), "{e}");
+}
+
+#[test]
+fn committed_grids_expand_to_their_committed_run_ids() {
+    for (grid, dir) in [
+        ("table4", "table4"),
+        ("sensitivity", "sensitivity"),
+        ("m2dqn-variants", "m2dqn-variants"),
+        ("paper-lr", "paper-lr"),
+        ("paper-lr-m2dqn", "paper-lr-m2dqn"),
+    ] {
+        let g = Grid::load(&root().join(format!("experiments/{grid}.toml")), &[]).unwrap();
+        let ids: Vec<&str> = g.runs.iter().map(|r| r.ids.run_id.as_str()).collect();
+        let committed = std::fs::read_to_string(root().join(format!("results/{dir}/run_ids.txt")))
+            .unwrap();
+        let committed: Vec<&str> = committed.lines().collect();
+        assert_eq!(ids, committed, "{grid}");
+    }
+}
+
+#[test]
+fn stored_tables_of_every_schema_version_load() {
+    // results/table4 was written by schema version 1 (no version column).
+    let old = Results::load(&root().join("results/table4")).unwrap();
+    assert!(!old.runs.is_empty());
+    assert!(old.runs.iter().all(|r| r.schema_version == 1));
+    // Written now, read back: the current version.
+    let dir = tempfile::tempdir().unwrap();
+    let mut new = old.clone();
+    for r in &mut new.runs {
+        r.schema_version = SCHEMA_VERSION;
+    }
+    new.write(dir.path()).unwrap();
+    assert_eq!(Results::load(dir.path()).unwrap(), new);
+    // A table of another schema is refused with the version that wrote it.
+    let runs = uavcj::store::Table::Runs.path_in(dir.path());
+    let mut df = polars::prelude::ParquetReader::new(std::fs::File::open(&runs).unwrap());
+    use polars::prelude::SerReader as _;
+    let mut df = df.finish().unwrap();
+    df.with_column(polars::prelude::Column::new("surprise".into(), vec![1i64; df.height()]))
+        .unwrap();
+    let mut f = std::fs::File::create(&runs).unwrap();
+    polars::prelude::ParquetWriter::new(&mut f).finish(&mut df).unwrap();
+    let e = Results::load(dir.path()).unwrap_err().to_string();
+    assert!(
+        e.contains("surprise") && e.contains(&format!("schema version {SCHEMA_VERSION}")),
+        "{e}"
+    );
+}
+
+#[test]
+fn every_registered_learner_parses_and_validates_its_defaults() {
+    for &a in Algorithm::ALL {
+        assert_eq!(a.as_str().parse::<Algorithm>(), Ok(a));
+        let c = RunConfig {
+            algorithm: a,
+            ..RunConfig::default()
+        };
+        c.resolve("defaults").unwrap();
+        // Every alias names a current key of the learner's table.
+        let toml::Value::Table(t) = c.learner().to_toml() else { panic!() };
+        for (old, new) in a.key_aliases() {
+            assert!(t.contains_key(*new) && !t.contains_key(*old), "{a}: {old} -> {new}");
+        }
+    }
+}

@@ -1,0 +1,90 @@
+//! The committed numbers reproduce: one cell of every committed grid is
+//! trained again and its tables compared with `results/<grid>/` exactly,
+//! timings and machine columns aside (the `decisions` table holds only
+//! latency samples). Slow (about a minute), so ignored by default:
+//!
+//! ```sh
+//! cargo test --release --test reproduce -- --ignored
+//! ```
+
+use std::path::Path;
+
+use uavcj::learn::NullObserver;
+use uavcj::run;
+use uavcj::store::{Results, RunRecord};
+use uavcj::sweep::grid::Grid;
+
+/// The run's row with the columns that legitimately differ between two
+/// executions blanked: timings, the machine, the build and the schema.
+fn comparable(r: &RunRecord) -> RunRecord {
+    RunRecord {
+        train_seconds: 0.0,
+        decision_latency_mean_us: 0.0,
+        decision_latency_std_us: 0.0,
+        decision_latency_p50_us: 0.0,
+        decision_latency_p99_us: 0.0,
+        git_commit: String::new(),
+        cpu_model: String::new(),
+        cpu_cores: 0,
+        schema_version: 0,
+        ..r.clone()
+    }
+}
+
+/// Trains `run_id` of `grid_file` afresh and compares every table with the
+/// committed merged tables of `results_dir`.
+fn reproduce(grid_file: &str, results_dir: &str, run_id: &str) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let grid = Grid::load(&root.join(grid_file), &[]).expect("the grid parses");
+    let cell = grid
+        .runs
+        .iter()
+        .find(|r| r.ids.run_id == run_id)
+        .unwrap_or_else(|| panic!("{grid_file} has no run {run_id}: run ids changed"));
+    let committed = Results::load(&root.join(results_dir)).expect("committed tables load");
+    let output = run::run(&cell.resolved, &NullObserver).expect("the run trains");
+    let fresh = run::record::records(&cell.ids, &cell.resolved, &output);
+    let of = |r: &Results| Results {
+        runs: r.runs.iter().filter(|x| x.run_id == run_id).map(comparable).collect(),
+        curves: r.curves.iter().filter(|x| x.run_id == run_id).cloned().collect(),
+        decisions: Vec::new(),
+        policy: r.policy.iter().filter(|x| x.run_id == run_id).cloned().collect(),
+        forecast: r.forecast.iter().filter(|x| x.run_id == run_id).cloned().collect(),
+        decision_rewards: r
+            .decision_rewards
+            .iter()
+            .filter(|x| x.run_id == run_id)
+            .cloned()
+            .collect(),
+        threads: r.threads.iter().filter(|x| x.run_id == run_id).cloned().collect(),
+    };
+    let (want, got) = (of(&committed), of(&fresh));
+    assert_eq!(want.runs.len(), 1, "{run_id} is in {results_dir}");
+    assert_eq!(got.runs, want.runs, "{run_id}: runs row");
+    assert_eq!(got.curves, want.curves, "{run_id}: curves");
+    assert_eq!(got.policy, want.policy, "{run_id}: policy");
+    assert_eq!(got.forecast, want.forecast, "{run_id}: forecast");
+    assert_eq!(got.decision_rewards, want.decision_rewards, "{run_id}: decision rewards");
+    assert_eq!(got.threads, want.threads, "{run_id}: threads");
+}
+
+#[test]
+#[ignore = "trains five runs (about a minute); run with --ignored"]
+fn one_cell_of_every_committed_grid() {
+    reproduce("experiments/table4.toml", "results/table4", "3v3__m2ac__seed1__5659c8a3");
+    for (grid, dir) in [
+        ("experiments/sensitivity.toml", "results/sensitivity"),
+        ("experiments/m2dqn-variants.toml", "results/m2dqn-variants"),
+        ("experiments/paper-lr.toml", "results/paper-lr"),
+        ("experiments/paper-lr-m2dqn.toml", "results/paper-lr-m2dqn"),
+    ] {
+        let ids = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(dir).join("run_ids.txt"))
+            .expect("run_ids.txt");
+        let first = ids.lines().next().expect("one run").to_string();
+        reproduce(grid, dir, &first);
+    }
+    // An LP learner of the main grid too (MAQL 4v4, ds: the quickest).
+    let ids = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("results/table4/run_ids.txt")).unwrap();
+    let maql = ids.lines().find(|l| l.starts_with("4v4__maql-ds__seed1")).unwrap().to_string();
+    reproduce("experiments/table4.toml", "results/table4", &maql);
+}
