@@ -24,10 +24,10 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use uavcj::exact::solve_equilibrium;
 use uavcj::game::State;
-use uavcj::learn::{Learner, NullObserver, TrainContext};
+use uavcj::learn::{Algorithm, Learner, NullObserver, TrainContext};
+use uavcj::lp::{Backend, LpMethod};
 use uavcj::rng::{rng_stream, sample_index};
 use uavcj::run::{ResolvedRun, RunConfig};
-use uavcj::lp::{Backend, LpMethod};
 
 const SIZES: [&str; 3] = ["3v3", "4v4", "5v5"];
 

@@ -184,9 +184,8 @@ impl GameParams {
                 ));
             }
         };
-        *slot = float(value).ok_or_else(|| {
-            format!("key `{key}` expects a number, got `{}`", value_text(value))
-        })?;
+        *slot = float(value)
+            .ok_or_else(|| format!("key `{key}` expects a number, got `{}`", value_text(value)))?;
         Ok(())
     }
 

@@ -289,7 +289,11 @@ fn check_schema(df: &DataFrame, schema: &[(&str, DataType)], path: &Path) -> Res
     }
     for name in df.get_column_names() {
         if !schema.iter().any(|(n, _)| *n == name.as_str()) {
-            return Err(schema_error(df, path, format!("unexpected column `{name}`")));
+            return Err(schema_error(
+                df,
+                path,
+                format!("unexpected column `{name}`"),
+            ));
         }
     }
     Ok(())

@@ -132,8 +132,16 @@ fn solve_text_from_a_file_with_overrides() {
     let o = uavcj(
         dir.path(),
         &[
-            "solve", "--scenario", "good.toml", "--lp", "ipm", "--set", "gamma=0.9", "--set",
-            "initial_head=2", "--json",
+            "solve",
+            "--scenario",
+            "good.toml",
+            "--lp",
+            "ipm",
+            "--set",
+            "gamma=0.9",
+            "--set",
+            "initial_head=2",
+            "--json",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -151,7 +159,10 @@ fn solve_text_from_a_file_with_overrides() {
     let eq = uavcj::exact::solve_equilibrium(&game, backend).unwrap();
     let expected = eq.value(game.initial_state());
     let got = v["value_s0"].as_f64().unwrap();
-    assert!((got - expected).abs() <= 1e-9 * expected.abs(), "{got} vs {expected}");
+    assert!(
+        (got - expected).abs() <= 1e-9 * expected.abs(),
+        "{got} vs {expected}"
+    );
     let eq_default = uavcj::exact::solve_equilibrium(&default_game, backend).unwrap();
     assert!((eq_default.value(default_game.initial_state()) - got).abs() > 1e-3);
 }

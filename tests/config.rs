@@ -45,18 +45,52 @@ fn old_key_spellings_are_aliases_with_the_same_run_id() {
     let cases: [(&str, &[&str], &[&str]); 3] = [
         (
             "m2ac",
-            &["m2ac.batch=16", "m2ac.update_every=2", "m2ac.replay_size=5000", "m2ac.warmup=100", "m2ac.epsilon_decay=0.5"],
-            &["m2ac.batch_size=16", "m2ac.train_every=2", "m2ac.buffer_size=5000", "m2ac.learning_starts=100", "m2ac.epsilon_decay_fraction=0.5"],
+            &[
+                "m2ac.batch=16",
+                "m2ac.update_every=2",
+                "m2ac.replay_size=5000",
+                "m2ac.warmup=100",
+                "m2ac.epsilon_decay=0.5",
+            ],
+            &[
+                "m2ac.batch_size=16",
+                "m2ac.train_every=2",
+                "m2ac.buffer_size=5000",
+                "m2ac.learning_starts=100",
+                "m2ac.epsilon_decay_fraction=0.5",
+            ],
         ),
         (
             "m2dqn",
-            &["m2dqn.red_eps_start=0.4", "m2dqn.blue_eps_end=0.2", "m2dqn.eps_decay_frac=0.5", "m2dqn.q_scale=40", "m2dqn.warmup=64", "m2dqn.replay_size=9000"],
-            &["m2dqn.epsilon_start=0.4", "m2dqn.blue_epsilon_end=0.2", "m2dqn.epsilon_decay_fraction=0.5", "m2dqn.value_scale=40", "m2dqn.learning_starts=64", "m2dqn.buffer_size=9000"],
+            &[
+                "m2dqn.red_eps_start=0.4",
+                "m2dqn.blue_eps_end=0.2",
+                "m2dqn.eps_decay_frac=0.5",
+                "m2dqn.q_scale=40",
+                "m2dqn.warmup=64",
+                "m2dqn.replay_size=9000",
+            ],
+            &[
+                "m2dqn.epsilon_start=0.4",
+                "m2dqn.blue_epsilon_end=0.2",
+                "m2dqn.epsilon_decay_fraction=0.5",
+                "m2dqn.value_scale=40",
+                "m2dqn.learning_starts=64",
+                "m2dqn.buffer_size=9000",
+            ],
         ),
         (
             "maql",
-            &["maql.epsilon_red_start=0.7", "maql.epsilon_blue_start=0.4", "maql.epsilon_decay=0.5"],
-            &["maql.epsilon_start=0.7", "maql.blue_epsilon_start=0.4", "maql.epsilon_decay_fraction=0.5"],
+            &[
+                "maql.epsilon_red_start=0.7",
+                "maql.epsilon_blue_start=0.4",
+                "maql.epsilon_decay=0.5",
+            ],
+            &[
+                "maql.epsilon_start=0.7",
+                "maql.blue_epsilon_start=0.4",
+                "maql.epsilon_decay_fraction=0.5",
+            ],
         ),
     ];
     for (algorithm, old, new) in cases {
@@ -74,7 +108,10 @@ fn old_key_spellings_are_aliases_with_the_same_run_id() {
         let written = rb.resolved_toml();
         for o in old {
             let key = o.split_once('.').unwrap().1.split_once('=').unwrap().0;
-            assert!(!written.contains(&format!("\n{key} =")), "{algorithm}: {key} in\n{written}");
+            assert!(
+                !written.contains(&format!("\n{key} =")),
+                "{algorithm}: {key} in\n{written}"
+            );
         }
         // ... and reads back to the same config.
         let table: toml::Table = toml::from_str(&written).unwrap();
@@ -86,8 +123,13 @@ fn old_key_spellings_are_aliases_with_the_same_run_id() {
     }
     // Both spellings of one key at once is an error naming both.
     let table: toml::Table = toml::from_str("[m2ac]\nbatch = 8\nbatch_size = 16\n").unwrap();
-    let e = RunConfig::from_table(table, "run.toml").unwrap_err().to_string();
-    assert!(e.contains("run.toml") && e.contains("batch") && e.contains("batch_size"), "{e}");
+    let e = RunConfig::from_table(table, "run.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("run.toml") && e.contains("batch") && e.contains("batch_size"),
+        "{e}"
+    );
     // An old name in a grid axis is the same axis as the new one.
     let e = Grid::parse(
         "name = 'g'\n[axes]\nalgorithm = ['m2ac']\n\"m2ac.batch\" = [8]\n\"m2ac.batch_size\" = [16]\n",
@@ -111,8 +153,8 @@ fn committed_grids_expand_to_their_committed_run_ids() {
     ] {
         let g = Grid::load(&root().join(format!("experiments/{grid}.toml")), &[]).unwrap();
         let ids: Vec<&str> = g.runs.iter().map(|r| r.ids.run_id.as_str()).collect();
-        let committed = std::fs::read_to_string(root().join(format!("results/{dir}/run_ids.txt")))
-            .unwrap();
+        let committed =
+            std::fs::read_to_string(root().join(format!("results/{dir}/run_ids.txt"))).unwrap();
         let committed: Vec<&str> = committed.lines().collect();
         assert_eq!(ids, committed, "{grid}");
     }
@@ -134,13 +176,19 @@ fn stored_tables_of_every_schema_version_load() {
     assert_eq!(Results::load(dir.path()).unwrap(), new);
     // A table of another schema is refused with the version that wrote it.
     let runs = uavcj::store::Table::Runs.path_in(dir.path());
-    let mut df = polars::prelude::ParquetReader::new(std::fs::File::open(&runs).unwrap());
     use polars::prelude::SerReader as _;
-    let mut df = df.finish().unwrap();
-    df.with_column(polars::prelude::Column::new("surprise".into(), vec![1i64; df.height()]))
+    let mut df = polars::prelude::ParquetReader::new(std::fs::File::open(&runs).unwrap())
+        .finish()
         .unwrap();
+    df.with_column(polars::prelude::Column::new(
+        "surprise".into(),
+        vec![1i64; df.height()],
+    ))
+    .unwrap();
     let mut f = std::fs::File::create(&runs).unwrap();
-    polars::prelude::ParquetWriter::new(&mut f).finish(&mut df).unwrap();
+    polars::prelude::ParquetWriter::new(&mut f)
+        .finish(&mut df)
+        .unwrap();
     let e = Results::load(dir.path()).unwrap_err().to_string();
     assert!(
         e.contains("surprise") && e.contains(&format!("schema version {SCHEMA_VERSION}")),
@@ -158,9 +206,14 @@ fn every_registered_learner_parses_and_validates_its_defaults() {
         };
         c.resolve("defaults").unwrap();
         // Every alias names a current key of the learner's table.
-        let toml::Value::Table(t) = c.learner().to_toml() else { panic!() };
+        let toml::Value::Table(t) = c.learner().to_toml() else {
+            panic!()
+        };
         for (old, new) in a.key_aliases() {
-            assert!(t.contains_key(*new) && !t.contains_key(*old), "{a}: {old} -> {new}");
+            assert!(
+                t.contains_key(*new) && !t.contains_key(*old),
+                "{a}: {old} -> {new}"
+            );
         }
     }
 }

@@ -5,10 +5,10 @@
 use uavcj::exact::{self, PolicyTable};
 use uavcj::game::Game;
 use uavcj::learn::{Algorithm, NullObserver};
-use uavcj::run::{self, RunConfig, RunOutput};
-use uavcj::store::metric;
 use uavcj::lp::{Backend, LpMethod};
 use uavcj::nn::AdditiveQ;
+use uavcj::run::{self, RunConfig, RunOutput};
+use uavcj::store::metric;
 
 /// The worked example of SPEC §1.7: V*_0(0) = 72.714689.
 const TOY_VALUE: f64 = 72.714689;

@@ -7,9 +7,9 @@
 
 use uavcj::exact::{self, PolicyTable, solve_equilibrium};
 use uavcj::learn::{Algorithm, NullObserver};
+use uavcj::lp::{Backend, LpMethod};
 use uavcj::run::{self, RunConfig, RunOutput};
 use uavcj::store::metric;
-use uavcj::lp::{Backend, LpMethod};
 
 fn config(scenario: &str, lp: LpMethod, episodes: usize) -> RunConfig {
     let mut c = RunConfig {

@@ -4,9 +4,9 @@
 use uavcj::exact::{Equilibrium, solve_equilibrium};
 use uavcj::game::Game;
 use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, TrainContext};
+use uavcj::lp::Backend;
 use uavcj::run::{self, RunConfig, RunOutput};
 use uavcj::store::{Series, metric};
-use uavcj::lp::Backend;
 
 fn oracle_run(scenario: &str) -> (Game, Equilibrium, RunOutput) {
     let config = RunConfig {

@@ -473,8 +473,8 @@ mod pipeline {
 
     use uavcj::exact::solve_equilibrium;
     use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, TrainContext};
-    use uavcj::run::{self, RunConfig};
     use uavcj::lp::Backend;
+    use uavcj::run::{self, RunConfig};
     use uavcj::store;
 
     #[test]

@@ -45,18 +45,43 @@ fn reproduce(grid_file: &str, results_dir: &str, run_id: &str) {
     let output = run::run(&cell.resolved, &NullObserver).expect("the run trains");
     let fresh = run::record::records(&cell.ids, &cell.resolved, &output);
     let of = |r: &Results| Results {
-        runs: r.runs.iter().filter(|x| x.run_id == run_id).map(comparable).collect(),
-        curves: r.curves.iter().filter(|x| x.run_id == run_id).cloned().collect(),
+        runs: r
+            .runs
+            .iter()
+            .filter(|x| x.run_id == run_id)
+            .map(comparable)
+            .collect(),
+        curves: r
+            .curves
+            .iter()
+            .filter(|x| x.run_id == run_id)
+            .cloned()
+            .collect(),
         decisions: Vec::new(),
-        policy: r.policy.iter().filter(|x| x.run_id == run_id).cloned().collect(),
-        forecast: r.forecast.iter().filter(|x| x.run_id == run_id).cloned().collect(),
+        policy: r
+            .policy
+            .iter()
+            .filter(|x| x.run_id == run_id)
+            .cloned()
+            .collect(),
+        forecast: r
+            .forecast
+            .iter()
+            .filter(|x| x.run_id == run_id)
+            .cloned()
+            .collect(),
         decision_rewards: r
             .decision_rewards
             .iter()
             .filter(|x| x.run_id == run_id)
             .cloned()
             .collect(),
-        threads: r.threads.iter().filter(|x| x.run_id == run_id).cloned().collect(),
+        threads: r
+            .threads
+            .iter()
+            .filter(|x| x.run_id == run_id)
+            .cloned()
+            .collect(),
     };
     let (want, got) = (of(&committed), of(&fresh));
     assert_eq!(want.runs.len(), 1, "{run_id} is in {results_dir}");
@@ -64,27 +89,45 @@ fn reproduce(grid_file: &str, results_dir: &str, run_id: &str) {
     assert_eq!(got.curves, want.curves, "{run_id}: curves");
     assert_eq!(got.policy, want.policy, "{run_id}: policy");
     assert_eq!(got.forecast, want.forecast, "{run_id}: forecast");
-    assert_eq!(got.decision_rewards, want.decision_rewards, "{run_id}: decision rewards");
+    assert_eq!(
+        got.decision_rewards, want.decision_rewards,
+        "{run_id}: decision rewards"
+    );
     assert_eq!(got.threads, want.threads, "{run_id}: threads");
 }
 
 #[test]
 #[ignore = "trains five runs (about a minute); run with --ignored"]
 fn one_cell_of_every_committed_grid() {
-    reproduce("experiments/table4.toml", "results/table4", "3v3__m2ac__seed1__5659c8a3");
+    reproduce(
+        "experiments/table4.toml",
+        "results/table4",
+        "3v3__m2ac__seed1__5659c8a3",
+    );
     for (grid, dir) in [
         ("experiments/sensitivity.toml", "results/sensitivity"),
         ("experiments/m2dqn-variants.toml", "results/m2dqn-variants"),
         ("experiments/paper-lr.toml", "results/paper-lr"),
         ("experiments/paper-lr-m2dqn.toml", "results/paper-lr-m2dqn"),
     ] {
-        let ids = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(dir).join("run_ids.txt"))
-            .expect("run_ids.txt");
+        let ids = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(dir)
+                .join("run_ids.txt"),
+        )
+        .expect("run_ids.txt");
         let first = ids.lines().next().expect("one run").to_string();
         reproduce(grid, dir, &first);
     }
     // An LP learner of the main grid too (MAQL 4v4, ds: the quickest).
-    let ids = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("results/table4/run_ids.txt")).unwrap();
-    let maql = ids.lines().find(|l| l.starts_with("4v4__maql-ds__seed1")).unwrap().to_string();
+    let ids = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("results/table4/run_ids.txt"),
+    )
+    .unwrap();
+    let maql = ids
+        .lines()
+        .find(|l| l.starts_with("4v4__maql-ds__seed1"))
+        .unwrap()
+        .to_string();
     reproduce("experiments/table4.toml", "results/table4", &maql);
 }

@@ -10,8 +10,8 @@ use std::time::{Duration, Instant};
 use polars::prelude::{DataType, ParquetReader, SerReader};
 use uavcj::exact::solve_equilibrium;
 use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, TrainContext};
-use uavcj::run::{self, RunConfig};
 use uavcj::lp::Backend;
+use uavcj::run::{self, RunConfig};
 use uavcj::store::{self, Record, Results, RunRecord, Table};
 
 const BIN: &str = env!("CARGO_BIN_EXE_uavcj");

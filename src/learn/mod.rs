@@ -75,15 +75,15 @@ pub trait LearnerConfig: fmt::Debug + Send + Sync {
 /// Declares the learners: one module, one enum variant and one config
 /// table per line. The line's order is the config order of [`Algorithm::ALL`].
 macro_rules! learners {
-    ($($module:ident => $variant:ident($config:ident), lp: $lp:expr, $doc:literal;)+) => {
+    ($($(#[$attr:meta])* $module:ident => $variant:ident($config:ident), lp: $lp:expr, $doc:literal;)+) => {
         $(pub mod $module;)+
         $(pub use $module::$config;)+
 
         /// Which learner a run trains (config key `algorithm`).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize, Deserialize)]
         #[serde(rename_all = "lowercase")]
         pub enum Algorithm {
-            $(#[doc = $doc] $variant,)+
+            $(#[doc = $doc] $(#[$attr])* $variant,)+
         }
 
         impl Algorithm {
@@ -141,18 +141,13 @@ macro_rules! learners {
 }
 
 learners! {
+    #[default]
     m2ac => M2ac(M2acConfig), lp: false, "Minimax actor–critic (the paper's method; no LP).";
     m2dqn => M2dqn(M2dqnConfig), lp: true, "Minimax DQN, LP in the loop.";
     maql => Maql(MaqlConfig), lp: true, "Tabular minimax-Q, LP in the loop.";
 }
 
 pub use m2dqn::QHeadKind;
-
-impl Default for Algorithm {
-    fn default() -> Self {
-        Algorithm::M2ac
-    }
-}
 
 impl fmt::Display for Algorithm {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -169,9 +164,14 @@ impl FromStr for Algorithm {
             .copied()
             .find(|a| a.as_str() == s)
             .ok_or_else(|| {
-                let names: Vec<String> =
-                    Algorithm::ALL.iter().map(|a| format!("{:?}", a.as_str())).collect();
-                format!("unknown algorithm {s:?}: expected one of {}", names.join(", "))
+                let names: Vec<String> = Algorithm::ALL
+                    .iter()
+                    .map(|a| format!("{:?}", a.as_str()))
+                    .collect();
+                format!(
+                    "unknown algorithm {s:?}: expected one of {}",
+                    names.join(", ")
+                )
             })
     }
 }
@@ -182,7 +182,10 @@ pub fn section_toml<T: Serialize>(section: &T) -> toml::Value {
 }
 
 /// Deserialises a config section from TOML, the error naming `origin`.
-pub fn typed_section<T: serde::de::DeserializeOwned>(value: toml::Value, origin: &str) -> Result<T> {
+pub fn typed_section<T: serde::de::DeserializeOwned>(
+    value: toml::Value,
+    origin: &str,
+) -> Result<T> {
     value
         .try_into()
         .map_err(|e: toml::de::Error| Error::input(origin, e.message().trim().to_string()))

@@ -6,10 +6,10 @@
 //! baseline beside the learners.
 
 use super::{Decision, Learner, ViewAt};
-use crate::rng::{Rng64, sample_index};
 use crate::error::Result;
 use crate::exact::Equilibrium;
 use crate::game::State;
+use crate::rng::{Rng64, sample_index};
 
 /// Plays `eq` on both sides.
 pub struct EquilibriumPlayer {

@@ -48,7 +48,10 @@ mod tests {
         let instant = LinearSchedule { fraction: 0.0, ..s };
         assert_eq!(instant.at(0, 100), 0.0);
         // A span shorter than one episode: start, then end.
-        let short = LinearSchedule { fraction: 0.001, ..s };
+        let short = LinearSchedule {
+            fraction: 0.001,
+            ..s
+        };
         assert_eq!((short.at(0, 100), short.at(1, 100)), (1.0, 0.0));
     }
 }

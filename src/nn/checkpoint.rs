@@ -105,7 +105,6 @@ fn what(path: &Path) -> String {
     format!("model file {}", path.display())
 }
 
-
 /// Reads a network and its optimiser state (if saved) from `path`.
 pub fn load<T: Scalar>(path: &Path) -> Result<(Mlp<T>, Option<Adam<T>>)> {
     let text = fs::read_to_string(path).map_err(|source| Error::Io {

@@ -14,10 +14,10 @@ use std::path::Path;
 
 use super::figures::{FigureNote, decision_samples_s, decision_time_s, is_default_axes};
 use super::published::hmm;
-use crate::stats::{bootstrap_ci, mean, quantile, std};
 use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label};
-use crate::fsio::write_atomic;
 use crate::Result;
+use crate::fsio::write_atomic;
+use crate::stats::{bootstrap_ci, mean, quantile, std};
 use crate::store::{Results, RunRecord};
 
 /// The report's text and its CSV tables, not yet written.

@@ -149,8 +149,14 @@ pub fn canonical_key(key: &str) -> String {
     if let Some((table, rest)) = key.split_once('.')
         && let Ok(algorithm) = table.parse::<Algorithm>()
     {
-        let (first, tail) = rest.split_once('.').map_or((rest, None), |(f, t)| (f, Some(t)));
-        if let Some((_, new)) = algorithm.key_aliases().iter().find(|(old, _)| *old == first) {
+        let (first, tail) = rest
+            .split_once('.')
+            .map_or((rest, None), |(f, t)| (f, Some(t)));
+        if let Some((_, new)) = algorithm
+            .key_aliases()
+            .iter()
+            .find(|(old, _)| *old == first)
+        {
             return match tail {
                 Some(t) => format!("{table}.{new}.{t}"),
                 None => format!("{table}.{new}"),
@@ -205,7 +211,9 @@ fn rename_aliases(table: &mut toml::Table, algorithm: Algorithm, origin: &str) -
             if table.contains_key(*new) {
                 return Err(Error::input(
                     format!("{origin}: key `{algorithm}.{old}`"),
-                    format!("is the old name of `{algorithm}.{new}`, which is also given; keep one"),
+                    format!(
+                        "is the old name of `{algorithm}.{new}`, which is also given; keep one"
+                    ),
                 ));
             }
             table.insert((*new).to_string(), v);

@@ -146,7 +146,9 @@ pub struct RunOutput {
 /// Trains, evaluates and collects one run. `observer` sees every curve
 /// point and the progress as they happen.
 pub fn run(resolved: &ResolvedRun, observer: &dyn Observer) -> Result<RunOutput> {
-    run_with(resolved, observer, |ctx| resolved.config.learner().train(ctx))
+    run_with(resolved, observer, |ctx| {
+        resolved.config.learner().train(ctx)
+    })
 }
 
 /// [`run`] with any training function in place of the configured learner
@@ -197,8 +199,7 @@ pub fn run_with(
 
     let policy = artifacts::heatmap(game, learner)?;
     let forecast = artifacts::forecast(game, learner, c)?;
-    let decision_rewards =
-        artifacts::decision_rewards(game, &eq, learner, &judged.decision_table)?;
+    let decision_rewards = artifacts::decision_rewards(game, &eq, learner, &judged.decision_table)?;
 
     let summary = RunSummary {
         scenario: game.name().to_string(),

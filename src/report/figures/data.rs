@@ -5,8 +5,8 @@ use std::collections::BTreeMap;
 
 use plotters::prelude::*;
 
-use crate::stats::{mean, std};
 use crate::report::algorithm_key;
+use crate::stats::{mean, std};
 use crate::store::{Results, RunRecord, Series};
 
 use super::draw::*;

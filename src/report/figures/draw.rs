@@ -10,10 +10,10 @@ use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::report::algorithm_label;
-use crate::fsio::write_atomic;
-use crate::store::ForecastRecord;
 use super::FigureNote;
+use crate::fsio::write_atomic;
+use crate::report::algorithm_label;
+use crate::store::ForecastRecord;
 use crate::{Error, Result};
 
 /// Pixel size of the one-panel figures: ≥ 1000 px wide so they read at 100 %.
@@ -67,7 +67,12 @@ pub(crate) fn register_fonts() -> Result<()> {
 }
 
 /// Draws `plot` into `out/<name>.png` and `out/<name>.svg`, each atomically.
-pub(crate) fn render(out: &Path, name: &str, size: (u32, u32), plot: &impl Plot) -> Result<FigureNote> {
+pub(crate) fn render(
+    out: &Path,
+    name: &str,
+    size: (u32, u32),
+    plot: &impl Plot,
+) -> Result<FigureNote> {
     let err = |e: Box<dyn std::error::Error>| Error::Figure {
         name: name.to_string(),
         message: e.to_string(),
@@ -141,7 +146,10 @@ pub(crate) fn padded(lo: f64, hi: f64) -> (f64, f64) {
     (lo - 0.06 * span, hi + 0.06 * span)
 }
 
-pub(crate) fn draw_line_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &LinePanel) -> DrawResult
+pub(crate) fn draw_line_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &LinePanel,
+) -> DrawResult
 where
     DB::ErrorType: 'static,
 {

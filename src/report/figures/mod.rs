@@ -2,22 +2,22 @@
 //! written as PNG and SVG. A figure whose data is absent from the results
 //! (no 4v4 runs, no M2DQN run) is skipped with a note, not an error.
 //!
-//! - [`data`]: selecting the runs and series a figure shows;
-//! - [`draw`]: the drawing helpers and panel types (plotters).
+//! - `data`: selecting the runs and series a figure shows;
+//! - `draw`: the drawing helpers and panel types (plotters).
 
 mod data;
 mod draw;
 
-pub use data::{decision_samples_s, decision_time_s, is_default_axes};
 use data::*;
+pub use data::{decision_samples_s, decision_time_s, is_default_axes};
 use draw::*;
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::stats::mean;
 use crate::report::{ALGORITHM_KEYS, Published, algorithm_label};
+use crate::stats::mean;
 use crate::store::metric;
 use crate::store::{ForecastRecord, Results, RunRecord};
 use crate::{Error, Result};
