@@ -129,8 +129,8 @@ impl<T: Scalar> Adam<T> {
         let (lr, eps) = (T::cast_from(h.lr), T::cast_from(h.eps));
         // Moments below the smallest normal float are flushed to zero: the
         // moments of dead ReLU units decay geometrically through the subnormal
-        // range, where x86 arithmetic is ~100× slower (measured: the 3v3 critic
-        // step went from ~30 µs to ~120 µs). The change is < 1.2e-38 in f32.
+        // range, where x86 arithmetic is far slower. The change is < 1.2e-38
+        // in f32.
         let tiny = T::min_positive_value();
         let update = |p: &mut T, m: &mut T, v: &mut T, &g: &T| {
             let m_new = b1 * *m + k1 * g;
