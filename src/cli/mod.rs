@@ -64,6 +64,14 @@ impl From<LpArg> for LpMethod {
     }
 }
 
+/// Parses `--lp-solver NAME`: a known solver that this build has (else the
+/// message names the feature to enable; clap exits with code 2).
+pub fn parse_solver(s: &str) -> std::result::Result<crate::lp::SolverName, String> {
+    let name: crate::lp::SolverName = s.parse()?;
+    name.backend()?;
+    Ok(name)
+}
+
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> crate::Result<()> {
     match cli.command {

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::cli::LpArg;
+use crate::cli::{LpArg, parse_solver};
 use crate::learn::{Algorithm, NullObserver};
 use crate::run::{self, RunConfig, RunOutput};
 use crate::{Error, Result};
@@ -38,6 +38,11 @@ pub struct RunArgs {
     /// LP method of MAQL and M2DQN (M2AC uses no LP).
     #[arg(long, value_enum)]
     pub lp: Option<LpArg>,
+
+    /// The LP solver of MAQL and M2DQN by name (microlp, clarabel, highs-ds,
+    /// highs-ipm, native); default: the generic solver of --lp.
+    #[arg(long, value_name = "NAME", value_parser = parse_solver)]
+    pub lp_solver: Option<crate::lp::SolverName>,
 
     /// The run's seed (every random stream is derived from it).
     #[arg(long)]
@@ -85,6 +90,9 @@ pub fn config_from_args(args: &RunArgs) -> Result<RunConfig> {
     }
     if let Some(lp) = args.lp {
         config.lp = lp.into();
+    }
+    if let Some(name) = args.lp_solver {
+        config.lp_solver = Some(name);
     }
     if let Some(seed) = args.seed {
         config.seed = seed;

@@ -6,11 +6,11 @@ use std::time::Instant;
 use clap::Args;
 use serde_json::json;
 
-use crate::cli::LpArg;
+use crate::cli::{LpArg, parse_solver};
 use crate::config::GAME_PARAM_KEYS;
 use crate::exact::{Equilibrium, solve_equilibrium};
 use crate::game::Game;
-use crate::lp::Backend;
+use crate::lp::{Backend, SolverName};
 
 /// How many of Red's most likely joint actions to list.
 const TOP_ACTIONS: usize = 5;
@@ -20,6 +20,13 @@ fn param_help() -> String {
     for (k, what) in GAME_PARAM_KEYS {
         let _ = writeln!(s, "  {k:<13} {what}");
     }
+    let _ = write!(
+        s,
+        "\nLP solvers for --lp-solver: {}.\nWithout --lp or --lp-solver the equilibrium is solved by `native` \
+         (games with at most {} Blue actions; microlp beyond).",
+        SolverName::help_list(),
+        crate::lp::NATIVE_MAX_COLS
+    );
     s
 }
 
@@ -30,9 +37,14 @@ pub struct SolveArgs {
     #[arg(long, value_name = "NAME|FILE")]
     pub scenario: String,
 
-    /// LP method for the per-state matrix games.
-    #[arg(long, value_enum, default_value = "ds")]
-    pub lp: LpArg,
+    /// LP method for the per-state matrix games, with its generic solver
+    /// (ds: microlp, ipm: clarabel; HiGHS with --features highs).
+    #[arg(long, value_enum, conflicts_with = "lp_solver")]
+    pub lp: Option<LpArg>,
+
+    /// The LP solver by name (list below); default: native.
+    #[arg(long, value_name = "NAME", value_parser = parse_solver)]
+    pub lp_solver: Option<SolverName>,
 
     /// Override a game parameter, e.g. --set gamma=0.95 (repeatable; keys below).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -64,7 +76,11 @@ pub fn top_actions(x: &[f64], k: usize) -> Vec<(usize, f64)> {
 
 pub fn run(args: &SolveArgs) -> crate::Result<()> {
     let game = Game::from_spec(&args.scenario, &args.set)?;
-    let backend = Backend::for_method(args.lp.into());
+    let backend = match (args.lp, args.lp_solver) {
+        (Some(lp), _) => Backend::for_method(lp.into()),
+        (None, Some(name)) => Backend::choose(crate::lp::LpMethod::Ds, Some(name))?,
+        (None, None) => Backend::referee(game.blue_count()),
+    };
     let started = Instant::now();
     let eq = solve_equilibrium(&game, backend)?;
     let seconds = started.elapsed().as_secs_f64();

@@ -50,6 +50,11 @@ pub struct SweepArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 
+    /// The LP solver of every MAQL and M2DQN run (same as --set
+    /// lp_solver=NAME): microlp, clarabel, highs-ds, highs-ipm, native.
+    #[arg(long, value_name = "NAME", value_parser = crate::cli::parse_solver)]
+    pub lp_solver: Option<crate::lp::SolverName>,
+
     /// Skip the figures and report after the sweep.
     #[arg(long)]
     pub no_report: bool,
@@ -74,7 +79,11 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     }
     let shard = args.shard.as_deref().map(sweep::parse_shard).transpose()?;
     // Everything is validated here, before anything is written.
-    let grid = Grid::load(&args.grid, &args.set)?;
+    let mut sets = args.set.clone();
+    if let Some(name) = args.lp_solver {
+        sets.push(format!("lp_solver={name}"));
+    }
+    let grid = Grid::load(&args.grid, &sets)?;
     let (k, n) = shard.unwrap_or((1, 1));
     let runs = grid.shard(k, n);
     let grid_dir = args.out.join(&grid.name);

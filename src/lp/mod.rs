@@ -29,7 +29,17 @@
 //! - `microlp` (simplex, no duals): Red's LP for x, then Blue's LP by row
 //!   generation seeded with the support of x for y (see `microlp.rs`);
 //! - `clarabel` (interior point): Blue's LP, x from its row duals;
-//! - `highs-ds`, `highs-ipm`: Red's LP, y from its row duals.
+//! - `highs-ds`, `highs-ipm`: Red's LP, y from its row duals;
+//! - `native` (the project's own, games with N ≤ 8 columns): a dense simplex
+//!   on Blue's N + 1 variables with row generation, both strategies from one
+//!   tableau (see `native.rs`); [`NativeSolver`] keeps its workspace across
+//!   solves and takes a warm start from a previous support.
+//!
+//! Which backend runs: config key `lp` = `ds` | `ipm` names the method and
+//! its generic default solver ([`Backend::for_method`], what the paper's
+//! Table 4 measures); `lp_solver` (`--lp-solver`) names a backend directly
+//! ([`SolverName`]). The exact referee uses [`Backend::referee`]: `native`
+//! wherever it applies.
 //!
 //! Every backend runs the same pipeline in [`Backend::solve`]:
 //! 1. refuse empty matrices, non-finite entries and payoff ranges that
@@ -62,6 +72,7 @@ mod clarabel;
 #[cfg(feature = "highs")]
 mod highs;
 mod microlp;
+mod native;
 
 use std::fmt;
 use std::str::FromStr;
@@ -120,8 +131,100 @@ impl FromStr for LpMethod {
     }
 }
 
+/// A backend by its recorded name (config key `lp_solver`, `--lp-solver`),
+/// whether or not this build has it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum SolverName {
+    #[serde(rename = "microlp")]
+    Microlp,
+    #[serde(rename = "clarabel")]
+    Clarabel,
+    #[serde(rename = "highs-ds")]
+    HighsDs,
+    #[serde(rename = "highs-ipm")]
+    HighsIpm,
+    #[serde(rename = "native")]
+    Native,
+}
+
+impl SolverName {
+    /// Every solver name, in documentation order.
+    pub const ALL: [SolverName; 5] = [
+        SolverName::Microlp,
+        SolverName::Clarabel,
+        SolverName::HighsDs,
+        SolverName::HighsIpm,
+        SolverName::Native,
+    ];
+
+    /// The spelling of config and CLI (and the recorded `lp_solver`).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SolverName::Microlp => "microlp",
+            SolverName::Clarabel => "clarabel",
+            SolverName::HighsDs => "highs-ds",
+            SolverName::HighsIpm => "highs-ipm",
+            SolverName::Native => "native",
+        }
+    }
+
+    /// The backend, or why this build cannot run it (the feature to enable).
+    pub fn backend(&self) -> std::result::Result<Backend, String> {
+        match self {
+            SolverName::Microlp => Ok(Backend::Microlp),
+            SolverName::Clarabel => Ok(Backend::Clarabel),
+            SolverName::Native => Ok(Backend::Native),
+            #[cfg(feature = "highs")]
+            SolverName::HighsDs => Ok(Backend::HighsDs),
+            #[cfg(feature = "highs")]
+            SolverName::HighsIpm => Ok(Backend::HighsIpm),
+            #[cfg(not(feature = "highs"))]
+            SolverName::HighsDs | SolverName::HighsIpm => Err(format!(
+                "LP solver `{}` is not compiled into this build: rebuild with \
+                 `--features highs` (needs cmake and libclang-dev), e.g. \
+                 `cargo run --release --features highs -- ...`",
+                self.as_str()
+            )),
+        }
+    }
+
+    /// Every name with whether this build has it, for `--help`.
+    pub fn help_list() -> String {
+        SolverName::ALL
+            .iter()
+            .map(|n| match n.backend() {
+                Ok(_) => n.as_str().to_string(),
+                Err(_) => format!("{} (needs --features highs)", n.as_str()),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+impl fmt::Display for SolverName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for SolverName {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        SolverName::ALL
+            .into_iter()
+            .find(|n| n.as_str() == s)
+            .ok_or_else(|| {
+                format!(
+                    "unknown LP solver {s:?}: expected one of {}",
+                    SolverName::help_list()
+                )
+            })
+    }
+}
+
 /// A solved matrix game.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct GameSolution {
     /// The game value val G (Red's guaranteed expected payoff).
     pub value: f64,
@@ -144,7 +247,13 @@ pub enum Backend {
     /// HiGHS interior point.
     #[cfg(feature = "highs")]
     HighsIpm,
+    /// The project's dense simplex for games with at most
+    /// [`NATIVE_MAX_COLS`] columns (`native.rs`).
+    Native,
 }
+
+/// The most columns (Blue actions) the native solver takes.
+pub const NATIVE_MAX_COLS: usize = native::MAX_COLS;
 
 impl Backend {
     /// The backend that runs for `method`: HiGHS when the `highs` feature is
@@ -166,6 +275,29 @@ impl Backend {
         }
     }
 
+    /// The backend config keys `lp` and `lp_solver` pick: the named solver
+    /// if given, else the method's generic default.
+    pub fn choose(method: LpMethod, solver: Option<SolverName>) -> Result<Backend> {
+        match solver {
+            None => Ok(Backend::for_method(method)),
+            Some(name) => name.backend().map_err(|message| Error::Lp {
+                solver: name.as_str(),
+                message,
+            }),
+        }
+    }
+
+    /// The exact referee's backend for games with `cols` columns: `native`
+    /// where it applies (it agrees with every other backend: tests/lp.rs),
+    /// else microlp.
+    pub fn referee(cols: usize) -> Backend {
+        if cols <= NATIVE_MAX_COLS {
+            Backend::Native
+        } else {
+            Backend::Microlp
+        }
+    }
+
     /// Every backend compiled into this build.
     pub fn compiled() -> &'static [Backend] {
         #[cfg(feature = "highs")]
@@ -175,11 +307,12 @@ impl Backend {
                 Backend::Clarabel,
                 Backend::HighsDs,
                 Backend::HighsIpm,
+                Backend::Native,
             ]
         }
         #[cfg(not(feature = "highs"))]
         {
-            &[Backend::Microlp, Backend::Clarabel]
+            &[Backend::Microlp, Backend::Clarabel, Backend::Native]
         }
     }
 
@@ -192,13 +325,14 @@ impl Backend {
             Backend::HighsDs => "highs-ds",
             #[cfg(feature = "highs")]
             Backend::HighsIpm => "highs-ipm",
+            Backend::Native => "native",
         }
     }
 
-    /// The LP method this backend implements.
+    /// The LP method this backend implements (`native` is a simplex).
     pub fn method(&self) -> LpMethod {
         match self {
-            Backend::Microlp => LpMethod::Ds,
+            Backend::Microlp | Backend::Native => LpMethod::Ds,
             Backend::Clarabel => LpMethod::Ipm,
             #[cfg(feature = "highs")]
             Backend::HighsDs => LpMethod::Ds,
@@ -209,6 +343,12 @@ impl Backend {
 
     /// Solves the matrix game G (rows: Red, the maximiser).
     pub fn solve(&self, g: ArrayView2<f64>) -> Result<GameSolution> {
+        if *self == Backend::Native {
+            return NATIVE.with(|cell| {
+                let mut solver = cell.borrow_mut();
+                solver.solve(g, None).cloned()
+            });
+        }
         validate(g, self.name())?;
         if let Some(saddle) = saddle_point(g) {
             return Ok(saddle);
@@ -258,6 +398,7 @@ impl Backend {
             Backend::HighsDs => highs::solve(scaled.view(), LpMethod::Ds),
             #[cfg(feature = "highs")]
             Backend::HighsIpm => highs::solve(scaled.view(), LpMethod::Ipm),
+            Backend::Native => unreachable!("native solves go through NativeSolver"),
         }
     }
 
@@ -291,6 +432,102 @@ pub fn solve(g: ArrayView2<f64>, method: LpMethod) -> Result<GameSolution> {
     Backend::for_method(method).solve(g)
 }
 
+thread_local! {
+    /// The native workspace of each thread that solves through
+    /// [`Backend::solve`].
+    static NATIVE: std::cell::RefCell<NativeSolver> = std::cell::RefCell::new(NativeSolver::new());
+}
+
+/// The native backend with its reusable workspace: the same pipeline as
+/// [`Backend::solve`] (refuse, saddle pre-check, scale to [1, 2], clean,
+/// certify) with no allocation per solve once its buffers have grown to the
+/// largest game seen, and an optional warm start from a previous support.
+#[derive(Debug, Default, Clone)]
+pub struct NativeSolver {
+    workspace: native::NativeWorkspace,
+    scaled: Vec<f64>,
+    support: Vec<usize>,
+    solution: GameSolution,
+    rounds: usize,
+}
+
+impl NativeSolver {
+    pub fn new() -> Self {
+        NativeSolver::default()
+    }
+
+    /// Solves G; `warm` seeds the solver's active rows (a previous
+    /// solution's [`support`](Self::support)). The result is the same, to
+    /// the certificate tolerance, with or without it.
+    pub fn solve(&mut self, g: ArrayView2<f64>, warm: Option<&[usize]>) -> Result<&GameSolution> {
+        let (rows, cols) = g.dim();
+        let err = |message: String| Error::Lp {
+            solver: "native",
+            message,
+        };
+        validate(g, "native")?;
+        if cols > NATIVE_MAX_COLS {
+            return Err(err(format!(
+                "{rows}×{cols} game: the native solver takes at most {NATIVE_MAX_COLS} columns \
+                 (choose another --lp-solver)"
+            )));
+        }
+        let sol = &mut self.solution;
+        sol.x.clear();
+        sol.x.resize(rows, 0.0);
+        sol.y.clear();
+        sol.y.resize(cols, 0.0);
+        self.support.clear();
+        if let Some((a, b, value)) = saddle_indices(g) {
+            sol.x[a] = 1.0;
+            sol.y[b] = 1.0;
+            sol.value = value;
+            self.support.push(a);
+            self.rounds = 0;
+            return Ok(&self.solution);
+        }
+        let lo = g.fold(f64::INFINITY, |m, &e| m.min(e));
+        let hi = g.fold(f64::NEG_INFINITY, |m, &e| m.max(e));
+        let range = hi - lo;
+        if !range.is_finite() {
+            return Err(err(format!(
+                "payoff range max G − min G = {hi} − {lo} overflows f64"
+            )));
+        }
+        self.scaled.clear();
+        self.scaled.extend(g.iter().map(|&e| 1.0 + (e - lo) / range));
+        self.workspace
+            .solve(&self.scaled, rows, cols, warm)
+            .map_err(err)?;
+        sol.x.copy_from_slice(self.workspace.x());
+        sol.y.copy_from_slice(self.workspace.y());
+        clean_in_place(&mut sol.x).map_err(|m| err(format!("Red strategy: {m}")))?;
+        clean_in_place(&mut sol.y).map_err(|m| err(format!("Blue strategy: {m}")))?;
+        let (lower, upper) = certificates(g, &sol.x, &sol.y);
+        let gap = upper - lower;
+        if gap > CERTIFICATE_TOL * range {
+            return Err(err(format!(
+                "strategies do not certify the value: min_b (xᵀG)_b = {lower}, \
+                 max_a (Gy)_a = {upper}, gap {gap:e} exceeds {CERTIFICATE_TOL:e} × range {range}"
+            )));
+        }
+        sol.value = 0.5 * (lower + upper);
+        self.support.extend(self.workspace.support());
+        self.rounds = self.workspace.rounds();
+        Ok(&self.solution)
+    }
+
+    /// The rows with x_a > 0 of the last solve (a warm start for the next).
+    pub fn support(&self) -> &[usize] {
+        &self.support
+    }
+
+    /// Row-generation rounds of the last solve (0 for a saddle point).
+    pub fn rounds(&self) -> usize {
+        self.rounds
+    }
+}
+
 /// Refuses games no LP can answer.
 fn validate(g: ArrayView2<f64>, solver: &'static str) -> Result<()> {
     let (m, n) = g.dim();
@@ -315,6 +552,16 @@ fn validate(g: ArrayView2<f64>, solver: &'static str) -> Result<()> {
 /// Ties go to the lowest index, so the answer is deterministic.
 fn saddle_point(g: ArrayView2<f64>) -> Option<GameSolution> {
     let (m, n) = g.dim();
+    let (a, b, value) = saddle_indices(g)?;
+    let mut x = vec![0.0; m];
+    x[a] = 1.0;
+    let mut y = vec![0.0; n];
+    y[b] = 1.0;
+    Some(GameSolution { value, x, y })
+}
+
+/// (row, column, value) of the saddle point [`saddle_point`] returns.
+fn saddle_indices(g: ArrayView2<f64>) -> Option<(usize, usize, f64)> {
     let mut best_row = (0, f64::NEG_INFINITY);
     for (a, row) in g.outer_iter().enumerate() {
         let row_min = row.fold(f64::INFINITY, |acc, &e| acc.min(e));
@@ -332,15 +579,7 @@ fn saddle_point(g: ArrayView2<f64>) -> Option<GameSolution> {
     if best_row.1 != best_col.1 {
         return None;
     }
-    let mut x = vec![0.0; m];
-    x[best_row.0] = 1.0;
-    let mut y = vec![0.0; n];
-    y[best_col.0] = 1.0;
-    Some(GameSolution {
-        value: best_row.1,
-        x,
-        y,
-    })
+    Some((best_row.0, best_col.0, best_row.1))
 }
 
 /// Clamps round-off negatives to 0 and renormalises to a probability vector.
@@ -351,10 +590,16 @@ fn clean_strategy(mut p: Vec<f64>, len: usize) -> std::result::Result<Vec<f64>, 
             p.len()
         ));
     }
+    clean_in_place(&mut p)?;
+    Ok(p)
+}
+
+/// [`clean_strategy`] on a buffer of the right length.
+fn clean_in_place(p: &mut [f64]) -> std::result::Result<(), String> {
     if let Some(bad) = p.iter().find(|q| !q.is_finite()) {
         return Err(format!("solver returned a non-finite probability {bad}"));
     }
-    for q in &mut p {
+    for q in p.iter_mut() {
         *q = q.max(0.0);
     }
     let total: f64 = p.iter().sum();
@@ -363,10 +608,10 @@ fn clean_strategy(mut p: Vec<f64>, len: usize) -> std::result::Result<Vec<f64>, 
     if !(total > 0.5 && total < 1.5) {
         return Err(format!("solver probabilities sum to {total}, expected 1"));
     }
-    for q in &mut p {
+    for q in p.iter_mut() {
         *q /= total;
     }
-    Ok(p)
+    Ok(())
 }
 
 /// (min_b (xᵀG)_b, max_a (Gy)_a): lower and upper bounds on val G.

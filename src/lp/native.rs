@@ -1,5 +1,5 @@
 //! Native exact solver for matrix games with few columns (at most
-//! [`MAX_COLS`]): a revised primal simplex with column generation, std only.
+//! [`MAX_COLS`]): a primal simplex with column generation, std only.
 //!
 //! # The LP
 //!
@@ -12,62 +12,79 @@
 //!     (B)  maximise  Σ_b q_b   subject to  Σ_b G_ab q_b ≤ 1        (every row a),     q ≥ 0
 //! ```
 //!
-//! whose common optimum is Σu = Σq = 1 / val G; then x = u / Σu, y = q / Σq.
+//! with common optimum Σu = Σq = 1 / val G; then x = u / Σu and y = q / Σq.
 //! (R) has N equality rows whatever M is, so a basis holds N of the M + N
-//! variables u_a, t_b, B⁻¹ is N×N, and the simplex multipliers of (R) are
+//! variables u_a, t_b, B is N×N, and the simplex multipliers of (R) are
 //! Blue's q = c_Bᵀ B⁻¹. The reduced costs are d(u_a) = 1 − (G q)_a and
-//! d(t_b) = q_b: (R) is optimal exactly when q is feasible for (B).
+//! d(t_b) = q_b, so (R) is optimal exactly when q is feasible for (B).
 //!
 //! # The algorithm
 //!
-//! 1. Scale. Work with G' = G / g_max (g_max: largest entry of the rows
-//!    read first), so the tolerances below are relative to the payoffs.
-//! 2. Start. Take a row a₀ maximising min_b G_a₀b. The basis {u_a₀} ∪
-//!    {t_b : b ≠ b₀}, with b₀ the first column minimising G_a₀b, is feasible
-//!    (u_a₀ = 1 / G'_a₀b₀, t_b = G'_a₀b / G'_a₀b₀ − 1 ≥ 0): no phase 1.
-//! 3. Active set. R = {a₀}, each column's best row (argmax_a G_ab, Red's
-//!    reply to pure b) and the best row against uniform y. A warm start
-//!    replaces these by the given rows (a₀ is then the best of them). Only
-//!    columns u_a with a ∈ R (and all t_b) are priced in step 4.
+//! 1. Scale. Work with G' = G / g_max, g_max the largest entry of the rows
+//!    read first (all of G cold, the warm rows warm), so that the
+//!    tolerances are relative to the payoffs.
+//! 2. Start. Take a row a₀ maximising min_b G_a₀b (over the warm rows if
+//!    any). The basis {u_a₀} ∪ {t_b : b ≠ b₀}, b₀ the first column
+//!    minimising G_a₀b, is feasible (u_a₀ = 1 / G'_a₀b₀, t_b = G'_a₀b /
+//!    G'_a₀b₀ − 1 ≥ 0), so there is no phase 1.
+//! 3. Active set. Cold, R = {a₀}, each column's best row argmax_a G_ab
+//!    (Red's reply to pure b) and the best row against uniform y; one pass
+//!    over G finds them and validates every entry. Warm, R = the warm rows,
+//!    and the first scan validates G. Only the columns u_a, a ∈ R, and the
+//!    t_b are priced in step 4.
 //! 4. Restricted solve. Primal simplex on (R) over those columns: entering
-//!    variable of most negative reduced cost, ratio test on B⁻¹·column,
-//!    product-form update of B⁻¹. B⁻¹ is recomputed from the basis columns
-//!    (Gauss–Jordan, partial pivoting) at the start of every round, every
-//!    [`REFACTOR_EVERY`] pivots and before optimality is accepted.
-//! 5. Scan. With q clamped to q ≥ 0, compute (G' q)_a for every row. If some
-//!    row a ∉ R has (G' q)_a > 1 + [`SCAN_TOL`] (it would improve (R)), add the
-//!    [`ROWS_PER_COL`]·N most violated such rows to R (ties to the lower index)
-//!    and return to 4; the basis stays feasible, so the simplex resumes from
-//!    it. Otherwise q is feasible for (B) and the basis is optimal for (R).
+//!    variable by the rule below, ratio test on α = B⁻¹·column, product-form
+//!    update of B⁻¹, of xb = B⁻¹·1 and of q. B⁻¹, xb and q are kept in
+//!    double-double arithmetic (see below); pricing is in f64 from q rounded.
+//! 5. Scan. With q clamped to q ≥ 0, compute (G q)_a for every row. If some
+//!    row a ∉ R has (G' q)_a > 1 + `SCAN_TOL` (its u_a would improve (R)),
+//!    add the `ROWS_PER_COL`·N most violated such rows to R (ties to the
+//!    lower index) and return to 4: the basis stays feasible, so the simplex
+//!    resumes from it. Otherwise q is feasible for (B) and the basis is
+//!    optimal for (R).
 //! 6. Output. y = q / Σq; x_a = u_a / Σu over the basic u_a; the support is
 //!    the rows with x_a > 0.
 //! 7. Certificate. lower = min_b (xᵀG)_b ≤ val G ≤ upper = max_a (G y)_a (the
-//!    maximum comes from the last scan). A gap above [`CERT_TOL`]·upper is an
+//!    maximum comes from the last scan). A gap above `CERT_TOL`·upper is an
 //!    error; otherwise the value is the midpoint.
 //!
 //! # Pivoting rule and termination
 //!
-//! Dantzig's rule (most negative reduced cost, ties to the lowest index;
-//! ratio ties to the largest pivot). After [`DEGENERATE_LIMIT`] consecutive
-//! degenerate pivots (zero step) the round switches to Bland's rule (entering:
-//! lowest index with negative reduced cost; leaving: lowest basic index among
-//! ratio ties), which cannot cycle, so each round takes finitely many pivots.
-//! Every round but the last adds a row not yet in R, so there are at most M
-//! rounds. [`MAX_PIVOTS`] and [`MAX_ROUNDS`] turn numerical trouble into an
-//! error instead of a hang.
+//! Dantzig's rule: the most negative reduced cost below −`PRICE_TOL`, ties
+//! to the lowest index; the leaving variable has the smallest ratio
+//! xb_i / α_i over α_i > 0, ties to the largest pivot. After
+//! `DEGENERATE_LIMIT` consecutive degenerate pivots, or when a basis
+//! recurs, the round switches to Bland's rule (entering: the lowest index
+//! with a negative reduced cost; leaving: the lowest basic variable among
+//! ratio ties), which cannot cycle, so every round takes finitely many
+//! pivots. Every round but the last adds a row not yet in R, so there are at
+//! most M rounds. `MAX_PIVOTS` and `MAX_ROUNDS` turn a failure of these
+//! guarantees into an error instead of a hang.
+//!
+//! # Why double-double
+//!
+//! Rows that are nearly equal (payoffs tied to within 1e-9, common after
+//! rescaling) make bases with cond(B) ≈ 1e9. In f64 their reduced costs and
+//! ratios are then round-off: the simplex cycles, or pivots into an
+//! infeasible basis. In double-double (unit round-off ≈ 1e-32, from
+//! error-free transformations of f64 operations) the decisions that matter,
+//! the sign of a reduced cost beyond PRICE_TOL, the smallest ratio and its
+//! ties, are those of exact arithmetic for any basis with cond(B) up to about
+//! 1e12, so the argument above holds. The O(N²) work per pivot is small next
+//! to the O(M·N) scan, which stays in f64.
 //!
 //! # Who certifies what
 //!
 //! Step 5 is LP duality: a basis feasible for (R) whose multipliers are
-//! feasible for (B) (to [`SCAN_TOL`]) is optimal, and it needs only the
+//! feasible for (B) (to SCAN_TOL) is optimal, and proving it needs only the
 //! scan, not the other M − |R| columns. Step 7 checks the returned x and y on
 //! G itself, so a numerical failure is an error, never a wrong answer; the
 //! caller re-certifies after cleaning x and y.
 //!
 //! # Determinism and memory
 //!
-//! No randomness, no threads, fixed summation orders, so the same input gives
-//! the same bits on every call from any thread. All buffers live in
+//! No randomness, no threads, no FMA, fixed summation orders: the same input
+//! gives the same bits on every call from any thread. All buffers live in
 //! [`NativeWorkspace`] and only grow (`resize`) when a larger game arrives.
 
 /// Largest number of columns the native solver accepts.
@@ -75,31 +92,34 @@ pub const MAX_COLS: usize = 8;
 
 /// A variable improves (R) when its reduced cost is below −`PRICE_TOL`
 /// (reduced costs are relative to 1 on the scaled matrix).
-const PRICE_TOL: f64 = 1e-12;
+const PRICE_TOL: f64 = 1e-13;
 
-/// A row outside R is violated when (G' q)_a > 1 + `SCAN_TOL`; a little above
-/// `PRICE_TOL` so that clamping q's round-off negatives cannot flag a row
-/// that the restricted simplex would then refuse to enter.
-const SCAN_TOL: f64 = 2e-12;
+/// A row outside R is violated when (G' q)_a > 1 + `SCAN_TOL`: above
+/// `PRICE_TOL`, so that clamping q's round-off negatives cannot flag a row
+/// that the simplex would then refuse to enter.
+const SCAN_TOL: f64 = 2e-13;
 
-/// Smallest entry of B⁻¹·column accepted as a pivot in the ratio test.
-const PIVOT_TOL: f64 = 1e-9;
+/// A basic value or step below this (relative to 1) is zero: double-double
+/// round-off on data of order 1.
+const DD_ZERO: f64 = 1e-26;
 
-/// Smallest pivot accepted while refactoring B; below it the basis is
-/// treated as singular.
-const SINGULAR_TOL: f64 = 1e-12;
+/// Entries of B⁻¹·column at most this fraction of the largest are zero
+/// (round-off even for cond(B) ≈ 1e12), never pivots.
+const PIVOT_ZERO: f64 = 1e-18;
 
-/// Ratios within this relative distance of the smallest count as tied.
-const RATIO_TIE: f64 = 1e-12;
+/// Ratios within this relative distance of the smallest are tied.
+const RATIO_TIE: f64 = 1e-20;
 
-/// A pivot whose step is at most this is degenerate.
-const DEGENERATE_STEP: f64 = 1e-13;
-
-/// Consecutive degenerate pivots after which a round switches to Bland's rule.
+/// Consecutive degenerate pivots after which a round switches from
+/// Dantzig's rule to Bland's.
 const DEGENERATE_LIMIT: usize = 10;
 
-/// Pivots between two refactorisations of B⁻¹.
-const REFACTOR_EVERY: usize = 16;
+/// Bases remembered to detect cycling.
+const SEEN_BASES: usize = 32;
+
+/// Pivots between two refactorisations of B⁻¹ (in double-double the
+/// product-form update loses nothing measurable; this is hygiene).
+const REFACTOR_EVERY: usize = 64;
 
 /// Rows added to R per round, per column of the game.
 const ROWS_PER_COL: usize = 4;
@@ -125,12 +145,17 @@ pub struct NativeWorkspace {
     in_active: Vec<bool>,
     /// Basic variable of each basis position.
     basis: [usize; MAX_COLS],
-    /// B⁻¹, N×N in the top-left corner.
-    binv: [[f64; MAX_COLS]; MAX_COLS],
+    /// B⁻¹ (N×N in the top-left corner), in double-double.
+    binv: [[Dd; MAX_COLS]; MAX_COLS],
     /// Values of the basic variables, B⁻¹·1.
-    xb: [f64; MAX_COLS],
-    /// Simplex multipliers c_Bᵀ B⁻¹: Blue's q on the scaled matrix.
-    q: [f64; MAX_COLS],
+    xb: [Dd; MAX_COLS],
+    /// Simplex multipliers c_Bᵀ B⁻¹ (Blue's q on the scaled matrix), and
+    /// the same rounded to f64 for pricing.
+    q: [Dd; MAX_COLS],
+    q_f64: [f64; MAX_COLS],
+    /// Signatures of recently visited bases (a ring), to detect cycling.
+    seen: [u64; SEEN_BASES],
+    seen_count: usize,
     /// Violated rows of the current scan, most violated first.
     candidates: Vec<(f64, usize)>,
     x: Vec<f64>,
@@ -230,9 +255,10 @@ impl NativeWorkspace {
         let rows = grid.len();
         let warm = warm.filter(|w| !w.is_empty());
 
-        // Steps 1–3: scale, start row a₀ and the first active set. Without a
-        // warm start the survey pass also validates every entry; with one,
-        // only the warm rows are checked now and the first scan checks the rest.
+        // Steps 1 and 3: scale, start row a₀ (first in R) and the first
+        // active set. Without a warm start one survey pass validates G and
+        // finds the cold-start rows; with one, only the warm rows are checked
+        // now and the first scan validates the rest.
         let (scale, mut all_checked) = match warm {
             Some(warm) => {
                 let mut start = 0;
@@ -274,21 +300,10 @@ impl NativeWorkspace {
         };
         if !(scale.is_finite() && scale > 0.0) {
             return Err(format!(
-                "{rows}×{N} game: payoff scale 1/{scale} is not usable"
+                "{rows}×{N} game: payoff scale {scale} is not usable"
             ));
         }
-
-        // Step 2: basis {u_a₀} ∪ {t_b : b ≠ b₀}; a₀ is active[0].
-        let start_row = self.active_g.as_chunks::<N>().0[0];
-        let mut b0 = 0;
-        for b in 1..N {
-            if start_row[b] < start_row[b0] {
-                b0 = b;
-            }
-        }
-        for b in 0..N {
-            self.basis[b] = if b == b0 { N } else { b };
-        }
+        self.set_start_basis::<N>();
 
         let cap = ROWS_PER_COL * N;
         self.candidates.reserve(cap);
@@ -303,11 +318,25 @@ impl NativeWorkspace {
             // Step 4.
             self.optimise_restricted::<N>(&mut pivots)?;
             // Step 5: scan with the clamped, unscaled multipliers.
-            let q: [f64; N] = std::array::from_fn(|b| self.q[b].max(0.0) * scale);
+            let q: [f64; N] = std::array::from_fn(|b| self.q_f64[b].max(0.0) * scale);
             let scanned = if all_checked {
-                scan::<N, false>(grid, &q, &self.in_active, cap, &mut self.candidates)
+                scan::<N, false>(
+                    grid,
+                    &q,
+                    &self.in_active,
+                    1.0 + SCAN_TOL,
+                    cap,
+                    &mut self.candidates,
+                )
             } else {
-                scan::<N, true>(grid, &q, &self.in_active, cap, &mut self.candidates)
+                scan::<N, true>(
+                    grid,
+                    &q,
+                    &self.in_active,
+                    1.0 + SCAN_TOL,
+                    cap,
+                    &mut self.candidates,
+                )
             };
             let max_gq = scanned.map_err(|(a, b)| bad_entry(grid[a][b], a, b, rows, N))?;
             all_checked = true;
@@ -330,25 +359,39 @@ impl NativeWorkspace {
         }
     }
 
+    /// Step 2: the basis {u_a₀} ∪ {t_b : b ≠ b₀} with a₀ = active[0] and b₀
+    /// its first smallest entry, and its inverse in closed form: B z = v
+    /// gives z_b₀ = v_b₀ / g_b₀ and z_b = (g_b / g_b₀) v_b₀ − v_b (g = G'_a₀).
+    fn set_start_basis<const N: usize>(&mut self) {
+        let g: [f64; N] = std::array::from_fn(|b| self.active_g[b]);
+        let mut b0 = 0;
+        for b in 1..N {
+            if g[b] < g[b0] {
+                b0 = b;
+            }
+        }
+        let inv_g0 = Dd::ONE / Dd::from(g[b0]);
+        for (i, &gi) in g.iter().enumerate() {
+            self.basis[i] = if i == b0 { N } else { i };
+            self.binv[i] = [Dd::ZERO; MAX_COLS];
+            if i == b0 {
+                self.binv[i][b0] = inv_g0;
+            } else {
+                self.binv[i][b0] = inv_g0.mul_f64(gi);
+                self.binv[i][i] = -Dd::ONE;
+            }
+        }
+        self.update_values::<N>();
+    }
+
     /// Step 4: primal simplex on (R) restricted to the columns of R, from the
     /// current (feasible) basis to optimality.
     fn optimise_restricted<const N: usize>(&mut self, pivots: &mut usize) -> Result<(), String> {
-        self.refactor::<N>()?;
-        let mut fresh = true;
-        let mut since_refactor = 0;
         let mut bland = false;
         let mut degenerate_run = 0;
-        loop {
-            let Some(entering) = self.price::<N>(bland) else {
-                // Accept optimality only on a freshly factored basis.
-                if fresh {
-                    return Ok(());
-                }
-                self.refactor::<N>()?;
-                fresh = true;
-                since_refactor = 0;
-                continue;
-            };
+        let mut since_refactor = 0;
+        self.seen_count = 0;
+        while let Some(entering) = self.price::<N>(bland) {
             *pivots += 1;
             if *pivots > MAX_PIVOTS {
                 return Err(format!(
@@ -356,8 +399,7 @@ impl NativeWorkspace {
                     self.active.len()
                 ));
             }
-            let column = self.column::<N>(entering);
-            let alpha: [f64; N] = std::array::from_fn(|i| dot(&self.binv[i][..N], &column));
+            let alpha = self.entering_column::<N>(entering);
             let leaving = self.ratio_test::<N>(&alpha, bland).ok_or_else(|| {
                 format!(
                     "{}-row active set, {N} columns: the restricted LP looks unbounded \
@@ -366,31 +408,55 @@ impl NativeWorkspace {
                 )
             })?;
             let step = self.pivot::<N>(entering, leaving, &alpha);
-            if step <= DEGENERATE_STEP {
-                degenerate_run += 1;
-                if degenerate_run >= DEGENERATE_LIMIT {
-                    bland = true;
-                }
-            } else {
-                degenerate_run = 0;
-            }
-            fresh = false;
             since_refactor += 1;
             if since_refactor >= REFACTOR_EVERY {
                 self.refactor::<N>()?;
-                fresh = true;
                 since_refactor = 0;
             }
+            if step <= DD_ZERO {
+                degenerate_run += 1;
+                bland |= degenerate_run >= DEGENERATE_LIMIT;
+            } else {
+                degenerate_run = 0;
+            }
+            // Dantzig's rule may cycle through degenerate bases, so a basis
+            // recurring under it switches to Bland's rule; under Bland's rule
+            // (which cannot cycle with exact decisions) it is a failure.
+            if self.revisits_basis::<N>() {
+                if bland {
+                    return Err(format!(
+                        "{}-row active set, {N} columns: the simplex cycles (numerical failure)",
+                        self.active.len()
+                    ));
+                }
+                bland = true;
+                self.seen_count = 0;
+            }
         }
+        Ok(())
     }
 
-    /// The entering variable: most negative reduced cost below −PRICE_TOL
-    /// (Dantzig), or the lowest-index one (Bland); None when optimal on R.
+    /// Records the current basis; true if it was seen since the last reset.
+    fn revisits_basis<const N: usize>(&mut self) -> bool {
+        let signature = basis_signature(&self.basis[..N]);
+        let remembered = self.seen_count.min(SEEN_BASES);
+        if self.seen[..remembered].contains(&signature) {
+            return true;
+        }
+        self.seen[self.seen_count % SEEN_BASES] = signature;
+        self.seen_count += 1;
+        false
+    }
+
+    /// The entering variable: most negative reduced cost below −PRICE_TOL,
+    /// ties to the lowest index (Dantzig), or the lowest-index such variable
+    /// (Bland); None when the basis is optimal on R. Priced in f64 from the
+    /// rounded q, whose error (~1e-16) is far below PRICE_TOL.
     fn price<const N: usize>(&self, bland: bool) -> Option<usize> {
+        let q: [f64; N] = std::array::from_fn(|b| self.q_f64[b]);
         let mut best = None;
         let mut best_d = -PRICE_TOL;
-        for j in 0..N {
-            let d = self.q[j];
+        for (j, &d) in q.iter().enumerate() {
             if d < best_d && !self.is_basic::<N>(j) {
                 if bland {
                     return Some(j);
@@ -401,7 +467,7 @@ impl NativeWorkspace {
         }
         let (rows, _) = self.active_g.as_chunks::<N>();
         for (k, row) in rows.iter().enumerate() {
-            let d = 1.0 - dot(row, &self.q[..N]);
+            let d = 1.0 - dot(row, &q);
             if d < best_d && !self.is_basic::<N>(N + k) {
                 if bland {
                     return Some(N + k);
@@ -414,22 +480,29 @@ impl NativeWorkspace {
     }
 
     /// The leaving basis position for entering column B⁻¹a = `alpha`: the
-    /// smallest ratio xb_i / alpha_i over alpha_i > PIVOT_TOL; among ties the
-    /// largest pivot (Dantzig) or the lowest basic variable (Bland).
-    fn ratio_test<const N: usize>(&self, alpha: &[f64; N], bland: bool) -> Option<usize> {
-        let mut min_ratio = f64::INFINITY;
+    /// smallest ratio xb_i / alpha_i over alpha_i > 0; among ties the largest
+    /// pivot (Dantzig; stability) or the lowest basic variable (Bland).
+    fn ratio_test<const N: usize>(&self, alpha: &[Dd; N], bland: bool) -> Option<usize> {
+        let largest = alpha.iter().fold(1.0f64, |m, a| m.max(a.hi.abs()));
+        let eligible = |a: Dd| a.hi > PIVOT_ZERO * largest;
+        let basic = |i: usize| {
+            let v = self.xb[i];
+            if v.hi > DD_ZERO { v } else { Dd::ZERO }
+        };
+        let mut min_ratio: Option<Dd> = None;
         for (i, &a) in alpha.iter().enumerate() {
-            if a > PIVOT_TOL {
-                min_ratio = min_ratio.min(self.xb[i].max(0.0) / a);
+            if eligible(a) {
+                let ratio = basic(i) / a;
+                if min_ratio.is_none_or(|m| ratio < m) {
+                    min_ratio = Some(ratio);
+                }
             }
         }
-        if !min_ratio.is_finite() {
-            return None;
-        }
-        let tie = min_ratio + RATIO_TIE * (1.0 + min_ratio);
+        let min_ratio = min_ratio?;
+        let tie = min_ratio.hi * (1.0 + RATIO_TIE);
         let mut leaving: Option<usize> = None;
         for (i, &a) in alpha.iter().enumerate() {
-            if a > PIVOT_TOL && self.xb[i].max(0.0) / a <= tie {
+            if eligible(a) && (basic(i) / a).hi <= tie {
                 let better = match leaving {
                     None => true,
                     Some(r) if bland => self.basis[i] < self.basis[r],
@@ -443,57 +516,83 @@ impl NativeWorkspace {
         leaving
     }
 
-    /// Replaces basis position `r` by `entering` (product-form update of
-    /// B⁻¹, xb and q); returns the step length.
-    fn pivot<const N: usize>(&mut self, entering: usize, r: usize, alpha: &[f64; N]) -> f64 {
-        let step = self.xb[r].max(0.0) / alpha[r];
+    /// B⁻¹·a for the column a of variable `var` (for a surplus t_j, a = −e_j
+    /// and this is minus column j of B⁻¹).
+    fn entering_column<const N: usize>(&self, var: usize) -> [Dd; N] {
+        if var < N {
+            std::array::from_fn(|i| -self.binv[i][var])
+        } else {
+            let column = self.column::<N>(var);
+            std::array::from_fn(|i| {
+                (0..N).fold(Dd::ZERO, |s, j| s + self.binv[i][j].mul_f64(column[j]))
+            })
+        }
+    }
+
+    /// Replaces basis position `r` by `entering`, with product-form updates
+    /// of B⁻¹, xb (xb_i −= θ alpha_i, θ = xb_r / alpha_r) and q (q += (d_e /
+    /// alpha_r) ρ_r, ρ_r the old row r of B⁻¹, d_e the entering reduced
+    /// cost); returns θ.
+    fn pivot<const N: usize>(&mut self, entering: usize, r: usize, alpha: &[Dd; N]) -> f64 {
+        let column = self.column::<N>(entering);
+        let cost = if entering >= N { Dd::ONE } else { Dd::ZERO };
+        let reduced = (0..N).fold(cost, |s, j| s - self.q[j].mul_f64(column[j]));
+        let inv_pivot = Dd::ONE / alpha[r];
+        let old_row: [Dd; N] = std::array::from_fn(|j| self.binv[r][j]);
+        let shift = reduced * inv_pivot;
+        for (qj, &p) in self.q.iter_mut().zip(&old_row) {
+            *qj = *qj + shift * p;
+        }
+        // As in the ratio test, a basic value at round-off level is zero.
+        let leaving_value = if self.xb[r].hi > DD_ZERO {
+            self.xb[r]
+        } else {
+            Dd::ZERO
+        };
+        let step = leaving_value * inv_pivot;
         for (i, (xb, &a)) in self.xb.iter_mut().zip(alpha).enumerate() {
-            if i != r {
-                *xb -= step * a;
-            }
+            *xb = if i == r { step } else { *xb - step * a };
         }
-        self.xb[r] = step;
-        let mut pivot_row = [0.0; N];
-        for (p, &v) in pivot_row.iter_mut().zip(&self.binv[r]) {
-            *p = v / alpha[r];
-        }
+        let pivot_row: [Dd; N] = std::array::from_fn(|j| old_row[j] * inv_pivot);
         for (i, (row, &f)) in self.binv.iter_mut().zip(alpha).enumerate() {
             if i == r {
                 row[..N].copy_from_slice(&pivot_row);
-            } else if f != 0.0 {
+            } else if f.hi != 0.0 {
                 for (v, &p) in row.iter_mut().zip(&pivot_row) {
-                    *v -= f * p;
+                    *v = *v - f * p;
                 }
             }
         }
         self.basis[r] = entering;
-        self.compute_duals::<N>();
-        step
+        for (qf, qd) in self.q_f64.iter_mut().zip(&self.q) {
+            *qf = qd.hi;
+        }
+        step.hi
     }
 
     /// Recomputes B⁻¹ from the basis columns (Gauss–Jordan with partial
-    /// pivoting), then xb = B⁻¹·1 and q.
+    /// pivoting, in double-double), then xb and q.
     fn refactor<const N: usize>(&mut self) -> Result<(), String> {
-        let mut b_mat = [[0.0; N]; N];
+        let mut b_mat = [[Dd::ZERO; N]; N];
         for (i, &var) in self.basis[..N].iter().enumerate() {
             let column = self.column::<N>(var);
             for (row, &v) in b_mat.iter_mut().zip(&column) {
-                row[i] = v;
+                row[i] = Dd::from(v);
             }
         }
-        let mut inv = [[0.0; N]; N];
+        let mut inv = [[Dd::ZERO; N]; N];
         for (i, row) in inv.iter_mut().enumerate() {
-            row[i] = 1.0;
+            row[i] = Dd::ONE;
         }
         for c in 0..N {
             let mut p = c;
             for r in c + 1..N {
-                if b_mat[r][c].abs() > b_mat[p][c].abs() {
+                if b_mat[r][c].hi.abs() > b_mat[p][c].hi.abs() {
                     p = r;
                 }
             }
             // Written so that a NaN pivot also counts as singular.
-            let usable = b_mat[p][c].abs() >= SINGULAR_TOL;
+            let usable = b_mat[p][c].hi.abs() > 0.0;
             if !usable {
                 return Err(format!(
                     "{}-row active set, {N} columns: singular simplex basis (numerical failure)",
@@ -504,38 +603,41 @@ impl NativeWorkspace {
             inv.swap(c, p);
             let pivot = b_mat[c][c];
             for j in 0..N {
-                b_mat[c][j] /= pivot;
-                inv[c][j] /= pivot;
+                b_mat[c][j] = b_mat[c][j] / pivot;
+                inv[c][j] = inv[c][j] / pivot;
             }
             for r in 0..N {
                 let f = b_mat[r][c];
-                if r != c && f != 0.0 {
+                if r != c && f.hi != 0.0 {
                     for j in 0..N {
-                        b_mat[r][j] -= f * b_mat[c][j];
-                        inv[r][j] -= f * inv[c][j];
+                        b_mat[r][j] = b_mat[r][j] - f * b_mat[c][j];
+                        inv[r][j] = inv[r][j] - f * inv[c][j];
                     }
                 }
             }
         }
         for (i, row) in inv.iter().enumerate() {
             self.binv[i][..N].copy_from_slice(row);
-            self.xb[i] = row.iter().fold(0.0, |s, &v| s + v);
         }
-        self.compute_duals::<N>();
+        self.update_values::<N>();
         Ok(())
     }
 
-    /// q = c_Bᵀ B⁻¹ (c = 1 on u variables, 0 on surpluses).
-    fn compute_duals<const N: usize>(&mut self) {
-        let mut q = [0.0; MAX_COLS];
-        for (row, &var) in self.binv.iter().zip(&self.basis[..N]) {
-            if var >= N {
+    /// xb = B⁻¹·1 and q = c_Bᵀ B⁻¹ (c = 1 on u variables, 0 on surpluses).
+    fn update_values<const N: usize>(&mut self) {
+        let mut q = [Dd::ZERO; MAX_COLS];
+        for (i, row) in self.binv[..N].iter().enumerate() {
+            self.xb[i] = row[..N].iter().fold(Dd::ZERO, |s, &v| s + v);
+            if self.basis[i] >= N {
                 for (qj, &v) in q.iter_mut().zip(&row[..N]) {
-                    *qj += v;
+                    *qj = *qj + v;
                 }
             }
         }
         self.q = q;
+        for (qf, qd) in self.q_f64.iter_mut().zip(&self.q) {
+            *qf = qd.hi;
+        }
     }
 
     /// Column of variable `var` in (R): −e_j for surplus t_j, G'_a for u_a.
@@ -567,7 +669,7 @@ impl NativeWorkspace {
         let mut sum_u = 0.0;
         for i in 0..N {
             if self.basis[i] >= N {
-                sum_u += self.xb[i].max(0.0);
+                sum_u += self.xb[i].hi.max(0.0);
             }
         }
         if !(sum_q > 0.0 && sum_q.is_finite() && sum_u > 0.0 && sum_u.is_finite()) {
@@ -579,9 +681,9 @@ impl NativeWorkspace {
             *yb = qb / sum_q;
         }
         for i in 0..N {
-            if self.basis[i] >= N && self.xb[i] > 0.0 {
+            if self.basis[i] >= N && self.xb[i].hi > 0.0 {
                 let a = self.active[self.basis[i] - N];
-                self.x[a] = self.xb[i] / sum_u;
+                self.x[a] = self.xb[i].hi / sum_u;
                 self.support.push(a);
             }
         }
@@ -622,6 +724,132 @@ fn check_shape(len: usize, rows: usize, cols: usize) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// Order-independent hash of a basis (the set of its variables).
+fn basis_signature(basis: &[usize]) -> u64 {
+    basis.iter().fold(0u64, |h, &var| {
+        // SplitMix64 finaliser of the variable index, summed.
+        let mut z = (var as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        h.wrapping_add(z ^ (z >> 31))
+    })
+}
+
+/// A double-double number hi + lo with |lo| ≤ ulp(hi)/2: about 106 bits of
+/// significand, from error-free transformations of f64 operations
+/// (Dekker; Knuth; the QD library's algorithms). Deterministic, no FMA.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Dd {
+    hi: f64,
+    lo: f64,
+}
+
+impl Dd {
+    const ZERO: Dd = Dd { hi: 0.0, lo: 0.0 };
+    const ONE: Dd = Dd { hi: 1.0, lo: 0.0 };
+
+    fn from(v: f64) -> Dd {
+        Dd { hi: v, lo: 0.0 }
+    }
+
+    fn normalised(hi: f64, lo: f64) -> Dd {
+        let (hi, lo) = quick_two_sum(hi, lo);
+        Dd { hi, lo }
+    }
+
+    /// self · b for an f64 b (cheaper than a full product).
+    fn mul_f64(self, b: f64) -> Dd {
+        let (p, e) = two_prod(self.hi, b);
+        Dd::normalised(p, e + self.lo * b)
+    }
+}
+
+impl std::ops::Add for Dd {
+    type Output = Dd;
+    fn add(self, b: Dd) -> Dd {
+        let (s, e) = two_sum(self.hi, b.hi);
+        let (t, f) = two_sum(self.lo, b.lo);
+        let (s, e) = quick_two_sum(s, e + t);
+        Dd::normalised(s, e + f)
+    }
+}
+
+impl std::ops::Neg for Dd {
+    type Output = Dd;
+    fn neg(self) -> Dd {
+        Dd {
+            hi: -self.hi,
+            lo: -self.lo,
+        }
+    }
+}
+
+impl std::ops::Sub for Dd {
+    type Output = Dd;
+    fn sub(self, b: Dd) -> Dd {
+        self + -b
+    }
+}
+
+impl std::ops::Mul for Dd {
+    type Output = Dd;
+    fn mul(self, b: Dd) -> Dd {
+        let (p, e) = two_prod(self.hi, b.hi);
+        Dd::normalised(p, e + (self.hi * b.lo + self.lo * b.hi))
+    }
+}
+
+impl std::ops::Div for Dd {
+    type Output = Dd;
+    fn div(self, b: Dd) -> Dd {
+        // Three f64 quotient digits, each from the exact remainder.
+        let q1 = self.hi / b.hi;
+        let r = self - b.mul_f64(q1);
+        let q2 = r.hi / b.hi;
+        let r = r - b.mul_f64(q2);
+        let q3 = r.hi / b.hi;
+        Dd::normalised(q1, q2) + Dd::from(q3)
+    }
+}
+
+impl PartialOrd for Dd {
+    /// Normalised values compare lexicographically.
+    fn partial_cmp(&self, other: &Dd) -> Option<std::cmp::Ordering> {
+        match self.hi.partial_cmp(&other.hi) {
+            Some(std::cmp::Ordering::Equal) => self.lo.partial_cmp(&other.lo),
+            ordering => ordering,
+        }
+    }
+}
+
+/// a + b = s + e exactly (Knuth).
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// a + b = s + e exactly, given |a| ≥ |b| (Dekker).
+fn quick_two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    (s, b - (s - a))
+}
+
+/// a·b = p + e exactly (Dekker, with Veltkamp splitting).
+fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    let p = a * b;
+    let (ah, al) = split(a);
+    let (bh, bl) = split(b);
+    (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
+}
+
+/// a = h + l with h holding the upper 26 bits of the significand.
+fn split(a: f64) -> (f64, f64) {
+    let c = 134_217_729.0 * a; // 2^27 + 1
+    let h = c - (c - a);
+    (h, a - h)
 }
 
 /// Σ_i a_i b_i, summed left to right.
@@ -719,18 +947,19 @@ fn first_bad_entry<const N: usize>(grid: &[[f64; N]]) -> Option<(usize, usize)> 
 }
 
 /// Step 5: (G q)_a for every row. Fills `candidates` with the (at most `cap`)
-/// rows outside R with (G q)_a > 1 + SCAN_TOL, largest first, ties to the
+/// rows outside R with (G q)_a > `cut`, largest first, ties to the
 /// lower index, and returns max_a (G q)_a. With `CHECK` it also validates G
 /// (Err with the first bad entry), at little more than the cost of the scan.
 fn scan<const N: usize, const CHECK: bool>(
     grid: &[[f64; N]],
     q: &[f64; N],
     in_active: &[bool],
+    cut: f64,
     cap: usize,
     candidates: &mut Vec<(f64, usize)>,
 ) -> Result<f64, (usize, usize)> {
     candidates.clear();
-    let mut floor = 1.0 + SCAN_TOL;
+    let mut floor = cut;
     let mut max_gq = f64::NEG_INFINITY;
     let mut col_min = [f64::INFINITY; N];
     let mut finite = true;
@@ -873,6 +1102,15 @@ mod tests {
         }
         g.iter_mut().for_each(|v| *v += 2.0);
         g
+    }
+
+    /// Entries 1 + (level + eps·noise) / 2 with iid levels in {0, 1, 2}: few
+    /// distinct rows, so rows nearly equal to within eps abound and bases
+    /// are ill-conditioned (cond ≈ 1 / eps).
+    fn near_tie_game(rng: &mut SplitMix64, rows: usize, cols: usize, eps: f64) -> Vec<f64> {
+        (0..rows * cols)
+            .map(|_| 1.0 + 0.5 * (rng.below(3) as f64 + eps * rng.unit()))
+            .collect()
     }
 
     /// (lower, upper) certificate of the workspace's strategies on g.
@@ -1187,6 +1425,39 @@ mod tests {
                 let g = many_optima_game(&mut rng, base, 200);
                 let value = solve_checked(&mut ws, &g, 200, base + 1, 1e-12);
                 assert!((value - 2.0).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn nearly_equal_rows() {
+        let mut rng = SplitMix64(5);
+        let mut ws = NativeWorkspace::new();
+        for eps in [1e-14, 1e-11, 1e-9, 1e-8, 1e-7, 1e-5] {
+            for (rows, cols, count) in [(12, 3, 100), (200, 5, 40), (3125, 5, 4), (1000, 8, 4)] {
+                for _ in 0..count {
+                    let g = near_tie_game(&mut rng, rows, cols, eps);
+                    solve_checked(&mut ws, &g, rows, cols, 1e-11);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn wide_payoff_range() {
+        // Entries 10^[-3, 3]: the solver scales internally, and certifies
+        // relative to the value.
+        let mut rng = SplitMix64(6);
+        let mut ws = NativeWorkspace::new();
+        for (rows, cols) in [(30, 4), (300, 6), (40, 8)] {
+            for _ in 0..30 {
+                let g: Vec<f64> = (0..rows * cols)
+                    .map(|_| 10f64.powf(6.0 * rng.unit() - 3.0))
+                    .collect();
+                ws.solve(&g, rows, cols, None).unwrap();
+                let value = ws.value();
+                let (lower, upper) = certificate(&ws, &g, rows, cols);
+                assert!(upper - lower <= 1e-10 * value, "{lower} {value} {upper}");
             }
         }
     }

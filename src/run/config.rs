@@ -15,7 +15,7 @@ use crate::config::{GAME_PARAM_KEYS, GameParams, Override};
 use crate::error::{Error, Result};
 use crate::game::{Game, Scenario};
 use crate::learn::{Algorithm, LearnerConfig, LearnerTables, section_toml};
-use crate::lp::LpMethod;
+use crate::lp::{Backend, LpMethod, SolverName};
 
 /// How a run is judged (not part of training).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -67,6 +67,7 @@ struct CommonKeys {
     scenario: String,
     algorithm: Algorithm,
     lp: LpMethod,
+    lp_solver: Option<SolverName>,
     seed: u64,
     exploring_starts: bool,
     params: toml::Table,
@@ -80,6 +81,7 @@ impl Default for CommonKeys {
             scenario: c.scenario,
             algorithm: c.algorithm,
             lp: c.lp,
+            lp_solver: c.lp_solver,
             seed: c.seed,
             exploring_starts: c.exploring_starts,
             params: c.params,
@@ -89,10 +91,11 @@ impl Default for CommonKeys {
 }
 
 /// The top-level keys of [`CommonKeys`], for the unknown-key message.
-const COMMON_KEYS: [&str; 7] = [
+const COMMON_KEYS: [&str; 8] = [
     "scenario",
     "algorithm",
     "lp",
+    "lp_solver",
     "seed",
     "exploring_starts",
     "params",
@@ -106,8 +109,13 @@ pub struct RunConfig {
     /// A built-in scenario name or a scenario TOML file.
     pub scenario: String,
     pub algorithm: Algorithm,
-    /// LP method for MAQL and M2DQN (ignored by M2AC).
+    /// LP method for MAQL and M2DQN (ignored by M2AC); its generic default
+    /// solver runs unless `lp_solver` names one.
     pub lp: LpMethod,
+    /// The LP backend MAQL and M2DQN train and decide with, by name
+    /// (`microlp`, `clarabel`, `highs-ds`, `highs-ipm`, `native`); unset:
+    /// the default of `lp`. The exact referee always uses `native`.
+    pub lp_solver: Option<SolverName>,
     /// The run's one seed; every random stream derives from it by name.
     pub seed: u64,
     /// SPEC §3: training episodes start at a uniformly random (t0, h);
@@ -126,6 +134,7 @@ impl Default for RunConfig {
             scenario: "3v3".into(),
             algorithm: Algorithm::M2ac,
             lp: LpMethod::Ds,
+            lp_solver: None,
             seed: 1,
             exploring_starts: true,
             params: toml::Table::new(),
@@ -258,6 +267,7 @@ impl RunConfig {
             scenario: common.scenario,
             algorithm: common.algorithm,
             lp: common.lp,
+            lp_solver: common.lp_solver,
             seed: common.seed,
             exploring_starts: common.exploring_starts,
             params: common.params,
@@ -272,6 +282,7 @@ impl RunConfig {
             scenario: self.scenario.clone(),
             algorithm: self.algorithm,
             lp: self.lp,
+            lp_solver: self.lp_solver,
             seed: self.seed,
             exploring_starts: self.exploring_starts,
             params: self.params.clone(),
@@ -325,6 +336,22 @@ impl RunConfig {
         self.eval.validate(origin)?;
         self.learner()
             .validate(&format!("{origin} [{}]", self.algorithm))?;
+        if self.algorithm.uses_lp()
+            && let Some(name) = self.lp_solver
+        {
+            name.backend()
+                .map_err(|m| Error::input(format!("{origin}: key `lp_solver`"), m))?;
+            if name == SolverName::Native && scenario.blue_count() > crate::lp::NATIVE_MAX_COLS {
+                return Err(Error::input(
+                    format!("{origin}: key `lp_solver`"),
+                    format!(
+                        "the native solver takes at most {} Blue actions; this scenario has {}",
+                        crate::lp::NATIVE_MAX_COLS,
+                        scenario.blue_count()
+                    ),
+                ));
+            }
+        }
         let game = Game::new(scenario)?;
         Ok(ResolvedRun {
             config: self.clone(),
@@ -346,6 +373,17 @@ impl ResolvedRun {
         self.config.algorithm.uses_lp().then_some(self.config.lp)
     }
 
+    /// The solver named by `lp_solver`, for a learner that uses LPs.
+    pub fn lp_solver(&self) -> Option<SolverName> {
+        self.config.lp_solver.filter(|_| self.config.algorithm.uses_lp())
+    }
+
+    /// The backend the learner trains and decides with.
+    pub fn learner_backend(&self) -> Backend {
+        Backend::choose(self.config.lp, self.lp_solver())
+            .expect("resolve checked that the named solver is compiled in")
+    }
+
     /// Training episodes over all threads (M2AC trains N threads).
     pub fn total_episodes(&self) -> usize {
         let learner = self.config.learner();
@@ -362,6 +400,9 @@ impl ResolvedRun {
         t.insert("algorithm".into(), c.algorithm.as_str().into());
         if let Some(lp) = self.lp_method() {
             t.insert("lp".into(), lp.as_str().into());
+        }
+        if let Some(solver) = self.lp_solver() {
+            t.insert("lp_solver".into(), solver.as_str().into());
         }
         t.insert("seed".into(), toml::Value::Integer(c.seed as i64));
         t.insert("exploring_starts".into(), c.exploring_starts.into());

@@ -160,8 +160,8 @@ pub fn run_with(
 ) -> Result<RunOutput> {
     let game = &resolved.game;
     let c = &resolved.config;
-    let backend = Backend::for_method(c.lp);
-    let eq = exact::solve_equilibrium(game, backend)?;
+    let backend = resolved.learner_backend();
+    let eq = exact::solve_equilibrium(game, Backend::referee(game.blue_count()))?;
     let recorder = Recorder::new(observer);
     let mut ctx = TrainContext::new(
         game,

@@ -18,9 +18,10 @@ use super::{ResolvedRun, RunOutput};
 pub fn run_id(resolved: &ResolvedRun, extra: &[String]) -> (String, String) {
     let hash = config_hash(&resolved.hash_text());
     let c = &resolved.config;
-    let algo = match resolved.lp_method() {
-        Some(lp) => format!("{}-{}", c.algorithm.as_str(), lp.as_str()),
-        None => c.algorithm.as_str().to_string(),
+    let algo = match (resolved.lp_method(), resolved.lp_solver()) {
+        (Some(_), Some(solver)) => format!("{}-{}", c.algorithm.as_str(), solver.as_str()),
+        (Some(lp), None) => format!("{}-{}", c.algorithm.as_str(), lp.as_str()),
+        (None, _) => c.algorithm.as_str().to_string(),
     };
     let mut parts = vec![
         sanitize(resolved.game.name()),

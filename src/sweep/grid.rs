@@ -309,7 +309,7 @@ impl Grid {
             let mut axes_json = serde_json::Map::new();
             for (key, value) in &combo {
                 // M2AC has no LP: its lp coordinate is not set (one run).
-                if key == "lp" && !algorithm.uses_lp() {
+                if (key == "lp" || key == "lp_solver") && !algorithm.uses_lp() {
                     continue;
                 }
                 // Another learner's keys do not change this run.
@@ -318,7 +318,10 @@ impl Grid {
                 }
                 set_dotted(&mut table, key, value.clone())?;
                 if !NAMED_AXES.contains(&key.as_str()) {
-                    readable.push(format!("{}{}", short_key(key), short_value(value)));
+                    // The solver is already in the run id's learner part.
+                    if key != "lp_solver" {
+                        readable.push(format!("{}{}", short_key(key), short_value(value)));
+                    }
                     axes_json.insert(short_key(key).to_string(), json_value(value));
                 }
             }
