@@ -1,6 +1,7 @@
 //! Scenarios are data: a TOML file names the swarms' start and end points
 //! and may set any game parameter in a `[params]` table. The four built-in
-//! scenarios are the files in `experiments/scenarios/`, compiled in.
+//! scenarios are the files in `experiments/scenarios/`, compiled in; the
+//! generated `line-MvN` scenarios (SPEC §1.9) are built from M and N.
 //!
 //! ```toml
 //! name = "3v3"
@@ -35,6 +36,9 @@ pub const BUILTIN: &[(&str, &str)] = &[
 /// single stage game no longer fits comfortably in memory.
 pub const MAX_JOINT_ACTIONS: usize = 1 << 20;
 
+/// Largest M or N of a generated `line-MvN` scenario.
+pub const MAX_LINE_SIZE: usize = 64;
+
 /// A 2-D point in km.
 pub type Point = [f64; 2];
 
@@ -60,6 +64,26 @@ impl Scenario {
         if let Some((_, text)) = BUILTIN.iter().find(|(n, _)| *n == name_or_path) {
             return Scenario::from_toml(text, &format!("built-in scenario `{name_or_path}`"));
         }
+        if let Some(sizes) = name_or_path.strip_prefix("line-") {
+            let parsed = sizes
+                .split_once('v')
+                .and_then(|(m, n)| Some((m.parse::<usize>().ok()?, n.parse::<usize>().ok()?)));
+            return match parsed {
+                Some((m, n))
+                    if (1..=MAX_LINE_SIZE).contains(&m) && (1..=MAX_LINE_SIZE).contains(&n) =>
+                {
+                    let s = Scenario::line(m, n);
+                    s.validate(&format!("generated scenario `{name_or_path}`"))?;
+                    Ok(s)
+                }
+                _ => Err(Error::input(
+                    format!("--scenario {name_or_path}"),
+                    format!(
+                        "a generated scenario is `line-MvN` with 1 ≤ M, N ≤ {MAX_LINE_SIZE}, e.g. line-6v6"
+                    ),
+                )),
+            };
+        }
         let path = Path::new(name_or_path);
         if name_or_path.ends_with(".toml") || path.exists() {
             if !path.is_file() {
@@ -79,6 +103,35 @@ impl Scenario {
                 names.join(", ")
             ),
         ))
+    }
+
+    /// The generated scenario `line-MvN` (SPEC §1.9): M jammers and N Blue
+    /// nodes on two vertical lines, the first and last of each 0.3 km behind
+    /// the others, flying 5 km towards each other.
+    pub fn line(m: usize, n: usize) -> Scenario {
+        let y = |i: usize, count: usize| {
+            if count == 1 {
+                1.0
+            } else {
+                1.0 - i as f64 / (count - 1) as f64
+            }
+        };
+        let edge = |i: usize, count: usize| i == 0 || i + 1 == count;
+        let red_start: Vec<Point> = (0..m)
+            .map(|i| [if edge(i, m) { 0.0 } else { 0.3 }, y(i, m)])
+            .collect();
+        let blue_start: Vec<Point> = (0..n)
+            .map(|j| [if edge(j, n) { 15.0 } else { 14.7 }, y(j, n)])
+            .collect();
+        Scenario {
+            name: format!("line-{m}v{n}"),
+            description: format!("generated (SPEC §1.9): {m} jammers vs {n} Blue nodes on lines"),
+            red_end: red_start.iter().map(|p| [p[0] + 5.0, p[1]]).collect(),
+            blue_end: blue_start.iter().map(|p| [p[0] - 5.0, p[1]]).collect(),
+            red_start,
+            blue_start,
+            params: GameParams::default(),
+        }
     }
 
     /// Parses and validates a scenario; `origin` names the file in errors.
@@ -172,6 +225,23 @@ mod tests {
         let s = Scenario::load("5v5").unwrap();
         assert_eq!((s.red_count(), s.blue_count()), (5, 5));
         assert_eq!(s.blue_start[1], [14.7, 0.7]);
+    }
+
+    #[test]
+    fn line_scenarios_follow_spec_1_9() {
+        // line-3v3 is the paper's 3v3.
+        let mut line = Scenario::load("line-3v3").unwrap();
+        let paper = Scenario::load("3v3").unwrap();
+        line.name = paper.name.clone();
+        line.description = paper.description.clone();
+        assert_eq!(line, paper);
+        let one = Scenario::line(1, 2);
+        assert_eq!(one.red_start, vec![[0.0, 1.0]]);
+        assert_eq!(one.blue_start, vec![[15.0, 1.0], [15.0, 0.0]]);
+        for bad in ["line-0v3", "line-3v0", "line-65v2", "line-3x3", "line-v3", "line-8v8"] {
+            let e = Scenario::load(bad).unwrap_err();
+            assert!(e.is_input(), "{bad}: {e}");
+        }
     }
 
     #[test]

@@ -81,6 +81,10 @@ pub const KEY_ALIASES: &[(&str, &str)] = &[
     ("batch", "batch_size"),
 ];
 
+/// Keys added after results were first stored (none yet); see
+/// `m2dqn::ADDED_KEYS`.
+pub const ADDED_KEYS: &[&str] = &[];
+
 /// M2AC hyper-parameters (config table `[m2ac]`; sub-tables `[m2ac.actor]`
 /// and `[m2ac.critic]`, whose missing keys keep these defaults). Why each
 /// default was chosen, with the runs that chose it: paper.md, appendix A.

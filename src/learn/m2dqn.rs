@@ -84,6 +84,10 @@ pub const KEY_ALIASES: &[(&str, &str)] = &[
     ("q_scale", "value_scale"),
 ];
 
+/// Keys added after results were first stored, whose default is the
+/// earlier behaviour: left out of the run id's hash while at the default.
+pub const ADDED_KEYS: &[&str] = &["target_cache"];
+
 /// Hyper-parameters of M2DQN (table `[m2dqn]`; the network is `[m2dqn.net]`,
 /// whose missing keys keep these defaults). Why each default was chosen,
 /// with the runs that chose it: paper.md, appendix A.
@@ -136,6 +140,13 @@ pub struct M2dqnConfig {
     /// Fraction of the episodes over which both ε move linearly to their
     /// end values (default 0.3).
     pub epsilon_decay_fraction: f64,
+    /// Reuse val[Q_θ'(s')] per next state s' between two target copies
+    /// (default false: the paper's cost model, one fresh LP per sample).
+    /// The targets are the same bit for bit (tests/learn_m2dqn.rs); only the
+    /// number of LPs drops, to at most T·N per target period. Needs
+    /// `double = false` (the double estimator reads the changing online
+    /// network).
+    pub target_cache: bool,
 }
 
 impl Default for M2dqnConfig {
@@ -161,6 +172,7 @@ impl Default for M2dqnConfig {
             blue_epsilon_start: 0.5,
             blue_epsilon_end: 0.1,
             epsilon_decay_fraction: 0.3,
+            target_cache: false,
         }
     }
 }
@@ -205,6 +217,12 @@ impl LearnerConfig for M2dqnConfig {
         check_unit(origin, "blue_epsilon_start", self.blue_epsilon_start)?;
         check_unit(origin, "blue_epsilon_end", self.blue_epsilon_end)?;
         check_unit(origin, "epsilon_decay_fraction", self.epsilon_decay_fraction)?;
+        if self.target_cache && self.double {
+            return Err(Error::input(
+                at("target_cache"),
+                "needs `double = false`: the double estimator's targets change with every update",
+            ));
+        }
         self.net.validate(&format!("{origin} [m2dqn.net]"))
     }
 
@@ -498,6 +516,8 @@ struct Trainer {
     updates: u64,
     loss_sum: f64,
     loss_count: u64,
+    /// `target_cache`: val[Q_θ'(s')] per state t·N + h since the last copy.
+    target_values: Vec<Option<f64>>,
 }
 
 impl Trainer {
@@ -524,6 +544,7 @@ impl Trainer {
             updates: 0,
             loss_sum: 0.0,
             loss_count: 0,
+            target_values: vec![None; learner.game.steps() * learner.game.blue_count()],
         }
     }
 
@@ -570,10 +591,20 @@ impl Trainer {
                 let xg = ndarray::Array1::from(sol.x).dot(&self.g_eval);
                 xg.iter().zip(&sol.y).map(|(v, y)| v * y).sum()
             } else {
-                learner
-                    .head
-                    .fill_game(q_next.row(k), learner.value_scale, &mut self.g)?;
-                learner.backend.solve(self.g.view())?.value
+                let slot = tr.next.t * game.blue_count() + tr.next.head;
+                match self.target_values[slot].filter(|_| cfg.target_cache) {
+                    Some(v) => v,
+                    None => {
+                        learner
+                            .head
+                            .fill_game(q_next.row(k), learner.value_scale, &mut self.g)?;
+                        let v = learner.backend.solve(self.g.view())?.value;
+                        if cfg.target_cache {
+                            self.target_values[slot] = Some(v);
+                        }
+                        v
+                    }
+                }
             };
             self.y[k] = ((tr.r + gamma * boot) * inv_scale) as f32;
         }
@@ -589,6 +620,7 @@ impl Trainer {
         self.updates += 1;
         if self.updates.is_multiple_of(cfg.target_period as u64) {
             self.target.copy_from(&learner.online)?;
+            self.target_values.iter_mut().for_each(|v| *v = None);
         }
         // Reported in reward² units.
         self.loss_sum += f64::from(l) * learner.value_scale * learner.value_scale;

@@ -53,10 +53,14 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
-use crate::lp::{Backend, GameSolution, LpMethod, lp_cost_us};
+use crate::lp::{Backend, GameSolution, LpMethod, NativeSolver, lp_cost_us};
 use crate::rng::{Rng64, rng_stream, sample_index};
 use crate::store::metric;
 use rand::Rng;
+
+/// Keys added after results were first stored, whose default is the
+/// earlier behaviour for every stored run (no stored run used `native`).
+pub const ADDED_KEYS: &[&str] = &["warm_start"];
 
 /// The old spellings of MAQL's keys, (old, current); both are accepted.
 pub const KEY_ALIASES: &[(&str, &str)] = &[
@@ -99,6 +103,11 @@ pub struct MaqlConfig {
     /// Fraction of the episodes over which both ε move linearly to their
     /// end values (default 0.8).
     pub epsilon_decay_fraction: f64,
+    /// With `lp_solver = "native"`, start each state's LP from the support
+    /// of its previous solution (default true): an update changes one entry
+    /// of Q(s), so the old support is nearly right. Same values to the
+    /// certificate tolerance; other solvers take no warm start.
+    pub warm_start: bool,
 }
 
 impl Default for MaqlConfig {
@@ -112,6 +121,7 @@ impl Default for MaqlConfig {
             blue_epsilon_start: 0.5,
             blue_epsilon_end: 0.3,
             epsilon_decay_fraction: 0.8,
+            warm_start: true,
         }
     }
 }
@@ -180,20 +190,27 @@ pub struct Maql {
     visits: Vec<u32>,
     /// The LP solution of each state's block, kept until the block changes.
     cache: Vec<Option<GameSolution>>,
+    /// With the native backend and `warm_start`: its workspace, and each
+    /// state's last support (the warm start of its next solve).
+    native: Option<NativeSolver>,
+    supports: Vec<Vec<usize>>,
     actions: usize,
     n: usize,
 }
 
 impl Maql {
-    fn new(game: &Game, backend: Backend, q_init: f64) -> Maql {
+    fn new(game: &Game, backend: Backend, cfg: &MaqlConfig) -> Maql {
         let (actions, n) = (game.num_actions(), game.blue_count());
         let states = game.steps() * n;
+        let warm = cfg.warm_start && backend == Backend::Native;
         Maql {
             game: game.clone(),
             backend,
-            q: vec![q_init; states * actions * n],
+            q: vec![cfg.q_init; states * actions * n],
             visits: vec![0; states * actions * n],
             cache: vec![None; states],
+            native: warm.then(NativeSolver::new),
+            supports: vec![Vec::new(); if warm { states } else { 0 }],
             actions,
             n,
         }
@@ -211,17 +228,34 @@ impl Maql {
             .expect("a state's block is |A|×N by construction")
     }
 
-    /// L(Q(s)), solved now.
+    /// L(Q(s)), solved now (cold: the decision path).
     fn solve(&self, s: State) -> Result<GameSolution> {
         self.backend.solve(self.block(s))
     }
 
     /// L(Q(s)) from the cache, solving (and caching) only if Q(s) changed
-    /// since the last solve.
+    /// since the last solve; warm-started from the state's last support
+    /// when the native solver keeps one.
     fn cached(&mut self, s: State) -> Result<&GameSolution> {
         let i = self.state_index(s);
         if self.cache[i].is_none() {
-            self.cache[i] = Some(self.solve(s)?);
+            let solution = match self.native.as_mut() {
+                Some(native) => {
+                    let len = self.actions * self.n;
+                    let block = ArrayView2::from_shape(
+                        (self.actions, self.n),
+                        &self.q[i * len..(i + 1) * len],
+                    )
+                    .expect("a state's block is |A|×N by construction");
+                    let warm = Some(self.supports[i].as_slice()).filter(|w| !w.is_empty());
+                    let solution = native.solve(block, warm)?.clone();
+                    self.supports[i].clear();
+                    self.supports[i].extend_from_slice(native.support());
+                    solution
+                }
+                None => self.solve(s)?,
+            };
+            self.cache[i] = Some(solution);
         }
         Ok(self.cache[i].as_ref().expect("filled just above"))
     }
@@ -318,7 +352,7 @@ impl Learner for Maql {
 /// every episode count of `ctx.checkpoint_episodes`.
 pub fn train(cfg: &MaqlConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
     let game = ctx.game;
-    let mut learner = Maql::new(game, ctx.backend, cfg.q_init);
+    let mut learner = Maql::new(game, ctx.backend, cfg);
     let mut start_rng = rng_stream(ctx.seed, "maql/start");
     let mut act_rng = rng_stream(ctx.seed, "maql/act");
     ctx.observer.set_total(cfg.episodes);

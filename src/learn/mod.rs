@@ -105,6 +105,15 @@ macro_rules! learners {
                 }
             }
 
+            /// Keys added after results were first stored whose default is
+            /// the earlier behaviour (left out of the run id's hash while
+            /// at the default, so adding them kept existing ids).
+            pub fn added_keys(&self) -> &'static [&'static str] {
+                match self {
+                    $(Algorithm::$variant => $module::ADDED_KEYS,)+
+                }
+            }
+
             /// The old spellings of this learner's keys, (old, current).
             pub fn key_aliases(&self) -> &'static [(&'static str, &'static str)] {
                 match self {

@@ -94,9 +94,9 @@ pub const MAX_COLS: usize = 8;
 /// (reduced costs are relative to 1 on the scaled matrix).
 const PRICE_TOL: f64 = 1e-13;
 
-/// A row outside R is violated when (G' q)_a > 1 + `SCAN_TOL`: above
-/// `PRICE_TOL`, so that clamping q's round-off negatives cannot flag a row
-/// that the simplex would then refuse to enter.
+/// A row outside R is violated when (G' q)_a > 1 + `SCAN_TOL`, q clamped to
+/// q ≥ 0. The margin over `PRICE_TOL` keeps the scan from flagging rows that
+/// the simplex, pricing with the unclamped q, would then not enter.
 const SCAN_TOL: f64 = 2e-13;
 
 /// A basic value or step below this (relative to 1) is zero: double-double
@@ -106,9 +106,6 @@ const DD_ZERO: f64 = 1e-26;
 /// Entries of B⁻¹·column at most this fraction of the largest are zero
 /// (round-off even for cond(B) ≈ 1e12), never pivots.
 const PIVOT_ZERO: f64 = 1e-18;
-
-/// Ratios within this relative distance of the smallest are tied.
-const RATIO_TIE: f64 = 1e-20;
 
 /// Consecutive degenerate pivots after which a round switches from
 /// Dantzig's rule to Bland's.
@@ -141,7 +138,7 @@ pub struct NativeWorkspace {
     active: Vec<usize>,
     /// Scaled rows G'_a of R, |R|×N, row-major.
     active_g: Vec<f64>,
-    /// `in_active[a]` ⇔ a ∈ R; all false between solves.
+    /// `in_active[a]` ⇔ a ∈ R (of the current or last solve).
     in_active: Vec<bool>,
     /// Basic variable of each basis position.
     basis: [usize; MAX_COLS],
@@ -191,6 +188,13 @@ impl NativeWorkspace {
         self.y.clear();
         self.value = f64::NAN;
         self.rounds = 0;
+        // The previous active set is left in place until now (tests inspect
+        // the final basis); its rows are unmarked by index.
+        for &a in &self.active {
+            self.in_active[a] = false;
+        }
+        self.active.clear();
+        self.active_g.clear();
         check_shape(g.len(), rows, cols)?;
         self.x.resize(rows, 0.0);
         self.y.resize(cols, 0.0);
@@ -207,12 +211,6 @@ impl NativeWorkspace {
             7 => self.solve_n::<7>(g, warm),
             _ => self.solve_n::<8>(g, warm),
         };
-        for &a in &self.active {
-            self.in_active[a] = false;
-        }
-        self.active.clear();
-        self.active_g.clear();
-        self.candidates.clear();
         if result.is_err() {
             for &a in &self.support {
                 self.x[a] = 0.0;
@@ -480,33 +478,33 @@ impl NativeWorkspace {
     }
 
     /// The leaving basis position for entering column B⁻¹a = `alpha`: the
-    /// smallest ratio xb_i / alpha_i over alpha_i > 0; among ties the largest
-    /// pivot (Dantzig; stability) or the lowest basic variable (Bland).
+    /// smallest ratio xb_i / alpha_i over alpha_i > 0; among ties (ratios
+    /// equal to f64 precision) the largest pivot (Dantzig; stability) or the
+    /// lowest basic variable (Bland).
     fn ratio_test<const N: usize>(&self, alpha: &[Dd; N], bland: bool) -> Option<usize> {
         let largest = alpha.iter().fold(1.0f64, |m, a| m.max(a.hi.abs()));
-        let eligible = |a: Dd| a.hi > PIVOT_ZERO * largest;
-        let basic = |i: usize| {
-            let v = self.xb[i];
-            if v.hi > DD_ZERO { v } else { Dd::ZERO }
-        };
-        let mut min_ratio: Option<Dd> = None;
-        for (i, &a) in alpha.iter().enumerate() {
-            if eligible(a) {
-                let ratio = basic(i) / a;
-                if min_ratio.is_none_or(|m| ratio < m) {
-                    min_ratio = Some(ratio);
+        // None for entries that are not pivots (zero to round-off, or negative).
+        let ratios: [Option<Dd>; N] = std::array::from_fn(|i| {
+            (alpha[i].hi > PIVOT_ZERO * largest).then(|| {
+                // A basic value at round-off level is zero.
+                let v = self.xb[i];
+                if v.hi > DD_ZERO {
+                    v / alpha[i]
+                } else {
+                    Dd::ZERO
                 }
-            }
-        }
-        let min_ratio = min_ratio?;
-        let tie = min_ratio.hi * (1.0 + RATIO_TIE);
+            })
+        });
+        let min_ratio = ratios.iter().flatten().fold(None, |m: Option<Dd>, &r| {
+            Some(m.map_or(r, |m| if r < m { r } else { m }))
+        })?;
         let mut leaving: Option<usize> = None;
-        for (i, &a) in alpha.iter().enumerate() {
-            if eligible(a) && (basic(i) / a).hi <= tie {
+        for (i, ratio) in ratios.iter().enumerate() {
+            if ratio.is_some_and(|r| r.hi <= min_ratio.hi) {
                 let better = match leaving {
                     None => true,
                     Some(r) if bland => self.basis[i] < self.basis[r],
-                    Some(r) => a > alpha[r],
+                    Some(r) => alpha[i] > alpha[r],
                 };
                 if better {
                     leaving = Some(i);
@@ -1458,6 +1456,30 @@ mod tests {
                 let value = ws.value();
                 let (lower, upper) = certificate(&ws, &g, rows, cols);
                 assert!(upper - lower <= 1e-10 * value, "{lower} {value} {upper}");
+            }
+        }
+    }
+
+    #[test]
+    fn product_form_updates_match_a_refactorisation() {
+        // After a solve the final basis is still in the workspace: B⁻¹, xb
+        // and q from the pivots' updates agree with a fresh factorisation.
+        let mut rng = SplitMix64(7);
+        let mut ws = NativeWorkspace::new();
+        for eps in [1e-3, 1e-9] {
+            for _ in 0..20 {
+                let (rows, cols) = (500, 6);
+                let g = near_tie_game(&mut rng, rows, cols, eps);
+                ws.solve(&g, rows, cols, None).unwrap();
+                let (xb, q) = (ws.xb, ws.q);
+                ws.refactor::<6>().unwrap();
+                for (updated, fresh) in xb.iter().zip(&ws.xb).chain(q.iter().zip(&ws.q)) {
+                    let error = (*updated - *fresh).hi.abs();
+                    assert!(
+                        error <= 1e-18 * (1.0 + fresh.hi.abs()),
+                        "{updated:?} {fresh:?}"
+                    );
+                }
             }
         }
     }

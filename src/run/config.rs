@@ -423,12 +423,19 @@ impl ResolvedRun {
     }
 
     /// The text the run id hashes: [`resolved_toml`](Self::resolved_toml)
-    /// with the learner's keys under their first spellings (the aliases), so
-    /// the ids of results stored before a key was renamed stay valid.
+    /// with the learner's keys under their first spellings (the aliases) and
+    /// without keys added later while they hold their default, so the ids
+    /// of results stored before a key was renamed or added stay valid.
     pub fn hash_text(&self) -> String {
         let mut t = self.resolved_table();
         let a = self.config.algorithm;
         if let Some(toml::Value::Table(learner)) = t.get_mut(a.as_str()) {
+            let defaults = LearnerTables::default().get(a).to_toml();
+            for key in a.added_keys() {
+                if learner.get(*key) == defaults.get(key) {
+                    learner.remove(*key);
+                }
+            }
             for (old, new) in a.key_aliases() {
                 if let Some(v) = learner.remove(*new) {
                     learner.insert((*old).to_string(), v);
