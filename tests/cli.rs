@@ -255,3 +255,41 @@ fn solve_5v5_json() {
     // Values fall towards the end of the horizon: fewer rewards remain.
     assert!(values[49][0].as_f64().unwrap() < values[0][0].as_f64().unwrap());
 }
+
+#[test]
+fn solve_with_each_solver_reproduces_every_built_in_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let value = |args: &[&str]| -> (f64, String) {
+        let o = uavcj(dir.path(), args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        (v["value_s0"].as_f64().unwrap(), v["lp_solver"].as_str().unwrap().to_string())
+    };
+    for s in ["2v2-toy", "3v3", "4v4", "5v5"] {
+        let (reference, solver) = value(&["solve", "--scenario", s, "--lp", "ds", "--json"]);
+        assert_ne!(solver, "native");
+        for args in [
+            vec!["solve", "--scenario", s, "--lp-solver", "native", "--json"],
+            vec!["solve", "--scenario", s, "--json"],
+        ] {
+            let (v, solver) = value(&args);
+            assert_eq!(solver, "native", "{args:?}");
+            assert!((v - reference).abs() <= 1e-9 * reference.abs(), "{s}: {v} vs {reference}");
+        }
+    }
+    // A solver this build lacks is a usage error naming the feature.
+    if !cfg!(feature = "highs") {
+        let o = uavcj(dir.path(), &["solve", "--scenario", "3v3", "--lp-solver", "highs-ds"]);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(stderr(&o).contains("--features highs"), "{}", stderr(&o));
+    }
+    let o = uavcj(dir.path(), &["solve", "--scenario", "3v3", "--lp-solver", "simplex9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("native"), "{}", stderr(&o));
+    let o = uavcj(dir.path(), &["solve", "--help"]);
+    let help = String::from_utf8(o.stdout).unwrap();
+    for name in ["microlp", "clarabel", "highs-ds", "highs-ipm", "native"] {
+        assert!(help.contains(name), "solve --help lacks {name}");
+    }
+}
+

@@ -251,3 +251,24 @@ fn default_budget_meets_the_value_target() {
     );
     assert!(rel.abs() <= 0.03, "value error {:+.2} %", 100.0 * rel);
 }
+
+/// The target cache reuses val[Q_θ'(s')] between target copies: the same
+/// targets bit for bit, so the same curves and summary as one LP per sample.
+#[test]
+fn the_target_cache_changes_no_number() {
+    let plain = toy_config(&["m2dqn.episodes=300", "eval.checkpoints=5"]);
+    let cached = plain
+        .with_overrides(&["m2dqn.target_cache=true".into()])
+        .unwrap();
+    let (a, b) = (run(&plain), run(&cached));
+    assert_eq!(a.curves, b.curves);
+    assert_eq!(a.summary.without_timings(), b.summary.without_timings());
+    assert_eq!(a.policy, b.policy);
+    // And it refuses the double estimator, whose targets move every update.
+    let e = cached
+        .with_overrides(&["m2dqn.double=true".into()])
+        .and_then(|c| c.resolve("t").map(|_| ()))
+        .unwrap_err();
+    assert!(e.to_string().contains("target_cache"), "{e}");
+}
+

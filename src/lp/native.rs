@@ -63,20 +63,20 @@
 //!
 //! # Why double-double
 //!
-//! Rows that are nearly equal (payoffs tied to within 1e-9, common after
-//! rescaling) make bases with cond(B) ≈ 1e9. In f64 their reduced costs and
-//! ratios are then round-off: the simplex cycles, or pivots into an
-//! infeasible basis. In double-double (unit round-off ≈ 1e-32, from
-//! error-free transformations of f64 operations) the decisions that matter,
-//! the sign of a reduced cost beyond PRICE_TOL, the smallest ratio and its
-//! ties, are those of exact arithmetic for any basis with cond(B) up to about
-//! 1e12, so the argument above holds. The O(N²) work per pivot is small next
-//! to the O(M·N) scan, which stays in f64.
+//! Rows that are nearly equal (payoffs agreeing to 1e-9, say) make bases
+//! with cond(B) ≈ 1e9. In f64 their reduced costs and ratios are then
+//! round-off: the simplex cycles, or pivots into an infeasible basis. In
+//! double-double (unit round-off ≈ 1e-32, from error-free transformations
+//! of f64 operations) the decisions that matter, the sign of a reduced cost
+//! beyond `PRICE_TOL`, the smallest ratio and its ties, are those of exact
+//! arithmetic for any basis with cond(B) up to about 1e12, so the argument
+//! above holds. The O(N²) work per pivot is small next to the O(M·N) scan,
+//! which stays in f64.
 //!
 //! # Who certifies what
 //!
 //! Step 5 is LP duality: a basis feasible for (R) whose multipliers are
-//! feasible for (B) (to SCAN_TOL) is optimal, and proving it needs only the
+//! feasible for (B) (to `SCAN_TOL`) is optimal, and proving it needs only the
 //! scan, not the other M − |R| columns. Step 7 checks the returned x and y on
 //! G itself, so a numerical failure is an error, never a wrong answer; the
 //! caller re-certifies after cleaning x and y.
@@ -664,12 +664,16 @@ impl NativeWorkspace {
     ) -> Result<(), String> {
         let rows = grid.len();
         let sum_q: f64 = q.iter().sum();
-        let mut sum_u = 0.0;
-        for i in 0..N {
-            if self.basis[i] >= N {
-                sum_u += self.xb[i].hi.max(0.0);
+        // Basic u at round-off level are zero, as in the ratio test.
+        let u = |i: usize| {
+            let v = self.xb[i].hi;
+            if self.basis[i] >= N && v > DD_ZERO {
+                v
+            } else {
+                0.0
             }
-        }
+        };
+        let sum_u = (0..N).fold(0.0, |s, i| s + u(i));
         if !(sum_q > 0.0 && sum_q.is_finite() && sum_u > 0.0 && sum_u.is_finite()) {
             return Err(format!(
                 "{rows}×{N} game: degenerate optimum (Σq = {sum_q}, Σu = {sum_u})"
@@ -679,9 +683,10 @@ impl NativeWorkspace {
             *yb = qb / sum_q;
         }
         for i in 0..N {
-            if self.basis[i] >= N && self.xb[i].hi > 0.0 {
+            let ui = u(i);
+            if ui > 0.0 {
                 let a = self.active[self.basis[i] - N];
-                self.x[a] = self.xb[i].hi / sum_u;
+                self.x[a] = ui / sum_u;
                 self.support.push(a);
             }
         }
