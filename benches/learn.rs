@@ -16,7 +16,9 @@
 //!   the LP), so their throughput here is an upper bound; the sweep's
 //!   whole runs give the per-step cost at real budgets.
 //!
-//! LP learners use `ds` here; `UAVCJ_BENCH_IPM=1` adds `ipm`.
+//! LP learners use `ds` (the generic microlp) and `native` (the project's
+//! solver; M2DQN with its target cache, MAQL with warm starts) here;
+//! `UAVCJ_BENCH_IPM=1` adds `ipm`.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -25,7 +27,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use uavcj::exact::solve_equilibrium;
 use uavcj::game::State;
 use uavcj::learn::{Algorithm, Learner, NullObserver, TrainContext};
-use uavcj::lp::{Backend, LpMethod};
+use uavcj::lp::{Backend, LpMethod, SolverName};
 use uavcj::rng::{rng_stream, sample_index};
 use uavcj::run::{ResolvedRun, RunConfig};
 
@@ -42,21 +44,27 @@ fn methods() -> Vec<LpMethod> {
     }
 }
 
-fn variants() -> Vec<(Algorithm, LpMethod, String)> {
-    let mut v = vec![(Algorithm::M2ac, LpMethod::Ds, "m2ac".to_string())];
+/// (learner, LP method, named solver, bench name).
+type Variant = (Algorithm, LpMethod, Option<SolverName>, String);
+
+fn variants() -> Vec<Variant> {
+    let mut v = vec![(Algorithm::M2ac, LpMethod::Ds, None, "m2ac".to_string())];
     for alg in [Algorithm::M2dqn, Algorithm::Maql] {
         for m in methods() {
-            v.push((alg, m, format!("{alg}-{m}")));
+            v.push((alg, m, None, format!("{alg}-{m}")));
         }
+        v.push((alg, LpMethod::Ds, Some(SolverName::Native), format!("{alg}-native")));
     }
     v
 }
 
-fn resolved(size: &str, alg: Algorithm, lp: LpMethod, episodes: usize) -> ResolvedRun {
+fn resolved(size: &str, variant: &Variant, episodes: usize) -> ResolvedRun {
+    let (alg, lp, solver, _) = variant.clone();
     let config = RunConfig {
         scenario: size.into(),
         algorithm: alg,
         lp,
+        lp_solver: solver,
         exploring_starts: false,
         ..RunConfig::default()
     };
@@ -67,7 +75,12 @@ fn resolved(size: &str, alg: Algorithm, lp: LpMethod, episodes: usize) -> Resolv
             "m2ac.actor_delay=0".to_string(),
             "m2ac.critic_refit_episodes=0".to_string(),
         ]),
-        Algorithm::M2dqn => keys.push("m2dqn.learning_starts=32".to_string()),
+        Algorithm::M2dqn => {
+            keys.push("m2dqn.learning_starts=32".to_string());
+            if solver.is_some() {
+                keys.push("m2dqn.target_cache=true".to_string());
+            }
+        }
         Algorithm::Maql => {}
     }
     config
@@ -79,8 +92,8 @@ fn resolved(size: &str, alg: Algorithm, lp: LpMethod, episodes: usize) -> Resolv
 /// Trains with one checkpoint; returns the learner and the training time.
 fn train(r: &ResolvedRun) -> (Box<dyn Learner>, Duration) {
     let c = &r.config;
-    let backend = Backend::for_method(c.lp);
-    let eq = solve_equilibrium(&r.game, backend).expect("exact solve");
+    let backend = r.learner_backend();
+    let eq = solve_equilibrium(&r.game, Backend::referee(r.game.blue_count())).expect("exact solve");
     let mut ctx = TrainContext::new(
         &r.game,
         &eq,
@@ -101,11 +114,13 @@ fn decide(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));
     for size in SIZES {
-        for (alg, lp, name) in variants() {
-            let r = resolved(size, alg, lp, 20);
+        for variant in variants() {
+            let name = variant.3.clone();
+            let r = resolved(size, &variant, 20);
             let (mut learner, _) = train(&r);
             // The states of one evaluation episode against the equilibrium Blue.
-            let eq = solve_equilibrium(&r.game, Backend::for_method(lp)).expect("exact solve");
+            let eq = solve_equilibrium(&r.game, Backend::referee(r.game.blue_count()))
+                .expect("exact solve");
             let mut rng = rng_stream(1, "bench/decide");
             let mut states = Vec::new();
             let mut s = r.game.initial_state();
@@ -135,8 +150,9 @@ fn training(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(100))
         .measurement_time(Duration::from_secs(5));
     for size in SIZES {
-        for (alg, lp, name) in variants() {
-            let r = resolved(size, alg, lp, EPISODES);
+        for variant in variants() {
+            let (alg, name) = (variant.0, variant.3.clone());
+            let r = resolved(size, &variant, EPISODES);
             let threads = if alg == Algorithm::M2ac {
                 r.game.blue_count()
             } else {

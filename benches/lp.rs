@@ -1,34 +1,76 @@
-//! LP speed on the real stage games: one matrix-game solve per backend for
-//! the 27×3 (3v3), 256×4 (4v4) and 3125×5 (5v5) games at s_0, and the full
-//! 5v5 exact solve (250 LPs of 3125×5) per LP method.
+//! LP speed on the real stage games, every compiled backend side by side
+//! in one run:
 //!
-//! Run: `cargo bench --bench lp` (add `--features highs` for HiGHS).
+//! - `lp-game/<backend>/<shape>`: one cold solve of the stage game at s_0
+//!   (rewards plus γ·V*_1) of 3v3 (27×3), 4v4 (256×4), 5v5 (3125×5) and
+//!   line-6v6 (46656×6, SPEC §1.9);
+//! - `lp-warm/<variant>/<shape>`: the native solver with its workspace kept,
+//!   cold, and warm-started from the support of the same game before one
+//!   entry moved (what MAQL's update does to a state's game);
+//! - `exact-5v5/<backend>`: the full exact solve of 5v5 (250 LPs of 3125×5).
+//!
+//! Run: `cargo bench --bench lp` (add `--features highs` for HiGHS);
+//! `scripts/bench_medians.py lp` collects the medians into
+//! `results/benches/lp.csv`.
 
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use ndarray::Array2;
 use uavcj::exact::{solve_equilibrium, stage_matrix};
 use uavcj::game::{Game, State};
-use uavcj::lp::{Backend, LpMethod};
+use uavcj::lp::{Backend, NativeSolver};
+
+/// The stage game at s_0 of each benchmarked scenario.
+fn games() -> Vec<(String, Array2<f64>)> {
+    ["3v3", "4v4", "5v5", "line-6v6"]
+        .into_iter()
+        .map(|name| {
+            let game = Game::from_spec(name, &[]).expect("scenario");
+            let eq = solve_equilibrium(&game, Backend::referee(game.blue_count())).expect("solve");
+            let next = eq.values.row(1).to_vec();
+            let g = stage_matrix(&game, State { t: 0, head: 0 }, &next);
+            (format!("{}x{}", g.nrows(), g.ncols()), g)
+        })
+        .collect()
+}
 
 fn stage_games(c: &mut Criterion) {
     let mut group = c.benchmark_group("lp-game");
     group
-        .sample_size(20)
+        .sample_size(10)
         .measurement_time(Duration::from_secs(3))
         .warm_up_time(Duration::from_secs(1));
-    for name in ["3v3", "4v4", "5v5"] {
-        let game = Game::from_spec(name, &[]).expect("built-in scenario");
-        // The real stage game at s_0: rewards plus γ·V*_1 from the equilibrium.
-        let eq = solve_equilibrium(&game, Backend::for_method(LpMethod::Ds)).expect("solve");
-        let next = eq.values.row(1).to_vec();
-        let g = stage_matrix(&game, State { t: 0, head: 0 }, &next);
-        let shape = format!("{}x{}", g.nrows(), g.ncols());
+    for (shape, g) in games() {
         for &backend in Backend::compiled() {
             group.bench_with_input(BenchmarkId::new(backend.name(), &shape), &g, |bench, g| {
                 bench.iter(|| backend.solve(g.view()).expect("solve"))
             });
         }
+    }
+    group.finish();
+}
+
+fn warm_starts(c: &mut Criterion) {
+    let mut group = c.benchmark_group("lp-warm");
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_secs(1));
+    for (shape, g) in games() {
+        let mut solver = NativeSolver::new();
+        solver.solve(g.view(), None).expect("solve");
+        let support = solver.support().to_vec();
+        // One entry of the game moves, as after one MAQL update at the state.
+        let mut moved = g.clone();
+        let a = support[0];
+        moved[[a, 0]] += 1e-3 * (g[[a, 0]].abs() + 1.0);
+        group.bench_with_input(BenchmarkId::new("native-cold", &shape), &moved, |bench, m| {
+            bench.iter(|| solver.solve(m.view(), None).map(|s| s.value).expect("solve"))
+        });
+        group.bench_with_input(BenchmarkId::new("native-warm", &shape), &moved, |bench, m| {
+            bench.iter(|| solver.solve(m.view(), Some(&support)).map(|s| s.value).expect("solve"))
+        });
     }
     group.finish();
 }
@@ -48,5 +90,5 @@ fn exact_5v5(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, stage_games, exact_5v5);
+criterion_group!(benches, stage_games, warm_starts, exact_5v5);
 criterion_main!(benches);

@@ -163,6 +163,7 @@ pub struct NativeWorkspace {
 }
 
 impl NativeWorkspace {
+    /// An empty workspace; its buffers grow on the first solves.
     pub fn new() -> Self {
         Self::default()
     }
@@ -695,8 +696,8 @@ impl NativeWorkspace {
         let lower = (0..N)
             .map(|b| (self.support.iter()).fold(0.0, |s, &a| s + self.x[a] * grid[a][b]))
             .fold(f64::INFINITY, f64::min);
-        // Written so that a NaN bound also fails.
-        let certified = upper - lower <= CERT_TOL * upper;
+        // Written so that a NaN or infinite bound also fails.
+        let certified = lower.is_finite() && upper.is_finite() && upper - lower <= CERT_TOL * upper;
         if !certified {
             return Err(format!(
                 "{rows}×{N} game: certificate gap {:.3e} (lower {lower}, upper {upper}) \
@@ -704,7 +705,8 @@ impl NativeWorkspace {
                 upper - lower
             ));
         }
-        self.value = 0.5 * (lower + upper);
+        // Not (lower + upper) / 2, which overflows for payoffs near f64::MAX.
+        self.value = lower + 0.5 * (upper - lower);
         Ok(())
     }
 }
