@@ -53,7 +53,12 @@ fn variants() -> Vec<Variant> {
         for m in methods() {
             v.push((alg, m, None, format!("{alg}-{m}")));
         }
-        v.push((alg, LpMethod::Ds, Some(SolverName::Native), format!("{alg}-native")));
+        v.push((
+            alg,
+            LpMethod::Ds,
+            Some(SolverName::Native),
+            format!("{alg}-native"),
+        ));
     }
     v
 }
@@ -93,7 +98,8 @@ fn resolved(size: &str, variant: &Variant, episodes: usize) -> ResolvedRun {
 fn train(r: &ResolvedRun) -> (Box<dyn Learner>, Duration) {
     let c = &r.config;
     let backend = r.learner_backend();
-    let eq = solve_equilibrium(&r.game, Backend::referee(r.game.blue_count())).expect("exact solve");
+    let eq =
+        solve_equilibrium(&r.game, Backend::referee(r.game.blue_count())).expect("exact solve");
     let mut ctx = TrainContext::new(
         &r.game,
         &eq,

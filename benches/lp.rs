@@ -65,12 +65,30 @@ fn warm_starts(c: &mut Criterion) {
         let mut moved = g.clone();
         let a = support[0];
         moved[[a, 0]] += 1e-3 * (g[[a, 0]].abs() + 1.0);
-        group.bench_with_input(BenchmarkId::new("native-cold", &shape), &moved, |bench, m| {
-            bench.iter(|| solver.solve(m.view(), None).map(|s| s.value).expect("solve"))
-        });
-        group.bench_with_input(BenchmarkId::new("native-warm", &shape), &moved, |bench, m| {
-            bench.iter(|| solver.solve(m.view(), Some(&support)).map(|s| s.value).expect("solve"))
-        });
+        group.bench_with_input(
+            BenchmarkId::new("native-cold", &shape),
+            &moved,
+            |bench, m| {
+                bench.iter(|| {
+                    solver
+                        .solve(m.view(), None)
+                        .map(|s| s.value)
+                        .expect("solve")
+                })
+            },
+        );
+        group.bench_with_input(
+            BenchmarkId::new("native-warm", &shape),
+            &moved,
+            |bench, m| {
+                bench.iter(|| {
+                    solver
+                        .solve(m.view(), Some(&support))
+                        .map(|s| s.value)
+                        .expect("solve")
+                })
+            },
+        );
     }
     group.finish();
 }

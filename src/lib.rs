@@ -12,10 +12,11 @@
 //! - [`store`]: the Parquet tables of runs and grids;
 //! - [`sweep`]: grids of runs, resumable and shardable;
 //! - [`cli`]: one module per subcommand of the `uavcj` binary;
-//! - [`rng`], [`stats`], [`fsio`]: seeded streams, summary statistics and
-//!   atomic writes, shared by every layer.
+//! - [`rng`], [`stats`], [`fsio`], [`clock`]: seeded streams, summary
+//!   statistics, atomic writes and thread CPU time, shared by every layer.
 
 pub mod cli;
+pub mod clock;
 pub mod config;
 pub mod error;
 pub mod exact;

@@ -23,9 +23,11 @@ use crate::fsio::{io_error, write_atomic, write_atomic_with};
 use crate::{Error, Result};
 
 /// The version of the tables' schema this build writes (column
-/// `runs.schema_version`). Version 1 is the same tables without that
-/// column; it is read as version 1.
-pub const SCHEMA_VERSION: i64 = 2;
+/// `runs.schema_version`). Older versions are read and upgraded in memory:
+/// version 1 had no `schema_version` column; versions 1–2 had no
+/// `train_cpu_seconds` (read as NaN), `blue_exploitability` and `nash_conv`
+/// (read as null) in `runs`.
+pub const SCHEMA_VERSION: i64 = 3;
 
 /// The metric names of the `curves` table (column `metric`).
 pub mod metric {
@@ -45,6 +47,21 @@ pub mod metric {
     pub const Q_LOSS: &str = "q_loss";
     /// Current exploration rate.
     pub const EPSILON: &str = "epsilon";
+    /// Exact exploitability of the learner's Blue policy, max_π J(π, μ) − V*_0
+    /// (learners with a Blue policy only).
+    pub const BLUE_EXPLOITABILITY: &str = "blue_exploitability";
+    /// Red plus Blue exploitability.
+    pub const NASH_CONV: &str = "nash_conv";
+    /// Cumulative training wall seconds at the checkpoint.
+    pub const TRAIN_SECONDS: &str = "train_seconds";
+    /// Cumulative training CPU seconds (every thread of the run).
+    pub const TRAIN_CPU_SECONDS: &str = "train_cpu_seconds";
+    /// Cumulative training environment steps (all threads).
+    pub const ENV_STEPS: &str = "env_steps";
+
+    /// The metrics that are wall-clock measurements: the only numbers that
+    /// differ between two runs of the same config and seed.
+    pub const TIMINGS: [&str; 2] = [TRAIN_SECONDS, TRAIN_CPU_SECONDS];
 }
 
 /// A series of the `decision_rewards` table (column `series`).
@@ -228,6 +245,22 @@ impl Cell for Option<i64> {
     }
 }
 
+impl Cell for Option<f64> {
+    fn dtype() -> DataType {
+        DataType::Float64
+    }
+    fn nullable() -> bool {
+        true
+    }
+    fn column(name: &str, values: Vec<Self>) -> Column {
+        Column::new(name.into(), values)
+    }
+    fn read(column: &Column) -> std::result::Result<Vec<Self>, String> {
+        let ca = column.f64().map_err(|e| e.to_string())?;
+        Ok(ca.iter().collect())
+    }
+}
+
 /// One row type of one [`Table`].
 pub trait Record: Sized + Clone {
     /// The table the rows belong to.
@@ -387,6 +420,14 @@ record! {
         pub exact_value_s0: f64,
         pub j_vs_mpe_blue: f64,
         pub exploitability: f64,
+        /// Exploitability of the learner's Blue policy (LP learners: the dual
+        /// strategy); null for M2AC, which has none.
+        pub blue_exploitability: Option<f64>,
+        /// Red plus Blue exploitability; null without a Blue policy.
+        pub nash_conv: Option<f64>,
+        /// Training CPU seconds over every thread of the run (NaN where the
+        /// platform has no thread CPU clock, and in version ≤ 2 tables).
+        pub train_cpu_seconds: f64,
         /// M2AC: the thread the decision rule picks at s_0.
         pub decided_thread_s0: Option<i64>,
         pub speed_mps: f64,
@@ -509,17 +550,34 @@ pub fn read_table<R: Record>(path: &Path) -> Result<Vec<R>> {
     let df = ParquetReader::new(file)
         .finish()
         .map_err(|e| table_error(path, format!("not a readable Parquet file: {e}")))?;
-    let df = if R::TABLE == Table::Runs && df.column("schema_version").is_err() {
-        // Version 1: the same runs table without the version column.
-        let mut df = df;
-        let ones = Column::new("schema_version".into(), vec![1i64; df.height()]);
-        df.with_column(ones)
-            .map_err(|e| table_error(path, e.to_string()))?;
-        df
+    let df = if R::TABLE == Table::Runs {
+        upgrade_runs(df).map_err(|e| table_error(path, e.to_string()))?
     } else {
         df
     };
     R::from_frame(&df, path)
+}
+
+/// Brings a runs table of an older schema version to the current one, in
+/// memory (see [`SCHEMA_VERSION`]); a table of the current or an unknown
+/// shape passes unchanged, to be checked against the schema.
+fn upgrade_runs(mut df: DataFrame) -> polars::prelude::PolarsResult<DataFrame> {
+    let h = df.height();
+    if df.column("schema_version").is_err() {
+        df.with_column(Column::new("schema_version".into(), vec![1i64; h]))?;
+    }
+    let old = schema_version_of(&df).is_some_and(|v| v < 3);
+    if old {
+        if df.column("train_cpu_seconds").is_err() {
+            df.with_column(Column::new("train_cpu_seconds".into(), vec![f64::NAN; h]))?;
+        }
+        for name in ["blue_exploitability", "nash_conv"] {
+            if df.column(name).is_err() {
+                df.with_column(Column::new(name.into(), vec![None::<f64>; h]))?;
+            }
+        }
+    }
+    Ok(df)
 }
 
 macro_rules! table_io {

@@ -263,7 +263,10 @@ fn solve_with_each_solver_reproduces_every_built_in_value() {
         let o = uavcj(dir.path(), args);
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        (v["value_s0"].as_f64().unwrap(), v["lp_solver"].as_str().unwrap().to_string())
+        (
+            v["value_s0"].as_f64().unwrap(),
+            v["lp_solver"].as_str().unwrap().to_string(),
+        )
     };
     for s in ["2v2-toy", "3v3", "4v4", "5v5"] {
         let (reference, solver) = value(&["solve", "--scenario", s, "--lp", "ds", "--json"]);
@@ -274,16 +277,25 @@ fn solve_with_each_solver_reproduces_every_built_in_value() {
         ] {
             let (v, solver) = value(&args);
             assert_eq!(solver, "native", "{args:?}");
-            assert!((v - reference).abs() <= 1e-9 * reference.abs(), "{s}: {v} vs {reference}");
+            assert!(
+                (v - reference).abs() <= 1e-9 * reference.abs(),
+                "{s}: {v} vs {reference}"
+            );
         }
     }
     // A solver this build lacks is a usage error naming the feature.
     if !cfg!(feature = "highs") {
-        let o = uavcj(dir.path(), &["solve", "--scenario", "3v3", "--lp-solver", "highs-ds"]);
+        let o = uavcj(
+            dir.path(),
+            &["solve", "--scenario", "3v3", "--lp-solver", "highs-ds"],
+        );
         assert_eq!(o.status.code(), Some(2));
         assert!(stderr(&o).contains("--features highs"), "{}", stderr(&o));
     }
-    let o = uavcj(dir.path(), &["solve", "--scenario", "3v3", "--lp-solver", "simplex9"]);
+    let o = uavcj(
+        dir.path(),
+        &["solve", "--scenario", "3v3", "--lp-solver", "simplex9"],
+    );
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("native"), "{}", stderr(&o));
     let o = uavcj(dir.path(), &["solve", "--help"]);
@@ -292,4 +304,3 @@ fn solve_with_each_solver_reproduces_every_built_in_value() {
         assert!(help.contains(name), "solve --help lacks {name}");
     }
 }
-

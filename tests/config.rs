@@ -162,18 +162,25 @@ fn committed_grids_expand_to_their_committed_run_ids() {
 
 #[test]
 fn stored_tables_of_every_schema_version_load() {
-    // results/table4 was written by schema version 1 (no version column).
+    // results/table4 was written by schema version 1 (no version column,
+    // no CPU seconds, no Blue exploitability).
     let old = Results::load(&root().join("results/table4")).unwrap();
     assert!(!old.runs.is_empty());
-    assert!(old.runs.iter().all(|r| r.schema_version == 1));
+    assert!(old.runs.iter().all(|r| r.schema_version == 1
+        && r.train_cpu_seconds.is_nan()
+        && r.blue_exploitability.is_none()
+        && r.nash_conv.is_none()));
     // Written now, read back: the current version.
     let dir = tempfile::tempdir().unwrap();
     let mut new = old.clone();
     for r in &mut new.runs {
         r.schema_version = SCHEMA_VERSION;
+        r.train_cpu_seconds = 1.5;
+        r.blue_exploitability = Some(0.25);
+        r.nash_conv = Some(0.5);
     }
     new.write(dir.path()).unwrap();
-    assert_eq!(Results::load(dir.path()).unwrap(), new);
+    assert_eq!(Results::load(dir.path()).unwrap().runs, new.runs);
     // A table of another schema is refused with the version that wrote it.
     let runs = uavcj::store::Table::Runs.path_in(dir.path());
     use polars::prelude::SerReader as _;

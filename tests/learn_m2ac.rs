@@ -167,7 +167,7 @@ fn identical_for_any_pool_size() {
     let (a, b) = (in_pool(1), in_pool(2));
     let strip = |o: &RunOutput| o.summary.without_timings();
     assert_eq!(strip(&a), strip(&b));
-    assert_eq!(a.curves, b.curves);
+    assert_eq!(a.curves_without_timings(), b.curves_without_timings());
     assert_eq!(a.policy, b.policy);
     assert_eq!(a.forecast, b.forecast);
     // And a different seed gives different numbers.

@@ -156,14 +156,14 @@ fn same_seed_same_numbers() {
         "eval.checkpoints=5",
     ]);
     let (a, b) = (run(&cfg), run(&cfg));
-    assert_eq!(a.curves, b.curves);
+    assert_eq!(a.curves_without_timings(), b.curves_without_timings());
     assert_eq!(a.policy, b.policy);
     assert_eq!(a.forecast, b.forecast);
     assert_eq!(a.decision_rewards, b.decision_rewards);
     let strip = |o: &RunOutput| o.summary.without_timings();
     assert_eq!(strip(&a), strip(&b));
     let other = run(&cfg.with_overrides(&["seed=2".into()]).unwrap());
-    assert_ne!(other.curves, a.curves);
+    assert_ne!(other.curves_without_timings(), a.curves_without_timings());
 }
 
 /// Impossible values are input errors that name the key.
@@ -261,7 +261,7 @@ fn the_target_cache_changes_no_number() {
         .with_overrides(&["m2dqn.target_cache=true".into()])
         .unwrap();
     let (a, b) = (run(&plain), run(&cached));
-    assert_eq!(a.curves, b.curves);
+    assert_eq!(a.curves_without_timings(), b.curves_without_timings());
     assert_eq!(a.summary.without_timings(), b.summary.without_timings());
     assert_eq!(a.policy, b.policy);
     // And it refuses the double estimator, whose targets move every update.
@@ -271,4 +271,3 @@ fn the_target_cache_changes_no_number() {
         .unwrap_err();
     assert!(e.to_string().contains("target_cache"), "{e}");
 }
-

@@ -109,7 +109,7 @@ fn three_v_three_learns_at_reduced_budget() {
 fn same_seed_same_numbers() {
     let c = config("2v2-toy", LpMethod::Ds, 500);
     let (a, b) = (run(&c), run(&c));
-    assert_eq!(a.curves, b.curves);
+    assert_eq!(a.curves_without_timings(), b.curves_without_timings());
     let strip = |o: &RunOutput| o.summary.without_timings();
     assert_eq!(strip(&a), strip(&b));
     assert_eq!(a.policy, b.policy);
@@ -119,7 +119,10 @@ fn same_seed_same_numbers() {
     // A different seed explores differently.
     let mut other = c.clone();
     other.seed = 4;
-    assert_ne!(run(&other).curves, a.curves);
+    assert_ne!(
+        run(&other).curves_without_timings(),
+        a.curves_without_timings()
+    );
 }
 
 #[test]

@@ -16,7 +16,7 @@ fn oracle_run(scenario: &str) -> (Game, Equilibrium, RunOutput) {
     };
     let resolved = config.resolve("test").unwrap();
     let game = resolved.game.clone();
-    let eq = solve_equilibrium(&game, Backend::for_method(config.lp)).unwrap();
+    let eq = solve_equilibrium(&game, Backend::referee(game.blue_count())).unwrap();
     let oracle_eq = eq.clone();
     let out = run::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
         let mut oracle = EquilibriumPlayer::new(oracle_eq);

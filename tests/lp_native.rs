@@ -36,13 +36,19 @@ fn assert_certified(name: &str, g: ArrayView2<f64>, s: &GameSolution) {
         .outer_iter()
         .map(|r| r.iter().zip(&s.y).map(|(e, p)| e * p).sum::<f64>())
         .fold(f64::NEG_INFINITY, f64::max);
-    assert!(lower >= s.value - tol && upper <= s.value + tol, "{name}: [{lower}, {upper}] vs {}", s.value);
+    assert!(
+        lower >= s.value - tol && upper <= s.value + tol,
+        "{name}: [{lower}, {upper}] vs {}",
+        s.value
+    );
 }
 
 /// Native, microlp and (when `clarabel`) Clarabel agree on `g`.
 fn agree(g: ArrayView2<f64>, clarabel: bool, what: &str) {
     let tol = 1e-9 * range(g);
-    let native = Backend::Native.solve(g).unwrap_or_else(|e| panic!("{what}: {e}"));
+    let native = Backend::Native
+        .solve(g)
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
     assert_certified(&format!("native {what}"), g, &native);
     let mut others = vec![Backend::Microlp];
     if clarabel {
@@ -74,7 +80,11 @@ fn random_game(rng: &mut Rng64, rows: usize, cols: usize, kind: usize) -> Array2
         for a in 0..rows / 2 {
             let src = rng.random_range(0..rows);
             let row = g.row(src).to_owned();
-            let shift = if a % 2 == 0 { 0.0 } else { -rng.random::<f64>() };
+            let shift = if a % 2 == 0 {
+                0.0
+            } else {
+                -rng.random::<f64>()
+            };
             g.row_mut(a).assign(&row.mapv(|e| e + shift));
         }
     }
@@ -113,23 +123,39 @@ fn native_agrees_with_the_general_solvers_on_ten_thousand_games() {
 fn native_is_exact_on_constructed_degenerate_games() {
     let cases: Vec<(Array2<f64>, f64)> = vec![
         // Rock-paper-scissors: value 0.
-        (ndarray::array![[0.0, -1.0, 1.0], [1.0, 0.0, -1.0], [-1.0, 1.0, 0.0]], 0.0),
+        (
+            ndarray::array![[0.0, -1.0, 1.0], [1.0, 0.0, -1.0], [-1.0, 1.0, 0.0]],
+            0.0,
+        ),
         // A constant game: every strategy is optimal.
         (Array2::from_elem((6, 4), 3.5), 3.5),
         // A pure saddle with ties around it.
-        (ndarray::array![[1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [0.0, 2.0, 1.0]], 1.0),
+        (
+            ndarray::array![[1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [0.0, 2.0, 1.0]],
+            1.0,
+        ),
         // Duplicate optimal rows and a dominated one: value 1/2.
-        (ndarray::array![[1.0, 0.0], [0.0, 1.0], [1.0, 0.0], [0.2, 0.2]], 0.5),
+        (
+            ndarray::array![[1.0, 0.0], [0.0, 1.0], [1.0, 0.0], [0.2, 0.2]],
+            0.5,
+        ),
         // One row; one column.
         (ndarray::array![[3.0, 1.0, 2.0]], 1.0),
         (ndarray::array![[3.0], [1.0], [2.0]], 3.0),
         // Eight columns, all of them needed (a cyclic game): value 1/8.
-        (Array2::from_shape_fn((8, 8), |(a, b)| if a == b { 1.0 } else { 0.0 }), 0.125),
+        (
+            Array2::from_shape_fn((8, 8), |(a, b)| if a == b { 1.0 } else { 0.0 }),
+            0.125,
+        ),
     ];
     for (k, (g, value)) in cases.iter().enumerate() {
         let s = Backend::Native.solve(g.view()).unwrap();
         assert_certified(&format!("case {k}"), g.view(), &s);
-        assert!((s.value - value).abs() <= 1e-12, "case {k}: {} vs {value}", s.value);
+        assert!(
+            (s.value - value).abs() <= 1e-12,
+            "case {k}: {} vs {value}",
+            s.value
+        );
         agree(g.view(), true, &format!("case {k}"));
     }
 }
@@ -148,9 +174,13 @@ fn native_agrees_on_every_stage_game_of_the_paper_equilibria() {
                 let tol = 1e-9 * range(g.view());
                 let s = Backend::Native.solve(g.view()).unwrap();
                 assert_certified(&format!("{name} t={t} h={head}"), g.view(), &s);
-                assert!((s.value - eq.values[[t, head]]).abs() <= tol, "{name} t={t} h={head}");
                 assert!(
-                    (native.values[[t, head]] - eq.values[[t, head]]).abs() <= 1e-9 * eq.values[[t, head]].abs().max(1.0),
+                    (s.value - eq.values[[t, head]]).abs() <= tol,
+                    "{name} t={t} h={head}"
+                );
+                assert!(
+                    (native.values[[t, head]] - eq.values[[t, head]]).abs()
+                        <= 1e-9 * eq.values[[t, head]].abs().max(1.0),
                     "{name}: V*_{t}({head})"
                 );
             }
@@ -171,13 +201,19 @@ fn warm_starts_give_the_cold_answer() {
             // Warm from its own support, and from the support of a perturbed game.
             let again = warm.solve(g.view(), Some(&support)).unwrap().clone();
             let tol = 1e-12 * range(g.view()).max(1.0);
-            assert!((again.value - base.value).abs() <= tol, "{rows}×{cols} #{k}");
+            assert!(
+                (again.value - base.value).abs() <= tol,
+                "{rows}×{cols} #{k}"
+            );
             assert_certified("warm", g.view(), &again);
             let mut h = g.clone();
             h.mapv_inplace(|e| e + 1e-3 * rng.random::<f64>());
             let perturbed = cold.solve(h.view(), None).unwrap().value;
             let from_old = warm.solve(h.view(), Some(&support)).unwrap().value;
-            assert!((perturbed - from_old).abs() <= tol, "{rows}×{cols} #{k} perturbed");
+            assert!(
+                (perturbed - from_old).abs() <= tol,
+                "{rows}×{cols} #{k} perturbed"
+            );
         }
     }
 }
@@ -217,7 +253,16 @@ fn bad_games_are_lp_errors_naming_the_shape() {
     cases.push((wide, "overflows"));
     for (g, needle) in cases {
         let e = Backend::Native.solve(g.view()).unwrap_err();
-        assert!(matches!(e, Error::Lp { solver: "native", .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                Error::Lp {
+                    solver: "native",
+                    ..
+                }
+            ),
+            "{e}"
+        );
         assert!(e.to_string().contains(needle), "{needle}: {e}");
     }
 }

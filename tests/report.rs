@@ -99,6 +99,9 @@ fn add_run(
         cpu_model: "Test CPU 9000".into(),
         cpu_cores: 2,
         schema_version: uavcj::store::SCHEMA_VERSION,
+        blue_exploitability: None,
+        nash_conv: None,
+        train_cpu_seconds: 1.0,
     });
     for k in 0..50 {
         let base = if m2ac { 40.0 } else { 900.0 };
@@ -486,7 +489,8 @@ mod pipeline {
             ..RunConfig::default()
         };
         let resolved = config.resolve("test").expect("resolve");
-        let eq = solve_equilibrium(&resolved.game, Backend::for_method(config.lp)).expect("solve");
+        let eq = solve_equilibrium(&resolved.game, Backend::referee(resolved.game.blue_count()))
+            .expect("solve");
         let out = run::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
             let mut oracle = EquilibriumPlayer::new(eq);
             for e in ctx.checkpoint_episodes(10) {

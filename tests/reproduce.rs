@@ -1,7 +1,11 @@
 //! The committed numbers reproduce: one cell of every committed grid is
-//! trained again and its tables compared with `results/<grid>/` exactly,
-//! timings and machine columns aside (the `decisions` table holds only
-//! latency samples). Slow (about a minute), so ignored by default:
+//! trained again and its tables compared with `results/<grid>/`, timings
+//! and machine columns aside (the `decisions` table holds only latency
+//! samples). Learner-side numbers must agree to 1e-9 relative: the exact
+//! referee now solves with `native` where the committed tables used
+//! microlp, which moves exact values in their last digits. Metrics and
+//! columns added after a table was written are left out of the
+//! comparison. Slow (about a minute), so ignored by default:
 //!
 //! ```sh
 //! cargo test --release --test reproduce -- --ignored
@@ -9,6 +13,7 @@
 
 use std::path::Path;
 
+use serde::Serialize;
 use uavcj::learn::NullObserver;
 use uavcj::run;
 use uavcj::store::{Results, RunRecord};
@@ -27,8 +32,38 @@ fn comparable(r: &RunRecord) -> RunRecord {
         cpu_model: String::new(),
         cpu_cores: 0,
         schema_version: 0,
+        train_cpu_seconds: 0.0,
+        blue_exploitability: None,
+        nash_conv: None,
+        exact_lp_solver: String::new(),
         ..r.clone()
     }
+}
+
+/// Two JSON values equal up to 1e-9 relative in every number.
+fn close(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1.0)
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(p, q)| close(p, q))
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| close(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
+fn assert_close<T: Serialize + std::fmt::Debug>(got: &[T], want: &[T], what: &str) {
+    let (g, w) = (
+        serde_json::to_value(got).unwrap(),
+        serde_json::to_value(want).unwrap(),
+    );
+    assert!(close(&g, &w), "{what}: got {got:?}\nwant {want:?}");
 }
 
 /// Trains `run_id` of `grid_file` afresh and compares every table with the
@@ -83,17 +118,25 @@ fn reproduce(grid_file: &str, results_dir: &str, run_id: &str) {
             .cloned()
             .collect(),
     };
-    let (want, got) = (of(&committed), of(&fresh));
+    let (want, mut got) = (of(&committed), of(&fresh));
+    let metrics: std::collections::BTreeSet<&str> =
+        want.curves.iter().map(|c| c.metric.as_str()).collect();
+    got.curves.retain(|c| metrics.contains(c.metric.as_str()));
     assert_eq!(want.runs.len(), 1, "{run_id} is in {results_dir}");
-    assert_eq!(got.runs, want.runs, "{run_id}: runs row");
-    assert_eq!(got.curves, want.curves, "{run_id}: curves");
-    assert_eq!(got.policy, want.policy, "{run_id}: policy");
-    assert_eq!(got.forecast, want.forecast, "{run_id}: forecast");
-    assert_eq!(
-        got.decision_rewards, want.decision_rewards,
-        "{run_id}: decision rewards"
+    assert_close(&got.runs, &want.runs, &format!("{run_id}: runs row"));
+    assert_close(&got.curves, &want.curves, &format!("{run_id}: curves"));
+    assert_close(&got.policy, &want.policy, &format!("{run_id}: policy"));
+    assert_close(
+        &got.forecast,
+        &want.forecast,
+        &format!("{run_id}: forecast"),
     );
-    assert_eq!(got.threads, want.threads, "{run_id}: threads");
+    assert_close(
+        &got.decision_rewards,
+        &want.decision_rewards,
+        &format!("{run_id}: decision rewards"),
+    );
+    assert_close(&got.threads, &want.threads, &format!("{run_id}: threads"));
 }
 
 #[test]

@@ -77,6 +77,7 @@ fn comparable_runs(grid_dir: &Path) -> Vec<RunRecord> {
     let mut runs = store::read_runs(&Table::Runs.path_in(grid_dir)).unwrap();
     for r in &mut runs {
         r.train_seconds = 0.0;
+        r.train_cpu_seconds = 0.0;
         r.decision_latency_mean_us = 0.0;
         r.decision_latency_std_us = 0.0;
         r.decision_latency_p50_us = 0.0;
@@ -326,7 +327,8 @@ fn store_round_trip_of_a_known_run() {
     .with_overrides(&["w_member=0.25".into()])
     .unwrap();
     let resolved = config.resolve("test").unwrap();
-    let eq = solve_equilibrium(&resolved.game, Backend::for_method(config.lp)).unwrap();
+    let eq =
+        solve_equilibrium(&resolved.game, Backend::referee(resolved.game.blue_count())).unwrap();
     let out = run::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
         let mut oracle = EquilibriumPlayer::new(eq);
         for e in ctx.checkpoint_episodes(5) {

@@ -739,14 +739,15 @@ pub fn train(cfg: &M2acConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learner
     let last = marks.last().copied().unwrap_or(cfg.episodes);
     for &until in &marks {
         let steps_before: u64 = threads.iter().map(|t| t.env_steps).sum();
-        ctx.time(|| {
+        let meter = ctx.cpu_meter();
+        ctx.time_parallel(|| {
             threads
                 .par_iter_mut()
-                .try_for_each(|th| th.train_until(until, &shared))?;
+                .try_for_each(|th| meter.measure(|| th.train_until(until, &shared)))?;
             if until == last {
                 threads
                     .par_iter_mut()
-                    .try_for_each(|th| th.refit_critic(&shared))?;
+                    .try_for_each(|th| meter.measure(|| th.refit_critic(&shared)))?;
             }
             Ok::<(), Error>(())
         })?;

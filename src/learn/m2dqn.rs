@@ -492,6 +492,9 @@ impl Learner for M2dqn {
         let sol = self.solve_fresh(s)?;
         Ok(sample_index(&sol.x, rng))
     }
+    fn blue_decision(&mut self, s: State) -> Result<Option<Vec<f64>>> {
+        Ok(Some(self.solve_cached(s)?.y.clone()))
+    }
 }
 
 /// Everything training needs besides the learner itself.

@@ -346,6 +346,9 @@ impl Learner for Maql {
         Ok(sample_index(&sol.x, rng))
     }
 
+    fn blue_decision(&mut self, s: State) -> Result<Option<Vec<f64>>> {
+        Ok(Some(self.cached(s)?.y.clone()))
+    }
 }
 
 /// Trains tabular minimax-Q for `cfg.episodes` episodes, checkpointing at

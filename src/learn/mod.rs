@@ -8,7 +8,9 @@
 //!   tables, exploitability);
 //! - [`replay`], [`schedule`]: the replay buffer and the linear schedule the
 //!   learners share;
-//! - [`oracle`]: a player of the exact equilibrium, the pipeline's yardstick.
+//! - [`oracle`]: a player of the exact equilibrium, the pipeline's yardstick;
+//! - [`uniform`], [`mpe`]: the reference rows (uniform-random play, the
+//!   equilibrium), run and stored like learners but not trained.
 //!
 //! Division of labour (argmin's solver / executor / observer split): a
 //! learner only knows how to train and decide. Its config type implements
@@ -40,6 +42,7 @@ use std::time::{Duration, Instant};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::clock::CpuMeter;
 use crate::error::{Error, Result};
 use crate::exact::{self, Equilibrium};
 use crate::game::{Game, State};
@@ -154,6 +157,8 @@ learners! {
     m2ac => M2ac(M2acConfig), lp: false, "Minimax actor–critic (the paper's method; no LP).";
     m2dqn => M2dqn(M2dqnConfig), lp: true, "Minimax DQN, LP in the loop.";
     maql => Maql(MaqlConfig), lp: true, "Tabular minimax-Q, LP in the loop.";
+    uniform => Uniform(UniformConfig), lp: false, "Reference: uniform-random play on both sides.";
+    mpe => Mpe(MpeConfig), lp: false, "Reference: the exact equilibrium (no training).";
 }
 
 pub use m2dqn::QHeadKind;
@@ -261,6 +266,7 @@ pub struct TrainContext<'a> {
     pub observer: &'a dyn Observer,
     checkpoints: usize,
     train_time: Duration,
+    cpu: CpuMeter,
     env_steps: u64,
 }
 
@@ -285,6 +291,7 @@ impl<'a> TrainContext<'a> {
             observer,
             checkpoints,
             train_time: Duration::ZERO,
+            cpu: CpuMeter::new(),
             env_steps: 0,
         }
     }
@@ -294,17 +301,39 @@ impl<'a> TrainContext<'a> {
         self.train_time
     }
 
+    /// Training CPU seconds so far, over every thread that did the work.
+    pub fn train_cpu_seconds(&self) -> f64 {
+        self.cpu.seconds()
+    }
+
     /// Environment steps counted so far.
     pub fn env_steps(&self) -> u64 {
         self.env_steps
     }
 
-    /// Runs `f` as training work: its wall time counts as training time.
+    /// Runs `f` as training work on the calling thread: its wall time
+    /// counts as training time, the thread's CPU time as training CPU time.
     pub fn time<R>(&mut self, f: impl FnOnce() -> R) -> R {
+        let start = Instant::now();
+        let out = self.cpu.measure(f);
+        self.train_time += start.elapsed();
+        out
+    }
+
+    /// Runs `f`, which spreads training work over a thread pool, as training
+    /// work: its wall time counts here, and each task must measure its own
+    /// CPU time with [`cpu_meter`](Self::cpu_meter) (the pool may be shared
+    /// with other runs).
+    pub fn time_parallel<R>(&mut self, f: impl FnOnce() -> R) -> R {
         let start = Instant::now();
         let out = f();
         self.train_time += start.elapsed();
         out
+    }
+
+    /// The meter parallel tasks add their CPU time to.
+    pub fn cpu_meter(&self) -> CpuMeter {
+        self.cpu.clone()
     }
 
     /// Counts environment steps taken in training (for throughput).
@@ -345,16 +374,18 @@ impl<'a> TrainContext<'a> {
                 .record(episode, thread, metric::VIEW_VALUE_S0, v);
         }
         let judged = eval::judge(game, self.equilibrium, learner)?;
-        self.observer.record(
-            episode,
-            None,
-            metric::VALUE_ESTIMATE_S0,
-            judged.value_estimate_s0,
-        );
-        self.observer
-            .record(episode, None, metric::EXPLOITABILITY, judged.exploitability);
-        self.observer
-            .record(episode, None, metric::J_VS_MPE_BLUE, judged.j_vs_mpe_blue);
+        let record = |m: &str, v: f64| self.observer.record(episode, None, m, v);
+        record(metric::VALUE_ESTIMATE_S0, judged.value_estimate_s0);
+        record(metric::EXPLOITABILITY, judged.exploitability);
+        record(metric::J_VS_MPE_BLUE, judged.j_vs_mpe_blue);
+        if let Some(blue) = judged.blue_exploitability {
+            record(metric::BLUE_EXPLOITABILITY, blue);
+            record(metric::NASH_CONV, judged.exploitability + blue);
+        }
+        // Where the checkpoint stands: cumulative training cost (SPEC §4).
+        record(metric::TRAIN_SECONDS, self.train_time.as_secs_f64());
+        record(metric::TRAIN_CPU_SECONDS, self.cpu.seconds());
+        record(metric::ENV_STEPS, self.env_steps as f64);
         Ok(())
     }
 }
@@ -401,5 +432,11 @@ pub trait Learner: Send {
     /// The value the decision rule promises at s.
     fn value_estimate(&mut self, s: State) -> Result<f64> {
         Ok(self.decision(s)?.value)
+    }
+    /// Blue's policy at s, for learners that learn one (the LP learners:
+    /// the dual strategy of their decision LP); None for M2AC, whose threads
+    /// only assume a constant Blue.
+    fn blue_decision(&mut self, _s: State) -> Result<Option<Vec<f64>>> {
+        Ok(None)
     }
 }

@@ -47,4 +47,7 @@ impl Learner for EquilibriumPlayer {
     fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
         Ok(sample_index(self.eq.red.at(s), rng))
     }
+    fn blue_decision(&mut self, s: State) -> Result<Option<Vec<f64>>> {
+        Ok(Some(self.eq.blue.at(s).to_vec()))
+    }
 }

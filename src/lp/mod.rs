@@ -453,7 +453,10 @@ pub struct NativeSolver {
 
 impl NativeSolver {
     pub fn new() -> Self {
-        NativeSolver::default()
+        NativeSolver {
+            workspace: native::NativeWorkspace::new(),
+            ..NativeSolver::default()
+        }
     }
 
     /// Solves G; `warm` seeds the solver's active rows (a previous
@@ -495,7 +498,8 @@ impl NativeSolver {
             )));
         }
         self.scaled.clear();
-        self.scaled.extend(g.iter().map(|&e| 1.0 + (e - lo) / range));
+        self.scaled
+            .extend(g.iter().map(|&e| 1.0 + (e - lo) / range));
         self.workspace
             .solve(&self.scaled, rows, cols, warm)
             .map_err(err)?;

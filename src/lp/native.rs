@@ -1,5 +1,7 @@
 //! Native exact solver for matrix games with few columns (at most
 //! [`MAX_COLS`]): a primal simplex with column generation, std only.
+//! (The file runs past 700 lines because the solver's unit tests, with an
+//! independent brute-force solver, live beside it.)
 //!
 //! # The LP
 //!
@@ -233,7 +235,9 @@ impl NativeWorkspace {
         &self.y
     }
 
-    /// val G, the midpoint of the certified bounds.
+    /// val G, the midpoint of the certified bounds (the crate reads the
+    /// value certified on the unscaled game from `NativeSolver`).
+    #[cfg(test)]
     pub fn value(&self) -> f64 {
         self.value
     }

@@ -375,7 +375,9 @@ impl ResolvedRun {
 
     /// The solver named by `lp_solver`, for a learner that uses LPs.
     pub fn lp_solver(&self) -> Option<SolverName> {
-        self.config.lp_solver.filter(|_| self.config.algorithm.uses_lp())
+        self.config
+            .lp_solver
+            .filter(|_| self.config.algorithm.uses_lp())
     }
 
     /// The backend the learner trains and decides with.

@@ -104,6 +104,12 @@ pub struct RunSummary {
     pub exact_value_s0: f64,
     pub j_vs_mpe_blue: f64,
     pub exploitability: f64,
+    /// Exploitability of the learner's Blue policy (None without one).
+    pub blue_exploitability: Option<f64>,
+    /// Red plus Blue exploitability (None without a Blue policy).
+    pub nash_conv: Option<f64>,
+    /// Training CPU seconds over every thread of the run.
+    pub train_cpu_seconds: f64,
     pub decision_latency_mean_us: f64,
     pub decision_latency_std_us: f64,
     pub decision_latency_p50_us: f64,
@@ -122,6 +128,7 @@ impl RunSummary {
     pub fn without_timings(&self) -> RunSummary {
         RunSummary {
             train_seconds: 0.0,
+            train_cpu_seconds: 0.0,
             decision_latency_mean_us: 0.0,
             decision_latency_std_us: 0.0,
             decision_latency_p50_us: 0.0,
@@ -141,6 +148,18 @@ pub struct RunOutput {
     pub policy: Vec<PolicyCell>,
     pub forecast: Vec<ForecastRow>,
     pub decision_rewards: Vec<DecisionReward>,
+}
+
+impl RunOutput {
+    /// The curve points without the wall-clock metrics: what must be
+    /// identical between two runs of the same config and seed.
+    pub fn curves_without_timings(&self) -> Vec<CurvePoint> {
+        self.curves
+            .iter()
+            .filter(|p| !crate::store::metric::TIMINGS.contains(&p.metric.as_str()))
+            .cloned()
+            .collect()
+    }
 }
 
 /// Trains, evaluates and collects one run. `observer` sees every curve
@@ -174,6 +193,7 @@ pub fn run_with(
     );
     let mut learner = train(&mut ctx)?;
     let (train_time, env_steps) = (ctx.train_time(), ctx.env_steps());
+    let train_cpu_seconds = ctx.train_cpu_seconds();
     let learner = learner.as_mut();
     let s0 = game.initial_state();
 
@@ -221,6 +241,11 @@ pub fn run_with(
         exact_value_s0: eq.value(s0),
         j_vs_mpe_blue: judged.j_vs_mpe_blue,
         exploitability: judged.exploitability,
+        blue_exploitability: judged.blue_exploitability,
+        nash_conv: judged
+            .blue_exploitability
+            .map(|b| b + judged.exploitability),
+        train_cpu_seconds,
         decision_latency_mean_us: latency.mean,
         decision_latency_std_us: latency.std,
         decision_latency_p50_us: latency.p50,

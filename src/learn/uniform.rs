@@ -1,0 +1,99 @@
+//! Reference row, exact and without training (SPEC §4): the uniform-random
+//! policy on both sides (`algorithm = "uniform"`). It runs through the same
+//! pipeline as the learners, so the store and the report put it beside
+//! them: it is the quality any learner must beat, and its exploitability is
+//! the first threshold of the time-to-quality table. One checkpoint, at
+//! episode 0.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Decision, Learner, LearnerConfig, TrainContext, ViewAt, section_toml};
+use crate::error::Result;
+use crate::exact::{self, PolicyTable};
+use crate::game::{Game, State};
+use crate::lp::LpMethod;
+use crate::rng::Rng64;
+
+/// No keys were ever renamed or added.
+pub const KEY_ALIASES: &[(&str, &str)] = &[];
+pub const ADDED_KEYS: &[&str] = &[];
+
+/// The uniform-random reference (table `[uniform]`, no keys).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UniformConfig {}
+
+impl LearnerConfig for UniformConfig {
+    fn validate(&self, _origin: &str) -> Result<()> {
+        Ok(())
+    }
+    fn episodes(&self) -> usize {
+        0
+    }
+    fn train(&self, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
+        let mut player = UniformPlayer::new(ctx.game)?;
+        ctx.checkpoint(0, &mut player)?;
+        Ok(Box::new(player))
+    }
+    fn step_cost_us(&self, _game: &Game, _lp: LpMethod) -> f64 {
+        0.0
+    }
+    fn to_toml(&self) -> toml::Value {
+        section_toml(self)
+    }
+}
+
+/// Plays uniformly at random on both sides; its value is the exact
+/// J(uniform, uniform).
+pub struct UniformPlayer {
+    red: Vec<f64>,
+    blue: Vec<f64>,
+    /// J(uniform, uniform) per state, T×N (+ the terminal row).
+    values: ndarray::Array2<f64>,
+}
+
+impl UniformPlayer {
+    pub fn new(game: &Game) -> Result<Self> {
+        let (a, n) = (game.num_actions(), game.blue_count());
+        let values = exact::evaluate(
+            game,
+            &PolicyTable::uniform(game, a),
+            &PolicyTable::uniform(game, n),
+        )?;
+        Ok(UniformPlayer {
+            red: vec![1.0 / a as f64; a],
+            blue: vec![1.0 / n as f64; n],
+            values,
+        })
+    }
+}
+
+impl Learner for UniformPlayer {
+    fn views(&self) -> usize {
+        1
+    }
+    fn view_thread(&self, _: usize) -> Option<usize> {
+        None
+    }
+    fn view(&mut self, _: usize, s: State) -> Result<ViewAt> {
+        Ok(ViewAt {
+            red: self.red.clone(),
+            blue: self.blue.clone(),
+            value: self.values[[s.t, s.head]],
+        })
+    }
+    fn decision(&mut self, s: State) -> Result<Decision> {
+        Ok(Decision {
+            red: self.red.clone(),
+            value: self.values[[s.t, s.head]],
+            view: 0,
+        })
+    }
+    fn decide(&mut self, _s: State, rng: &mut Rng64) -> Result<usize> {
+        use rand::Rng as _;
+        Ok(rng.random_range(0..self.red.len()))
+    }
+    fn blue_decision(&mut self, _s: State) -> Result<Option<Vec<f64>>> {
+        Ok(Some(self.blue.clone()))
+    }
+}
