@@ -4,9 +4,11 @@
 //! - `lp-game/<backend>/<shape>`: one cold solve of the stage game at s_0
 //!   (rewards plus γ·V*_1) of 3v3 (27×3), 4v4 (256×4), 5v5 (3125×5) and
 //!   line-6v6 (46656×6, SPEC §1.9);
-//! - `lp-warm/<variant>/<shape>`: the native solver with its workspace kept,
-//!   cold, and warm-started from the support of the same game before one
-//!   entry moved (what MAQL's update does to a state's game);
+//! - `lp-warm/<variant>/<shape>`: the native solver with its workspace kept:
+//!   cold, warm from the support of the same game (`native-warm-same`), and
+//!   warm from the support the game had before one entry of its support
+//!   moved by 0.1 % of the payoff range (`native-warm`, what a MAQL update
+//!   does to a state's game);
 //! - `exact-5v5/<backend>`: the full exact solve of 5v5 (250 LPs of 3125×5).
 //!
 //! Run: `cargo bench --bench lp` (add `--features highs` for HiGHS);
@@ -62,9 +64,13 @@ fn warm_starts(c: &mut Criterion) {
         solver.solve(g.view(), None).expect("solve");
         let support = solver.support().to_vec();
         // One entry of the game moves, as after one MAQL update at the state.
+        let range = g.fold(f64::NEG_INFINITY, |m, &e| m.max(e)) - g.fold(f64::INFINITY, |m, &e| m.min(e));
         let mut moved = g.clone();
         let a = support[0];
-        moved[[a, 0]] += 1e-3 * (g[[a, 0]].abs() + 1.0);
+        moved[[a, 0]] += 1e-3 * range;
+        group.bench_with_input(BenchmarkId::new("native-warm-same", &shape), &g, |bench, g| {
+            bench.iter(|| solver.solve(g.view(), Some(&support)).map(|s| s.value).expect("solve"))
+        });
         group.bench_with_input(
             BenchmarkId::new("native-cold", &shape),
             &moved,

@@ -74,28 +74,70 @@ impl Summary {
     }
 }
 
+/// Interquartile mean (rliable's IQM): the mean of the middle half, after
+/// dropping ⌊n/4⌋ values at each end (scipy's `trim_mean(v, 0.25)`); NaN
+/// for no values.
+pub fn iqm(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let cut = s.len() / 4;
+    mean(&s[cut..s.len() - cut])
+}
+
 /// 95 % stratified-bootstrap interval of the mean over all values: each
 /// stratum (a task, e.g. one scenario) is resampled with replacement on its
 /// own. `name` seeds the stream, so the same data and name give the same
 /// interval. None when any stratum has fewer than [`BOOTSTRAP_MIN_RUNS`].
 pub fn bootstrap_ci(strata: &[&[f64]], name: &str) -> Option<(f64, f64)> {
+    bootstrap_ci_of(strata, name, mean)
+}
+
+/// [`bootstrap_ci`] of any statistic of the pooled resample (e.g. [`iqm`]).
+pub fn bootstrap_ci_of(
+    strata: &[&[f64]],
+    name: &str,
+    statistic: fn(&[f64]) -> f64,
+) -> Option<(f64, f64)> {
     if strata.is_empty() || strata.iter().any(|s| s.len() < BOOTSTRAP_MIN_RUNS) {
         return None;
     }
     let mut rng: Rng64 = rng_stream(0, &format!("bootstrap/{name}"));
     let total: usize = strata.iter().map(|s| s.len()).sum();
+    let mut sample = Vec::with_capacity(total);
     let stats: Vec<f64> = (0..BOOTSTRAP_REPS)
         .map(|_| {
-            let mut sum = 0.0;
+            sample.clear();
             for s in strata {
                 for _ in 0..s.len() {
-                    sum += s[rng.random_range(0..s.len())];
+                    sample.push(s[rng.random_range(0..s.len())]);
                 }
             }
-            sum / total as f64
+            statistic(&sample)
         })
         .collect();
     Some((quantile(&stats, 0.025), quantile(&stats, 0.975)))
+}
+
+/// P(X < Y) for independent draws of X from `x` and Y from `y`, ties
+/// counting one half (rliable's probability of improvement, for "lower is
+/// better" quantities such as time to quality); NaN if either is empty.
+pub fn probability_less(x: &[f64], y: &[f64]) -> f64 {
+    if x.is_empty() || y.is_empty() {
+        return f64::NAN;
+    }
+    let mut wins = 0.0;
+    for a in x {
+        for b in y {
+            wins += if a < b {
+                1.0
+            } else if a == b {
+                0.5
+            } else {
+                0.0
+            };
+        }
+    }
+    wins / (x.len() * y.len()) as f64
 }
 
 #[cfg(test)]
@@ -109,6 +151,21 @@ mod tests {
         assert!((std(&v) - (5.0f64 / 3.0).sqrt()).abs() < 1e-12);
         assert_eq!(quantile(&v, 0.5), 2.5);
         assert_eq!(quantile(&v, 1.0), 4.0);
+    }
+
+    #[test]
+    fn iqm_and_probability_by_hand() {
+        // n = 8: drop two at each end, mean of 3, 4, 5, 6.
+        assert_eq!(iqm(&[8.0, 1.0, 7.0, 2.0, 6.0, 3.0, 5.0, 4.0]), 4.5);
+        // n = 5: drop one at each end.
+        assert_eq!(iqm(&[100.0, 1.0, 2.0, 3.0, -50.0]), 2.0);
+        assert_eq!(iqm(&[3.0]), 3.0);
+        assert_eq!(probability_less(&[1.0, 2.0], &[2.0, 3.0]), (1.0 + 1.0 + 0.5 + 1.0) / 4.0);
+        // The bootstrap interval of the IQM brackets it, inside the data.
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0];
+        let (lo, hi) = bootstrap_ci_of(&[&v], "iqm", iqm).unwrap();
+        assert!(1.0 <= lo && lo <= iqm(&v) && iqm(&v) <= hi && hi <= 8.0, "{lo} {hi}");
+        assert_eq!(bootstrap_ci_of(&[&v], "iqm", iqm), Some((lo, hi)));
     }
 
     #[test]

@@ -468,12 +468,57 @@ impl NativeSolver {
             solver: "native",
             message,
         };
-        validate(g, "native")?;
+        if rows == 0 || cols == 0 {
+            return Err(err(format!(
+                "empty payoff matrix ({rows}×{cols}): each player needs at least one action"
+            )));
+        }
         if cols > NATIVE_MAX_COLS {
             return Err(err(format!(
                 "{rows}×{cols} game: the native solver takes at most {NATIVE_MAX_COLS} columns \
                  (choose another --lp-solver)"
             )));
+        }
+        let g = g.as_standard_layout();
+        let flat = g.as_slice().expect("a standard-layout array is one slice");
+        // One pass: the range, the pure maximin / minimax, and (through
+        // Σ e·0, NaN if any entry is) finiteness.
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut col_max = [f64::NEG_INFINITY; NATIVE_MAX_COLS];
+        let mut best_row = (0, f64::NEG_INFINITY);
+        let mut poison = 0.0;
+        for (a, row) in flat.chunks_exact(cols).enumerate() {
+            let (mut row_min, mut row_max) = (f64::INFINITY, f64::NEG_INFINITY);
+            for (b, &e) in row.iter().enumerate() {
+                poison += e * 0.0;
+                row_min = row_min.min(e);
+                row_max = row_max.max(e);
+                col_max[b] = col_max[b].max(e);
+            }
+            lo = lo.min(row_min);
+            hi = hi.max(row_max);
+            if row_min > best_row.1 {
+                best_row = (a, row_min);
+            }
+        }
+        if poison != 0.0 || poison.is_nan() {
+            let (i, e) = flat
+                .iter()
+                .enumerate()
+                .find(|(_, e)| !e.is_finite())
+                .map(|(i, &e)| (i, e))
+                .unwrap_or((0, f64::NAN));
+            return Err(err(format!(
+                "payoff G[{}, {}] = {e} is not finite ({rows}×{cols} matrix)",
+                i / cols,
+                i % cols
+            )));
+        }
+        let mut best_col = (0, f64::INFINITY);
+        for (b, &m) in col_max[..cols].iter().enumerate() {
+            if m < best_col.1 {
+                best_col = (b, m);
+            }
         }
         let sol = &mut self.solution;
         sol.x.clear();
@@ -481,16 +526,15 @@ impl NativeSolver {
         sol.y.clear();
         sol.y.resize(cols, 0.0);
         self.support.clear();
-        if let Some((a, b, value)) = saddle_indices(g) {
-            sol.x[a] = 1.0;
-            sol.y[b] = 1.0;
-            sol.value = value;
-            self.support.push(a);
+        // A saddle point (the same test and tie-breaking as `saddle_point`).
+        if best_row.1 == best_col.1 {
+            sol.x[best_row.0] = 1.0;
+            sol.y[best_col.0] = 1.0;
+            sol.value = best_row.1;
+            self.support.push(best_row.0);
             self.rounds = 0;
             return Ok(&self.solution);
         }
-        let lo = g.fold(f64::INFINITY, |m, &e| m.min(e));
-        let hi = g.fold(f64::NEG_INFINITY, |m, &e| m.max(e));
         let range = hi - lo;
         if !range.is_finite() {
             return Err(err(format!(
@@ -498,8 +542,9 @@ impl NativeSolver {
             )));
         }
         self.scaled.clear();
+        let inv = 1.0 / range;
         self.scaled
-            .extend(g.iter().map(|&e| 1.0 + (e - lo) / range));
+            .extend(flat.iter().map(|&e| 1.0 + (e - lo) * inv));
         self.workspace
             .solve(&self.scaled, rows, cols, warm)
             .map_err(err)?;
@@ -507,7 +552,19 @@ impl NativeSolver {
         sol.y.copy_from_slice(self.workspace.y());
         clean_in_place(&mut sol.x).map_err(|m| err(format!("Red strategy: {m}")))?;
         clean_in_place(&mut sol.y).map_err(|m| err(format!("Blue strategy: {m}")))?;
-        let (lower, upper) = certificates(g, &sol.x, &sol.y);
+        // Both certificates on the original G in one pass (the same sums,
+        // in the same order, as `certificates`).
+        let mut col_pay = [0.0; NATIVE_MAX_COLS];
+        let mut upper = f64::NEG_INFINITY;
+        for (row, &xa) in flat.chunks_exact(cols).zip(&sol.x) {
+            let mut pay = 0.0;
+            for (b, (&e, &yb)) in row.iter().zip(&sol.y).enumerate() {
+                pay += e * yb;
+                col_pay[b] += e * xa;
+            }
+            upper = upper.max(pay);
+        }
+        let lower = col_pay[..cols].iter().fold(f64::INFINITY, |m, &v| m.min(v));
         let gap = upper - lower;
         if gap > CERTIFICATE_TOL * range {
             return Err(err(format!(

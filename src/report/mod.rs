@@ -5,6 +5,7 @@
 //! - [`figures`]: one function per paper figure, PNG and SVG;
 //! - [`tables`]: Table 4 (training time), decision time, quality,
 //!   sensitivity, as `report.md` and CSVs;
+//! - [`quality`]: time to quality (SPEC §4), a section of the same report;
 //! - [`published`]: the paper's numbers, read from
 //!   `experiments/published.toml`.
 //!
@@ -17,6 +18,7 @@
 
 pub mod figures;
 pub mod published;
+pub mod quality;
 pub mod tables;
 
 use std::path::{Path, PathBuf};
@@ -27,16 +29,37 @@ pub use published::Published;
 
 use crate::{Error, Result};
 
-/// Every algorithm column of the report, in display order: M2AC (no LP in
-/// training), then the LP learners per LP method.
-pub const ALGORITHM_KEYS: [&str; 5] = ["m2ac", "m2dqn-ds", "m2dqn-ipm", "maql-ds", "maql-ipm"];
+/// Every algorithm column of the report, in display order: the reference
+/// rows, M2AC (no LP in training), then the LP learners per LP method with
+/// the paper's generic solvers, then with the native solver.
+pub const ALGORITHM_KEYS: [&str; 9] = [
+    "uniform",
+    "mpe",
+    "m2ac",
+    "m2dqn-ds",
+    "m2dqn-ipm",
+    "maql-ds",
+    "maql-ipm",
+    "m2dqn-native",
+    "maql-native",
+];
 
-/// The report key of a run: `m2ac`, or `<algorithm>-<lp_method>`.
-pub fn algorithm_key(algorithm: &str, lp_method: &str) -> String {
-    if algorithm == "m2ac" || lp_method == "none" {
+/// The report key of a run: `m2ac` (or another learner without LP),
+/// `<algorithm>-<lp_method>` with a method's generic solver (microlp or
+/// HiGHS for ds, clarabel or HiGHS for ipm), `<algorithm>-<solver>` with a
+/// solver named on its own (`maql-native`), so runs of different solvers
+/// never share a row.
+pub fn algorithm_key(algorithm: &str, lp_method: &str, lp_solver: &str) -> String {
+    let generic = matches!(
+        (lp_method, lp_solver),
+        ("ds", "microlp" | "highs-ds") | ("ipm", "clarabel" | "highs-ipm")
+    );
+    if lp_method == "none" {
         algorithm.to_string()
-    } else {
+    } else if generic {
         format!("{algorithm}-{lp_method}")
+    } else {
+        format!("{algorithm}-{lp_solver}")
     }
 }
 

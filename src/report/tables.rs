@@ -51,7 +51,7 @@ fn cells(results: &Results) -> Cells<'_> {
     for r in results.runs.iter().filter(|r| is_default_axes(&r.axes)) {
         c.entry((
             r.scenario.clone(),
-            algorithm_key(&r.algorithm, &r.lp_method),
+            algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver),
         ))
         .or_default()
         .push(r);
@@ -116,7 +116,7 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-fn csv(header: &[&str], rows: &[Vec<String>]) -> String {
+pub(super) fn csv(header: &[&str], rows: &[Vec<String>]) -> String {
     let mut out = header.join(",");
     out.push('\n');
     for r in rows {
@@ -151,6 +151,7 @@ pub fn build(results: &Results, published: &Published, figures: Option<&[FigureN
     table4_section(&mut md, &mut csvs, &order, published);
     decision_section(&mut md, &mut csvs, results, &order, published);
     quality_section(&mut md, &mut csvs, &order);
+    super::quality::section(&mut md, &mut csvs, results, &order);
     sensitivity_section(&mut md, &mut csvs, results);
     if let Some(notes) = figures {
         let _ = writeln!(md, "## Figures\n\nIn `figures/` (PNG and SVG):\n");
@@ -423,13 +424,14 @@ fn quality_section(
         md,
         "Value estimate: what the learner's decision rule promises at s₀. J: exact return of \
          Red's decision policy against the equilibrium Blue. Exploitability: exact (SPEC §1.6), \
-         0 at equilibrium. Mean ± std over seeds; % of V*₀ from the means.\n"
+         0 at equilibrium; Blue's likewise for learners with a Blue policy (the LP learners' \
+         dual strategy), NashConv their sum. Mean ± std over seeds; % of V*₀ from the means.\n"
     );
     let _ = writeln!(
         md,
-        "| size | algorithm | LP solver | exact LP | runs | value estimate s₀ | V*₀ | J vs MPE Blue | J % of V* | exploitability | expl. % of V* |"
+        "| size | algorithm | LP solver | exact LP | runs | value estimate s₀ | V*₀ | J vs MPE Blue | J % of V* | exploitability | expl. % of V* | Blue expl. % of V* | NashConv % of V* |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for &(size, key, runs) in order {
         let col = |f: fn(&RunRecord) -> f64| runs.iter().map(|r| f(r)).collect::<Vec<f64>>();
@@ -437,10 +439,15 @@ fn quality_section(
         let vstar = mean(&col(|r| r.exact_value_s0));
         let j = col(|r| r.j_vs_mpe_blue);
         let ex = col(|r| r.exploitability);
+        // Learners without a Blue policy (M2AC) have none; older tables none.
+        let blue: Option<Vec<f64>> = runs.iter().map(|r| r.blue_exploitability).collect();
+        let nash: Option<Vec<f64>> = runs.iter().map(|r| r.nash_conv).collect();
+        let opt_pct = |v: &Option<Vec<f64>>| v.as_ref().map_or("—".to_string(), |v| pct(mean(v), vstar));
+        let opt_mean = |v: &Option<Vec<f64>>| v.as_ref().map_or(String::new(), |v| format!("{}", mean(v)));
         let name = |m: &str| format!("{size}/{key}/{m}");
         let _ = writeln!(
             md,
-            "| {size} | {} | {} | {} | {} | {} | {vstar:.4} | {} | {} | {} | {} |",
+            "| {size} | {} | {} | {} | {} | {} | {vstar:.4} | {} | {} | {} | {} | {} | {} |",
             algorithm_label(key),
             distinct(runs, |r| r.lp_solver.as_str()),
             distinct(runs, |r| r.exact_lp_solver.as_str()),
@@ -450,6 +457,8 @@ fn quality_section(
             pct(mean(&j), vstar),
             summary(&ex, 4, &name("expl")),
             pct(mean(&ex), vstar),
+            opt_pct(&blue),
+            opt_pct(&nash),
         );
         let (jlo, jhi) = ci_cols(&j, &name("j"));
         let (elo, ehi) = ci_cols(&ex, &name("expl"));
@@ -470,6 +479,8 @@ fn quality_section(
             format!("{}", std(&ex)),
             elo,
             ehi,
+            opt_mean(&blue),
+            opt_mean(&nash),
         ]);
     }
     md.push('\n');
@@ -493,6 +504,8 @@ fn quality_section(
                 "exploitability_std",
                 "exploitability_ci_lo",
                 "exploitability_ci_hi",
+                "blue_exploitability_mean",
+                "nash_conv_mean",
             ],
             &rows,
         ),
@@ -515,7 +528,7 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
             .entry((
                 r.scenario.clone(),
                 axes,
-                algorithm_key(&r.algorithm, &r.lp_method),
+                algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver),
             ))
             .or_default()
             .push(r);
@@ -525,14 +538,15 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
         md,
         "Value estimate at s₀ (what the decision rule promises; its error in % of V*₀) and \
          exploitability of M2AC's decision and of the LP learners' policies per grid setting \
-         (the run's `axes`), mean ± std over seeds.\n"
+         (the run's `axes`), mean ± std over seeds; the training cost per environment step \
+         (wall) and the mean decision time beside them.\n"
     );
     let _ = writeln!(
         md,
         "| size | setting | algorithm | LP solver | runs | V*₀ | value estimate s₀ | error % of V* \
-         | exploitability | % of V* |"
+         | exploitability | % of V* | µs / env step | decision µs |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for ((size, axes, key), runs) in &groups {
         let ex: Vec<f64> = runs.iter().map(|r| r.exploitability).collect();
@@ -540,9 +554,24 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
         let vstar = mean(&runs.iter().map(|r| r.exact_value_s0).collect::<Vec<_>>());
         let name = format!("{size}/{axes}/{key}/expl");
         let est_name = format!("{size}/{axes}/{key}/estimate");
+        let per_step: Vec<f64> = runs
+            .iter()
+            .filter(|r| r.env_steps > 0)
+            .map(|r| 1e6 * r.train_seconds / r.env_steps as f64)
+            .collect();
+        let per_step_text = if per_step.is_empty() {
+            "—".to_string()
+        } else {
+            format!("{:.1}", mean(&per_step))
+        };
+        let decision: Vec<f64> = runs.iter().map(|r| r.decision_latency_mean_us).collect();
+        let blue: Option<Vec<f64>> = runs.iter().map(|r| r.blue_exploitability).collect();
+        let nash: Option<Vec<f64>> = runs.iter().map(|r| r.nash_conv).collect();
+        let opt_mean =
+            |v: &Option<Vec<f64>>| v.as_ref().map_or(String::new(), |v| format!("{}", mean(v)));
         let _ = writeln!(
             md,
-            "| {size} | `{axes}` | {} | {} | {} | {vstar:.4} | {} | {} | {} | {} |",
+            "| {size} | `{axes}` | {} | {} | {} | {vstar:.4} | {} | {} | {} | {} | {per_step_text} | {:.1} |",
             algorithm_label(key),
             distinct(runs, |r| r.lp_solver.as_str()),
             runs.len(),
@@ -550,6 +579,7 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
             pct(mean(&est) - vstar, vstar),
             summary(&ex, 4, &name),
             pct(mean(&ex), vstar),
+            mean(&decision),
         );
         let (lo, hi) = ci_cols(&ex, &name);
         rows.push(vec![
@@ -565,6 +595,12 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
             format!("{}", std(&ex)),
             lo,
             hi,
+            opt_mean(&blue),
+            opt_mean(&nash),
+            if per_step.is_empty() { String::new() } else { format!("{}", mean(&per_step)) },
+            format!("{}", mean(&runs.iter().map(|r| r.train_seconds).collect::<Vec<_>>())),
+            format!("{}", mean(&runs.iter().map(|r| r.train_cpu_seconds).collect::<Vec<_>>())),
+            format!("{}", mean(&decision)),
         ]);
     }
     md.push('\n');
@@ -584,6 +620,12 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
                 "exploitability_std",
                 "exploitability_ci_lo",
                 "exploitability_ci_hi",
+                "blue_exploitability_mean",
+                "nash_conv_mean",
+                "us_per_env_step_mean",
+                "train_seconds_mean",
+                "train_cpu_seconds_mean",
+                "decision_latency_mean_us",
             ],
             &rows,
         ),

@@ -19,7 +19,7 @@ pub(crate) fn runs_of<'a>(results: &'a Results, scenario: &str, key: &str) -> Ve
         .iter()
         .filter(|r| {
             r.scenario == scenario
-                && algorithm_key(&r.algorithm, &r.lp_method) == key
+                && algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver) == key
                 && is_default_axes(&r.axes)
         })
         .collect();
@@ -229,6 +229,7 @@ pub(crate) fn decision_panel(results: &Results, scenario: &str) -> Option<LinePa
         bands,
         hlines: vec![],
         legend_room: 0.75,
+            log_x: false,
     })
 }
 
@@ -271,3 +272,76 @@ pub fn decision_time_s(results: &Results, runs: &[&RunRecord]) -> Option<(f64, f
     };
     Some((mean(&m), (within + between).sqrt()))
 }
+
+/// The exploitability-vs-training-time panel of one size: per learner (the
+/// report's keys, reference rows aside) the IQM over seeds at each
+/// checkpoint of exploitability in % of V*_0 against the IQM of training
+/// wall seconds, with the bootstrap interval of the IQM as a band (min–max
+/// below three seeds); the uniform-random Red as a horizontal line. None
+/// when no run of the size has training-time checkpoints.
+pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<LinePanel> {
+    use crate::report::ALGORITHM_KEYS;
+    use crate::report::quality::checkpoints;
+    use crate::stats::{bootstrap_ci_of, iqm};
+    let mut bands = Vec::new();
+    let learners = ALGORITHM_KEYS.iter().filter(|k| !matches!(**k, "uniform" | "mpe"));
+    for (i, key) in learners.enumerate() {
+        let runs = runs_of(results, scenario, key);
+        let curves: Vec<Vec<crate::report::quality::Checkpoint>> = runs
+            .iter()
+            .map(|r| checkpoints(results, r))
+            .filter(|c| !c.is_empty() && c.iter().all(|p| p.train_seconds.is_finite()))
+            .collect();
+        let Some(len) = curves.iter().map(Vec::len).min() else {
+            continue;
+        };
+        let mut points = Vec::new();
+        for k in 0..len {
+            let x: Vec<f64> = curves.iter().map(|c| c[k].train_seconds).collect();
+            let y: Vec<f64> = curves.iter().map(|c| 100.0 * c[k].exploitability).collect();
+            let xm = iqm(&x);
+            if xm <= 0.0 {
+                continue;
+            }
+            let name = format!("fig-quality/{scenario}/{key}/{k}");
+            let (lo, hi) = bootstrap_ci_of(&[&y], &name, iqm).unwrap_or_else(|| {
+                let lo = y.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                (lo, hi)
+            });
+            points.push((xm, iqm(&y), lo, hi));
+        }
+        if points.is_empty() {
+            continue;
+        }
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        bands.push(Band {
+            label: format!("{} ({} seeds)", crate::report::algorithm_label(key), curves.len()),
+            color: color(i),
+            points,
+            dashed: false,
+        });
+    }
+    if bands.is_empty() {
+        return None;
+    }
+    let hlines = runs_of(results, scenario, "uniform")
+        .first()
+        .map(|u| HLine {
+            label: "uniform-random Red".into(),
+            color: BLACK,
+            y: 100.0 * u.exploitability / u.exact_value_s0.abs().max(f64::MIN_POSITIVE),
+        })
+        .into_iter()
+        .collect();
+    Some(LinePanel {
+        title: scenario.to_string(),
+        x_desc: "training wall seconds (log scale)".into(),
+        y_desc: "exploitability, % of V*₀".into(),
+        bands,
+        hlines,
+        legend_room: 0.35,
+        log_x: true,
+    })
+}
+

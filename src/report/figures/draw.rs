@@ -136,6 +136,8 @@ pub(crate) struct LinePanel {
     /// Empty space above the data for the legend, as a fraction of the
     /// data's span (the legend sits in the upper right).
     pub(crate) legend_room: f64,
+    /// A logarithmic x axis (x > 0).
+    pub(crate) log_x: bool,
 }
 
 pub(crate) fn padded(lo: f64, hi: f64) -> (f64, f64) {
@@ -174,12 +176,33 @@ where
     // Room for the legend above the data, so it hides no curve and the axis
     // shows no impossible negative values for non-negative quantities.
     let y1 = y1 + p.legend_room * (y1 - y0);
-    let mut chart = ChartBuilder::on(area)
+    let mut builder = ChartBuilder::on(area);
+    builder
         .caption(&p.title, (FONT, 28))
         .margin(20)
         .x_label_area_size(60)
-        .y_label_area_size(90)
-        .build_cartesian_2d(x0..x1, y0..y1)?;
+        .y_label_area_size(90);
+    if p.log_x {
+        let chart = builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?;
+        draw_panel_body(chart, p, x0, x1)
+    } else {
+        let chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;
+        draw_panel_body(chart, p, x0, x1)
+    }
+}
+
+/// The bands, reference lines and legend of a line panel, on either axis kind.
+fn draw_panel_body<'a, DB, X>(
+    mut chart: ChartContext<'a, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
+    p: &LinePanel,
+    x0: f64,
+    x1: f64,
+) -> DrawResult
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
     chart
         .configure_mesh()
         .x_desc(p.x_desc.as_str())

@@ -55,7 +55,7 @@ pub fn write_all(
         path: out_dir.to_path_buf(),
         source,
     })?;
-    let figs: [(&str, FigureFn); 7] = [
+    let figs: [(&str, FigureFn); 8] = [
         ("fig3_training_3v3", fig3_training),
         ("fig4_policy_3v3", fig4_policy),
         ("fig5_critic_3v3", fig5_critic),
@@ -63,6 +63,7 @@ pub fn write_all(
         ("fig7_decision_3v3", fig7_decision),
         ("fig8_decision_4v4_5v5", fig8_decision),
         ("fig9_decision_time", fig9_decision_time),
+        ("fig10_exploitability_vs_time", fig10_quality_time),
     ];
     figs.iter()
         .map(|(name, f)| f(results, published, out_dir, name))
@@ -116,6 +117,7 @@ pub fn fig3_training(
         bands,
         hlines: vec![],
         legend_room: 0.3,
+            log_x: false,
     };
     render(out, name, SIZE, &Panels(vec![panel]))
 }
@@ -191,6 +193,7 @@ pub fn fig5_critic(
         bands: thread_bands(results, &runs, &threads, metric::CRITIC_LOSS, "M2AC-"),
         hlines: vec![],
         legend_room: 0.25,
+            log_x: false,
     };
     let hlines = vthreads
         .iter()
@@ -216,6 +219,7 @@ pub fn fig5_critic(
         bands: thread_bands(results, &runs, &vthreads, metric::VIEW_VALUE_S0, "V M2AC-"),
         hlines,
         legend_room: 0.6,
+            log_x: false,
     };
     let plot = TitledPanels {
         title: format!("Fig. 5: M2AC critic training, 3v3 ({})", seeds_text(&runs)),
@@ -305,6 +309,33 @@ pub fn fig8_decision(
         panels,
     };
     render(out, name, WIDE, &plot)
+}
+
+/// Beyond the paper: exploitability (% of V*_0) against training wall
+/// seconds, one panel per size, one line per learner (IQM over seeds, band
+/// = its 95 % bootstrap interval), the uniform-random Red as a dashed line.
+pub fn fig10_quality_time(
+    results: &Results,
+    _published: &Published,
+    out: &Path,
+    name: &str,
+) -> Result<FigureNote> {
+    let mut sizes: Vec<String> = results.runs.iter().map(|r| r.scenario.clone()).collect();
+    sizes.sort();
+    sizes.dedup();
+    let panels: Vec<LinePanel> = sizes
+        .iter()
+        .filter_map(|s| quality_time_panel(results, s))
+        .collect();
+    if panels.is_empty() {
+        return skipped(name, "no runs with training-time checkpoints");
+    }
+    let width = (panels.len() as u32 * 700).max(WIDE.0);
+    let plot = TitledPanels {
+        title: "Exploitability against training time".into(),
+        panels,
+    };
+    render(out, name, (width, WIDE.1), &plot)
 }
 
 /// Fig. 9: mean decision time per algorithm and size (grouped bars, std
