@@ -64,13 +64,23 @@ fn warm_starts(c: &mut Criterion) {
         solver.solve(g.view(), None).expect("solve");
         let support = solver.support().to_vec();
         // One entry of the game moves, as after one MAQL update at the state.
-        let range = g.fold(f64::NEG_INFINITY, |m, &e| m.max(e)) - g.fold(f64::INFINITY, |m, &e| m.min(e));
+        let range =
+            g.fold(f64::NEG_INFINITY, |m, &e| m.max(e)) - g.fold(f64::INFINITY, |m, &e| m.min(e));
         let mut moved = g.clone();
         let a = support[0];
         moved[[a, 0]] += 1e-3 * range;
-        group.bench_with_input(BenchmarkId::new("native-warm-same", &shape), &g, |bench, g| {
-            bench.iter(|| solver.solve(g.view(), Some(&support)).map(|s| s.value).expect("solve"))
-        });
+        group.bench_with_input(
+            BenchmarkId::new("native-warm-same", &shape),
+            &g,
+            |bench, g| {
+                bench.iter(|| {
+                    solver
+                        .solve(g.view(), Some(&support))
+                        .map(|s| s.value)
+                        .expect("solve")
+                })
+            },
+        );
         group.bench_with_input(
             BenchmarkId::new("native-cold", &shape),
             &moved,

@@ -160,11 +160,17 @@ mod tests {
         // n = 5: drop one at each end.
         assert_eq!(iqm(&[100.0, 1.0, 2.0, 3.0, -50.0]), 2.0);
         assert_eq!(iqm(&[3.0]), 3.0);
-        assert_eq!(probability_less(&[1.0, 2.0], &[2.0, 3.0]), (1.0 + 1.0 + 0.5 + 1.0) / 4.0);
+        assert_eq!(
+            probability_less(&[1.0, 2.0], &[2.0, 3.0]),
+            (1.0 + 1.0 + 0.5 + 1.0) / 4.0
+        );
         // The bootstrap interval of the IQM brackets it, inside the data.
         let v = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0];
         let (lo, hi) = bootstrap_ci_of(&[&v], "iqm", iqm).unwrap();
-        assert!(1.0 <= lo && lo <= iqm(&v) && iqm(&v) <= hi && hi <= 8.0, "{lo} {hi}");
+        assert!(
+            1.0 <= lo && lo <= iqm(&v) && iqm(&v) <= hi && hi <= 8.0,
+            "{lo} {hi}"
+        );
         assert_eq!(bootstrap_ci_of(&[&v], "iqm", iqm), Some((lo, hi)));
     }
 

@@ -103,20 +103,18 @@ fn solve_json_has_the_documented_fields() {
 fn solve_text_from_a_file_with_overrides() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("good.toml"), GOOD).unwrap();
-    let o = uavcj(
-        dir.path(),
-        &[
-            "solve",
-            "--scenario",
-            "good.toml",
-            "--lp",
-            "ipm",
-            "--set",
-            "gamma=0.9",
-            "--set",
-            "initial_head=2",
-        ],
-    );
+    let args = [
+        "solve",
+        "--scenario",
+        "good.toml",
+        "--lp",
+        "ipm",
+        "--set",
+        "gamma=0.9",
+        "--set",
+        "initial_head=2",
+    ];
+    let o = uavcj(dir.path(), &args);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8(o.stdout).unwrap();
     for needle in [
@@ -129,21 +127,7 @@ fn solve_text_from_a_file_with_overrides() {
     }
     // The overrides reach the game: the JSON's resolved parameters, and its
     // value against the library's solve of the same game built directly.
-    let o = uavcj(
-        dir.path(),
-        &[
-            "solve",
-            "--scenario",
-            "good.toml",
-            "--lp",
-            "ipm",
-            "--set",
-            "gamma=0.9",
-            "--set",
-            "initial_head=2",
-            "--json",
-        ],
-    );
+    let o = uavcj(dir.path(), &[&args[..], &["--json"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["params"]["gamma"].as_f64(), Some(0.9));

@@ -54,9 +54,18 @@ fn uniform_red_exploitability_by_enumerating_blue_policies() {
         s.exploitability
     );
     assert!(s.exploitability > 0.0 && s.blue_exploitability.unwrap() > 0.0);
-    assert_eq!(s.nash_conv, Some(s.exploitability + s.blue_exploitability.unwrap()));
+    assert_eq!(
+        s.nash_conv,
+        Some(s.exploitability + s.blue_exploitability.unwrap())
+    );
     // One checkpoint, at episode 0, with its cost: nothing spent.
-    let at = |m: &str| out.curves.iter().filter(|p| p.metric == m).map(|p| (p.episode, p.value)).collect::<Vec<_>>();
+    let at = |m: &str| {
+        out.curves
+            .iter()
+            .filter(|p| p.metric == m)
+            .map(|p| (p.episode, p.value))
+            .collect::<Vec<_>>()
+    };
     assert_eq!(at(metric::ENV_STEPS), vec![(0, 0.0)]);
     assert_eq!(at(metric::EXPLOITABILITY), vec![(0, s.exploitability)]);
 }
@@ -65,7 +74,11 @@ fn uniform_red_exploitability_by_enumerating_blue_policies() {
 fn the_equilibrium_is_unexploitable_on_both_sides() {
     let out = reference(Algorithm::Mpe);
     let s = &out.summary;
-    assert!(s.exploitability.abs() < 1e-9 * TOY_VALUE, "{}", s.exploitability);
+    assert!(
+        s.exploitability.abs() < 1e-9 * TOY_VALUE,
+        "{}",
+        s.exploitability
+    );
     let blue = s.blue_exploitability.expect("the MPE has a Blue policy");
     assert!(blue.abs() < 1e-9 * TOY_VALUE, "{blue}");
     assert!(s.nash_conv.unwrap().abs() < 1e-9 * TOY_VALUE);
@@ -75,13 +88,26 @@ fn the_equilibrium_is_unexploitable_on_both_sides() {
         algorithm: Algorithm::M2ac,
         ..RunConfig::default()
     }
-    .with_overrides(&["m2ac.episodes=5".into(), "m2ac.critic_refit_episodes=0".into(), "eval.checkpoints=2".into()])
+    .with_overrides(&[
+        "m2ac.episodes=5".into(),
+        "m2ac.critic_refit_episodes=0".into(),
+        "eval.checkpoints=2".into(),
+    ])
     .unwrap();
     let m2ac = run::run(&config.resolve("t").unwrap(), &NullObserver).unwrap();
     assert_eq!(m2ac.summary.blue_exploitability, None);
-    assert!(m2ac.curves.iter().all(|p| p.metric != metric::BLUE_EXPLOITABILITY));
+    assert!(
+        m2ac.curves
+            .iter()
+            .all(|p| p.metric != metric::BLUE_EXPLOITABILITY)
+    );
     // Its checkpoints carry the cumulative cost, non-decreasing.
-    let steps: Vec<f64> = m2ac.curves.iter().filter(|p| p.metric == metric::ENV_STEPS).map(|p| p.value).collect();
+    let steps: Vec<f64> = m2ac
+        .curves
+        .iter()
+        .filter(|p| p.metric == metric::ENV_STEPS)
+        .map(|p| p.value)
+        .collect();
     assert_eq!(steps.len(), 2);
     assert!(steps[0] > 0.0 && steps[1] >= steps[0]);
     assert_eq!(*steps.last().unwrap(), m2ac.summary.env_steps as f64);

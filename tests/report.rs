@@ -11,7 +11,7 @@ use uavcj::store::{
     RunRecord, ThreadRecord,
 };
 
-const FIGURES: [&str; 7] = [
+const FIGURES: [&str; 8] = [
     "fig3_training_3v3",
     "fig4_policy_3v3",
     "fig5_critic_3v3",
@@ -19,6 +19,7 @@ const FIGURES: [&str; 7] = [
     "fig7_decision_3v3",
     "fig8_decision_4v4_5v5",
     "fig9_decision_time",
+    "fig10_exploitability_vs_time",
 ];
 
 /// Per-size N (Blue UAVs = M2AC threads) and a made-up V*₀.
@@ -183,6 +184,27 @@ fn add_run(
             });
         }
     }
+    // Whole-learner checkpoints: exploitability falls linearly from 30 % to
+    // 0.5 % of V*₀ over the 200 episodes, training time ep/10 s (CPU twice
+    // that), 25 env steps per episode; so time to 10 % is episode 140
+    // (0.30 − 0.295·p ≤ 0.10 ⇔ p ≥ 0.678) at 14 s, and 1 % only at 200.
+    for ep in (0..=200).step_by(20) {
+        let p = ep as f64 / 200.0;
+        for (metric, value) in [
+            ("exploitability", vstar * (0.30 - 0.295 * p)),
+            ("train_seconds", ep as f64 / 10.0),
+            ("train_cpu_seconds", ep as f64 / 5.0),
+            ("env_steps", 25.0 * ep as f64),
+        ] {
+            t.curves.push(CurveRecord {
+                run_id: run_id.clone(),
+                episode: ep,
+                thread: None,
+                metric: metric.into(),
+                value,
+            });
+        }
+    }
     let mut push = |series: String, thread: Option<i64>, shift: f64| {
         for step in 0..14 {
             t.rewards.push(DecisionRewardRecord {
@@ -278,6 +300,26 @@ fn figures_and_report_from_stored_tables() {
 
     let notes = ok(&uavcj(&["figures", s(&dir)]));
     assert!(!notes.contains("skipped"), "{notes}");
+    // Time to quality, from the synthetic curves (see `add_run`).
+    ok(&uavcj(&["report", s(&dir)]));
+    let ttq = std::fs::read_to_string(dir.join("time_to_quality.csv")).expect("ttq csv");
+    let row = |q: &str| {
+        ttq.lines()
+            .find(|l| l.starts_with(&format!("3v3,m2ac,{q},")))
+            .unwrap_or_else(|| panic!("no 3v3 m2ac {q} row in\n{ttq}"))
+            .split(',')
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    let ten = row("10 %");
+    assert_eq!(ten[5], "reached");
+    assert_eq!(
+        (ten[6].as_str(), ten[7].as_str(), ten[8].as_str()),
+        ("140", "3500", "14")
+    );
+    assert_eq!(ten[9], "28");
+    let one = row("1 %");
+    assert_eq!((one[5].as_str(), one[6].as_str()), ("reached", "200"));
     for name in FIGURES {
         let png = std::fs::read(dir.join("figures").join(format!("{name}.png"))).expect(name);
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name} is not a PNG");

@@ -62,9 +62,10 @@ use serde::{Deserialize, Serialize};
 
 use super::replay::Replay;
 use super::{
-    Decision, Learner, LearnerConfig, LinearSchedule, TrainContext, ViewAt, check_unit,
+    Decision, Learner, LearnerConfig, TrainContext, ViewAt, check_unit,
     section_toml,
 };
+use super::schedule::epsilon_pair;
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
 use crate::lp::{Backend, GameSolution, LpMethod, lp_cost_us};
@@ -267,14 +268,12 @@ impl M2dqnConfig {
 
     /// (ε_R, ε_B) during `episode` (from 0).
     fn epsilons(&self, episode: usize) -> (f64, f64) {
-        let schedule = |start, end| LinearSchedule {
-            start,
-            end,
-            fraction: self.epsilon_decay_fraction,
-        };
-        (
-            schedule(self.epsilon_start, self.epsilon_end).at(episode, self.episodes),
-            schedule(self.blue_epsilon_start, self.blue_epsilon_end).at(episode, self.episodes),
+        epsilon_pair(
+            (self.epsilon_start, self.epsilon_end),
+            (self.blue_epsilon_start, self.blue_epsilon_end),
+            self.epsilon_decay_fraction,
+            episode,
+            self.episodes,
         )
     }
 }

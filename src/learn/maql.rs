@@ -48,9 +48,10 @@ use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
 use super::{
-    Decision, Learner, LearnerConfig, LinearSchedule, TrainContext, ViewAt, check_unit,
+    Decision, Learner, LearnerConfig, TrainContext, ViewAt, check_unit,
     section_toml,
 };
+use super::schedule::epsilon_pair;
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
 use crate::lp::{Backend, GameSolution, LpMethod, NativeSolver, lp_cost_us};
@@ -168,14 +169,12 @@ impl LearnerConfig for MaqlConfig {
 impl MaqlConfig {
     /// (ε_R, ε_B) during episode `e` (0-based).
     fn epsilons(&self, e: usize) -> (f64, f64) {
-        let schedule = |start, end| LinearSchedule {
-            start,
-            end,
-            fraction: self.epsilon_decay_fraction,
-        };
-        (
-            schedule(self.epsilon_start, self.epsilon_end).at(e, self.episodes),
-            schedule(self.blue_epsilon_start, self.blue_epsilon_end).at(e, self.episodes),
+        epsilon_pair(
+            (self.epsilon_start, self.epsilon_end),
+            (self.blue_epsilon_start, self.blue_epsilon_end),
+            self.epsilon_decay_fraction,
+            e,
+            self.episodes,
         )
     }
 }

@@ -30,6 +30,26 @@ impl LinearSchedule {
     }
 }
 
+/// Red's and Blue's exploration rates during `episode` of `episodes`, each
+/// linear from its (start, end) over the same `fraction` (the LP learners).
+pub fn epsilon_pair(
+    red: (f64, f64),
+    blue: (f64, f64),
+    fraction: f64,
+    episode: usize,
+    episodes: usize,
+) -> (f64, f64) {
+    let at = |(start, end)| {
+        LinearSchedule {
+            start,
+            end,
+            fraction,
+        }
+        .at(episode, episodes)
+    };
+    (at(red), at(blue))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -15,8 +15,8 @@ use super::algorithm_label;
 use crate::stats::{bootstrap_ci_of, iqm};
 use crate::store::{Results, RunRecord, metric};
 
-/// The fixed quality levels, fractions of V*_0.
-pub const LEVELS: [f64; 3] = [0.10, 0.05, 0.01];
+/// The fixed quality levels: (label, fraction of V*_0).
+pub const LEVELS: [(&str, f64); 3] = [("10 %", 0.10), ("5 %", 0.05), ("1 %", 0.01)];
 
 /// One checkpoint of a run: where training stood and how exploitable the
 /// decision policy was there.
@@ -177,7 +177,7 @@ pub fn section(
         if let Some(u) = uniform {
             levels.push(("uniform".into(), u));
         }
-        levels.extend(LEVELS.iter().map(|&q| (format!("{} %", 100.0 * q), q)));
+        levels.extend(LEVELS.iter().map(|&(label, q)| (label.to_string(), q)));
         for (label, level) in levels {
             let name = format!("ttq/{size}/{key}/{label}");
             let row_start = vec![

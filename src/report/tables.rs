@@ -442,8 +442,10 @@ fn quality_section(
         // Learners without a Blue policy (M2AC) have none; older tables none.
         let blue: Option<Vec<f64>> = runs.iter().map(|r| r.blue_exploitability).collect();
         let nash: Option<Vec<f64>> = runs.iter().map(|r| r.nash_conv).collect();
-        let opt_pct = |v: &Option<Vec<f64>>| v.as_ref().map_or("—".to_string(), |v| pct(mean(v), vstar));
-        let opt_mean = |v: &Option<Vec<f64>>| v.as_ref().map_or(String::new(), |v| format!("{}", mean(v)));
+        let opt_pct =
+            |v: &Option<Vec<f64>>| v.as_ref().map_or("—".to_string(), |v| pct(mean(v), vstar));
+        let opt_mean =
+            |v: &Option<Vec<f64>>| v.as_ref().map_or(String::new(), |v| format!("{}", mean(v)));
         let name = |m: &str| format!("{size}/{key}/{m}");
         let _ = writeln!(
             md,
@@ -597,9 +599,19 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
             hi,
             opt_mean(&blue),
             opt_mean(&nash),
-            if per_step.is_empty() { String::new() } else { format!("{}", mean(&per_step)) },
-            format!("{}", mean(&runs.iter().map(|r| r.train_seconds).collect::<Vec<_>>())),
-            format!("{}", mean(&runs.iter().map(|r| r.train_cpu_seconds).collect::<Vec<_>>())),
+            if per_step.is_empty() {
+                String::new()
+            } else {
+                format!("{}", mean(&per_step))
+            },
+            format!(
+                "{}",
+                mean(&runs.iter().map(|r| r.train_seconds).collect::<Vec<_>>())
+            ),
+            format!(
+                "{}",
+                mean(&runs.iter().map(|r| r.train_cpu_seconds).collect::<Vec<_>>())
+            ),
             format!("{}", mean(&decision)),
         ]);
     }

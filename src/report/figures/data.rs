@@ -229,7 +229,7 @@ pub(crate) fn decision_panel(results: &Results, scenario: &str) -> Option<LinePa
         bands,
         hlines: vec![],
         legend_room: 0.75,
-            log_x: false,
+        log_x: false,
     })
 }
 
@@ -284,7 +284,9 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
     use crate::report::quality::checkpoints;
     use crate::stats::{bootstrap_ci_of, iqm};
     let mut bands = Vec::new();
-    let learners = ALGORITHM_KEYS.iter().filter(|k| !matches!(**k, "uniform" | "mpe"));
+    let learners = ALGORITHM_KEYS
+        .iter()
+        .filter(|k| !matches!(**k, "uniform" | "mpe"));
     for (i, key) in learners.enumerate() {
         let runs = runs_of(results, scenario, key);
         let curves: Vec<Vec<crate::report::quality::Checkpoint>> = runs
@@ -316,7 +318,11 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
         }
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         bands.push(Band {
-            label: format!("{} ({} seeds)", crate::report::algorithm_label(key), curves.len()),
+            label: format!(
+                "{} ({} seeds)",
+                crate::report::algorithm_label(key),
+                curves.len()
+            ),
             color: color(i),
             points,
             dashed: false,
@@ -344,4 +350,3 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
         log_x: true,
     })
 }
-

@@ -117,7 +117,7 @@ pub fn fig3_training(
         bands,
         hlines: vec![],
         legend_room: 0.3,
-            log_x: false,
+        log_x: false,
     };
     render(out, name, SIZE, &Panels(vec![panel]))
 }
@@ -193,7 +193,7 @@ pub fn fig5_critic(
         bands: thread_bands(results, &runs, &threads, metric::CRITIC_LOSS, "M2AC-"),
         hlines: vec![],
         legend_room: 0.25,
-            log_x: false,
+        log_x: false,
     };
     let hlines = vthreads
         .iter()
@@ -219,7 +219,7 @@ pub fn fig5_critic(
         bands: thread_bands(results, &runs, &vthreads, metric::VIEW_VALUE_S0, "V M2AC-"),
         hlines,
         legend_room: 0.6,
-            log_x: false,
+        log_x: false,
     };
     let plot = TitledPanels {
         title: format!("Fig. 5: M2AC critic training, 3v3 ({})", seeds_text(&runs)),
