@@ -67,7 +67,7 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
-use crate::lp::LpMethod;
+use crate::lp::Backend;
 use crate::rng::{Rng64, rng_stream};
 use crate::store::metric;
 use crate::nn::{Adam, FactorisedPolicy, Mlp, NetConfig, Params, RowScratch, Workspace, loss};
@@ -223,7 +223,7 @@ impl LearnerConfig for M2acConfig {
     }
 
     /// An actor and a critic step per thread step, no LP (benches/learn).
-    fn step_cost_us(&self, game: &Game, _lp: LpMethod) -> f64 {
+    fn step_cost_us(&self, game: &Game, _lp: Backend) -> f64 {
         150.0 + 30.0 * game.blue_count() as f64
     }
 

@@ -68,7 +68,7 @@ use super::{
 use super::schedule::epsilon_pair;
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
-use crate::lp::{Backend, GameSolution, LpMethod, lp_cost_us};
+use crate::lp::{Backend, GameSolution, lp_cost_us};
 use crate::rng::{Rng64, rng_stream, sample_index};
 use crate::store::metric;
 use crate::nn::{Adam, AdditiveQ, Mlp, NetConfig, Params, QLayout, Workspace, loss};
@@ -239,7 +239,7 @@ impl LearnerConfig for M2dqnConfig {
     /// targets, one LP each, plus the network step. An LP of an |A|×N game
     /// costs about linearly in |A|; a dense Q-network step too, an additive
     /// one linearly in its N·(1 + M·N) outputs (benches/lp, benches/nn).
-    fn step_cost_us(&self, game: &Game, lp: LpMethod) -> f64 {
+    fn step_cost_us(&self, game: &Game, lp: Backend) -> f64 {
         let lp_us = lp_cost_us(lp, game.num_actions());
         let scale = game.num_actions() as f64 / 27.0;
         let q_net_us = match self.head {
@@ -250,7 +250,15 @@ impl LearnerConfig for M2dqnConfig {
             }
         };
         let every = self.train_every.max(1) as f64;
-        lp_us + (self.batch_size as f64 * lp_us + q_net_us) / every
+        // With the target cache an update solves at most the T·N states'
+        // targets once per target period.
+        let states = (game.steps() * game.blue_count()) as f64;
+        let target_lps = if self.target_cache {
+            (states / self.target_period as f64 + 1.0).min(self.batch_size as f64)
+        } else {
+            self.batch_size as f64
+        };
+        lp_us + (target_lps * lp_us + q_net_us) / every
     }
 
     fn to_toml(&self) -> toml::Value {

@@ -54,7 +54,7 @@ use super::{
 use super::schedule::epsilon_pair;
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
-use crate::lp::{Backend, GameSolution, LpMethod, NativeSolver, lp_cost_us};
+use crate::lp::{Backend, GameSolution, NativeSolver, lp_cost_us};
 use crate::rng::{Rng64, rng_stream, sample_index};
 use crate::store::metric;
 use rand::Rng;
@@ -157,8 +157,8 @@ impl LearnerConfig for MaqlConfig {
 
     /// One LP per step (the target's LP is the next acting LP), plus the
     /// table bookkeeping.
-    fn step_cost_us(&self, game: &Game, lp: LpMethod) -> f64 {
-        lp_cost_us(lp, game.num_actions()) + 40.0
+    fn step_cost_us(&self, game: &Game, lp: Backend) -> f64 {
+        lp_cost_us(lp, game.num_actions()) + 2.0
     }
 
     fn to_toml(&self) -> toml::Value {

@@ -46,7 +46,7 @@ use crate::clock::CpuMeter;
 use crate::error::{Error, Result};
 use crate::exact::{self, Equilibrium};
 use crate::game::{Game, State};
-use crate::lp::{Backend, LpMethod};
+use crate::lp::Backend;
 use crate::store::metric;
 
 pub use crate::rng::Rng64;
@@ -67,10 +67,10 @@ pub trait LearnerConfig: fmt::Debug + Send + Sync {
     }
     /// Trains on `ctx` and returns the trained learner.
     fn train(&self, ctx: &mut TrainContext) -> Result<Box<dyn Learner>>;
-    /// A rough training cost of one environment step on `game` with LP
-    /// method `lp`, in microseconds, from the benchmark medians: enough for
+    /// A rough training cost of one environment step on `game` with the LP
+    /// backend `lp`, in microseconds, from the benchmark medians: enough for
     /// the sweep to plan a budget, good to a factor of a few.
-    fn step_cost_us(&self, game: &Game, lp: LpMethod) -> f64;
+    fn step_cost_us(&self, game: &Game, lp: Backend) -> f64;
     /// The table as TOML (every key, defaults filled in).
     fn to_toml(&self) -> toml::Value;
 }

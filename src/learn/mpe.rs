@@ -9,7 +9,7 @@ use super::{EquilibriumPlayer, Learner, LearnerConfig, TrainContext, section_tom
 use crate::error::Result;
 use crate::exact;
 use crate::game::Game;
-use crate::lp::{Backend, LpMethod};
+use crate::lp::Backend;
 
 /// No keys were ever renamed or added.
 pub const KEY_ALIASES: &[(&str, &str)] = &[];
@@ -34,7 +34,7 @@ impl LearnerConfig for MpeConfig {
         ctx.checkpoint(0, &mut player)?;
         Ok(Box::new(player))
     }
-    fn step_cost_us(&self, _game: &Game, _lp: LpMethod) -> f64 {
+    fn step_cost_us(&self, _game: &Game, _lp: Backend) -> f64 {
         0.0
     }
     fn to_toml(&self) -> toml::Value {

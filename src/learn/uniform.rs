@@ -11,7 +11,7 @@ use super::{Decision, Learner, LearnerConfig, TrainContext, ViewAt, section_toml
 use crate::error::Result;
 use crate::exact::{self, PolicyTable};
 use crate::game::{Game, State};
-use crate::lp::LpMethod;
+use crate::lp::Backend;
 use crate::rng::Rng64;
 
 /// No keys were ever renamed or added.
@@ -35,7 +35,7 @@ impl LearnerConfig for UniformConfig {
         ctx.checkpoint(0, &mut player)?;
         Ok(Box::new(player))
     }
-    fn step_cost_us(&self, _game: &Game, _lp: LpMethod) -> f64 {
+    fn step_cost_us(&self, _game: &Game, _lp: Backend) -> f64 {
         0.0
     }
     fn to_toml(&self) -> toml::Value {

@@ -416,14 +416,16 @@ impl fmt::Display for Backend {
     }
 }
 
-/// A rough cost of one solve of a `rows`×N stage game with `method`, in
-/// microseconds, from the benchmark medians (benches/lp, 27 to 3125 rows):
-/// about linear in the rows. For budget planning only.
-pub fn lp_cost_us(method: LpMethod, rows: usize) -> f64 {
+/// A rough cost of one solve of a `rows`×N stage game with `backend`, in
+/// microseconds, from the benchmark medians (benches/lp, 27 to 46 656 rows,
+/// `results/benches/lp.csv`): about linear in the rows. For budget planning
+/// only.
+pub fn lp_cost_us(backend: Backend, rows: usize) -> f64 {
     let scale = rows as f64 / 27.0;
-    match method {
-        LpMethod::Ds => 30.0 * scale.powf(0.9),
-        LpMethod::Ipm => 121.0 * scale.powf(1.06),
+    match backend {
+        Backend::Native => 0.9 * scale.powf(0.98),
+        b if b.method() == LpMethod::Ds => 30.0 * scale.powf(0.9),
+        _ => 121.0 * scale.powf(1.06),
     }
 }
 

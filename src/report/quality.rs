@@ -156,10 +156,11 @@ pub fn section(
         md,
         "Training cost until the decision policy's exploitability is at most q·V*₀ at a \
          checkpoint and at every later one (SPEC §4). IQM over seeds [95 % bootstrap interval \
-         of the IQM, from 3 seeds]; a cell whose seeds did not all get there says how many did, \
-         in how many episodes, and the worst seed's best level sustained over the last third of \
-         its budget. q = uniform: the uniform-random Red's exploitability at that size. Wall \
-         seconds of runs that shared the machine are noisier than CPU seconds.\n"
+         of the IQM, from 3 seeds]; a cell whose seeds did not all get there says how many \
+         missed it in how many episodes, and the level every seed stayed at or below over the \
+         last third of its budget (the plateau evidence). q = uniform: the uniform-random Red's \
+         exploitability at that size. Wall seconds of runs that shared the machine are noisier \
+         than CPU seconds.\n"
     );
     let _ = writeln!(
         md,
@@ -220,11 +221,16 @@ pub fn section(
                     episodes,
                     best,
                 } => {
-                    let text = format!(
-                        "not reached in {episodes:.0} episodes by {}/{n} seeds (best sustained: {:.2} %)",
-                        n - reached,
-                        100.0 * best
-                    );
+                    let text = if episodes == 0.0 {
+                        format!("reference row, not trained: {:.2} %", 100.0 * best)
+                    } else {
+                        format!(
+                            "not reached in {episodes:.0} episodes by {}/{n} seeds (last third \
+                             of the budget: ≤ {:.2} %)",
+                            n - reached,
+                            100.0 * best
+                        )
+                    };
                     let _ = writeln!(
                         md,
                         "| {size} | {} | {label} | {} | {text} | | | |",

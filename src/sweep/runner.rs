@@ -214,7 +214,9 @@ fn run_one(runs_root: &Path, run: &GridRun, progress: &Progress) -> Result<()> {
 /// budget and to start the longest runs first.
 fn step_cost_us(run: &GridRun) -> f64 {
     let r = &run.resolved;
-    r.config.learner().step_cost_us(&r.game, r.config.lp)
+    r.config
+        .learner()
+        .step_cost_us(&r.game, r.learner_backend())
 }
 
 /// Expected training environment steps of a run: with exploring starts an
