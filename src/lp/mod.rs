@@ -489,16 +489,18 @@ impl NativeSolver {
         let mut col_max = [f64::NEG_INFINITY; NATIVE_MAX_COLS];
         let mut best_row = (0, f64::NEG_INFINITY);
         let mut poison = 0.0;
+        // Plain comparisons (not f64::min/max, whose NaN rules cost a
+        // branch each): a NaN entry is caught by `poison` below.
         for (a, row) in flat.chunks_exact(cols).enumerate() {
-            let (mut row_min, mut row_max) = (f64::INFINITY, f64::NEG_INFINITY);
+            let (mut row_min, mut row_max) = (row[0], row[0]);
             for (b, &e) in row.iter().enumerate() {
                 poison += e * 0.0;
-                row_min = row_min.min(e);
-                row_max = row_max.max(e);
-                col_max[b] = col_max[b].max(e);
+                row_min = if e < row_min { e } else { row_min };
+                row_max = if e > row_max { e } else { row_max };
+                col_max[b] = if e > col_max[b] { e } else { col_max[b] };
             }
-            lo = lo.min(row_min);
-            hi = hi.max(row_max);
+            lo = if row_min < lo { row_min } else { lo };
+            hi = if row_max > hi { row_max } else { hi };
             if row_min > best_row.1 {
                 best_row = (a, row_min);
             }
