@@ -7,6 +7,15 @@ use clap::Parser;
 
 fn main() -> ExitCode {
     let cli = uavcj::cli::Cli::parse();
+    if cfg!(debug_assertions) && cli.trains() {
+        // `cargo run -- sweep …` without --release: say so before any work.
+        let args: Vec<String> = std::env::args().skip(1).collect();
+        eprintln!(
+            "warning: this is an unoptimised debug build; training runs many times slower than \
+             in the release build the budgets are set for. Use:\n  cargo run --release -- {}",
+            args.join(" ")
+        );
+    }
     match uavcj::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {

@@ -158,6 +158,17 @@ fn committed_grids_expand_to_their_committed_run_ids() {
         let committed: Vec<&str> = committed.lines().collect();
         assert_eq!(ids, committed, "{grid}");
     }
+    // The main grid's figures also go to the repository's figures/,
+    // resolved against the grid file's directory.
+    let main = Grid::load(&root().join("experiments/table4.toml"), &[]).unwrap();
+    assert_eq!(
+        main.figures_dir,
+        Some(root().join("experiments").join("../figures"))
+    );
+    let e = Grid::parse("name = 'g'\nfigures_dir = ''\n", "g.toml", &[])
+        .map(|_| ())
+        .unwrap_err();
+    assert!(e.to_string().contains("figures_dir"), "{e}");
 }
 
 #[test]

@@ -64,6 +64,13 @@ impl From<LpArg> for LpMethod {
     }
 }
 
+impl Cli {
+    /// True for the subcommands that train learners (run, sweep).
+    pub fn trains(&self) -> bool {
+        matches!(self.command, Command::Run(_) | Command::Sweep(_))
+    }
+}
+
 /// Parses `--lp-solver NAME`: a known solver that this build has (else the
 /// message names the feature to enable; clap exits with code 2).
 pub fn parse_solver(s: &str) -> std::result::Result<crate::lp::SolverName, String> {

@@ -148,7 +148,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             grid_dir.display()
         );
     } else {
-        after_sweep(&grid_dir, !args.no_report)?;
+        after_sweep(&grid_dir, !args.no_report, grid.figures_dir.as_deref())?;
     }
     if !report.failed.is_empty() {
         for (id, e) in &report.failed {
@@ -165,7 +165,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
 /// What follows a finished (unsharded) sweep: merge the tables, print the
 /// summary, then draw the figures and write report.md from the merged
 /// tables, unless `--no-report` (`report` false).
-pub fn after_sweep(grid_dir: &Path, report: bool) -> Result<()> {
+pub fn after_sweep(grid_dir: &Path, report: bool, figures_dir: Option<&Path>) -> Result<()> {
     super::merge::merge_and_print(grid_dir)?;
     if report {
         crate::report::generate_all(grid_dir)?;
@@ -174,6 +174,12 @@ pub fn after_sweep(grid_dir: &Path, report: bool) -> Result<()> {
             grid_dir.join("figures").display(),
             grid_dir.join("report.md").display()
         );
+        if let Some(dir) = figures_dir {
+            let results = crate::report::load(grid_dir)?;
+            let published = crate::report::Published::built_in()?;
+            crate::report::figures::write_all(&results, &published, dir)?;
+            eprintln!("figures also in {}", dir.display());
+        }
     }
     Ok(())
 }

@@ -5,6 +5,8 @@
 //! ```toml
 //! name = "table4"                  # results go to DIR/<name>/
 //! description = "optional text"
+//! figures_dir = "../figures"       # optional: the figures also go here
+//!                                  # (relative to the grid file)
 //! [base]                           # any RunConfig keys (dotted or tables)
 //! eval.checkpoints = 10
 //! [axes]                           # lists; their cartesian product is the grid
@@ -39,6 +41,8 @@ struct GridFile {
     name: String,
     #[serde(default)]
     description: Option<String>,
+    #[serde(default)]
+    figures_dir: Option<String>,
     #[serde(default)]
     base: toml::Table,
     #[serde(default)]
@@ -77,6 +81,10 @@ impl GridRun {
 pub struct Grid {
     pub name: String,
     pub description: Option<String>,
+    /// A second home for the grid's figures (key `figures_dir`, resolved
+    /// against the grid file's directory): the main grid's go to the
+    /// repository's `figures/`, which paper.md embeds.
+    pub figures_dir: Option<std::path::PathBuf>,
     /// The runs, sorted by run id (the order sharding counts in).
     pub runs: Vec<GridRun>,
 }
@@ -158,7 +166,10 @@ impl Grid {
     /// `--set key=value` assignments applied to every run.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Grid> {
         let text = crate::config::read_file(path)?;
-        Grid::parse(&text, &path.display().to_string(), overrides)
+        let mut grid = Grid::parse(&text, &path.display().to_string(), overrides)?;
+        let base = path.parent().unwrap_or(Path::new(""));
+        grid.figures_dir = grid.figures_dir.map(|d| base.join(d));
+        Ok(grid)
     }
 
     /// [`Grid::load`] from text; `file` names it in errors.
@@ -343,9 +354,16 @@ impl Grid {
                 config_toml,
             });
         }
+        if raw.figures_dir.as_deref() == Some("") {
+            return Err(Error::input(
+                format!("{file}: key `figures_dir`"),
+                "expected a directory path (relative to the grid file)",
+            ));
+        }
         Ok(Grid {
             name: raw.name,
             description: raw.description,
+            figures_dir: raw.figures_dir.map(std::path::PathBuf::from),
             runs: runs.into_values().collect(),
         })
     }

@@ -95,16 +95,13 @@ fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len().max(1) as f64
 }
 
-/// Per scenario × algorithm(-lp): runs, mean train seconds, value estimate,
+/// Per scenario × algorithm key (the report's): runs, mean train seconds, value estimate,
 /// V*, exploitability (also as % of V*).
 pub fn summary_table(runs: &[RunRecord]) -> String {
     let mut groups: BTreeMap<(String, String), Vec<&RunRecord>> = BTreeMap::new();
     for r in runs {
-        let algo = if r.lp_method == "none" {
-            r.algorithm.clone()
-        } else {
-            format!("{}-{}", r.algorithm, r.lp_method)
-        };
+        // The report's key: runs of different solvers never share a row.
+        let algo = crate::report::algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver);
         groups
             .entry((r.scenario.clone(), algo))
             .or_default()
