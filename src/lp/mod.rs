@@ -483,18 +483,43 @@ impl NativeSolver {
         }
         let g = g.as_standard_layout();
         let flat = g.as_slice().expect("a standard-layout array is one slice");
+        // Compile-time widths: the passes over G below unroll per column.
+        match cols {
+            1 => self.solve_n::<1>(flat, warm),
+            2 => self.solve_n::<2>(flat, warm),
+            3 => self.solve_n::<3>(flat, warm),
+            4 => self.solve_n::<4>(flat, warm),
+            5 => self.solve_n::<5>(flat, warm),
+            6 => self.solve_n::<6>(flat, warm),
+            7 => self.solve_n::<7>(flat, warm),
+            _ => self.solve_n::<8>(flat, warm),
+        }
+    }
+
+    /// [`solve`](Self::solve) for a game with N columns, row-major in `flat`.
+    fn solve_n<const N: usize>(
+        &mut self,
+        flat: &[f64],
+        warm: Option<&[usize]>,
+    ) -> Result<&GameSolution> {
+        let (cols, rows) = (N, flat.len() / N);
+        let (grid, _) = flat.as_chunks::<N>();
+        let err = |message: String| Error::Lp {
+            solver: "native",
+            message,
+        };
         // One pass: the range, the pure maximin / minimax, and (through
-        // Σ e·0, NaN if any entry is) finiteness.
+        // Σ e·0 per column, NaN if any entry is) finiteness.
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut col_max = [f64::NEG_INFINITY; NATIVE_MAX_COLS];
+        let mut col_max = [f64::NEG_INFINITY; N];
         let mut best_row = (0, f64::NEG_INFINITY);
-        let mut poison = 0.0;
+        let mut poison = [0.0; N];
         // Plain comparisons (not f64::min/max, whose NaN rules cost a
         // branch each): a NaN entry is caught by `poison` below.
-        for (a, row) in flat.chunks_exact(cols).enumerate() {
+        for (a, row) in grid.iter().enumerate() {
             let (mut row_min, mut row_max) = (row[0], row[0]);
             for (b, &e) in row.iter().enumerate() {
-                poison += e * 0.0;
+                poison[b] += e * 0.0;
                 row_min = if e < row_min { e } else { row_min };
                 row_max = if e > row_max { e } else { row_max };
                 col_max[b] = if e > col_max[b] { e } else { col_max[b] };
@@ -505,6 +530,7 @@ impl NativeSolver {
                 best_row = (a, row_min);
             }
         }
+        let poison: f64 = poison.iter().sum();
         if poison != 0.0 || poison.is_nan() {
             let (i, e) = flat
                 .iter()
@@ -519,7 +545,7 @@ impl NativeSolver {
             )));
         }
         let mut best_col = (0, f64::INFINITY);
-        for (b, &m) in col_max[..cols].iter().enumerate() {
+        for (b, &m) in col_max.iter().enumerate() {
             if m < best_col.1 {
                 best_col = (b, m);
             }
@@ -558,9 +584,9 @@ impl NativeSolver {
         clean_in_place(&mut sol.y).map_err(|m| err(format!("Blue strategy: {m}")))?;
         // Both certificates on the original G in one pass (the same sums,
         // in the same order, as `certificates`).
-        let mut col_pay = [0.0; NATIVE_MAX_COLS];
+        let mut col_pay = [0.0; N];
         let mut upper = f64::NEG_INFINITY;
-        for (row, &xa) in flat.chunks_exact(cols).zip(&sol.x) {
+        for (row, &xa) in grid.iter().zip(&sol.x) {
             let mut pay = 0.0;
             for (b, (&e, &yb)) in row.iter().zip(&sol.y).enumerate() {
                 pay += e * yb;
@@ -568,7 +594,7 @@ impl NativeSolver {
             }
             upper = upper.max(pay);
         }
-        let lower = col_pay[..cols].iter().fold(f64::INFINITY, |m, &v| m.min(v));
+        let lower = col_pay.iter().fold(f64::INFINITY, |m, &v| m.min(v));
         let gap = upper - lower;
         if gap > CERTIFICATE_TOL * range {
             return Err(err(format!(
