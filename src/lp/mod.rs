@@ -73,6 +73,9 @@ mod clarabel;
 mod highs;
 mod microlp;
 mod native;
+mod native_solver;
+
+pub use native_solver::NativeSolver;
 
 use std::fmt;
 use std::str::FromStr;
@@ -344,7 +347,7 @@ impl Backend {
     /// Solves the matrix game G (rows: Red, the maximiser).
     pub fn solve(&self, g: ArrayView2<f64>) -> Result<GameSolution> {
         if *self == Backend::Native {
-            return NATIVE.with(|cell| {
+            return native_solver::NATIVE.with(|cell| {
                 let mut solver = cell.borrow_mut();
                 solver.solve(g, None).cloned()
             });
@@ -434,191 +437,6 @@ pub fn solve(g: ArrayView2<f64>, method: LpMethod) -> Result<GameSolution> {
     Backend::for_method(method).solve(g)
 }
 
-thread_local! {
-    /// The native workspace of each thread that solves through
-    /// [`Backend::solve`].
-    static NATIVE: std::cell::RefCell<NativeSolver> = std::cell::RefCell::new(NativeSolver::new());
-}
-
-/// The native backend with its reusable workspace: the same pipeline as
-/// [`Backend::solve`] (refuse, saddle pre-check, scale to [1, 2], clean,
-/// certify) with no allocation per solve once its buffers have grown to the
-/// largest game seen, and an optional warm start from a previous support.
-#[derive(Debug, Default, Clone)]
-pub struct NativeSolver {
-    workspace: native::NativeWorkspace,
-    scaled: Vec<f64>,
-    support: Vec<usize>,
-    solution: GameSolution,
-    rounds: usize,
-}
-
-impl NativeSolver {
-    pub fn new() -> Self {
-        NativeSolver {
-            workspace: native::NativeWorkspace::new(),
-            ..NativeSolver::default()
-        }
-    }
-
-    /// Solves G; `warm` seeds the solver's active rows (a previous
-    /// solution's [`support`](Self::support)). The result is the same, to
-    /// the certificate tolerance, with or without it.
-    pub fn solve(&mut self, g: ArrayView2<f64>, warm: Option<&[usize]>) -> Result<&GameSolution> {
-        let (rows, cols) = g.dim();
-        let err = |message: String| Error::Lp {
-            solver: "native",
-            message,
-        };
-        if rows == 0 || cols == 0 {
-            return Err(err(format!(
-                "empty payoff matrix ({rows}×{cols}): each player needs at least one action"
-            )));
-        }
-        if cols > NATIVE_MAX_COLS {
-            return Err(err(format!(
-                "{rows}×{cols} game: the native solver takes at most {NATIVE_MAX_COLS} columns \
-                 (choose another --lp-solver)"
-            )));
-        }
-        let g = g.as_standard_layout();
-        let flat = g.as_slice().expect("a standard-layout array is one slice");
-        // Compile-time widths: the passes over G below unroll per column.
-        match cols {
-            1 => self.solve_n::<1>(flat, warm),
-            2 => self.solve_n::<2>(flat, warm),
-            3 => self.solve_n::<3>(flat, warm),
-            4 => self.solve_n::<4>(flat, warm),
-            5 => self.solve_n::<5>(flat, warm),
-            6 => self.solve_n::<6>(flat, warm),
-            7 => self.solve_n::<7>(flat, warm),
-            _ => self.solve_n::<8>(flat, warm),
-        }
-    }
-
-    /// [`solve`](Self::solve) for a game with N columns, row-major in `flat`.
-    fn solve_n<const N: usize>(
-        &mut self,
-        flat: &[f64],
-        warm: Option<&[usize]>,
-    ) -> Result<&GameSolution> {
-        let (cols, rows) = (N, flat.len() / N);
-        let (grid, _) = flat.as_chunks::<N>();
-        let err = |message: String| Error::Lp {
-            solver: "native",
-            message,
-        };
-        // One pass: the range, the pure maximin / minimax, and (through
-        // Σ e·0 per column, NaN if any entry is) finiteness.
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut col_max = [f64::NEG_INFINITY; N];
-        let mut best_row = (0, f64::NEG_INFINITY);
-        let mut poison = [0.0; N];
-        // Plain comparisons (not f64::min/max, whose NaN rules cost a
-        // branch each): a NaN entry is caught by `poison` below.
-        for (a, row) in grid.iter().enumerate() {
-            let (mut row_min, mut row_max) = (row[0], row[0]);
-            for (b, &e) in row.iter().enumerate() {
-                poison[b] += e * 0.0;
-                row_min = if e < row_min { e } else { row_min };
-                row_max = if e > row_max { e } else { row_max };
-                col_max[b] = if e > col_max[b] { e } else { col_max[b] };
-            }
-            lo = if row_min < lo { row_min } else { lo };
-            hi = if row_max > hi { row_max } else { hi };
-            if row_min > best_row.1 {
-                best_row = (a, row_min);
-            }
-        }
-        let poison: f64 = poison.iter().sum();
-        if poison != 0.0 || poison.is_nan() {
-            let (i, e) = flat
-                .iter()
-                .enumerate()
-                .find(|(_, e)| !e.is_finite())
-                .map(|(i, &e)| (i, e))
-                .unwrap_or((0, f64::NAN));
-            return Err(err(format!(
-                "payoff G[{}, {}] = {e} is not finite ({rows}×{cols} matrix)",
-                i / cols,
-                i % cols
-            )));
-        }
-        let mut best_col = (0, f64::INFINITY);
-        for (b, &m) in col_max.iter().enumerate() {
-            if m < best_col.1 {
-                best_col = (b, m);
-            }
-        }
-        let sol = &mut self.solution;
-        sol.x.clear();
-        sol.x.resize(rows, 0.0);
-        sol.y.clear();
-        sol.y.resize(cols, 0.0);
-        self.support.clear();
-        // A saddle point (the same test and tie-breaking as `saddle_point`).
-        if best_row.1 == best_col.1 {
-            sol.x[best_row.0] = 1.0;
-            sol.y[best_col.0] = 1.0;
-            sol.value = best_row.1;
-            self.support.push(best_row.0);
-            self.rounds = 0;
-            return Ok(&self.solution);
-        }
-        let range = hi - lo;
-        if !range.is_finite() {
-            return Err(err(format!(
-                "payoff range max G − min G = {hi} − {lo} overflows f64"
-            )));
-        }
-        self.scaled.clear();
-        let inv = 1.0 / range;
-        self.scaled
-            .extend(flat.iter().map(|&e| 1.0 + (e - lo) * inv));
-        self.workspace
-            .solve(&self.scaled, rows, cols, warm)
-            .map_err(err)?;
-        sol.x.copy_from_slice(self.workspace.x());
-        sol.y.copy_from_slice(self.workspace.y());
-        clean_in_place(&mut sol.x).map_err(|m| err(format!("Red strategy: {m}")))?;
-        clean_in_place(&mut sol.y).map_err(|m| err(format!("Blue strategy: {m}")))?;
-        // Both certificates on the original G in one pass (the same sums,
-        // in the same order, as `certificates`).
-        let mut col_pay = [0.0; N];
-        let mut upper = f64::NEG_INFINITY;
-        for (row, &xa) in grid.iter().zip(&sol.x) {
-            let mut pay = 0.0;
-            for (b, (&e, &yb)) in row.iter().zip(&sol.y).enumerate() {
-                pay += e * yb;
-                col_pay[b] += e * xa;
-            }
-            upper = upper.max(pay);
-        }
-        let lower = col_pay.iter().fold(f64::INFINITY, |m, &v| m.min(v));
-        let gap = upper - lower;
-        if gap > CERTIFICATE_TOL * range {
-            return Err(err(format!(
-                "strategies do not certify the value: min_b (xᵀG)_b = {lower}, \
-                 max_a (Gy)_a = {upper}, gap {gap:e} exceeds {CERTIFICATE_TOL:e} × range {range}"
-            )));
-        }
-        sol.value = 0.5 * (lower + upper);
-        self.support.extend(self.workspace.support());
-        self.rounds = self.workspace.rounds();
-        Ok(&self.solution)
-    }
-
-    /// The rows with x_a > 0 of the last solve (a warm start for the next).
-    pub fn support(&self) -> &[usize] {
-        &self.support
-    }
-
-    /// Row-generation rounds of the last solve (0 for a saddle point).
-    pub fn rounds(&self) -> usize {
-        self.rounds
-    }
-}
-
 /// Refuses games no LP can answer.
 fn validate(g: ArrayView2<f64>, solver: &'static str) -> Result<()> {
     let (m, n) = g.dim();
@@ -686,7 +504,7 @@ fn clean_strategy(mut p: Vec<f64>, len: usize) -> std::result::Result<Vec<f64>, 
 }
 
 /// [`clean_strategy`] on a buffer of the right length.
-fn clean_in_place(p: &mut [f64]) -> std::result::Result<(), String> {
+pub(super) fn clean_in_place(p: &mut [f64]) -> std::result::Result<(), String> {
     if let Some(bad) = p.iter().find(|q| !q.is_finite()) {
         return Err(format!("solver returned a non-finite probability {bad}"));
     }
