@@ -205,6 +205,8 @@ where
 {
     chart
         .configure_mesh()
+        // Fewer labels on a log axis, whose labels crowd within a decade.
+        .x_labels(if p.log_x { 5 } else { 10 })
         .x_desc(p.x_desc.as_str())
         .y_desc(p.y_desc.as_str())
         .label_style((FONT, 18))
