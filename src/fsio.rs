@@ -17,14 +17,18 @@ pub fn io_error(path: &Path, source: std::io::Error) -> Error {
 
 /// A temporary sibling of `path`, unique within this process and across
 /// processes (pid), so concurrent writers never share one. Its name starts
-/// with `.` and contains `.tmp-`, which no result file does.
+/// with `.` and contains `.tmp-`, which no result file does, and keeps the
+/// extension (an encoder that picks the format from it still works).
 pub fn temp_sibling(path: &Path) -> PathBuf {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let name = path
-        .file_name()
+    let stem = path
+        .file_stem()
         .map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
-    path.with_file_name(format!(".{name}.tmp-{}-{n}", std::process::id()))
+    let ext = path
+        .extension()
+        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+    path.with_file_name(format!(".{stem}.tmp-{}-{n}{ext}", std::process::id()))
 }
 
 /// Writes `path` atomically; `write` fills the temporary file. Creates the

@@ -608,7 +608,7 @@ impl Trainer {
                         learner
                             .head
                             .fill_game(q_next.row(k), learner.value_scale, &mut self.g)?;
-                        let v = learner.backend.solve(self.g.view())?.value;
+                        let v = learner.backend.value(self.g.view())?;
                         if cfg.target_cache {
                             self.target_values[slot] = Some(v);
                         }

@@ -179,6 +179,13 @@ impl MaqlConfig {
     }
 }
 
+/// State `i`'s |A|×N block of the table `q` (a view, no copy).
+fn state_block(q: &[f64], actions: usize, n: usize, i: usize) -> ArrayView2<'_, f64> {
+    let len = actions * n;
+    ArrayView2::from_shape((actions, n), &q[i * len..(i + 1) * len])
+        .expect("a state's block is |A|×N by construction")
+}
+
 /// The minimax-Q table and what it needs to act and learn.
 pub struct Maql {
     game: Game,
@@ -221,10 +228,7 @@ impl Maql {
 
     /// Q(s) as an |A|×N matrix (a view into the table, no copy).
     fn block(&self, s: State) -> ArrayView2<'_, f64> {
-        let len = self.actions * self.n;
-        let start = self.state_index(s) * len;
-        ArrayView2::from_shape((self.actions, self.n), &self.q[start..start + len])
-            .expect("a state's block is |A|×N by construction")
+        state_block(&self.q, self.actions, self.n, self.state_index(s))
     }
 
     /// L(Q(s)), solved now (cold: the decision path).
@@ -240,12 +244,9 @@ impl Maql {
         if self.cache[i].is_none() {
             let solution = match self.native.as_mut() {
                 Some(native) => {
-                    let len = self.actions * self.n;
-                    let block = ArrayView2::from_shape(
-                        (self.actions, self.n),
-                        &self.q[i * len..(i + 1) * len],
-                    )
-                    .expect("a state's block is |A|×N by construction");
+                    // The fields apart: the table is read while the solver
+                    // (another field) is borrowed mutably.
+                    let block = state_block(&self.q, self.actions, self.n, i);
                     let warm = Some(self.supports[i].as_slice()).filter(|w| !w.is_empty());
                     let solution = native.solve(block, warm)?.clone();
                     self.supports[i].clear();

@@ -344,6 +344,17 @@ impl Backend {
         }
     }
 
+    /// val G alone (the same number as `solve(g)?.value`). With `native` it
+    /// copies no strategy out of the thread's workspace: the path of
+    /// bootstrap targets, which need only the value.
+    pub fn value(&self, g: ArrayView2<f64>) -> Result<f64> {
+        if *self == Backend::Native {
+            return native_solver::NATIVE
+                .with(|cell| cell.borrow_mut().solve(g, None).map(|s| s.value));
+        }
+        Ok(self.solve(g)?.value)
+    }
+
     /// Solves the matrix game G (rows: Red, the maximiser).
     pub fn solve(&self, g: ArrayView2<f64>) -> Result<GameSolution> {
         if *self == Backend::Native {

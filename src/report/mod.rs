@@ -119,16 +119,6 @@ fn load_grid(grid_dir: &Path) -> Result<Results> {
     })
 }
 
-/// A hidden temp name beside `path` that keeps its extension (the bitmap
-/// encoder picks the format from it).
-pub(crate) fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".tmp-{}-{name}", std::process::id()))
-}
-
 /// Figures into `grid_dir/figures`, then `report.md` and the CSVs into
 /// `grid_dir`, with the built-in published numbers; the report lists the
 /// figures written and those skipped for missing data.

@@ -78,7 +78,7 @@ pub(crate) fn render(
         message: e.to_string(),
     };
     let png = out.join(format!("{name}.png"));
-    let tmp = crate::report::temp_path(&png);
+    let tmp = crate::fsio::temp_sibling(&png);
     {
         let root = BitMapBackend::new(&tmp, size).into_drawing_area();
         let r: DrawResult = (|| {
