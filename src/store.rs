@@ -26,8 +26,9 @@ use crate::{Error, Result};
 /// `runs.schema_version`). Older versions are read and upgraded in memory:
 /// version 1 had no `schema_version` column; versions 1–2 had no
 /// `train_cpu_seconds` (read as NaN), `blue_exploitability` and `nash_conv`
-/// (read as null) in `runs`.
-pub const SCHEMA_VERSION: i64 = 3;
+/// (read as null) in `runs`; versions 1–3 had no `worker_threads` and
+/// `concurrent_runs` (read as null).
+pub const SCHEMA_VERSION: i64 = 4;
 
 /// The metric names of the `curves` table (column `metric`).
 pub mod metric {
@@ -428,6 +429,12 @@ record! {
         /// Training CPU seconds over every thread of the run (NaN where the
         /// platform has no thread CPU clock, and in version ≤ 2 tables).
         pub train_cpu_seconds: f64,
+        /// Threads the learner trained on at once (M2AC: N, capped by the
+        /// pool); null in version ≤ 3 tables.
+        pub worker_threads: Option<i64>,
+        /// The most runs of the same process in flight at once while this
+        /// run ran (1: timed alone in its process); null in version ≤ 3.
+        pub concurrent_runs: Option<i64>,
         /// M2AC: the thread the decision rule picks at s_0.
         pub decided_thread_s0: Option<i64>,
         pub speed_mps: f64,
@@ -566,8 +573,15 @@ fn upgrade_runs(mut df: DataFrame) -> polars::prelude::PolarsResult<DataFrame> {
     if df.column("schema_version").is_err() {
         df.with_column(Column::new("schema_version".into(), vec![1i64; h]))?;
     }
-    let old = schema_version_of(&df).is_some_and(|v| v < 3);
-    if old {
+    let version = schema_version_of(&df);
+    if version.is_some_and(|v| v < 4) {
+        for name in ["worker_threads", "concurrent_runs"] {
+            if df.column(name).is_err() {
+                df.with_column(Column::new(name.into(), vec![None::<i64>; h]))?;
+            }
+        }
+    }
+    if version.is_some_and(|v| v < 3) {
         if df.column("train_cpu_seconds").is_err() {
             df.with_column(Column::new("train_cpu_seconds".into(), vec![f64::NAN; h]))?;
         }

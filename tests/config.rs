@@ -235,3 +235,98 @@ fn every_registered_learner_parses_and_validates_its_defaults() {
         }
     }
 }
+
+#[test]
+fn grid_groups_are_the_union_of_their_sub_grids() {
+    let grouped = Grid::parse(
+        r#"
+name = "g"
+[base]
+eval.checkpoints = 3
+[[group]]
+description = "the paper's solvers at a fixed budget"
+base = { "maql.episodes" = 40 }
+axes = { scenario = ["2v2-toy"], algorithm = ["maql"], lp = ["ds", "ipm"], seed = [1, 2] }
+[[group]]
+axes = { scenario = ["2v2-toy", "3v3"], algorithm = ["maql", "uniform"], lp_solver = ["native"], seed = [1] }
+[group.per_scenario."3v3"]
+"maql.episodes" = 50
+"#,
+        "g.toml",
+        &[],
+    )
+    .unwrap();
+    let first = Grid::parse(
+        "name = 'g'\n[base]\neval.checkpoints = 3\n\"maql.episodes\" = 40\n[axes]\n\
+         scenario = ['2v2-toy']\nalgorithm = ['maql']\nlp = ['ds', 'ipm']\nseed = [1, 2]\n",
+        "a.toml",
+        &[],
+    )
+    .unwrap();
+    let second = Grid::parse(
+        "name = 'g'\n[base]\neval.checkpoints = 3\n[axes]\nscenario = ['2v2-toy', '3v3']\n\
+         algorithm = ['maql', 'uniform']\nlp_solver = ['native']\nseed = [1]\n\
+         [per_scenario.'3v3']\n\"maql.episodes\" = 50\n",
+        "b.toml",
+        &[],
+    )
+    .unwrap();
+    let mut expected: Vec<(String, String)> = first
+        .runs
+        .iter()
+        .chain(&second.runs)
+        .map(|r| (r.ids.run_id.clone(), r.config_toml.clone()))
+        .collect();
+    expected.sort();
+    let got: Vec<(String, String)> = grouped
+        .runs
+        .iter()
+        .map(|r| (r.ids.run_id.clone(), r.config_toml.clone()))
+        .collect();
+    assert_eq!(got.len(), 4 + 4);
+    assert_eq!(got, expected);
+    let episodes = |scenario: &str, solver: &str| {
+        grouped
+            .runs
+            .iter()
+            .find(|r| {
+                let c = &r.resolved.config;
+                c.scenario == scenario
+                    && c.algorithm == Algorithm::Maql
+                    && r.resolved.learner_backend().name() == solver
+            })
+            .map(|r| r.resolved.config.learners.maql.episodes)
+            .unwrap()
+    };
+    assert_eq!(episodes("2v2-toy", "microlp"), 40);
+    assert_eq!(episodes("3v3", "native"), 50);
+    assert_eq!(
+        episodes("2v2-toy", "native"),
+        RunConfig::default().learners.maql.episodes
+    );
+
+    // Errors name the group and the key.
+    let group = "[[group]]\naxes = { algorithm = ['maql'] }\n";
+    for (body, key) in [
+        (format!("name = 'g'\n[axes]\nseed = [1]\n{group}"), "`axes`"),
+        (
+            format!("name = 'g'\n{group}[[group]]\nbase = {{ nope = 1 }}\n"),
+            "group[2].base.nope",
+        ),
+        (
+            format!("name = 'g'\n{group}[group.per_scenario.'5v5']\n\"maql.episodes\" = 3\n"),
+            "group[1].per_scenario.5v5",
+        ),
+        (
+            "name = 'g'\n[[group]]\naxes = { seed = 1 }\n".to_string(),
+            "group[1].axes.seed",
+        ),
+        ("name = 'g'\n[[group]]\nbogus = 1\n".to_string(), "bogus"),
+    ] {
+        let e = Grid::parse(&body, "g.toml", &[])
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("g.toml") && e.contains(key), "{key}: {e}");
+    }
+}

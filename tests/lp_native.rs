@@ -216,6 +216,21 @@ fn warm_starts_give_the_cold_answer() {
             );
         }
     }
+    // Warm starts skip the saddle pre-check: a pure saddle and a constant
+    // game, started from a row off the saddle, still get the cold answer.
+    for (rows, cols, g) in [
+        (2, 2, vec![3.0, 5.0, 1.0, 4.0]),
+        (3, 2, vec![2.0, 2.0, 2.0, 2.0, 2.0, 2.0]),
+        (3, 3, vec![1.0, 0.0, 0.0, 7.0, 6.0, 8.0, 0.0, 1.0, 0.0]),
+    ] {
+        let g = ndarray::Array2::from_shape_vec((rows, cols), g).unwrap();
+        let base = cold.solve(g.view(), None).unwrap().value;
+        for start in 0..rows {
+            let again = warm.solve(g.view(), Some(&[start])).unwrap().clone();
+            assert!((again.value - base).abs() <= 1e-12, "{g} from row {start}");
+            assert_certified("warm saddle", g.view(), &again);
+        }
+    }
 }
 
 #[test]

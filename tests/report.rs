@@ -102,7 +102,11 @@ fn add_run(
         schema_version: uavcj::store::SCHEMA_VERSION,
         blue_exploitability: None,
         nash_conv: None,
-        train_cpu_seconds: 1.0,
+        // CPU time differs from wall time (M2AC: half, the others 0.8), so
+        // the CPU ratios are not the wall ratios.
+        train_cpu_seconds: if m2ac { 0.5 } else { 0.8 } * train,
+        worker_threads: Some(if m2ac { n as i64 } else { 1 }),
+        concurrent_runs: Some(1),
     });
     for k in 0..50 {
         let base = if m2ac { 40.0 } else { 900.0 };
@@ -352,25 +356,36 @@ fn figures_and_report_from_stored_tables() {
             .unwrap_or_else(|| panic!("no row `{prefix}` in\n{md}"))
             .to_string()
     };
-    // Table 4: the budget (200 episodes, 2800 env steps a run), the cost per
-    // step (10.2 s / 2800 steps = 3642.9 µs) and ours (mean of 10.1, 10.2,
-    // 10.3 s) beside the paper's 1:50.
-    let m2ac = row("| 3v3 | M2AC | none | 3 | 200 | 3642.9 | 10.20 ± 0.10");
-    assert!(m2ac.contains("| 1:50 | 110 |"), "{m2ac}");
+    // Table 4: the budget (200 episodes, 2800 env steps a run), the CPU cost
+    // per step (5.0 CPU s / 2800 steps = 1785.7 µs), wall (mean of 10.1,
+    // 10.2, 10.3 s) and CPU seconds, threads and runs at once, beside the
+    // paper's 1:50 (10.2 s / 6600 s = 1.55e-3).
+    let m2ac = row("| 3v3 | M2AC | none | 3 | 200 | 1785.7 | 10.20 ± 0.10");
+    assert!(
+        m2ac.contains("| 5.00 ± 0.00") && m2ac.contains("| 3 | 1 | 1:50 | 1.55e-3 |"),
+        "{m2ac}"
+    );
     let dqn = row("| 3v3 | M2DQN-ipm | clarabel | 3 | 200 |");
     assert!(dqn.contains("| 80.20") && dqn.contains("25:23"), "{dqn}");
     let dqn5 = row("| 5v5 | M2DQN-ds | microlp | 1 | 200 |");
     assert!(dqn5.contains("| 50.10") && dqn5.contains("27:00"), "{dqn5}");
-    // Ratios: ours 10.2/40.2, paper 110/972.
-    let ratio = row("| 3v3 | M2AC / M2DQN-ds |");
+    // Ratios: ours 10.2/40.2 (wall) and 5.0/32.0 (CPU), paper 110/972.
+    let ratio = row("| 3v3 | M2AC / M2DQN-ds | ");
     assert!(
-        ratio.contains(&format!("{:.1} %", 100.0 * 10.2 / 40.2)),
+        ratio.contains(&format!(
+            "| {:.1} % | {:.1} % |",
+            100.0 * 5.0 / (0.8 * 40.0),
+            100.0 * 10.2 / 40.2
+        )),
         "{ratio}"
     );
     assert!(
         ratio.contains(&format!("{:.1} %", 100.0 * 110.0 / 972.0)),
         "{ratio}"
     );
+    // At equal quality: the time-to-quality cells of both learners.
+    let eq = row("| 3v3 | M2AC / M2DQN-ds | 10 % |");
+    assert!(eq.ends_with(" % |"), "{eq}");
     // Decision time against the paper's bound.
     assert!(md.contains("0.05 s"), "{md}");
     // Quality: exploitability 0.6, 0.7, 0.8 → 0.7000 ± 0.1000 and a bootstrap interval.
@@ -424,8 +439,9 @@ fn published_numbers_come_from_the_file() {
     std::fs::write(&published, text).expect("write published");
     ok(&uavcj(&["report", s(&dir), "--published", s(&published)]));
     let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
+    // 10.1 s against 123 min: 1.37e-3.
     assert!(
-        md.contains("| 2:03 | 123 |") && md.contains("Elsewhere 1"),
+        md.contains("| 2:03 | 1.37e-3 |") && md.contains("Elsewhere 1"),
         "{md}"
     );
     assert!(!md.contains("1:50"), "{md}");

@@ -35,6 +35,8 @@ fn comparable(r: &RunRecord) -> RunRecord {
         train_cpu_seconds: 0.0,
         blue_exploitability: None,
         nash_conv: None,
+        worker_threads: None,
+        concurrent_runs: None,
         exact_lp_solver: String::new(),
         ..r.clone()
     }

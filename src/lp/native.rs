@@ -173,12 +173,38 @@ impl NativeWorkspace {
     /// Solves the game `g` (row-major, `rows`×`cols`, entries finite and > 0).
     /// `warm`: optional row indices to seed the active set (out-of-range indices → Err).
     /// On Ok, `x()`, `y()`, `value()` and `support()` describe the solution.
+    #[cfg(test)]
     pub fn solve(
         &mut self,
         g: &[f64],
         rows: usize,
         cols: usize,
         warm: Option<&[usize]>,
+    ) -> Result<(), String> {
+        self.solve_checked_input(g, rows, cols, warm, false)
+    }
+
+    /// [`solve`](Self::solve) for a matrix whose entries the caller has
+    /// already checked to be finite and positive (the scaled copy of
+    /// `NativeSolver`): a warm start then skips re-validating G in its first
+    /// scan. The arithmetic, and so the result, is the same.
+    pub(super) fn solve_validated(
+        &mut self,
+        g: &[f64],
+        rows: usize,
+        cols: usize,
+        warm: Option<&[usize]>,
+    ) -> Result<(), String> {
+        self.solve_checked_input(g, rows, cols, warm, true)
+    }
+
+    fn solve_checked_input(
+        &mut self,
+        g: &[f64],
+        rows: usize,
+        cols: usize,
+        warm: Option<&[usize]>,
+        validated: bool,
     ) -> Result<(), String> {
         // x is kept all-zero outside the support, so clearing the old
         // support resets it without touching every row.
@@ -205,14 +231,14 @@ impl NativeWorkspace {
             self.in_active.resize(rows, false);
         }
         let result = match cols {
-            1 => self.solve_n::<1>(g, warm),
-            2 => self.solve_n::<2>(g, warm),
-            3 => self.solve_n::<3>(g, warm),
-            4 => self.solve_n::<4>(g, warm),
-            5 => self.solve_n::<5>(g, warm),
-            6 => self.solve_n::<6>(g, warm),
-            7 => self.solve_n::<7>(g, warm),
-            _ => self.solve_n::<8>(g, warm),
+            1 => self.solve_n::<1>(g, warm, validated),
+            2 => self.solve_n::<2>(g, warm, validated),
+            3 => self.solve_n::<3>(g, warm, validated),
+            4 => self.solve_n::<4>(g, warm, validated),
+            5 => self.solve_n::<5>(g, warm, validated),
+            6 => self.solve_n::<6>(g, warm, validated),
+            7 => self.solve_n::<7>(g, warm, validated),
+            _ => self.solve_n::<8>(g, warm, validated),
         };
         if result.is_err() {
             for &a in &self.support {
@@ -253,7 +279,12 @@ impl NativeWorkspace {
     }
 
     /// Steps 1–7 of the module docs for a game with N columns.
-    fn solve_n<const N: usize>(&mut self, g: &[f64], warm: Option<&[usize]>) -> Result<(), String> {
+    fn solve_n<const N: usize>(
+        &mut self,
+        g: &[f64],
+        warm: Option<&[usize]>,
+        validated: bool,
+    ) -> Result<(), String> {
         let (grid, _) = g.as_chunks::<N>();
         let rows = grid.len();
         let warm = warm.filter(|w| !w.is_empty());
@@ -288,7 +319,7 @@ impl NativeWorkspace {
                 for &a in warm {
                     self.push_active(a, &grid[a], scale);
                 }
-                (scale, false)
+                (scale, validated)
             }
             None => {
                 let survey = survey(grid).map_err(|(a, b)| bad_entry(grid[a][b], a, b, rows, N))?;

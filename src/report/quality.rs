@@ -131,6 +131,23 @@ pub fn cell(results: &Results, runs: &[&RunRecord], level: f64) -> Cell {
     }
 }
 
+/// The quality levels at `size`: the uniform-random Red's exploitability
+/// there (from the `uniform` reference row, if the grid has one), then
+/// [`LEVELS`].
+pub fn levels(order: &[(&str, &str, &[&RunRecord])], size: &str) -> Vec<(String, f64)> {
+    let uniform = order
+        .iter()
+        .find(|(s, k, _)| *s == size && *k == "uniform")
+        .and_then(|(_, _, r)| r.first())
+        .map(|r| r.exploitability / r.exact_value_s0.abs().max(f64::MIN_POSITIVE));
+    let mut levels: Vec<(String, f64)> = Vec::new();
+    if let Some(u) = uniform {
+        levels.push(("uniform".into(), u));
+    }
+    levels.extend(LEVELS.iter().map(|&(label, q)| (label.to_string(), q)));
+    levels
+}
+
 /// `IQM [lo, hi]` of one quantity over the seeds that reached a level.
 fn iqm_text(values: &[f64], digits: usize, name: &str) -> String {
     if values.iter().any(|v| !v.is_finite()) {
@@ -169,17 +186,7 @@ pub fn section(
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for &(size, key, runs) in order {
-        let uniform = order
-            .iter()
-            .find(|(s, k, _)| *s == size && *k == "uniform")
-            .and_then(|(_, _, r)| r.first())
-            .map(|r| r.exploitability / r.exact_value_s0.abs().max(f64::MIN_POSITIVE));
-        let mut levels: Vec<(String, f64)> = Vec::new();
-        if let Some(u) = uniform {
-            levels.push(("uniform".into(), u));
-        }
-        levels.extend(LEVELS.iter().map(|&(label, q)| (label.to_string(), q)));
-        for (label, level) in levels {
+        for (label, level) in levels(order, size) {
             let name = format!("ttq/{size}/{key}/{label}");
             let row_start = vec![
                 size.to_string(),

@@ -148,7 +148,7 @@ pub fn build(results: &Results, published: &Published, figures: Option<&[FigureN
         crate::stats::BOOTSTRAP_MIN_RUNS,
     );
     machine_section(&mut md, results, published);
-    table4_section(&mut md, &mut csvs, &order, published);
+    table4_section(&mut md, &mut csvs, results, &order, published);
     decision_section(&mut md, &mut csvs, results, &order, published);
     quality_section(&mut md, &mut csvs, &order);
     super::quality::section(&mut md, &mut csvs, results, &order);
@@ -188,42 +188,70 @@ fn machine_section(md: &mut String, results: &Results, published: &Published) {
     let _ = writeln!(md, "- paper: {}\n", published.machine);
 }
 
+/// Mean CPU seconds of `runs`' training, or None if any run lacks them
+/// (tables before schema version 3, or no thread CPU clock).
+fn cpu_mean(runs: &[&RunRecord]) -> Option<f64> {
+    let v: Vec<f64> = runs.iter().map(|r| r.train_cpu_seconds).collect();
+    (!v.is_empty() && v.iter().all(|x| x.is_finite())).then(|| mean(&v))
+}
+
+/// `a, b` of the distinct values of an optional integer column (`—` if
+/// none is known).
+fn distinct_counts(runs: &[&RunRecord], f: impl Fn(&RunRecord) -> Option<i64>) -> String {
+    let set: BTreeSet<i64> = runs.iter().filter_map(|r| f(r)).collect();
+    if set.is_empty() {
+        "—".into()
+    } else {
+        set.iter().map(i64::to_string).collect::<Vec<_>>().join(", ")
+    }
+}
+
 fn table4_section(
     md: &mut String,
     csvs: &mut Vec<(String, String)>,
+    results: &Results,
     order: &[(&str, &str, &[&RunRecord])],
     published: &Published,
 ) {
     let _ = writeln!(md, "## Table 4: training time\n");
     let _ = writeln!(
         md,
-        "Ours: wall seconds of the training phase (SPEC §4), mean ± std over seeds, at each \
-         run's budget (episodes, per thread for M2AC; the grid may cut the LP learners' \
-         budgets on large sizes, so the per-step cost is shown too). Paper: h:mm on {}.\n",
+        "Ours: seconds of the training phase (SPEC §4), mean ± std over seeds, at each run's \
+         budget (episodes, per thread for M2AC), as wall time and as CPU time of the run's own \
+         threads; µs / env step is CPU time per environment step. Threads: what the learner \
+         trained on at once; runs at once: the most runs the sweep had in flight while it ran \
+         (wall time of runs that shared the machine is inflated; CPU time much less so). \
+         Paper: h:mm on {}.\n",
         published.machine
     );
     let _ = writeln!(
         md,
-        "| size | algorithm | LP solver | runs | episodes | µs / env step | ours (s) | paper (h:mm) | paper (min) | ours / paper |"
+        "| size | algorithm | LP solver | runs | episodes | µs / env step | wall s | CPU s | threads | runs at once | paper (h:mm) | ours / paper (wall) |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
-    let mut train: BTreeMap<(&str, &str), f64> = BTreeMap::new();
+    let mut wall: BTreeMap<(&str, &str), f64> = BTreeMap::new();
+    let mut cpu: BTreeMap<(&str, &str), f64> = BTreeMap::new();
     for &(size, key, runs) in order {
         let v: Vec<f64> = runs.iter().map(|r| r.train_seconds).collect();
-        train.insert((size, key), mean(&v));
+        let c: Vec<f64> = runs.iter().map(|r| r.train_cpu_seconds).collect();
+        wall.insert((size, key), mean(&v));
+        if let Some(m) = cpu_mean(runs) {
+            cpu.insert((size, key), m);
+        }
         let paper = published.minutes(size, key);
         let ratio = paper.map(|m| mean(&v) / (m * 60.0));
         let (lo, hi) = ci_cols(&v, &format!("{size}/{key}/train"));
         let episodes: Vec<f64> = runs.iter().map(|r| r.episodes as f64).collect();
         let per_step: Vec<f64> = runs
             .iter()
-            .filter(|r| r.env_steps > 0)
-            .map(|r| r.train_seconds * 1e6 / r.env_steps as f64)
+            .filter(|r| r.env_steps > 0 && r.train_cpu_seconds.is_finite())
+            .map(|r| r.train_cpu_seconds * 1e6 / r.env_steps as f64)
             .collect();
+        let trained = runs.iter().any(|r| r.env_steps > 0);
         let _ = writeln!(
             md,
-            "| {size} | {} | {} | {} | {:.0} | {} | {} | {} | {} | {} |",
+            "| {size} | {} | {} | {} | {:.0} | {} | {} | {} | {} | {} | {} | {} |",
             algorithm_label(key),
             distinct(runs, |r| r.lp_solver.as_str()),
             runs.len(),
@@ -234,8 +262,18 @@ fn table4_section(
                 format!("{:.1}", mean(&per_step))
             },
             summary(&v, 2, &format!("{size}/{key}/train")),
+            if cpu_mean(runs).is_some() {
+                summary(&c, 2, &format!("{size}/{key}/cpu"))
+            } else {
+                "—".into()
+            },
+            if trained {
+                distinct_counts(runs, |r| r.worker_threads)
+            } else {
+                "—".into()
+            },
+            distinct_counts(runs, |r| r.concurrent_runs),
             paper.map_or("—".into(), hmm),
-            paper.map_or("—".into(), |m| format!("{m:.0}")),
             ratio.map_or("—".into(), |r| format!("{r:.2e}")),
         );
         rows.push(vec![
@@ -247,6 +285,14 @@ fn table4_section(
             format!("{}", std(&v)),
             lo,
             hi,
+            cpu_mean(runs).map_or(String::new(), |m| format!("{m}")),
+            if cpu_mean(runs).is_some() {
+                format!("{}", std(&c))
+            } else {
+                String::new()
+            },
+            distinct_counts(runs, |r| r.worker_threads),
+            distinct_counts(runs, |r| r.concurrent_runs),
             paper.map_or(String::new(), |m| format!("{m}")),
             ratio.map_or(String::new(), |r| format!("{r}")),
         ]);
@@ -264,6 +310,10 @@ fn table4_section(
                 "train_seconds_std",
                 "train_seconds_ci_lo",
                 "train_seconds_ci_hi",
+                "train_cpu_seconds_mean",
+                "train_cpu_seconds_std",
+                "worker_threads",
+                "concurrent_runs",
                 "paper_minutes",
                 "ours_over_paper",
             ],
@@ -274,15 +324,17 @@ fn table4_section(
     let claim = published.train_time_ratio_claim;
     let _ = writeln!(
         md,
-        "Training-time ratios (the paper claims M2AC < {:.0} % of the baselines):\n",
+        "Training-time ratios at each learner's own budget (fixed budget, not equal quality; \
+         the paper claims M2AC < {:.0} % of the baselines). CPU: ratio of mean CPU seconds; \
+         wall: of mean wall seconds.\n",
         claim * 100.0
     );
     let _ = writeln!(
         md,
-        "| size | ratio | ours | paper | ours < {0:.0} % | paper < {0:.0} % |",
+        "| size | ratio | ours (CPU) | ours (wall) | paper | ours (CPU) < {0:.0} % | paper < {0:.0} % |",
         claim * 100.0
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
     let mut rrows = Vec::new();
     let sizes: BTreeSet<&str> = order
         .iter()
@@ -294,12 +346,29 @@ fn table4_section(
         Some(false) => "no",
         None => "—",
     };
-    for size in sizes {
-        for base in ["m2dqn-ds", "maql-ds"] {
-            let ours = match (train.get(&(size, "m2ac")), train.get(&(size, base))) {
-                (Some(a), Some(b)) if *b > 0.0 => Some(a / b),
-                _ => None,
-            };
+    let ratio_of = |t: &BTreeMap<(&str, &str), f64>, size: &str, base: &str| {
+        match (t.get(&(size, "m2ac")), t.get(&(size, base))) {
+            (Some(a), Some(b)) if *b > 0.0 => Some(a / b),
+            _ => None,
+        }
+    };
+    let baselines = |size: &str| -> Vec<&str> {
+        order
+            .iter()
+            .filter(|(s, k, _)| *s == size && !["m2ac", "uniform", "mpe"].contains(k))
+            .map(|(_, k, _)| *k)
+            .collect()
+    };
+    for &size in &sizes {
+        let mut bases = baselines(size);
+        for paper_base in ["m2dqn-ds", "maql-ds"] {
+            if !bases.contains(&paper_base) && published.minutes(size, paper_base).is_some() {
+                bases.push(paper_base);
+            }
+        }
+        for base in bases {
+            let ours_cpu = ratio_of(&cpu, size, base);
+            let ours_wall = ratio_of(&wall, size, base);
             let paper = match (
                 published.minutes(size, "m2ac"),
                 published.minutes(size, base),
@@ -307,32 +376,102 @@ fn table4_section(
                 (Some(a), Some(b)) => Some(a / b),
                 _ => None,
             };
-            if ours.is_none() && paper.is_none() {
+            if ours_wall.is_none() && paper.is_none() {
                 continue;
             }
-            let label = format!("M2AC / {}", algorithm_label(base));
+            let pct = |r: Option<f64>| r.map_or("—".into(), |r| format!("{:.1} %", r * 100.0));
             let _ = writeln!(
                 md,
-                "| {size} | {label} | {} | {} | {} | {} |",
-                ours.map_or("—".into(), |r| format!("{:.1} %", r * 100.0)),
-                paper.map_or("—".into(), |r| format!("{:.1} %", r * 100.0)),
-                yes(ours.map(|r| r < claim)),
+                "| {size} | M2AC / {} | {} | {} | {} | {} | {} |",
+                algorithm_label(base),
+                pct(ours_cpu),
+                pct(ours_wall),
+                pct(paper),
+                yes(ours_cpu.map(|r| r < claim)),
                 yes(paper.map(|r| r < claim)),
             );
+            let num = |r: Option<f64>| r.map_or(String::new(), |r| format!("{r}"));
             rrows.push(vec![
                 size.to_string(),
                 format!("m2ac/{base}"),
-                ours.map_or(String::new(), |r| format!("{r}")),
-                paper.map_or(String::new(), |r| format!("{r}")),
+                "fixed budget".into(),
+                num(ours_cpu),
+                num(ours_wall),
+                num(paper),
                 format!("{claim}"),
             ]);
+        }
+    }
+    md.push('\n');
+
+    // The same ratios at equal quality: CPU seconds to sustained
+    // exploitability ≤ q·V*_0 (the time-to-quality section's cells).
+    let _ = writeln!(
+        md,
+        "The same ratios at equal quality: IQM CPU seconds until exploitability stays ≤ q·V*₀ \
+         (time to quality below), wherever both learners reach q with every seed.\n"
+    );
+    let _ = writeln!(md, "| size | ratio | q | M2AC (CPU s) | baseline (CPU s) | ratio |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    let cells = |size: &str, key: &str| order.iter().find(|(s, k, _)| *s == size && *k == key);
+    for &size in &sizes {
+        let Some(&(_, _, m2ac_runs)) = cells(size, "m2ac") else {
+            continue;
+        };
+        for base in baselines(size) {
+            let Some(&(_, _, base_runs)) = cells(size, base) else {
+                continue;
+            };
+            for (label, level) in super::quality::levels(order, size) {
+                let time = |runs: &[&RunRecord]| match super::quality::cell(results, runs, level) {
+                    super::quality::Cell::Reached(hits) => {
+                        let v: Vec<f64> = hits.iter().map(|c| c.train_cpu_seconds).collect();
+                        v.iter()
+                            .all(|x| x.is_finite())
+                            .then(|| crate::stats::iqm(&v))
+                            .ok_or_else(|| "no CPU times".to_string())
+                    }
+                    super::quality::Cell::NotReached { best, .. } => {
+                        Err(format!("not reached (≤ {:.1} %)", 100.0 * best))
+                    }
+                };
+                let (a, b) = (time(m2ac_runs), time(base_runs));
+                if b.is_err() && a.is_err() {
+                    continue;
+                }
+                let text = |t: &std::result::Result<f64, String>| match t {
+                    Ok(v) => format!("{v:.2}"),
+                    Err(e) => e.clone(),
+                };
+                let ratio = match (&a, &b) {
+                    (Ok(x), Ok(y)) if *y > 0.0 => Some(x / y),
+                    _ => None,
+                };
+                let _ = writeln!(
+                    md,
+                    "| {size} | M2AC / {} | {label} | {} | {} | {} |",
+                    algorithm_label(base),
+                    text(&a),
+                    text(&b),
+                    ratio.map_or("—".into(), |r| format!("{:.1} %", r * 100.0)),
+                );
+                rrows.push(vec![
+                    size.to_string(),
+                    format!("m2ac/{base}"),
+                    format!("equal quality {label}"),
+                    ratio.map_or(String::new(), |r| format!("{r}")),
+                    String::new(),
+                    String::new(),
+                    format!("{claim}"),
+                ]);
+            }
         }
     }
     md.push('\n');
     csvs.push((
         "train_time_ratios.csv".into(),
         csv(
-            &["size", "ratio", "ours", "paper", "paper_claim_below"],
+            &["size", "ratio", "basis", "ours_cpu", "ours_wall", "paper", "paper_claim_below"],
             &rrows,
         ),
     ));

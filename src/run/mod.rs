@@ -110,6 +110,13 @@ pub struct RunSummary {
     pub nash_conv: Option<f64>,
     /// Training CPU seconds over every thread of the run.
     pub train_cpu_seconds: f64,
+    /// Threads the learner trained on at once: its own threads (M2AC: N),
+    /// capped by the thread pool it ran in.
+    pub worker_threads: usize,
+    /// The most runs this process had in flight at once while this run ran
+    /// (1: alone; a sweep with `--jobs 2` records up to 2). Other processes
+    /// on the machine are not counted.
+    pub concurrent_runs: usize,
     pub decision_latency_mean_us: f64,
     pub decision_latency_std_us: f64,
     pub decision_latency_p50_us: f64,
@@ -133,6 +140,8 @@ impl RunSummary {
             decision_latency_std_us: 0.0,
             decision_latency_p50_us: 0.0,
             decision_latency_p99_us: 0.0,
+            worker_threads: 0,
+            concurrent_runs: 0,
             ..self.clone()
         }
     }
@@ -246,6 +255,8 @@ pub fn run_with(
             .blue_exploitability
             .map(|b| b + judged.exploitability),
         train_cpu_seconds,
+        worker_threads: c.learner().threads(game).min(rayon::current_num_threads()),
+        concurrent_runs: 1,
         decision_latency_mean_us: latency.mean,
         decision_latency_std_us: latency.std,
         decision_latency_p50_us: latency.p50,

@@ -65,6 +65,8 @@ pub fn records(ids: &RunIds, resolved: &ResolvedRun, output: &RunOutput) -> Resu
         blue_exploitability: s.blue_exploitability,
         nash_conv: s.nash_conv,
         train_cpu_seconds: s.train_cpu_seconds,
+        worker_threads: Some(s.worker_threads as i64),
+        concurrent_runs: Some(s.concurrent_runs as i64),
         decided_thread_s0: opt(s.decided_thread_s0),
         speed_mps: p.speed_mps,
         step_s: p.step_s,

@@ -21,6 +21,24 @@
 //!
 //! A run's config is built in this order, later wins: defaults, `[base]`,
 //! `[per_scenario."<its scenario>"]`, its axis coordinates, `--set`.
+//!
+//! A grid whose rows need different budgets (say, the paper's solvers at a
+//! fixed budget beside the native path at a converged one) is written as
+//! groups, each a sub-grid of its own; the grid's runs are their union:
+//!
+//! ```toml
+//! name = "table4"
+//! [base]                           # shared by every group
+//! eval.checkpoints = 20
+//! [[group]]
+//! description = "optional text"
+//! base = { "maql.episodes" = 400 } # then this group's base
+//! axes = { algorithm = ["maql"], lp = ["ds", "ipm"], seed = [1, 2] }
+//! [group.per_scenario."5v5"]       # this group's per-scenario overrides
+//! "maql.episodes" = 100
+//! ```
+//!
+//! With groups, `[axes]` and `[per_scenario]` belong inside each group.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -43,6 +61,24 @@ struct GridFile {
     description: Option<String>,
     #[serde(default)]
     figures_dir: Option<String>,
+    #[serde(default)]
+    base: toml::Table,
+    #[serde(default)]
+    axes: toml::Table,
+    #[serde(default)]
+    per_scenario: toml::Table,
+    #[serde(default)]
+    group: Vec<GroupFile>,
+}
+
+/// One `[[group]]`: a sub-grid with its own base, axes and per-scenario
+/// overrides, on top of the file's `[base]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GroupFile {
+    #[serde(default)]
+    #[allow(dead_code)] // documentation for the reader of the grid file
+    description: Option<String>,
     #[serde(default)]
     base: toml::Table,
     #[serde(default)]
@@ -161,6 +197,172 @@ fn learner_of(key: &str) -> Option<Algorithm> {
     key.split('.').next().and_then(|k| k.parse().ok())
 }
 
+/// Expands one group (or the whole grid without groups) into `runs`:
+/// `base_pairs` are the flattened base assignments already checked,
+/// `prefix` names the group in errors (`group[2].`, or empty).
+fn expand(
+    file: &str,
+    prefix: &str,
+    grid_name: &str,
+    base_pairs: &[(String, toml::Value)],
+    group: &GroupFile,
+    set_pairs: &[Override],
+    runs: &mut BTreeMap<String, GridRun>,
+) -> Result<()> {
+    // [axes]
+    let mut axis_pairs = Vec::new();
+    flatten("", &group.axes, &mut axis_pairs);
+    let mut axes: BTreeMap<String, Vec<toml::Value>> = BTreeMap::new();
+    for (key, value) in axis_pairs {
+        let origin = format!("{file}: key `{prefix}axes.{key}`");
+        let toml::Value::Array(values) = value else {
+            return Err(Error::input(
+                origin,
+                "expected a list of values, e.g. [1, 2]",
+            ));
+        };
+        if values.is_empty() {
+            return Err(Error::input(origin, "expected a non-empty list"));
+        }
+        for v in &values {
+            check_assignment(&origin, &key, v)?;
+        }
+        // `w_member` and `params.w_member` are the same axis, and so
+        // are an old and a new spelling of a learner key.
+        let canonical = canonical_key(&key);
+        if axes.insert(canonical.clone(), values).is_some() {
+            return Err(Error::input(
+                origin,
+                format!("axis `{canonical}` given twice"),
+            ));
+        }
+    }
+
+    // Base config (defaults + [base]) to know the unset named axes.
+    let mut base_table = toml::Table::new();
+    for (key, value) in base_pairs {
+        set_dotted(&mut base_table, key, value.clone())?;
+    }
+    let base = RunConfig::from_table(base_table.clone(), &format!("{file} [{prefix}base]"))?;
+    let named = |axis: &str, default: toml::Value| -> Vec<toml::Value> {
+        axes.get(axis).cloned().unwrap_or_else(|| vec![default])
+    };
+    let scenarios = named("scenario", base.scenario.clone().into());
+    let algorithms = named("algorithm", base.algorithm.as_str().into());
+    let lps = named("lp", base.lp.as_str().into());
+    let seeds = named("seed", toml::Value::Integer(base.seed as i64));
+    let extra: Vec<(&String, &Vec<toml::Value>)> = axes
+        .iter()
+        .filter(|(k, _)| !NAMED_AXES.contains(&k.as_str()))
+        .collect();
+
+    // [per_scenario."<name>"]
+    let scenario_names: Vec<String> = scenarios.iter().map(short_value).collect();
+    let mut per_scenario: BTreeMap<String, Vec<(String, toml::Value)>> = BTreeMap::new();
+    for (name, table) in &group.per_scenario {
+        let origin = format!("{file}: key `{prefix}per_scenario.{name}`");
+        let toml::Value::Table(table) = table else {
+            return Err(Error::input(origin, "expected a table of config overrides"));
+        };
+        if !scenario_names.contains(name) {
+            return Err(Error::input(
+                origin,
+                format!(
+                    "not one of the grid's scenarios ({})",
+                    scenario_names.join(", ")
+                ),
+            ));
+        }
+        let mut pairs = Vec::new();
+        flatten("", table, &mut pairs);
+        for (key, value) in &pairs {
+            check_assignment(
+                &format!("{file}: key `{prefix}per_scenario.{name}.{key}`"),
+                key,
+                value,
+            )?;
+        }
+        per_scenario.insert(name.clone(), pairs);
+    }
+
+    // The cartesian product, in axis order; the extra axes vary fastest.
+    let mut combos: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    let mut dims: Vec<(&str, &Vec<toml::Value>)> = vec![
+        ("scenario", &scenarios),
+        ("algorithm", &algorithms),
+        ("lp", &lps),
+        ("seed", &seeds),
+    ];
+    dims.extend(extra.iter().map(|(k, v)| (k.as_str(), *v)));
+    for (key, values) in dims {
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push((key.to_string(), v.clone()));
+                    c
+                })
+            })
+            .collect();
+    }
+
+    for combo in combos {
+        let scenario = short_value(&combo[0].1);
+        let algorithm: Algorithm = short_value(&combo[1].1)
+            .parse()
+            .map_err(|e: String| Error::input(format!("{file}: key `{prefix}axes.algorithm`"), e))?;
+        let label = combo
+            .iter()
+            .map(|(k, v)| format!("{}={}", short_key(k), short_value(v)))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let origin = format!("{file} (run {label})");
+        let mut table = base_table.clone();
+        for (key, value) in per_scenario.get(&scenario).into_iter().flatten() {
+            set_dotted(&mut table, key, value.clone())?;
+        }
+        let mut readable = Vec::new();
+        let mut axes_json = serde_json::Map::new();
+        for (key, value) in &combo {
+            // M2AC has no LP: its lp coordinate is not set (one run).
+            if (key == "lp" || key == "lp_solver") && !algorithm.uses_lp() {
+                continue;
+            }
+            // Another learner's keys do not change this run.
+            if learner_of(key).is_some_and(|a| a != algorithm) {
+                continue;
+            }
+            set_dotted(&mut table, key, value.clone())?;
+            if !NAMED_AXES.contains(&key.as_str()) {
+                // The solver is already in the run id's learner part.
+                if key != "lp_solver" {
+                    readable.push(format!("{}{}", short_key(key), short_value(value)));
+                }
+                axes_json.insert(short_key(key).to_string(), json_value(value));
+            }
+        }
+        for o in set_pairs {
+            set_dotted(&mut table, &o.key, o.value.clone())?;
+        }
+        let config = RunConfig::from_table(table, &origin)?;
+        let resolved = config.resolve(&origin)?;
+        let (run_id, config_hash) = record::run_id(&resolved, &readable);
+        let config_toml = resolved.resolved_toml();
+        runs.entry(run_id.clone()).or_insert(GridRun {
+            ids: store::RunIds {
+                run_id,
+                grid: grid_name.to_string(),
+                axes: serde_json::Value::Object(axes_json).to_string(),
+                config_hash,
+            },
+            resolved,
+            config_toml,
+        });
+    }
+    Ok(())
+}
+
 impl Grid {
     /// Reads, expands and validates the grid in `path`; `overrides` are
     /// `--set key=value` assignments applied to every run.
@@ -196,163 +398,47 @@ impl Grid {
             check_assignment(&format!("{file}: key `base.{key}`"), key, value)?;
         }
 
-        // [axes]
-        let mut axis_pairs = Vec::new();
-        flatten("", &raw.axes, &mut axis_pairs);
-        let mut axes: BTreeMap<String, Vec<toml::Value>> = BTreeMap::new();
-        for (key, value) in axis_pairs {
-            let origin = format!("{file}: key `axes.{key}`");
-            let toml::Value::Array(values) = value else {
-                return Err(Error::input(
-                    origin,
-                    "expected a list of values, e.g. [1, 2]",
-                ));
-            };
-            if values.is_empty() {
-                return Err(Error::input(origin, "expected a non-empty list"));
-            }
-            for v in &values {
-                check_assignment(&origin, &key, v)?;
-            }
-            // `w_member` and `params.w_member` are the same axis, and so
-            // are an old and a new spelling of a learner key.
-            let canonical = canonical_key(&key);
-            if axes.insert(canonical.clone(), values).is_some() {
-                return Err(Error::input(
-                    origin,
-                    format!("axis `{canonical}` given twice"),
-                ));
-            }
-        }
-
-        // Base config (defaults + [base]) to know the unset named axes.
-        let mut base_table = toml::Table::new();
-        for (key, value) in &base_pairs {
-            set_dotted(&mut base_table, key, value.clone())?;
-        }
-        let base = RunConfig::from_table(base_table.clone(), &format!("{file} [base]"))?;
-        let named = |axis: &str, default: toml::Value| -> Vec<toml::Value> {
-            axes.get(axis).cloned().unwrap_or_else(|| vec![default])
-        };
-        let scenarios = named("scenario", base.scenario.clone().into());
-        let algorithms = named("algorithm", base.algorithm.as_str().into());
-        let lps = named("lp", base.lp.as_str().into());
-        let seeds = named("seed", toml::Value::Integer(base.seed as i64));
-        let extra: Vec<(&String, &Vec<toml::Value>)> = axes
-            .iter()
-            .filter(|(k, _)| !NAMED_AXES.contains(&k.as_str()))
-            .collect();
-
-        // [per_scenario."<name>"]
-        let scenario_names: Vec<String> = scenarios.iter().map(short_value).collect();
-        let mut per_scenario: BTreeMap<String, Vec<(String, toml::Value)>> = BTreeMap::new();
-        for (name, table) in &raw.per_scenario {
-            let origin = format!("{file}: key `per_scenario.{name}`");
-            let toml::Value::Table(table) = table else {
-                return Err(Error::input(origin, "expected a table of config overrides"));
-            };
-            if !scenario_names.contains(name) {
-                return Err(Error::input(
-                    origin,
-                    format!(
-                        "not one of the grid's scenarios ({})",
-                        scenario_names.join(", ")
-                    ),
-                ));
-            }
-            let mut pairs = Vec::new();
-            flatten("", table, &mut pairs);
-            for (key, value) in &pairs {
-                check_assignment(
-                    &format!("{file}: key `per_scenario.{name}.{key}`"),
-                    key,
-                    value,
-                )?;
-            }
-            per_scenario.insert(name.clone(), pairs);
-        }
-
         // --set
         let set_pairs = Override::parse_all(overrides)?;
         for o in &set_pairs {
             check_assignment(&o.origin(), &o.key, &o.value)?;
         }
 
-        // The cartesian product, in axis order; the extra axes vary fastest.
-        let mut combos: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
-        let mut dims: Vec<(&str, &Vec<toml::Value>)> = vec![
-            ("scenario", &scenarios),
-            ("algorithm", &algorithms),
-            ("lp", &lps),
-            ("seed", &seeds),
-        ];
-        dims.extend(extra.iter().map(|(k, v)| (k.as_str(), *v)));
-        for (key, values) in dims {
-            combos = combos
-                .into_iter()
-                .flat_map(|c| {
-                    values.iter().map(move |v| {
-                        let mut c = c.clone();
-                        c.push((key.to_string(), v.clone()));
-                        c
-                    })
-                })
-                .collect();
-        }
-
         let mut runs: BTreeMap<String, GridRun> = BTreeMap::new();
-        for combo in combos {
-            let scenario = short_value(&combo[0].1);
-            let algorithm: Algorithm = short_value(&combo[1].1)
-                .parse()
-                .map_err(|e: String| Error::input(format!("{file}: key `axes.algorithm`"), e))?;
-            let label = combo
-                .iter()
-                .map(|(k, v)| format!("{}={}", short_key(k), short_value(v)))
-                .collect::<Vec<_>>()
-                .join(", ");
-            let origin = format!("{file} (run {label})");
-            let mut table = base_table.clone();
-            for (key, value) in per_scenario.get(&scenario).into_iter().flatten() {
-                set_dotted(&mut table, key, value.clone())?;
-            }
-            let mut readable = Vec::new();
-            let mut axes_json = serde_json::Map::new();
-            for (key, value) in &combo {
-                // M2AC has no LP: its lp coordinate is not set (one run).
-                if (key == "lp" || key == "lp_solver") && !algorithm.uses_lp() {
-                    continue;
-                }
-                // Another learner's keys do not change this run.
-                if learner_of(key).is_some_and(|a| a != algorithm) {
-                    continue;
-                }
-                set_dotted(&mut table, key, value.clone())?;
-                if !NAMED_AXES.contains(&key.as_str()) {
-                    // The solver is already in the run id's learner part.
-                    if key != "lp_solver" {
-                        readable.push(format!("{}{}", short_key(key), short_value(value)));
-                    }
-                    axes_json.insert(short_key(key).to_string(), json_value(value));
+        if raw.group.is_empty() {
+            let top = GroupFile {
+                description: None,
+                base: toml::Table::new(),
+                axes: raw.axes.clone(),
+                per_scenario: raw.per_scenario.clone(),
+            };
+            expand(file, "", &raw.name, &base_pairs, &top, &set_pairs, &mut runs)?;
+        } else {
+            for key in ["axes", "per_scenario"] {
+                let given = if key == "axes" {
+                    &raw.axes
+                } else {
+                    &raw.per_scenario
+                };
+                if !given.is_empty() {
+                    return Err(Error::input(
+                        format!("{file}: key `{key}`"),
+                        "a grid with [[group]] tables takes its axes and per_scenario \
+                         overrides inside each group",
+                    ));
                 }
             }
-            for o in &set_pairs {
-                set_dotted(&mut table, &o.key, o.value.clone())?;
+            for (i, group) in raw.group.iter().enumerate() {
+                let prefix = format!("group[{}].", i + 1);
+                let mut pairs = base_pairs.clone();
+                let mut own = Vec::new();
+                flatten("", &group.base, &mut own);
+                for (key, value) in &own {
+                    check_assignment(&format!("{file}: key `{prefix}base.{key}`"), key, value)?;
+                }
+                pairs.extend(own);
+                expand(file, &prefix, &raw.name, &pairs, group, &set_pairs, &mut runs)?;
             }
-            let config = RunConfig::from_table(table, &origin)?;
-            let resolved = config.resolve(&origin)?;
-            let (run_id, config_hash) = record::run_id(&resolved, &readable);
-            let config_toml = resolved.resolved_toml();
-            runs.entry(run_id.clone()).or_insert(GridRun {
-                ids: store::RunIds {
-                    run_id,
-                    grid: raw.name.clone(),
-                    axes: serde_json::Value::Object(axes_json).to_string(),
-                    config_hash,
-                },
-                resolved,
-                config_toml,
-            });
         }
         if raw.figures_dir.as_deref() == Some("") {
             return Err(Error::input(

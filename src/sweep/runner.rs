@@ -123,6 +123,7 @@ pub fn run_all(
     pending.sort_by(|a, b| estimated_seconds(b).total_cmp(&estimated_seconds(a)));
     let progress = Progress::new(pending.len());
     let next = std::sync::atomic::AtomicUsize::new(0);
+    let in_flight = InFlight::default();
     let slots: Vec<std::sync::Mutex<Option<Result<()>>>> = pending
         .iter()
         .map(|_| std::sync::Mutex::new(None))
@@ -134,7 +135,7 @@ pub fn run_all(
                     loop {
                         let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                         let Some(r) = pending.get(k) else { break };
-                        let result = run_one(&runs_root, r, &progress);
+                        let result = run_one(&runs_root, r, &progress, &in_flight);
                         *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
                     }
                 });
@@ -167,15 +168,53 @@ pub fn run_all(
     Ok(report)
 }
 
+/// The runs in flight in this process, each with the most that were in
+/// flight at once during its life (what `runs.concurrent_runs` records).
+#[derive(Default)]
+struct InFlight {
+    next_key: std::sync::atomic::AtomicUsize,
+    /// (key, peak) of every run in flight.
+    active: std::sync::Mutex<Vec<(usize, usize)>>,
+}
+
+impl InFlight {
+    fn start(&self) -> usize {
+        let key = self
+            .next_key
+            .fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        let mut active = self.active.lock().unwrap_or_else(|e| e.into_inner());
+        active.push((key, 0));
+        let now = active.len();
+        for (_, peak) in active.iter_mut() {
+            *peak = (*peak).max(now);
+        }
+        key
+    }
+
+    /// Ends run `key`; its peak.
+    fn finish(&self, key: usize) -> usize {
+        let mut active = self.active.lock().unwrap_or_else(|e| e.into_inner());
+        let i = active
+            .iter()
+            .position(|&(k, _)| k == key)
+            .expect("a started run is in flight");
+        active.swap_remove(i).1
+    }
+}
+
 /// Trains one run and moves its complete directory into place.
-fn run_one(runs_root: &Path, run: &GridRun, progress: &Progress) -> Result<()> {
+fn run_one(runs_root: &Path, run: &GridRun, progress: &Progress, in_flight: &InFlight) -> Result<()> {
     let id = &run.ids.run_id;
     let tag = format!("{}-{}-{id}", host(), std::process::id());
     let tmp = runs_root.join(format!(".tmp-{tag}"));
     let _ = std::fs::remove_dir_all(&tmp);
     let observer = progress.start_run(id, run.total_episodes());
     let result = (|| {
-        let output = run::run(&run.resolved, &observer)?;
+        let key = in_flight.start();
+        let output = run::run(&run.resolved, &observer);
+        let concurrent_runs = in_flight.finish(key);
+        let mut output = output?;
+        output.summary.concurrent_runs = concurrent_runs;
         let tables = run::record::records(&run.ids, &run.resolved, &output);
         store::write_run_files(&tmp, &run.config_toml, &tables)?;
         let dest = runs_root.join(id);
