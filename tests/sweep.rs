@@ -82,6 +82,8 @@ fn comparable_runs(grid_dir: &Path) -> Vec<RunRecord> {
         r.decision_latency_std_us = 0.0;
         r.decision_latency_p50_us = 0.0;
         r.decision_latency_p99_us = 0.0;
+        // How many runs shared the process depends on the schedule.
+        r.concurrent_runs = None;
     }
     runs.sort_by(|a, b| a.run_id.cmp(&b.run_id));
     runs
@@ -153,6 +155,14 @@ fn sweep_resume_shards_merge_and_read_back() {
     assert!(m.status.success(), "{}", text(&m));
     assert_eq!(comparable_runs(&a), comparable_runs(&b));
     assert_eq!(comparable_runs(&a).len(), 6);
+    // Each run records its threads (M2AC: one per Blue action, capped by
+    // the pool) and how many runs it shared the sweep with (≤ its jobs).
+    let jobs = std::thread::available_parallelism().map_or(1, |n| n.get()) as i64;
+    for r in store::read_runs(&Table::Runs.path_in(&a)).unwrap() {
+        let threads = if r.algorithm == "m2ac" { 2.min(jobs) } else { 1 };
+        assert_eq!(r.worker_threads, Some(threads), "{}", r.run_id);
+        assert!(r.concurrent_runs.is_some_and(|c| (1..=jobs).contains(&c)), "{r:?}");
+    }
 
     // Every table reads back with the right columns and types, through
     // plain polars and through the store's readers.
