@@ -173,14 +173,17 @@ fn committed_grids_expand_to_their_committed_run_ids() {
 
 #[test]
 fn stored_tables_of_every_schema_version_load() {
-    // results/table4 was written by schema version 1 (no version column,
-    // no CPU seconds, no Blue exploitability).
-    let old = Results::load(&root().join("results/table4")).unwrap();
+    // tests/fixtures/results-v1 holds the first Table 4 tables, written by
+    // schema version 1 (no version column, no CPU seconds, no Blue
+    // exploitability, no thread counts).
+    let old = Results::load(&root().join("tests/fixtures/results-v1")).unwrap();
     assert!(!old.runs.is_empty());
     assert!(old.runs.iter().all(|r| r.schema_version == 1
         && r.train_cpu_seconds.is_nan()
         && r.blue_exploitability.is_none()
-        && r.nash_conv.is_none()));
+        && r.nash_conv.is_none()
+        && r.worker_threads.is_none()
+        && r.concurrent_runs.is_none()));
     // Written now, read back: the current version.
     let dir = tempfile::tempdir().unwrap();
     let mut new = old.clone();
@@ -189,6 +192,8 @@ fn stored_tables_of_every_schema_version_load() {
         r.train_cpu_seconds = 1.5;
         r.blue_exploitability = Some(0.25);
         r.nash_conv = Some(0.5);
+        r.worker_threads = Some(2);
+        r.concurrent_runs = Some(1);
     }
     new.write(dir.path()).unwrap();
     assert_eq!(Results::load(dir.path()).unwrap().runs, new.runs);
@@ -329,4 +334,30 @@ axes = { scenario = ["2v2-toy", "3v3"], algorithm = ["maql", "uniform"], lp_solv
             .to_string();
         assert!(e.contains("g.toml") && e.contains(key), "{key}: {e}");
     }
+}
+
+#[test]
+fn a_replicate_changes_the_run_id_and_nothing_else() {
+    let grid = Grid::parse(
+        "name = 'g'\n[base]\n\"maql.episodes\" = 30\neval.checkpoints = 2\n[axes]\n\
+         scenario = ['2v2-toy']\nalgorithm = ['maql']\nreplicate = [1, 2]\n",
+        "g.toml",
+        &[],
+    )
+    .unwrap();
+    assert_eq!(grid.runs.len(), 2);
+    let (a, b) = (&grid.runs[0], &grid.runs[1]);
+    assert_ne!(a.ids.run_id, b.ids.run_id);
+    assert!(a.ids.run_id.contains("replicate1"), "{}", a.ids.run_id);
+    let observer = uavcj::learn::NullObserver;
+    let run = |r: &uavcj::sweep::grid::GridRun| uavcj::run::run(&r.resolved, &observer).unwrap();
+    let (x, y) = (run(a), run(b));
+    assert_eq!(x.curves_without_timings(), y.curves_without_timings());
+    assert_eq!(x.summary.without_timings(), y.summary.without_timings());
+    // Not a repeat (the default): the key is not in the resolved config.
+    let plain = grid_config("name = 'g'\n[base]\nscenario = '2v2-toy'\n");
+    assert_eq!(plain.replicate, 0);
+    let resolved = plain.resolve("g").unwrap();
+    assert!(!resolved.resolved_toml().contains("replicate"));
+    assert!(a.resolved.resolved_toml().contains("replicate = 1"));
 }

@@ -142,13 +142,8 @@ fn reproduce(grid_file: &str, results_dir: &str, run_id: &str) {
 }
 
 #[test]
-#[ignore = "trains five runs (about a minute); run with --ignored"]
+#[ignore = "trains seven runs (about a minute); run with --ignored"]
 fn one_cell_of_every_committed_grid() {
-    reproduce(
-        "experiments/table4.toml",
-        "results/table4",
-        "3v3__m2ac__seed1__5659c8a3",
-    );
     for (grid, dir) in [
         ("experiments/sensitivity.toml", "results/sensitivity"),
         ("experiments/m2dqn-variants.toml", "results/m2dqn-variants"),
@@ -164,15 +159,18 @@ fn one_cell_of_every_committed_grid() {
         let first = ids.lines().next().expect("one run").to_string();
         reproduce(grid, dir, &first);
     }
-    // An LP learner of the main grid too (MAQL 4v4, ds: the quickest).
+    // The main grid: M2AC, an LP learner with the paper's solver (MAQL
+    // 4v4 ds, the quickest) and one with the native path.
     let ids = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("results/table4/run_ids.txt"),
     )
     .unwrap();
-    let maql = ids
-        .lines()
-        .find(|l| l.starts_with("4v4__maql-ds__seed1"))
-        .unwrap()
-        .to_string();
-    reproduce("experiments/table4.toml", "results/table4", &maql);
+    for prefix in ["3v3__m2ac__seed1__", "4v4__maql-ds__seed1__", "3v3__maql-native__seed1__"] {
+        let id = ids
+            .lines()
+            .find(|l| l.starts_with(prefix))
+            .unwrap_or_else(|| panic!("results/table4 has no run {prefix}…"))
+            .to_string();
+        reproduce("experiments/table4.toml", "results/table4", &id);
+    }
 }

@@ -18,7 +18,7 @@ fn parse_algorithm(s: &str) -> std::result::Result<Algorithm, String> {
 
 const RUN_HELP: &str = "\
 Config keys for --set (dotted; bare game parameters such as w_member mean params.w_member):
-  seed, exploring_starts, eval.checkpoints, eval.latency_episodes, eval.forecast_episodes,
+  seed, exploring_starts, replicate, eval.checkpoints, eval.latency_episodes, eval.forecast_episodes,
   params.<game parameter>, maql.<key>, m2dqn.<key>, m2ac.<key>
 The learner tables and their defaults are documented in src/learn/{maql,m2dqn,m2ac}.rs
 (`uavcj run --print-config` shows every key with its default).";

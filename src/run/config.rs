@@ -70,6 +70,7 @@ struct CommonKeys {
     lp_solver: Option<SolverName>,
     seed: u64,
     exploring_starts: bool,
+    replicate: u32,
     params: toml::Table,
     eval: EvalConfig,
 }
@@ -84,6 +85,7 @@ impl Default for CommonKeys {
             lp_solver: c.lp_solver,
             seed: c.seed,
             exploring_starts: c.exploring_starts,
+            replicate: c.replicate,
             params: c.params,
             eval: c.eval,
         }
@@ -91,13 +93,14 @@ impl Default for CommonKeys {
 }
 
 /// The top-level keys of [`CommonKeys`], for the unknown-key message.
-const COMMON_KEYS: [&str; 8] = [
+const COMMON_KEYS: [&str; 9] = [
     "scenario",
     "algorithm",
     "lp",
     "lp_solver",
     "seed",
     "exploring_starts",
+    "replicate",
     "params",
     "eval",
 ];
@@ -121,6 +124,9 @@ pub struct RunConfig {
     /// SPEC §3: training episodes start at a uniformly random (t0, h);
     /// evaluation always starts at s_0.
     pub exploring_starts: bool,
+    /// A repeat of the same run for timing spread: changes the run id and
+    /// nothing else (same seed, same numbers). 0: not a repeat.
+    pub replicate: u32,
     /// Game parameters overriding the scenario's (keys of SPEC §1.2–1.4).
     pub params: toml::Table,
     pub eval: EvalConfig,
@@ -137,6 +143,7 @@ impl Default for RunConfig {
             lp_solver: None,
             seed: 1,
             exploring_starts: true,
+            replicate: 0,
             params: toml::Table::new(),
             eval: EvalConfig::default(),
             learners: LearnerTables::default(),
@@ -270,6 +277,7 @@ impl RunConfig {
             lp_solver: common.lp_solver,
             seed: common.seed,
             exploring_starts: common.exploring_starts,
+            replicate: common.replicate,
             params: common.params,
             eval: common.eval,
             learners,
@@ -285,6 +293,7 @@ impl RunConfig {
             lp_solver: self.lp_solver,
             seed: self.seed,
             exploring_starts: self.exploring_starts,
+            replicate: self.replicate,
             params: self.params.clone(),
             eval: self.eval.clone(),
         };
@@ -408,6 +417,10 @@ impl ResolvedRun {
         }
         t.insert("seed".into(), toml::Value::Integer(c.seed as i64));
         t.insert("exploring_starts".into(), c.exploring_starts.into());
+        // Only a repeat says so (the ids of other runs stay as they were).
+        if c.replicate != 0 {
+            t.insert("replicate".into(), toml::Value::Integer(c.replicate.into()));
+        }
         t.insert("eval".into(), section_toml(&c.eval));
         t.insert(c.algorithm.as_str().into(), c.learner().to_toml());
         let params: &GameParams = self.game.params();
