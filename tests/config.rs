@@ -361,3 +361,103 @@ fn a_replicate_changes_the_run_id_and_nothing_else() {
     assert!(!resolved.resolved_toml().contains("replicate"));
     assert!(a.resolved.resolved_toml().contains("replicate = 1"));
 }
+
+#[test]
+fn two_scenarios_with_one_name_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = |x: f64| {
+        format!(
+            "name = 'twin'\nred_start = [[0, 0]]\nred_end = [[1, 0]]\n\
+             blue_start = [[{x}, 0], [{x}, 1]]\nblue_end = [[4, 0], [4, 1]]\n"
+        )
+    };
+    let (a, b, c) = (
+        dir.path().join("a.toml"),
+        dir.path().join("b.toml"),
+        dir.path().join("c.toml"),
+    );
+    std::fs::write(&a, text(5.0)).unwrap();
+    std::fs::write(&b, text(6.0)).unwrap();
+    std::fs::write(&c, text(5.0)).unwrap();
+    let grid = |x: &Path, y: &Path| {
+        format!(
+            "name = 'g'\n[axes]\nscenario = [{:?}, {:?}]\nalgorithm = ['uniform']\n",
+            x.display().to_string(),
+            y.display().to_string()
+        )
+    };
+    let e = Grid::parse(&grid(&a, &b), "g.toml", &[])
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("g.toml") && e.contains("twin") && e.contains("a.toml") && e.contains("b.toml"),
+        "{e}"
+    );
+    // The same game under two paths is one game.
+    let g = Grid::parse(&grid(&a, &c), "g.toml", &[]).unwrap();
+    assert_eq!(g.runs.len(), 1);
+}
+
+#[test]
+fn a_stored_config_replays_bit_for_bit() {
+    // A run on a scenario file that is gone by the time of the replay: the
+    // stored config (what `--print-config` prints and a run's config.toml
+    // holds) carries the tracks.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("pair.toml");
+    std::fs::write(
+        &file,
+        "name = 'pair'\nred_start = [[0, 0]]\nred_end = [[5, 0]]\n\
+         blue_start = [[15, 1], [15, 0]]\nblue_end = [[10, 1], [10, 0]]\n",
+    )
+    .unwrap();
+    let config = RunConfig {
+        scenario: file.display().to_string(),
+        algorithm: Algorithm::Maql,
+        ..RunConfig::default()
+    }
+    .with_overrides(&[
+        "maql.episodes=30".into(),
+        "eval.checkpoints=2".into(),
+        "w_member=0.25".into(),
+    ])
+    .unwrap();
+    let resolved = config.resolve("test").unwrap();
+    let stored = resolved.resolved_toml();
+    std::fs::remove_file(&file).unwrap();
+    let replay = RunConfig::from_table(toml::from_str(&stored).unwrap(), "config.toml")
+        .unwrap()
+        .resolve("config.toml")
+        .unwrap();
+    assert_eq!(replay.resolved_toml(), stored);
+    assert_eq!(record::run_id(&replay, &[]), record::run_id(&resolved, &[]));
+    let observer = uavcj::learn::NullObserver;
+    let a = uavcj::run::run(&resolved, &observer).unwrap();
+    let b = uavcj::run::run(&replay, &observer).unwrap();
+    assert_eq!(a.curves_without_timings(), b.curves_without_timings());
+    assert_eq!(a.summary.without_timings(), b.summary.without_timings());
+
+    // A built-in scenario replays too; stored tracks that no longer match
+    // the scenario are an error naming the key.
+    let builtin = RunConfig::default().resolve("t").unwrap().resolved_toml();
+    let mut table: toml::Table = toml::from_str(&builtin).unwrap();
+    RunConfig::from_table(table.clone(), "c.toml")
+        .unwrap()
+        .resolve("c.toml")
+        .unwrap();
+    let toml::Value::Table(data) = table.get_mut("scenario_data").unwrap() else {
+        panic!("scenario_data is a table")
+    };
+    data.insert(
+        "red_start".into(),
+        toml::Value::try_from(vec![[0.5, 1.0], [0.3, 0.5], [0.0, 0.0]]).unwrap(),
+    );
+    let e = RunConfig::from_table(table, "c.toml")
+        .unwrap()
+        .resolve("c.toml")
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("c.toml") && e.contains("scenario_data"), "{e}");
+}

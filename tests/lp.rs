@@ -366,3 +366,30 @@ fn free_function_uses_the_method_backend() {
         assert!((s.value - 1.5).abs() <= 1e-9);
     }
 }
+
+/// A stage game of MAQL's table on 4v4 (LP ipm, seed 3, as the committed
+/// Table 4 grid trained it) on which Clarabel's interior point stops 4e-5 of
+/// the range short of the certificate: the solve finishes with a simplex
+/// crossover from its support and agrees with every other backend.
+#[test]
+fn an_interior_point_short_of_the_certificate_is_finished_by_crossover() {
+    let text = include_str!("fixtures/clarabel-short-of-certificate-256x4.txt");
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let g = Array2::from_shape_fn((rows.len(), rows[0].len()), |(a, b)| rows[a][b]);
+    assert_eq!(g.dim(), (256, 4));
+    let ipm = solve_with(Backend::Clarabel, g.view());
+    assert_certified(Backend::Clarabel, g.view(), &ipm);
+    for &other in Backend::compiled() {
+        let s = solve_with(other, g.view());
+        assert!(
+            (s.value - ipm.value).abs() <= tol(g.view()),
+            "{}: {} vs clarabel {}",
+            other.name(),
+            s.value,
+            ipm.value
+        );
+    }
+}

@@ -324,6 +324,23 @@ fn figures_and_report_from_stored_tables() {
     assert_eq!(ten[9], "28");
     let one = row("1 %");
     assert_eq!((one[5].as_str(), one[6].as_str()), ("reached", "200"));
+    // Other levels on request; an unknown or impossible one is exit 2
+    // naming the flag and the level, and rewrites nothing.
+    ok(&uavcj(&["report", s(&dir), "--levels", "2.5,10"]));
+    let ttq2 = std::fs::read_to_string(dir.join("time_to_quality.csv")).expect("ttq csv");
+    assert!(ttq2.contains("3v3,m2ac,2.5 %,0.025,"), "{ttq2}");
+    assert!(!ttq2.contains(",1 %,") && !ttq2.contains(",uniform,"), "{ttq2}");
+    for bad in ["uniform,fast", "0", "150", ""] {
+        let out = uavcj(&["report", s(&dir), "--levels", bad]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "--levels {bad}: {err}");
+        assert!(err.contains("--levels"), "{err}");
+        assert_eq!(
+            std::fs::read_to_string(dir.join("time_to_quality.csv")).unwrap(),
+            ttq2
+        );
+    }
+    ok(&uavcj(&["report", s(&dir)]));
     for name in FIGURES {
         let png = std::fs::read(dir.join("figures").join(format!("{name}.png"))).expect(name);
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name} is not a PNG");

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use crate::Result;
+use crate::report::quality::QualityLevels;
 use crate::report::{self, Published};
 
 #[derive(Debug, Args)]
@@ -21,17 +22,24 @@ pub struct ReportArgs {
     /// [default: the built-in copy of experiments/published.toml].
     #[arg(long, value_name = "FILE")]
     pub published: Option<PathBuf>,
+
+    /// Quality levels of the time-to-quality tables: `uniform` (the
+    /// uniform-random Red's exploitability at each size) and percentages
+    /// of V*_0, comma-separated.
+    #[arg(long, value_name = "LIST", default_value = "uniform,10,5,1")]
+    pub levels: String,
 }
 
 /// Reads every table first (a missing or corrupt one is an input error,
 /// exit code 2, and nothing is written), then writes each output atomically.
 pub fn run(args: &ReportArgs) -> Result<()> {
+    let levels = QualityLevels::parse(&args.levels, &format!("--levels {}", args.levels))?;
     let published = match &args.published {
         Some(p) => Published::load(p)?,
         None => Published::built_in()?,
     };
     let results = report::load(&args.results_dir)?;
-    report::tables::write_report(&results, &published, &args.results_dir, None)?;
+    report::tables::write_report(&results, &published, &args.results_dir, None, &levels)?;
     eprintln!("wrote {}", args.results_dir.join("report.md").display());
     Ok(())
 }

@@ -44,8 +44,9 @@ pub struct RunArgs {
     #[arg(long, value_name = "NAME", value_parser = parse_solver)]
     pub lp_solver: Option<crate::lp::SolverName>,
 
-    /// The run's seed (every random stream is derived from it).
-    #[arg(long)]
+    /// The run's seed (every random stream is derived from it), 0 to
+    /// 2^63 − 1 (it is stored as a signed 64-bit integer).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(..=i64::MAX as u64))]
     pub seed: Option<u64>,
 
     /// A run config TOML file (any keys; the flags above and --set win).

@@ -49,12 +49,33 @@ pub struct Scenario {
     pub name: String,
     #[serde(default)]
     pub description: String,
+    #[serde(deserialize_with = "points")]
     pub red_start: Vec<Point>,
+    #[serde(deserialize_with = "points")]
     pub red_end: Vec<Point>,
+    #[serde(deserialize_with = "points")]
     pub blue_start: Vec<Point>,
+    #[serde(deserialize_with = "points")]
     pub blue_end: Vec<Point>,
     #[serde(default)]
     pub params: GameParams,
+}
+
+/// A list of points, each exactly `[x, y]` (a fixed-size array would
+/// silently drop a third coordinate).
+fn points<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec<Point>, D::Error> {
+    let raw: Vec<Vec<f64>> = Vec::deserialize(d)?;
+    raw.into_iter()
+        .enumerate()
+        .map(|(i, p)| match p.as_slice() {
+            &[x, y] => Ok([x, y]),
+            _ => Err(serde::de::Error::custom(format!(
+                "point {i} has {} coordinate{}, expected 2: [x, y] in km",
+                p.len(),
+                if p.len() == 1 { "" } else { "s" }
+            ))),
+        })
+        .collect()
 }
 
 impl Scenario {
@@ -154,6 +175,24 @@ impl Scenario {
 
     /// Checks shapes, coordinates and parameters.
     pub fn validate(&self, origin: &str) -> Result<()> {
+        // The name starts every run id (a directory name): letters, digits,
+        // `-`, `_`, `.`, not starting with `.` (hidden and temp names).
+        if self.name.is_empty()
+            || self.name.starts_with('.')
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+        {
+            return Err(Error::input(
+                origin,
+                format!(
+                    "key `name` = {:?}: expected letters, digits, `-`, `_` or `.`, not starting \
+                     with `.` (it starts every run id, a directory name)",
+                    self.name
+                ),
+            ));
+        }
         let m = self.red_start.len();
         let n = self.blue_start.len();
         if m == 0 {
@@ -264,6 +303,18 @@ mod tests {
         assert!(e.to_string().contains("red_end"), "{e}");
         let e = Scenario::from_toml("name='x'\nred_start=[[0,0]\n", "f.toml").unwrap_err();
         assert!(e.to_string().contains("f.toml: line 2"), "{e}");
+        // A point is exactly [x, y]: a third (or a missing) coordinate is an
+        // error naming the line of blue_start, never silently dropped.
+        for (bad, count) in [("[[5,0,50],[5,1]]", "3 coordinates"), ("[[5],[5,1]]", "1 coordinate,")] {
+            let text = base.replace("blue_start=[[5,0],[5,1]]", &format!("blue_start={bad}"));
+            let e = Scenario::from_toml(&text, "f.toml").unwrap_err().to_string();
+            assert!(e.contains("f.toml: line 4") && e.contains(count), "{e}");
+        }
+        for name in ["", ".tmp-host-1-x", "a/b", "x y"] {
+            let text = base.replace("name='x'", &format!("name={name:?}"));
+            let e = Scenario::from_toml(&text, "f.toml").unwrap_err().to_string();
+            assert!(e.contains("f.toml") && e.contains("`name`"), "{name:?}: {e}");
+        }
         let e = Scenario::load("6v6").unwrap_err();
         assert!(e.is_input() && e.to_string().contains("3v3"), "{e}");
     }

@@ -12,8 +12,11 @@
 //!
 //! Clarabel's defaults stop at a relative gap of 1e-8; the certificate check
 //! in `lp` asks for better, so the gap and feasibility tolerances are
-//! tightened to 1e-12 (on the unit-range game the solver sees). Clarabel
-//! runs single-threaded (`max_threads = 1`).
+//! tightened to 1e-12 (on the unit-range game the solver sees). Where it
+//! still stops short of the certificate (seen on a few 4v4 stage games of
+//! MAQL's table, gap ~4e-5 of the range), `Backend::solve` finishes with a
+//! simplex crossover from its support, as HiGHS's interior point does by
+//! default. Clarabel runs single-threaded (`max_threads = 1`).
 
 use good_lp::solvers::clarabel::ClarabelProblem;
 use good_lp::{DualValues, Solution, SolutionWithDual, SolverModel};

@@ -387,6 +387,21 @@ impl Backend {
         let (lower, upper) = certificates(g, &x, &y);
         let gap = upper - lower;
         // gap is finite: G, x and y are.
+        if gap > CERTIFICATE_TOL * range
+            && *self == Backend::Clarabel
+            && g.ncols() <= NATIVE_MAX_COLS
+        {
+            // An interior point that stops short of the certificate is
+            // finished by a simplex crossover from its support, as HiGHS's
+            // interior point runs crossover by default: the native simplex,
+            // warm-started on the rows Clarabel's x keeps, certified as always.
+            let x_max = x.iter().fold(0.0f64, |m, &p| m.max(p));
+            let support: Vec<usize> = (0..x.len()).filter(|&a| x[a] > 1e-6 * x_max).collect();
+            return native_solver::NATIVE.with(|cell| {
+                let mut solver = cell.borrow_mut();
+                solver.solve(g, Some(&support)).cloned()
+            });
+        }
         if gap > CERTIFICATE_TOL * range {
             return Err(self.error(format!(
                 "strategies do not certify the value: min_b (xᵀG)_b = {lower}, \

@@ -126,5 +126,11 @@ pub fn generate_all(grid_dir: &Path) -> Result<()> {
     let results = load(grid_dir)?;
     let published = Published::built_in()?;
     let notes = figures::write_all(&results, &published, &grid_dir.join("figures"))?;
-    tables::write_report(&results, &published, grid_dir, Some(&notes))
+    tables::write_report(
+        &results,
+        &published,
+        grid_dir,
+        Some(&notes),
+        &quality::QualityLevels::default(),
+    )
 }

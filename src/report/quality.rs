@@ -6,7 +6,8 @@
 //! with a 95 % bootstrap interval, when every seed reached q; otherwise how
 //! many did and the best level sustained over the last third of the budget.
 //! The thresholds are the uniform-random Red's exploitability at that size
-//! (the `uniform` reference row; skipped without one), 10 %, 5 % and 1 %.
+//! (the `uniform` reference row; skipped without one), 10 %, 5 % and 1 %
+//! by default (`uavcj report --levels`).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -15,8 +16,73 @@ use super::algorithm_label;
 use crate::stats::{bootstrap_ci_of, iqm};
 use crate::store::{Results, RunRecord, metric};
 
-/// The fixed quality levels: (label, fraction of V*_0).
-pub const LEVELS: [(&str, f64); 3] = [("10 %", 0.10), ("5 %", 0.05), ("1 %", 0.01)];
+/// The quality levels of the time-to-quality tables: the uniform-random
+/// Red's exploitability at each size (if `uniform`), then fixed fractions
+/// of V*_0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QualityLevels {
+    pub uniform: bool,
+    /// Fractions of V*_0, in the order given.
+    pub fixed: Vec<f64>,
+}
+
+impl Default for QualityLevels {
+    /// uniform, 10 %, 5 %, 1 % (SPEC §4).
+    fn default() -> Self {
+        QualityLevels {
+            uniform: true,
+            fixed: vec![0.10, 0.05, 0.01],
+        }
+    }
+}
+
+impl QualityLevels {
+    /// Parses `uniform,10,5,1` (percentages of V*_0, each in (0, 100];
+    /// `uniform` for the uniform-random Red's level); `origin` names the
+    /// flag or key in errors.
+    pub fn parse(text: &str, origin: &str) -> crate::Result<QualityLevels> {
+        let mut levels = QualityLevels {
+            uniform: false,
+            fixed: Vec::new(),
+        };
+        for token in text.split(',').map(str::trim) {
+            if token == "uniform" {
+                levels.uniform = true;
+                continue;
+            }
+            let pct: f64 = token.trim_end_matches('%').trim().parse().map_err(|_| {
+                crate::Error::input(
+                    origin,
+                    format!(
+                        "unknown quality level `{token}`: expected `uniform` or a percentage \
+                         of V*_0 in (0, 100], e.g. uniform,10,5,1"
+                    ),
+                )
+            })?;
+            if !(pct > 0.0 && pct <= 100.0) {
+                return Err(crate::Error::input(
+                    origin,
+                    format!("quality level {token} % is outside (0, 100]"),
+                ));
+            }
+            levels.fixed.push(pct / 100.0);
+        }
+        if !levels.uniform && levels.fixed.is_empty() {
+            return Err(crate::Error::input(origin, "expected at least one level"));
+        }
+        Ok(levels)
+    }
+}
+
+/// The label of a fixed level: `10 %`, `0.5 %`.
+fn level_label(q: f64) -> String {
+    let pct = 100.0 * q;
+    if (pct - pct.round()).abs() < 1e-9 {
+        format!("{pct:.0} %")
+    } else {
+        format!("{pct} %")
+    }
+}
 
 /// One checkpoint of a run: where training stood and how exploitable the
 /// decision policy was there.
@@ -132,19 +198,23 @@ pub fn cell(results: &Results, runs: &[&RunRecord], level: f64) -> Cell {
 }
 
 /// The quality levels at `size`: the uniform-random Red's exploitability
-/// there (from the `uniform` reference row, if the grid has one), then
-/// [`LEVELS`].
-pub fn levels(order: &[(&str, &str, &[&RunRecord])], size: &str) -> Vec<(String, f64)> {
+/// there (from the `uniform` reference row, if the grid has one and
+/// `wanted` asks for it), then the fixed levels.
+pub fn levels(
+    order: &[(&str, &str, &[&RunRecord])],
+    size: &str,
+    wanted: &QualityLevels,
+) -> Vec<(String, f64)> {
     let uniform = order
         .iter()
         .find(|(s, k, _)| *s == size && *k == "uniform")
         .and_then(|(_, _, r)| r.first())
         .map(|r| r.exploitability / r.exact_value_s0.abs().max(f64::MIN_POSITIVE));
     let mut levels: Vec<(String, f64)> = Vec::new();
-    if let Some(u) = uniform {
+    if let Some(u) = uniform.filter(|_| wanted.uniform) {
         levels.push(("uniform".into(), u));
     }
-    levels.extend(LEVELS.iter().map(|&(label, q)| (label.to_string(), q)));
+    levels.extend(wanted.fixed.iter().map(|&q| (level_label(q), q)));
     levels
 }
 
@@ -167,6 +237,7 @@ pub fn section(
     csvs: &mut Vec<(String, String)>,
     results: &Results,
     order: &[(&str, &str, &[&RunRecord])],
+    wanted: &QualityLevels,
 ) {
     let _ = writeln!(md, "## Time to quality\n");
     let _ = writeln!(
@@ -186,7 +257,7 @@ pub fn section(
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for &(size, key, runs) in order {
-        for (label, level) in levels(order, size) {
+        for (label, level) in levels(order, size, wanted) {
             let name = format!("ttq/{size}/{key}/{label}");
             let row_start = vec![
                 size.to_string(),
@@ -290,6 +361,23 @@ mod tests {
                 exploitability: e,
             })
             .collect()
+    }
+
+    #[test]
+    fn quality_levels_parse_and_refuse() {
+        assert_eq!(
+            QualityLevels::parse("uniform,10,5,1", "--levels").unwrap(),
+            QualityLevels::default()
+        );
+        let l = QualityLevels::parse(" 2.5 %, 50", "--levels").unwrap();
+        assert!(!l.uniform);
+        assert_eq!(l.fixed, vec![0.025, 0.5]);
+        assert_eq!(level_label(0.025), "2.5 %");
+        assert_eq!(level_label(0.1), "10 %");
+        for bad in ["", "uniform,fast", "0", "-1", "101", "nan", "inf"] {
+            let e = QualityLevels::parse(bad, "--levels x").unwrap_err();
+            assert!(e.is_input() && e.to_string().contains("--levels x"), "{bad}: {e}");
+        }
     }
 
     #[test]

@@ -14,6 +14,7 @@ use std::path::Path;
 
 use super::figures::{FigureNote, decision_samples_s, decision_time_s, is_default_axes};
 use super::published::hmm;
+use super::quality::QualityLevels;
 use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label};
 use crate::Result;
 use crate::fsio::write_atomic;
@@ -35,8 +36,9 @@ pub fn write_report(
     published: &Published,
     dir: &Path,
     figures: Option<&[FigureNote]>,
+    levels: &QualityLevels,
 ) -> Result<()> {
-    let report = build(results, published, figures);
+    let report = build(results, published, figures, levels);
     for (name, text) in &report.csvs {
         write_atomic(&dir.join(name), text.as_bytes())?;
     }
@@ -127,7 +129,12 @@ pub(super) fn csv(header: &[&str], rows: &[Vec<String>]) -> String {
 }
 
 /// Builds the report from stored results and the published numbers.
-pub fn build(results: &Results, published: &Published, figures: Option<&[FigureNote]>) -> Report {
+pub fn build(
+    results: &Results,
+    published: &Published,
+    figures: Option<&[FigureNote]>,
+    levels: &QualityLevels,
+) -> Report {
     let cells = cells(results);
     let order = ordered(&cells);
     let mut md = String::new();
@@ -148,10 +155,10 @@ pub fn build(results: &Results, published: &Published, figures: Option<&[FigureN
         crate::stats::BOOTSTRAP_MIN_RUNS,
     );
     machine_section(&mut md, results, published);
-    table4_section(&mut md, &mut csvs, results, &order, published);
+    table4_section(&mut md, &mut csvs, results, &order, published, levels);
     decision_section(&mut md, &mut csvs, results, &order, published);
     quality_section(&mut md, &mut csvs, &order);
-    super::quality::section(&mut md, &mut csvs, results, &order);
+    super::quality::section(&mut md, &mut csvs, results, &order, levels);
     sensitivity_section(&mut md, &mut csvs, results);
     if let Some(notes) = figures {
         let _ = writeln!(md, "## Figures\n\nIn `figures/` (PNG and SVG):\n");
@@ -212,6 +219,7 @@ fn table4_section(
     results: &Results,
     order: &[(&str, &str, &[&RunRecord])],
     published: &Published,
+    levels: &QualityLevels,
 ) {
     let _ = writeln!(md, "## Table 4: training time\n");
     let _ = writeln!(
@@ -422,7 +430,7 @@ fn table4_section(
             let Some(&(_, _, base_runs)) = cells(size, base) else {
                 continue;
             };
-            for (label, level) in super::quality::levels(order, size) {
+            for (label, level) in super::quality::levels(order, size, levels) {
                 let time = |runs: &[&RunRecord]| match super::quality::cell(results, runs, level) {
                     super::quality::Cell::Reached(hits) => {
                         let v: Vec<f64> = hits.iter().map(|c| c.train_cpu_seconds).collect();

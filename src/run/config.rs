@@ -71,6 +71,7 @@ struct CommonKeys {
     seed: u64,
     exploring_starts: bool,
     replicate: u32,
+    scenario_data: Option<toml::Table>,
     params: toml::Table,
     eval: EvalConfig,
 }
@@ -86,6 +87,7 @@ impl Default for CommonKeys {
             seed: c.seed,
             exploring_starts: c.exploring_starts,
             replicate: c.replicate,
+            scenario_data: c.scenario_data,
             params: c.params,
             eval: c.eval,
         }
@@ -93,7 +95,7 @@ impl Default for CommonKeys {
 }
 
 /// The top-level keys of [`CommonKeys`], for the unknown-key message.
-const COMMON_KEYS: [&str; 9] = [
+const COMMON_KEYS: [&str; 10] = [
     "scenario",
     "algorithm",
     "lp",
@@ -101,6 +103,7 @@ const COMMON_KEYS: [&str; 9] = [
     "seed",
     "exploring_starts",
     "replicate",
+    "scenario_data",
     "params",
     "eval",
 ];
@@ -127,6 +130,11 @@ pub struct RunConfig {
     /// A repeat of the same run for timing spread: changes the run id and
     /// nothing else (same seed, same numbers). 0: not a repeat.
     pub replicate: u32,
+    /// The scenario's tracks as stored with a run (`config.toml`,
+    /// `--print-config`), so that a stored config replays: used when
+    /// `scenario` names no built-in scenario or file, checked against it
+    /// when it does.
+    pub scenario_data: Option<toml::Table>,
     /// Game parameters overriding the scenario's (keys of SPEC §1.2–1.4).
     pub params: toml::Table,
     pub eval: EvalConfig,
@@ -144,6 +152,7 @@ impl Default for RunConfig {
             seed: 1,
             exploring_starts: true,
             replicate: 0,
+            scenario_data: None,
             params: toml::Table::new(),
             eval: EvalConfig::default(),
             learners: LearnerTables::default(),
@@ -278,6 +287,7 @@ impl RunConfig {
             seed: common.seed,
             exploring_starts: common.exploring_starts,
             replicate: common.replicate,
+            scenario_data: common.scenario_data,
             params: common.params,
             eval: common.eval,
             learners,
@@ -294,6 +304,7 @@ impl RunConfig {
             seed: self.seed,
             exploring_starts: self.exploring_starts,
             replicate: self.replicate,
+            scenario_data: self.scenario_data.clone(),
             params: self.params.clone(),
             eval: self.eval.clone(),
         };
@@ -304,6 +315,56 @@ impl RunConfig {
             t.insert(a.as_str().into(), self.learners.get(a).to_toml());
         }
         t
+    }
+
+    /// The scenario `scenario` names, or the stored `scenario_data` where
+    /// it names none (a replayed config whose scenario file is elsewhere);
+    /// both given must agree on the tracks.
+    fn load_scenario(&self, origin: &str) -> Result<Scenario> {
+        let data_key = format!("{origin}: key `scenario_data`");
+        let stored = match &self.scenario_data {
+            None => None,
+            Some(data) => {
+                let mut t = data.clone();
+                t.remove("params");
+                let s: Scenario = crate::learn::typed_section(toml::Value::Table(t), &data_key)?;
+                s.validate(&data_key)?;
+                Some(s)
+            }
+        };
+        match (Scenario::load(&self.scenario), stored) {
+            (Ok(s), None) => Ok(s),
+            (Ok(s), Some(d)) => {
+                let tracks = |x: &Scenario| {
+                    (
+                        x.name.clone(),
+                        x.red_start.clone(),
+                        x.red_end.clone(),
+                        x.blue_start.clone(),
+                        x.blue_end.clone(),
+                    )
+                };
+                if tracks(&s) != tracks(&d) {
+                    return Err(Error::input(
+                        data_key,
+                        format!(
+                            "the stored tracks differ from scenario `{}` as it loads now (the \
+                             file changed since the config was written?); remove \
+                             `scenario_data` to use the scenario as it is",
+                            self.scenario
+                        ),
+                    ));
+                }
+                Ok(s)
+            }
+            // Not a built-in name nor a file here: the stored tracks (a file
+            // that exists but does not load is its own error).
+            (Err(_), Some(d)) if !std::path::Path::new(&self.scenario).exists() => Ok(d),
+            (Err(e), _) => Err(Error::input(
+                format!("{origin}: key `scenario`"),
+                e.to_string(),
+            )),
+        }
     }
 
     /// The table of the learner this run trains.
@@ -331,8 +392,17 @@ impl RunConfig {
     /// Builds the game and checks every value, naming `origin` (a file or
     /// flag) and the key in errors.
     pub fn resolve(&self, origin: &str) -> Result<ResolvedRun> {
-        let mut scenario = Scenario::load(&self.scenario)
-            .map_err(|e| Error::input(format!("{origin}: key `scenario`"), e.to_string()))?;
+        if self.seed > i64::MAX as u64 {
+            return Err(Error::input(
+                format!("{origin}: key `seed`"),
+                format!(
+                    "{} is too large: seeds are 0 to 2^63 − 1 = {} (stored as a signed 64-bit integer)",
+                    self.seed,
+                    i64::MAX
+                ),
+            ));
+        }
+        let mut scenario = self.load_scenario(origin)?;
         for (key, value) in &self.params {
             scenario
                 .params

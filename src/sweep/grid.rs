@@ -440,6 +440,33 @@ impl Grid {
                 expand(file, &prefix, &raw.name, &pairs, group, &set_pairs, &mut runs)?;
             }
         }
+        // Runs are grouped by scenario name in the tables and the report:
+        // one name, one game (the tracks; parameters may vary by axis).
+        let mut tracks: BTreeMap<String, (String, String)> = BTreeMap::new();
+        for run in runs.values() {
+            let game = &run.resolved.game;
+            let mut scenario = game.scenario().clone();
+            scenario.params = Default::default();
+            scenario.description = String::new();
+            let data = toml::to_string(&scenario).unwrap_or_default();
+            let name = game.name().to_string();
+            let source = run.resolved.config.scenario.clone();
+            match tracks.get(&name) {
+                Some((seen, first)) if *seen != data => {
+                    return Err(Error::input(
+                        format!("{file}: key `scenario`"),
+                        format!(
+                            "`{first}` and `{source}` are different scenarios with the same name \
+                             `{name}`; runs are grouped by name, so give them different names"
+                        ),
+                    ));
+                }
+                Some(_) => {}
+                None => {
+                    tracks.insert(name, (data, source));
+                }
+            }
+        }
         if raw.figures_dir.as_deref() == Some("") {
             return Err(Error::input(
                 format!("{file}: key `figures_dir`"),

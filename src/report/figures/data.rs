@@ -319,9 +319,10 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         bands.push(Band {
             label: format!(
-                "{} ({} seeds)",
+                "{} ({} seed{})",
                 crate::report::algorithm_label(key),
-                curves.len()
+                curves.len(),
+                if curves.len() == 1 { "" } else { "s" }
             ),
             color: color(i),
             points,

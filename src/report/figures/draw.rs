@@ -191,6 +191,24 @@ where
     }
 }
 
+/// The label of a log-axis tick: `0.5`, `2`, `100` for 1, 2 or 5 × 10^k,
+/// empty for the ticks between.
+pub(crate) fn log_tick_label(x: f64) -> String {
+    if !(x > 0.0 && x.is_finite()) {
+        return String::new();
+    }
+    let decade = x.log10().floor();
+    let mantissa = x / 10f64.powf(decade);
+    let nice = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .any(|m| (mantissa - m).abs() < 1e-6 * m);
+    if !nice {
+        return String::new();
+    }
+    let digits = if decade < 0.0 { (-decade) as usize } else { 0 };
+    format!("{x:.digits$}")
+}
+
 /// The bands, reference lines and legend of a line panel, on either axis kind.
 fn draw_panel_body<'a, DB, X>(
     mut chart: ChartContext<'a, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
@@ -203,16 +221,20 @@ where
     DB::ErrorType: 'static,
     X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
 {
-    chart
-        .configure_mesh()
-        // Fewer labels on a log axis, whose labels crowd within a decade.
-        .x_labels(if p.log_x { 5 } else { 10 })
+    let mut mesh = chart.configure_mesh();
+    mesh.x_labels(10)
         .x_desc(p.x_desc.as_str())
         .y_desc(p.y_desc.as_str())
         .label_style((FONT, 18))
         .axis_desc_style((FONT, 22))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
+        .light_line_style(WHITE.mix(0.0));
+    // A log axis labels only 1, 2 and 5 × 10^k (its ticks crowd within a
+    // decade otherwise).
+    let log_label = |x: &f64| log_tick_label(*x);
+    if p.log_x {
+        mesh.x_label_formatter(&log_label);
+    }
+    mesh.draw()?;
     for b in &p.bands {
         if b.points.iter().any(|q| q.2 < q.3) {
             let upper = b.points.iter().map(|q| (q.0, q.3));
@@ -602,5 +624,32 @@ pub(crate) fn format_seconds(y: f64) -> String {
         format!("{} ms", trim(y * 1e3))
     } else {
         format!("{} µs", trim(y * 1e6))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::log_tick_label;
+
+    #[test]
+    fn log_ticks_label_one_two_five_per_decade() {
+        for (x, want) in [
+            (0.05, "0.05"),
+            (0.1, "0.1"),
+            (0.2, "0.2"),
+            (0.3, ""),
+            (1.0, "1"),
+            (2.0, "2"),
+            (3.0, ""),
+            (5.0, "5"),
+            (7.0, ""),
+            (20.0, "20"),
+            (50.0, "50"),
+            (100.0, "100"),
+            (1000.0, "1000"),
+            (0.0, ""),
+        ] {
+            assert_eq!(log_tick_label(x), want, "{x}");
+        }
     }
 }
