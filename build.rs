@@ -1,6 +1,7 @@
 //! Records the git commit the binary is built from (column
-//! `runs.git_commit`); "unknown" when git or the checkout is unavailable
-//! (e.g. a source tarball).
+//! `runs.git_commit`), with `+dirty` when the code that compiles (src,
+//! build.rs, Cargo.toml, Cargo.lock) differs from it; "unknown" when git or
+//! the checkout is unavailable (e.g. a source tarball).
 
 use std::process::Command;
 
@@ -15,12 +16,31 @@ fn git(args: &[&str]) -> Option<String> {
 }
 
 fn main() {
-    let commit = git(&["rev-parse", "--short=12", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    let mut commit =
+        git(&["rev-parse", "--short=12", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    let changed = git(&[
+        "status",
+        "--porcelain",
+        "--untracked-files=no",
+        "--",
+        "src",
+        "build.rs",
+        "Cargo.toml",
+        "Cargo.lock",
+    ]);
+    if commit != "unknown" && changed.is_some() {
+        commit.push_str("+dirty");
+    }
     println!("cargo:rustc-env=UAVCJ_GIT_COMMIT={commit}");
     // Rebuild when HEAD moves: HEAD itself (checkout), the branch ref it
     // points to (commit) and packed refs. Worktrees keep these outside
     // `.git`, so ask git where they live.
-    let mut watched = vec!["HEAD".to_string(), "packed-refs".to_string()];
+    // The index changes when files are staged or committed (dirty state).
+    let mut watched = vec![
+        "HEAD".to_string(),
+        "packed-refs".to_string(),
+        "index".to_string(),
+    ];
     if let Some(branch) = git(&["symbolic-ref", "-q", "HEAD"]) {
         watched.push(branch);
     }
@@ -32,5 +52,9 @@ fn main() {
             println!("cargo:rerun-if-changed={path}");
         }
     }
-    println!("cargo:rerun-if-changed=build.rs");
+    // The code itself (a directory is watched recursively): an edit makes
+    // the tree dirty without touching git's files.
+    for path in ["build.rs", "src", "Cargo.toml", "Cargo.lock"] {
+        println!("cargo:rerun-if-changed={path}");
+    }
 }

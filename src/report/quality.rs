@@ -152,18 +152,29 @@ pub fn best_sustained(cps: &[Checkpoint]) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
+/// Where the last third of a run's checkpoints starts and ends:
+/// (exploitability at its first checkpoint, at the last). A plateau moves
+/// little between the two; a curve still falling does not.
+pub fn last_third_trend(cps: &[Checkpoint]) -> (f64, f64) {
+    let tail = cps.len().div_ceil(3).max(1).min(cps.len());
+    let part = &cps[cps.len() - tail..];
+    (part[0].exploitability, part[part.len() - 1].exploitability)
+}
+
 /// One cell of the table: every seed's time to a level, or why not.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Cell {
     /// Every seed reached the level: the checkpoints where each did.
     Reached(Vec<Checkpoint>),
-    /// `reached` of `runs` seeds did; `episodes` is the budget and `best`
-    /// the worst seed's best sustained level.
+    /// `reached` of `runs` seeds did; `episodes` is the budget, `best` the
+    /// worst seed's best sustained level, `trend` the mean over seeds of
+    /// [`last_third_trend`].
     NotReached {
         reached: usize,
         runs: usize,
         episodes: f64,
         best: f64,
+        trend: (f64, f64),
     },
 }
 
@@ -173,12 +184,16 @@ pub fn cell(results: &Results, runs: &[&RunRecord], level: f64) -> Cell {
     let mut best: f64 = f64::NEG_INFINITY;
     let mut episodes: f64 = 0.0;
     let mut with_curves = 0;
+    let mut trend = (0.0, 0.0);
     for r in runs {
         let cps = checkpoints(results, r);
         if cps.is_empty() {
             continue;
         }
         with_curves += 1;
+        let (from, to) = last_third_trend(&cps);
+        trend.0 += from;
+        trend.1 += to;
         episodes = episodes.max(cps.last().map_or(0.0, |c| c.episode));
         best = best.max(best_sustained(&cps));
         if let Some(c) = time_to_quality(&cps, level) {
@@ -188,11 +203,13 @@ pub fn cell(results: &Results, runs: &[&RunRecord], level: f64) -> Cell {
     if with_curves > 0 && hits.len() == with_curves {
         Cell::Reached(hits)
     } else {
+        let n = with_curves.max(1) as f64;
         Cell::NotReached {
             reached: hits.len(),
             runs: with_curves,
             episodes,
             best,
+            trend: (trend.0 / n, trend.1 / n),
         }
     }
 }
@@ -245,8 +262,9 @@ pub fn section(
         "Training cost until the decision policy's exploitability is at most q·V*₀ at a \
          checkpoint and at every later one (SPEC §4). IQM over seeds [95 % bootstrap interval \
          of the IQM, from 3 seeds]; a cell whose seeds did not all get there says how many \
-         missed it in how many episodes, and the level every seed stayed at or below over the \
-         last third of its budget (the plateau evidence). q = uniform: the uniform-random Red's \
+         missed it in how many episodes, the level every seed stayed at or below over the \
+         last third of its budget, and the mean exploitability at the start and at the end of \
+         that third (the plateau evidence: a plateau moves little, a falling curve does not). q = uniform: the uniform-random Red's \
          exploitability at that size. Wall seconds of runs that shared the machine are noisier \
          than CPU seconds.\n"
     );
@@ -290,7 +308,7 @@ pub fn section(
                     for v in [&ep, &st, &wall, &cpu] {
                         row.push(format!("{}", iqm(v)));
                     }
-                    row.push(String::new());
+                    row.extend([String::new(), String::new(), String::new()]);
                     rows.push(row);
                 }
                 Cell::NotReached {
@@ -298,15 +316,18 @@ pub fn section(
                     runs: n,
                     episodes,
                     best,
+                    trend,
                 } => {
                     let text = if episodes == 0.0 {
                         format!("reference row, not trained: {:.2} %", 100.0 * best)
                     } else {
                         format!(
                             "not reached in {episodes:.0} episodes by {}/{n} seeds (last third \
-                             of the budget: ≤ {:.2} %)",
+                             of the budget: ≤ {:.2} %, mean {:.2} % → {:.2} %)",
                             n - reached,
-                            100.0 * best
+                            100.0 * best,
+                            100.0 * trend.0,
+                            100.0 * trend.1
                         )
                     };
                     let _ = writeln!(
@@ -319,6 +340,8 @@ pub fn section(
                     row.push(format!("not reached by {}/{n}", n - reached));
                     row.extend([String::new(), String::new(), String::new(), String::new()]);
                     row.push(format!("{best}"));
+                    row.push(format!("{}", trend.0));
+                    row.push(format!("{}", trend.1));
                     rows.push(row);
                 }
             }
@@ -340,6 +363,8 @@ pub fn section(
                 "wall_seconds_iqm",
                 "cpu_seconds_iqm",
                 "best_sustained",
+                "last_third_start_mean",
+                "last_third_end_mean",
             ],
             &rows,
         ),
@@ -394,5 +419,8 @@ mod tests {
         let up = curve(&[0.01, 0.01, 0.02]);
         assert_eq!(time_to_quality(&up, 0.01), None);
         assert_eq!(best_sustained(&up), 0.02);
+        // The last third of six checkpoints: from the fifth to the sixth.
+        assert_eq!(last_third_trend(&c), (0.03, 0.02));
+        assert_eq!(last_third_trend(&up), (0.02, 0.02));
     }
 }
