@@ -30,7 +30,13 @@ pub(crate) fn runs_of<'a>(results: &'a Results, scenario: &str, key: &str) -> Ve
 /// True for a run at the default game parameters (empty `axes` object).
 pub fn is_default_axes(axes: &str) -> bool {
     let t: String = axes.chars().filter(|c| !c.is_whitespace()).collect();
-    t.is_empty() || t == "{}"
+    if t.is_empty() || t == "{}" {
+        return true;
+    }
+    // A replicate changes only the run id: its runs are the default
+    // setting's, repeated (the spread of their timings).
+    serde_json::from_str::<serde_json::Map<String, serde_json::Value>>(&t)
+        .is_ok_and(|m| m.keys().all(|k| k == "replicate"))
 }
 
 /// The run the single-run figures show: seed 1 if present, else the
@@ -350,4 +356,18 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
         legend_room: 0.35,
         log_x: true,
     })
+}
+
+#[cfg(test)]
+mod default_axes_tests {
+    use super::is_default_axes;
+
+    #[test]
+    fn a_replicate_is_the_default_setting_repeated() {
+        assert!(is_default_axes(""));
+        assert!(is_default_axes("{}"));
+        assert!(is_default_axes(r#"{"replicate":2}"#));
+        assert!(!is_default_axes(r#"{"w_member":0.1}"#));
+        assert!(!is_default_axes(r#"{"replicate":1,"w_member":0.1}"#));
+    }
 }
