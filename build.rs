@@ -16,8 +16,7 @@ fn git(args: &[&str]) -> Option<String> {
 }
 
 fn main() {
-    let mut commit =
-        git(&["rev-parse", "--short=12", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    let mut commit = git(&["rev-parse", "--short=12", "HEAD"]).unwrap_or_else(|| "unknown".into());
     let changed = git(&[
         "status",
         "--porcelain",

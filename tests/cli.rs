@@ -222,7 +222,13 @@ fn bad_flags() {
     rejects(&["solve"], &["--scenario"]);
     // Seeds are stored as signed 64-bit integers: 2^63 is refused up front.
     rejects(
-        &["run", "--scenario", "2v2-toy", "--seed", "9223372036854775808"],
+        &[
+            "run",
+            "--scenario",
+            "2v2-toy",
+            "--seed",
+            "9223372036854775808",
+        ],
         &["--seed", "9223372036854775808"],
     );
 }

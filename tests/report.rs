@@ -329,7 +329,10 @@ fn figures_and_report_from_stored_tables() {
     ok(&uavcj(&["report", s(&dir), "--levels", "2.5,10"]));
     let ttq2 = std::fs::read_to_string(dir.join("time_to_quality.csv")).expect("ttq csv");
     assert!(ttq2.contains("3v3,m2ac,2.5 %,0.025,"), "{ttq2}");
-    assert!(!ttq2.contains(",1 %,") && !ttq2.contains(",uniform,"), "{ttq2}");
+    assert!(
+        !ttq2.contains(",1 %,") && !ttq2.contains(",uniform,"),
+        "{ttq2}"
+    );
     for bad in ["uniform,fast", "0", "150", ""] {
         let out = uavcj(&["report", s(&dir), "--levels", bad]);
         let err = String::from_utf8_lossy(&out.stderr);

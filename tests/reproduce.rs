@@ -165,7 +165,11 @@ fn one_cell_of_every_committed_grid() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("results/table4/run_ids.txt"),
     )
     .unwrap();
-    for prefix in ["3v3__m2ac__seed1__", "4v4__maql-ds__seed1__", "3v3__maql-native__seed1__"] {
+    for prefix in [
+        "3v3__m2ac__seed1__",
+        "4v4__maql-ds__seed1__",
+        "3v3__maql-native__seed1__",
+    ] {
         let id = ids
             .lines()
             .find(|l| l.starts_with(prefix))

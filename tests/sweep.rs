@@ -159,9 +159,16 @@ fn sweep_resume_shards_merge_and_read_back() {
     // the pool) and how many runs it shared the sweep with (≤ its jobs).
     let jobs = std::thread::available_parallelism().map_or(1, |n| n.get()) as i64;
     for r in store::read_runs(&Table::Runs.path_in(&a)).unwrap() {
-        let threads = if r.algorithm == "m2ac" { 2.min(jobs) } else { 1 };
+        let threads = if r.algorithm == "m2ac" {
+            2.min(jobs)
+        } else {
+            1
+        };
         assert_eq!(r.worker_threads, Some(threads), "{}", r.run_id);
-        assert!(r.concurrent_runs.is_some_and(|c| (1..=jobs).contains(&c)), "{r:?}");
+        assert!(
+            r.concurrent_runs.is_some_and(|c| (1..=jobs).contains(&c)),
+            "{r:?}"
+        );
     }
 
     // Every table reads back with the right columns and types, through

@@ -305,15 +305,25 @@ mod tests {
         assert!(e.to_string().contains("f.toml: line 2"), "{e}");
         // A point is exactly [x, y]: a third (or a missing) coordinate is an
         // error naming the line of blue_start, never silently dropped.
-        for (bad, count) in [("[[5,0,50],[5,1]]", "3 coordinates"), ("[[5],[5,1]]", "1 coordinate,")] {
+        for (bad, count) in [
+            ("[[5,0,50],[5,1]]", "3 coordinates"),
+            ("[[5],[5,1]]", "1 coordinate,"),
+        ] {
             let text = base.replace("blue_start=[[5,0],[5,1]]", &format!("blue_start={bad}"));
-            let e = Scenario::from_toml(&text, "f.toml").unwrap_err().to_string();
+            let e = Scenario::from_toml(&text, "f.toml")
+                .unwrap_err()
+                .to_string();
             assert!(e.contains("f.toml: line 4") && e.contains(count), "{e}");
         }
         for name in ["", ".tmp-host-1-x", "a/b", "x y"] {
             let text = base.replace("name='x'", &format!("name={name:?}"));
-            let e = Scenario::from_toml(&text, "f.toml").unwrap_err().to_string();
-            assert!(e.contains("f.toml") && e.contains("`name`"), "{name:?}: {e}");
+            let e = Scenario::from_toml(&text, "f.toml")
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("f.toml") && e.contains("`name`"),
+                "{name:?}: {e}"
+            );
         }
         let e = Scenario::load("6v6").unwrap_err();
         assert!(e.is_input() && e.to_string().contains("3v3"), "{e}");

@@ -30,7 +30,6 @@ pub struct NativeSolver {
     x_nonzero: Vec<usize>,
 }
 
-
 impl NativeSolver {
     pub fn new() -> Self {
         NativeSolver {
@@ -92,7 +91,9 @@ impl NativeSolver {
         // also takes the pure maximin / minimax for the saddle test. A
         // constant game always takes the saddle test.
         let warm = warm.filter(|w| !w.is_empty());
-        let light = warm.map(|_| range_pass(flat)).filter(|&(lo, hi, _)| hi > lo);
+        let light = warm
+            .map(|_| range_pass(flat))
+            .filter(|&(lo, hi, _)| hi > lo);
         let (lo, hi, poison, saddle) = match light {
             Some((lo, hi, poison)) => (lo, hi, poison, None),
             None => {
@@ -143,7 +144,8 @@ impl NativeSolver {
         self.workspace
             .solve_validated(&self.scaled, rows, cols, warm)
             .map_err(err)?;
-        self.take_x().map_err(|m| err(format!("Red strategy: {m}")))?;
+        self.take_x()
+            .map_err(|m| err(format!("Red strategy: {m}")))?;
         let sol = &mut self.solution;
         sol.y.copy_from_slice(self.workspace.y());
         clean_in_place(&mut sol.y).map_err(|m| err(format!("Blue strategy: {m}")))?;
@@ -254,8 +256,12 @@ fn range_pass(flat: &[f64]) -> (f64, f64, f64) {
         lo[0] = if e < lo[0] { e } else { lo[0] };
         hi[0] = if e > hi[0] { e } else { hi[0] };
     }
-    let lo = lo.iter().fold(f64::INFINITY, |m, &v| if v < m { v } else { m });
-    let hi = hi.iter().fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+    let lo = lo
+        .iter()
+        .fold(f64::INFINITY, |m, &v| if v < m { v } else { m });
+    let hi = hi
+        .iter()
+        .fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
     (lo, hi, poison.iter().sum())
 }
 
@@ -263,9 +269,7 @@ fn range_pass(flat: &[f64]) -> (f64, f64, f64) {
 /// first row with the largest minimum and the first column with the
 /// smallest maximum, each with that value.
 #[allow(clippy::type_complexity)]
-fn saddle_pass<const N: usize>(
-    grid: &[[f64; N]],
-) -> (f64, f64, f64, (usize, f64), (usize, f64)) {
+fn saddle_pass<const N: usize>(grid: &[[f64; N]]) -> (f64, f64, f64, (usize, f64), (usize, f64)) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut col_max = [f64::NEG_INFINITY; N];
     let mut best_row = (0, f64::NEG_INFINITY);

@@ -401,7 +401,10 @@ mod tests {
         assert_eq!(level_label(0.1), "10 %");
         for bad in ["", "uniform,fast", "0", "-1", "101", "nan", "inf"] {
             let e = QualityLevels::parse(bad, "--levels x").unwrap_err();
-            assert!(e.is_input() && e.to_string().contains("--levels x"), "{bad}: {e}");
+            assert!(
+                e.is_input() && e.to_string().contains("--levels x"),
+                "{bad}: {e}"
+            );
         }
     }
 

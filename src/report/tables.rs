@@ -209,7 +209,10 @@ fn distinct_counts(runs: &[&RunRecord], f: impl Fn(&RunRecord) -> Option<i64>) -
     if set.is_empty() {
         "—".into()
     } else {
-        set.iter().map(i64::to_string).collect::<Vec<_>>().join(", ")
+        set.iter()
+            .map(i64::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 }
 
@@ -354,11 +357,12 @@ fn table4_section(
         Some(false) => "no",
         None => "—",
     };
-    let ratio_of = |t: &BTreeMap<(&str, &str), f64>, size: &str, base: &str| {
-        match (t.get(&(size, "m2ac")), t.get(&(size, base))) {
-            (Some(a), Some(b)) if *b > 0.0 => Some(a / b),
-            _ => None,
-        }
+    let ratio_of = |t: &BTreeMap<(&str, &str), f64>, size: &str, base: &str| match (
+        t.get(&(size, "m2ac")),
+        t.get(&(size, base)),
+    ) {
+        (Some(a), Some(b)) if *b > 0.0 => Some(a / b),
+        _ => None,
     };
     let baselines = |size: &str| -> Vec<&str> {
         order
@@ -419,7 +423,10 @@ fn table4_section(
         "The same ratios at equal quality: IQM CPU seconds until exploitability stays ≤ q·V*₀ \
          (time to quality below), wherever both learners reach q with every seed.\n"
     );
-    let _ = writeln!(md, "| size | ratio | q | M2AC (CPU s) | baseline (CPU s) | ratio |");
+    let _ = writeln!(
+        md,
+        "| size | ratio | q | M2AC (CPU s) | baseline (CPU s) | ratio |"
+    );
     let _ = writeln!(md, "|---|---|---|---|---|---|");
     let cells = |size: &str, key: &str| order.iter().find(|(s, k, _)| *s == size && *k == key);
     for &size in &sizes {
@@ -479,7 +486,15 @@ fn table4_section(
     csvs.push((
         "train_time_ratios.csv".into(),
         csv(
-            &["size", "ratio", "basis", "ours_cpu", "ours_wall", "paper", "paper_claim_below"],
+            &[
+                "size",
+                "ratio",
+                "basis",
+                "ours_cpu",
+                "ours_wall",
+                "paper",
+                "paper_claim_below",
+            ],
             &rrows,
         ),
     ));

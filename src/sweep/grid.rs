@@ -309,9 +309,9 @@ fn expand(
 
     for combo in combos {
         let scenario = short_value(&combo[0].1);
-        let algorithm: Algorithm = short_value(&combo[1].1)
-            .parse()
-            .map_err(|e: String| Error::input(format!("{file}: key `{prefix}axes.algorithm`"), e))?;
+        let algorithm: Algorithm = short_value(&combo[1].1).parse().map_err(|e: String| {
+            Error::input(format!("{file}: key `{prefix}axes.algorithm`"), e)
+        })?;
         let label = combo
             .iter()
             .map(|(k, v)| format!("{}={}", short_key(k), short_value(v)))
@@ -412,7 +412,15 @@ impl Grid {
                 axes: raw.axes.clone(),
                 per_scenario: raw.per_scenario.clone(),
             };
-            expand(file, "", &raw.name, &base_pairs, &top, &set_pairs, &mut runs)?;
+            expand(
+                file,
+                "",
+                &raw.name,
+                &base_pairs,
+                &top,
+                &set_pairs,
+                &mut runs,
+            )?;
         } else {
             for key in ["axes", "per_scenario"] {
                 let given = if key == "axes" {
@@ -437,7 +445,9 @@ impl Grid {
                     check_assignment(&format!("{file}: key `{prefix}base.{key}`"), key, value)?;
                 }
                 pairs.extend(own);
-                expand(file, &prefix, &raw.name, &pairs, group, &set_pairs, &mut runs)?;
+                expand(
+                    file, &prefix, &raw.name, &pairs, group, &set_pairs, &mut runs,
+                )?;
             }
         }
         // Runs are grouped by scenario name in the tables and the report:

@@ -203,7 +203,12 @@ impl InFlight {
 }
 
 /// Trains one run and moves its complete directory into place.
-fn run_one(runs_root: &Path, run: &GridRun, progress: &Progress, in_flight: &InFlight) -> Result<()> {
+fn run_one(
+    runs_root: &Path,
+    run: &GridRun,
+    progress: &Progress,
+    in_flight: &InFlight,
+) -> Result<()> {
     let id = &run.ids.run_id;
     let tag = format!("{}-{}-{id}", host(), std::process::id());
     let tmp = runs_root.join(format!(".tmp-{tag}"));
