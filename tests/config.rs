@@ -150,6 +150,10 @@ fn committed_grids_expand_to_their_committed_run_ids() {
         ("m2dqn-variants", "m2dqn-variants"),
         ("paper-lr", "paper-lr"),
         ("paper-lr-m2dqn", "paper-lr-m2dqn"),
+        ("budget-probe", "budget-probe"),
+        ("lp-solvers", "lp-solvers"),
+        ("table4-long", "table4-long"),
+        ("timing-spread", "timing-spread"),
     ] {
         let g = Grid::load(&root().join(format!("experiments/{grid}.toml")), &[]).unwrap();
         let ids: Vec<&str> = g.runs.iter().map(|r| r.ids.run_id.as_str()).collect();
