@@ -9,10 +9,12 @@
 //!   warm from the support the game had before one entry of its support
 //!   moved by 0.1 % of the payoff range (`native-warm`, what a MAQL update
 //!   does to a state's game);
-//! - `exact-5v5/<backend>`: the full exact solve of 5v5 (250 LPs of 3125×5).
+//! - `exact-5v5/<backend>`: the full exact solve of 5v5 (250 LPs of 3125×5);
+//! - `m2dqn-update-5v5/<backend>`: the LP work of one M2DQN update on 5v5
+//!   (32 bootstrap targets, one 3125×5 stage game each).
 //!
 //! Run: `cargo bench --bench lp` (add `--features highs` for HiGHS);
-//! `scripts/bench_medians.py lp` collects the medians into
+//! `scripts/bench_medians.py lp-game lp-warm exact-5v5 m2dqn-update` collects the medians into
 //! `results/benches/lp.csv`.
 
 use std::time::Duration;
@@ -124,5 +126,39 @@ fn exact_5v5(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, stage_games, warm_starts, exact_5v5);
+/// The LP work of one M2DQN update on 5v5 under the paper's cost model: the
+/// 32 bootstrap targets val[Q(s')] of a batch, each a 3125×5 stage game at a
+/// sampled state (here with the exact continuation values in place of the
+/// target network's: the same shape and scale of game).
+fn m2dqn_update_5v5(c: &mut Criterion) {
+    let mut group = c.benchmark_group("m2dqn-update-5v5");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5))
+        .warm_up_time(Duration::from_secs(1));
+    let game = Game::from_spec("5v5", &[]).expect("built-in scenario");
+    let eq = solve_equilibrium(&game, Backend::referee(game.blue_count())).expect("solve");
+    let (steps, n) = (game.steps(), game.blue_count());
+    // 32 states spread over the horizon and the heads (fixed, no RNG).
+    let batch: Vec<Array2<f64>> = (0..32)
+        .map(|k| {
+            let t = (k * 7) % (steps - 1);
+            let next = eq.values.row(t + 1).to_vec();
+            stage_matrix(&game, State { t, head: k % n }, &next)
+        })
+        .collect();
+    for &backend in Backend::compiled() {
+        group.bench_function(backend.name(), |bench| {
+            bench.iter(|| {
+                batch
+                    .iter()
+                    .map(|g| backend.value(g.view()).expect("solve"))
+                    .sum::<f64>()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, stage_games, warm_starts, exact_5v5, m2dqn_update_5v5);
 criterion_main!(benches);
