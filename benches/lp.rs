@@ -160,5 +160,11 @@ fn m2dqn_update_5v5(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, stage_games, warm_starts, exact_5v5, m2dqn_update_5v5);
+criterion_group!(
+    benches,
+    stage_games,
+    warm_starts,
+    exact_5v5,
+    m2dqn_update_5v5
+);
 criterion_main!(benches);

@@ -88,10 +88,13 @@ fn reproduce(grid_file: &str, results_dir: &str, run_id: &str) {
             .filter(|x| x.run_id == run_id)
             .map(comparable)
             .collect(),
+        // Training seconds at each checkpoint are timings, not numbers.
         curves: r
             .curves
             .iter()
-            .filter(|x| x.run_id == run_id)
+            .filter(|x| {
+                x.run_id == run_id && !uavcj::store::metric::TIMINGS.contains(&x.metric.as_str())
+            })
             .cloned()
             .collect(),
         decisions: Vec::new(),
