@@ -531,20 +531,30 @@ fn clean_strategy(mut p: Vec<f64>, len: usize) -> std::result::Result<Vec<f64>, 
 
 /// [`clean_strategy`] on a buffer of the right length.
 pub(super) fn clean_in_place(p: &mut [f64]) -> std::result::Result<(), String> {
-    if let Some(bad) = p.iter().find(|q| !q.is_finite()) {
+    clean_at(p, 0..p.len())
+}
+
+/// [`clean_in_place`] over the entries `at` (increasing) alone, the others
+/// being exact zeros: the same bits as cleaning the whole vector.
+pub(super) fn clean_at(
+    p: &mut [f64],
+    at: impl Iterator<Item = usize> + Clone,
+) -> std::result::Result<(), String> {
+    if let Some(bad) = at.clone().map(|i| p[i]).find(|q| !q.is_finite()) {
         return Err(format!("solver returned a non-finite probability {bad}"));
     }
-    for q in p.iter_mut() {
-        *q = q.max(0.0);
+    let mut total = 0.0;
+    for i in at.clone() {
+        p[i] = p[i].max(0.0);
+        total += p[i];
     }
-    let total: f64 = p.iter().sum();
     // A correct solution sums to 1 up to solver tolerance; far from it means
     // the solver (or a sign convention) failed.
     if !(total > 0.5 && total < 1.5) {
         return Err(format!("solver probabilities sum to {total}, expected 1"));
     }
-    for q in p.iter_mut() {
-        *q /= total;
+    for i in at {
+        p[i] /= total;
     }
     Ok(())
 }

@@ -118,7 +118,6 @@ impl NativeSolver {
         let sol = &mut self.solution;
         sol.y.clear();
         sol.y.resize(cols, 0.0);
-        self.support.clear();
         // A saddle point (the same test and tie-breaking as `saddle_point`).
         if let Some((best_row, best_col)) = saddle
             && best_row.1 == best_col.1
@@ -206,22 +205,7 @@ impl NativeSolver {
             x[a] = from[a];
             self.x_nonzero.push(a);
         }
-        let support = &self.x_nonzero;
-        if let Some(&a) = support.iter().find(|&&a| !x[a].is_finite()) {
-            return Err(format!("solver returned a non-finite probability {}", x[a]));
-        }
-        let mut total = 0.0;
-        for &a in support {
-            x[a] = x[a].max(0.0);
-            total += x[a];
-        }
-        if !(total > 0.5 && total < 1.5) {
-            return Err(format!("solver probabilities sum to {total}, expected 1"));
-        }
-        for &a in support {
-            x[a] /= total;
-        }
-        Ok(())
+        super::clean_at(x, self.x_nonzero.iter().copied())
     }
 
     /// The rows with x_a > 0 of the last solve (a warm start for the next).
