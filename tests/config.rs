@@ -307,7 +307,11 @@ axes = { scenario = ["2v2-toy", "3v3"], algorithm = ["maql", "uniform"], lp_solv
             .map(|r| r.resolved.config.learners.maql.episodes)
             .unwrap()
     };
-    assert_eq!(episodes("2v2-toy", "microlp"), 40);
+    // `lp = ds` with no solver named: its generic default (HiGHS with the feature).
+    let ds_default = uavcj::lp::Backend::choose(uavcj::lp::LpMethod::Ds, None)
+        .unwrap()
+        .name();
+    assert_eq!(episodes("2v2-toy", ds_default), 40);
     assert_eq!(episodes("3v3", "native"), 50);
     assert_eq!(
         episodes("2v2-toy", "native"),
