@@ -248,11 +248,42 @@ impl GameParams {
 
 /// Reads a whole file, naming it in the error.
 pub fn read_file(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
+    let origin = path.display().to_string();
+    match std::fs::metadata(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(Error::input(origin, "no such file"));
+        }
+        Err(e) => return Err(Error::input(origin, format!("cannot be read: {e}"))),
+        Ok(m) if m.is_dir() => {
+            return Err(Error::input(origin, "is a directory, not a TOML file"));
+        }
+        Ok(m) if !m.is_file() => {
+            return Err(Error::input(origin, "is not a regular file (a device or a pipe?)"));
+        }
+        Ok(m) if m.len() > MAX_INPUT_BYTES => {
+            return Err(Error::input(
+                origin,
+                format!("is {} bytes; input files are at most {MAX_INPUT_BYTES}", m.len()),
+            ));
+        }
+        Ok(_) => {}
+    }
+    let bytes = std::fs::read(path)
+        .map_err(|e| Error::input(&origin, format!("cannot be read: {e}")))?;
+    String::from_utf8(bytes).map_err(|e| {
+        Error::input(
+            origin,
+            format!(
+                "is not UTF-8 text (invalid byte at offset {}); save it as UTF-8",
+                e.utf8_error().valid_up_to()
+            ),
+        )
     })
 }
+
+/// The largest config, grid or scenario file read (a guard against reading
+/// a wrong, huge file into memory).
+pub const MAX_INPUT_BYTES: u64 = 16 << 20;
 
 /// Turns a TOML deserialisation error into one paragraph: toml's messages
 /// span several lines (a source excerpt with a caret); keep the line/column

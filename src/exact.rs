@@ -195,6 +195,16 @@ pub fn stage_matrix(game: &Game, s: State, next: &[f64]) -> Array2<f64> {
 /// states of each step are solved in parallel (results do not depend on
 /// the number of threads: every LP is deterministic and its own).
 pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<Equilibrium> {
+    solve_equilibrium_with(game, backend, &mut |_, _| {})
+}
+
+/// [`solve_equilibrium`], calling `progress(steps done, T)` after each step.
+pub fn solve_equilibrium_with(
+    game: &Game,
+    backend: Backend,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Equilibrium> {
+    check_size(game)?;
     let (steps, n, actions) = (game.steps(), game.blue_count(), game.num_actions());
     let mut values = Array2::zeros((steps + 1, n));
     let mut red = vec![0.0; steps * n * actions];
@@ -217,6 +227,7 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<Equilibrium> {
             red[k * actions..(k + 1) * actions].copy_from_slice(&sol.x);
             blue[k * n..(k + 1) * n].copy_from_slice(&sol.y);
         }
+        progress(steps - t, steps);
     }
     Ok(Equilibrium {
         values,
@@ -225,6 +236,95 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<Equilibrium> {
         lp_method: backend.method(),
         lp_solver: backend.name(),
     })
+}
+
+/// The joint-form referee's cost: the bytes of the equilibrium's Red table
+/// (T·N·|A| probabilities; the evaluation tables are the same size) and
+/// rough seconds of one solve with `backend` on one core (per stage-matrix
+/// entry, from the `exact-5v5` benchmark medians).
+pub fn estimate(game: &Game, backend: Backend) -> (f64, f64) {
+    let entries = (game.steps() * game.blue_count()) as f64
+        * game.num_actions() as f64
+        * game.blue_count() as f64;
+    let bytes = entries / game.blue_count() as f64 * 8.0;
+    let ns_per_entry = match backend {
+        Backend::Native => 6.0,
+        Backend::Microlp => 85.0,
+        _ => 640.0,
+    };
+    (bytes, entries * ns_per_entry * 1e-9)
+}
+
+/// The most memory the joint-form referee's tables may take.
+pub const MAX_EXACT_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
+
+/// Refuses a game whose joint-form tables would not fit (checked before
+/// allocating them).
+pub fn check_size(game: &Game) -> Result<()> {
+    let (bytes, _) = estimate(game, Backend::Native);
+    if bytes > MAX_EXACT_BYTES {
+        return Err(Error::input(
+            format!("scenario `{}`", game.name()),
+            format!(
+                "{} jammers against {} nodes: the exact referee's joint-form tables need \
+                 {:.1} GiB (T·N·N^M = {}·{}·{} probabilities, several copies), more than the \
+                 {:.0} GiB limit; 6v6 and smaller fit",
+                game.red_count(),
+                game.blue_count(),
+                bytes / (1u64 << 30) as f64,
+                game.steps(),
+                game.blue_count(),
+                game.num_actions(),
+                MAX_EXACT_BYTES / (1u64 << 30) as f64
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// [`solve_equilibrium`] for the command line: a game whose solve is
+/// estimated to take more than a few seconds or hundreds of MB says so on
+/// stderr before starting, then reports progress with an ETA (overwritten
+/// in place on a terminal, a line every 10 s otherwise).
+pub fn solve_equilibrium_reporting(game: &Game, backend: Backend) -> Result<Equilibrium> {
+    use std::io::{IsTerminal as _, Write as _};
+    let (bytes, seconds) = estimate(game, backend);
+    if bytes < 256e6 && seconds < 5.0 {
+        return solve_equilibrium(game, backend);
+    }
+    check_size(game)?;
+    eprintln!(
+        "note: the exact solve of {} ({} joint Red actions, {} LPs with {}) needs about {:.1} GB \
+         and roughly {:.0} s on one core",
+        game.name(),
+        game.num_actions(),
+        game.steps() * game.blue_count(),
+        backend.name(),
+        bytes * 2.0 / 1e9,
+        seconds
+    );
+    let terminal = std::io::stderr().is_terminal();
+    let started = std::time::Instant::now();
+    let mut last = 0.0;
+    let eq = solve_equilibrium_with(game, backend, &mut |done, total| {
+        let elapsed = started.elapsed().as_secs_f64();
+        if done < total && elapsed - last < if terminal { 1.0 } else { 10.0 } {
+            return;
+        }
+        last = elapsed;
+        let eta = elapsed / done as f64 * (total - done) as f64;
+        let line = format!("exact solve: step {done}/{total}, {elapsed:.0} s, ~{eta:.0} s left");
+        if terminal {
+            eprint!("\r{line}   ");
+            if done == total {
+                eprintln!();
+            }
+            let _ = std::io::stderr().flush();
+        } else {
+            eprintln!("{line}");
+        }
+    })?;
+    Ok(eq)
 }
 
 fn check_width(p: &PolicyTable, width: usize, side: &str) -> Result<()> {

@@ -731,17 +731,103 @@ pub fn cpu_cores() -> i64 {
 }
 
 /// Writes a finished run's files into `dir`: `config.toml`, the seven
-/// tables, and the [`COMPLETE`] marker last.
+/// tables, and the [`COMPLETE`] marker last. The marker lists every file
+/// with its size in bytes, so a truncated file is found without reading it.
 pub fn write_run_files(dir: &Path, config_toml: &str, tables: &Results) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
     write_text_atomic(&dir.join(CONFIG_FILE), config_toml)?;
     tables.write(dir)?;
-    write_text_atomic(&dir.join(COMPLETE), "")
+    let mut manifest = String::new();
+    for name in run_file_names() {
+        let path = dir.join(&name);
+        let len = std::fs::metadata(&path).map_err(|e| io_error(&path, e))?.len();
+        manifest.push_str(&format!("{name} {len}\n"));
+    }
+    write_text_atomic(&dir.join(COMPLETE), &manifest)
 }
 
-/// True if `dir` is a finished run directory.
+/// The files of a run directory besides the marker.
+fn run_file_names() -> Vec<String> {
+    std::iter::once(CONFIG_FILE.to_string())
+        .chain(Table::ALL.iter().map(Table::file_name))
+        .collect()
+}
+
+/// What a run directory holds.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RunState {
+    /// Finished: the marker is there and every file it lists has its size.
+    Complete,
+    /// Not finished (no marker, or no directory).
+    Missing,
+    /// The marker is there but a file is missing, truncated or not Parquet:
+    /// not counted; the reason names the file.
+    Broken(String),
+}
+
+/// The state of run directory `dir`. Markers written before the manifest
+/// (empty) are checked by each table's Parquet magic bytes instead.
+pub fn run_state(dir: &Path) -> RunState {
+    let marker = dir.join(COMPLETE);
+    let Ok(text) = std::fs::read_to_string(&marker) else {
+        return RunState::Missing;
+    };
+    let broken = |m: String| RunState::Broken(m);
+    if text.trim().is_empty() {
+        for table in Table::ALL {
+            let path = table.path_in(dir);
+            if let Err(m) = parquet_magic_ok(&path) {
+                return broken(format!("{}: {m}", path.display()));
+            }
+        }
+        return RunState::Complete;
+    }
+    for line in text.lines().filter(|l| !l.trim().is_empty()) {
+        let Some((name, len)) = line.rsplit_once(' ') else {
+            return broken(format!("{}: unreadable line {line:?}", marker.display()));
+        };
+        let Ok(len) = len.parse::<u64>() else {
+            return broken(format!("{}: unreadable line {line:?}", marker.display()));
+        };
+        let path = dir.join(name);
+        match std::fs::metadata(&path) {
+            Err(_) => return broken(format!("{} is missing", path.display())),
+            Ok(m) if m.len() != len => {
+                return broken(format!(
+                    "{} is {} bytes, the marker says {len}",
+                    path.display(),
+                    m.len()
+                ));
+            }
+            Ok(_) => {}
+        }
+        if name.ends_with(".parquet") {
+            if let Err(m) = parquet_magic_ok(&path) {
+                return broken(format!("{}: {m}", path.display()));
+            }
+        }
+    }
+    RunState::Complete
+}
+
+/// A Parquet file starts and ends with `PAR1`.
+fn parquet_magic_ok(path: &Path) -> std::result::Result<(), String> {
+    use std::io::{Read as _, Seek as _, SeekFrom};
+    let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut head = [0u8; 4];
+    let mut tail = [0u8; 4];
+    f.read_exact(&mut head).map_err(|_| "shorter than a Parquet file".to_string())?;
+    f.seek(SeekFrom::End(-4)).map_err(|_| "shorter than a Parquet file".to_string())?;
+    f.read_exact(&mut tail).map_err(|_| "shorter than a Parquet file".to_string())?;
+    if &head != b"PAR1" || &tail != b"PAR1" {
+        return Err("not a complete Parquet file (truncated or overwritten)".into());
+    }
+    Ok(())
+}
+
+/// True if `dir` is a finished run directory whose files are all there.
 pub fn is_complete(dir: &Path) -> bool {
-    dir.join(COMPLETE).is_file()
+    run_state(dir) == RunState::Complete
 }
 
 /// Combines the tables of `run_dirs` (complete runs; sorted by the caller

@@ -393,3 +393,30 @@ fn an_interior_point_short_of_the_certificate_is_finished_by_crossover() {
         );
     }
 }
+
+/// A 27×3 stage game from MAQL's training on 3v3 on which HiGHS's interior
+/// point ends with status "Unknown" (and at HiGHS's default tolerances stops
+/// short of the certificate): it is finished by the native simplex,
+/// certified, and agrees with every backend.
+#[test]
+fn a_game_where_highs_ipm_ends_without_status_is_still_solved() {
+    let text = include_str!("fixtures/highs-ipm-unknown-status-27x3.txt");
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let g = Array2::from_shape_fn((rows.len(), rows[0].len()), |(a, b)| rows[a][b]);
+    assert_eq!(g.dim(), (27, 3));
+    let reference = solve_with(Backend::Native, g.view());
+    for &backend in Backend::compiled() {
+        let s = solve_with(backend, g.view());
+        assert_certified(backend, g.view(), &s);
+        assert!(
+            (s.value - reference.value).abs() <= tol(g.view()),
+            "{}: {} vs native {}",
+            backend.name(),
+            s.value,
+            reference.value
+        );
+    }
+}

@@ -6,6 +6,7 @@ pub mod figures;
 pub mod merge;
 pub mod report;
 pub mod run;
+pub mod signals;
 pub mod solve;
 pub mod sweep;
 
@@ -81,6 +82,15 @@ pub fn parse_solver(s: &str) -> std::result::Result<crate::lp::SolverName, Strin
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> crate::Result<()> {
+    match &cli.command {
+        Command::Sweep(_) => signals::install(
+            "interrupted — complete runs are kept; rerun the same command to resume",
+        ),
+        Command::Run(_) => {
+            signals::install("interrupted — rerun the same command")
+        }
+        _ => {}
+    }
     match cli.command {
         Command::Solve(args) => solve::run(&args),
         Command::Run(args) => run::run(&args),

@@ -57,9 +57,15 @@ pub struct RunArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 
-    /// Write the resolved config and the run's tables into DIR.
+    /// Write the resolved config and the run's tables into DIR (a new or
+    /// empty directory; see --force).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+
+    /// Let --out write into a directory that is not empty (its run files
+    /// are replaced; other files are left alone).
+    #[arg(long)]
+    pub force: bool,
 
     /// Print one JSON object instead of a text summary.
     #[arg(long)]
@@ -112,6 +118,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
         print!("{}", resolved.resolved_toml());
         return Ok(());
     }
+    if let Some(dir) = &args.out {
+        check_out_dir(dir, args.force)?;
+    }
     let output = run::run(&resolved, &NullObserver)?;
     if let Some(dir) = &args.out {
         run::record::write_run(dir, &resolved, &output)?;
@@ -119,9 +128,32 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if args.json {
         println!("{}", to_json(&output));
     } else {
-        print!("{}", to_text(&output));
+        let threads = resolved.config.learner().threads(&resolved.game);
+        print!("{}", to_text(&output, threads));
     }
     Ok(())
+}
+
+/// `--out DIR` must be new, empty or a file-free directory unless `force`:
+/// checked before training, so nothing is overwritten or mixed silently.
+fn check_out_dir(dir: &std::path::Path, force: bool) -> Result<()> {
+    let origin = format!("--out {}", dir.display());
+    match std::fs::metadata(dir) {
+        Err(_) => Ok(()),
+        Ok(m) if !m.is_dir() => Err(Error::input(origin, "exists and is not a directory")),
+        Ok(_) => {
+            let entries = std::fs::read_dir(dir)
+                .map_err(|e| Error::input(&origin, format!("cannot be read: {e}")))?;
+            if entries.count() > 0 && !force {
+                return Err(Error::input(
+                    origin,
+                    "is not empty; choose a new directory, or pass --force to replace the run \
+                     files in it",
+                ));
+            }
+            Ok(())
+        }
+    }
 }
 
 /// The summary as one JSON object.
@@ -129,20 +161,26 @@ pub fn to_json(output: &RunOutput) -> String {
     serde_json::to_string_pretty(&output.summary).expect("a run summary serialises")
 }
 
-fn to_text(output: &RunOutput) -> String {
+fn to_text(output: &RunOutput, threads: usize) -> String {
     let s = &output.summary;
     let mut t = String::new();
+    // Learners without an LP record "none"; the solver is what ran.
+    let lp = if s.lp_solver == "none" {
+        String::new()
+    } else {
+        format!(", LP solver {}", s.lp_solver)
+    };
+    // Episodes as the config counts them (M2AC: per thread); env steps
+    // count every step taken, the critic refit's included.
+    let episodes = if threads > 1 {
+        format!("{} episodes per thread × {threads} threads", s.episodes)
+    } else {
+        format!("{} episodes", s.episodes)
+    };
     let _ = writeln!(
         t,
-        "{} on {} (seed {}, lp {} via {}): {} episodes, {} env steps in {:.2} s",
-        s.algorithm,
-        s.scenario,
-        s.seed,
-        s.lp_method,
-        s.lp_solver,
-        s.episodes,
-        s.env_steps,
-        s.train_seconds
+        "{} on {} (seed {}{lp}): {episodes}, {} env steps in {:.2} s",
+        s.algorithm, s.scenario, s.seed, s.env_steps, s.train_seconds
     );
     let rel = |x: f64| 100.0 * x / s.exact_value_s0.abs().max(f64::MIN_POSITIVE);
     let _ = writeln!(t, "  exact V*_0(s_0)          {:.6}", s.exact_value_s0);
@@ -178,10 +216,8 @@ fn to_text(output: &RunOutput) -> String {
             };
             let _ = writeln!(
                 t,
-                "  thread B{} critic V(s_0)  {:.6}  (exact best response to B{}: {:.6}, {:+.2}%){mark}",
-                n + 1,
+                "  thread B{n} critic V(s_0)  {:.6}  (exact best response to B{n}: {:.6}, {:+.2}%){mark}",
                 v,
-                n + 1,
                 br,
                 100.0 * (v - br) / br.abs().max(f64::MIN_POSITIVE)
             );

@@ -8,7 +8,7 @@ use serde_json::json;
 
 use crate::cli::{LpArg, parse_solver};
 use crate::config::GAME_PARAM_KEYS;
-use crate::exact::{Equilibrium, solve_equilibrium};
+use crate::exact::Equilibrium;
 use crate::game::Game;
 use crate::lp::{Backend, SolverName};
 
@@ -82,7 +82,7 @@ pub fn run(args: &SolveArgs) -> crate::Result<()> {
         (None, None) => Backend::referee(game.blue_count()),
     };
     let started = Instant::now();
-    let eq = solve_equilibrium(&game, backend)?;
+    let eq = crate::exact::solve_equilibrium_reporting(&game, backend)?;
     let seconds = started.elapsed().as_secs_f64();
     if args.json {
         println!("{}", to_json(&game, &eq, seconds));

@@ -35,7 +35,7 @@ pub struct SweepArgs {
 
     /// Run only shard K of N (1-based): the runs whose index in the sorted
     /// run list is K-1 modulo N.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
 
     /// Print the expanded run list and the work estimate; run nothing.
@@ -45,6 +45,12 @@ pub struct SweepArgs {
     /// Rerun runs that are already complete.
     #[arg(long)]
     pub force: bool,
+
+    /// Make this grid file the grid of DIR/GRID_NAME even though another
+    /// grid file with the same name wrote it (its runs stay on disk but
+    /// leave the merged tables). Without it such a sweep is refused.
+    #[arg(long)]
+    pub replace_grid: bool,
 
     /// Override a config key of every run, after the grid file (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -74,8 +80,16 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if jobs == 0 {
-        return Err(Error::input("--jobs 0", "expected at least 1"));
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if jobs == 0 || jobs > MAX_JOBS_PER_CORE * cores {
+        return Err(Error::input(
+            format!("--jobs {jobs}"),
+            format!(
+                "expected 1 to {} ({MAX_JOBS_PER_CORE} × the {cores} cores this process may \
+                 use); more runs at once than that only share the cores",
+                MAX_JOBS_PER_CORE * cores
+            ),
+        ));
     }
     let shard = args.shard.as_deref().map(sweep::parse_shard).transpose()?;
     // Everything is validated here, before anything is written.
@@ -103,25 +117,37 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         if let Some(d) = &grid.description {
             println!("  {d}");
         }
-        let (mut steps, mut secs) = (0.0, 0.0);
+        let (mut steps, mut secs, mut exact) = (0.0, 0.0, 0.0);
         for r in &runs {
             let (s, t) = (runner::estimated_env_steps(r), runner::estimated_seconds(r));
+            let x = runner::estimated_exact_seconds(r);
             steps += s;
             secs += t;
+            exact += x;
+            let t = t + x;
             let done = crate::store::is_complete(&runner::runs_dir(&grid_dir).join(&r.ids.run_id));
+            // Episodes as the config counts them: per thread (M2AC: × N).
+            let threads = r.total_episodes() / r.episodes().max(1);
+            let episodes = if threads > 1 {
+                format!("{}×{threads}", r.episodes())
+            } else {
+                r.episodes().to_string()
+            };
             println!(
-                "{:<60} {:>8} episodes  ~{:>10.0} env steps  ~{}{}",
+                "{:<60} {:>10} episodes  ~{:>10.0} env steps  ~{}{}",
                 r.ids.run_id,
-                r.total_episodes(),
+                episodes,
                 s,
                 seconds_text(t),
                 if done { "  (complete)" } else { "" }
             );
         }
         println!(
-            "total ~{steps:.0} env steps, roughly {} of training on one core \
-             (plus the exact solves and evaluation; the estimate is good to a factor of a few)",
-            seconds_text(secs)
+            "total ~{steps:.0} env steps, roughly {} of training and {} of exact solves and \
+             evaluation on one core (good to a factor of a few; the LP learners' own \
+             checkpoint LPs are not included)",
+            seconds_text(secs),
+            seconds_text(exact)
         );
         return Ok(());
     }
@@ -130,6 +156,8 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         path: grid_dir.clone(),
         source,
     })?;
+    let _lock = sweep::lock::acquire(&grid_dir, k, n)?;
+    claim_grid_dir(&grid_dir, &args.grid, args.replace_grid)?;
     runner::write_run_list(&grid_dir, &grid.runs)?;
     if let Ok(text) = std::fs::read_to_string(&args.grid) {
         crate::store::write_text_atomic(&grid_dir.join("grid.toml"), &text)?;
@@ -160,6 +188,60 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// `--jobs` is at most this many per core.
+pub const MAX_JOBS_PER_CORE: usize = 4;
+
+/// The file in a grid dir naming the grid file that owns it (a path
+/// relative to the grid dir, so it survives moving or cloning the tree).
+pub const GRID_SOURCE: &str = "grid_source.txt";
+
+/// A grid dir belongs to one grid file: another file with the same grid
+/// name is refused unless `replace`. A dir without the record (written
+/// before it existed) is claimed by this file.
+fn claim_grid_dir(grid_dir: &Path, grid_file: &Path, replace: bool) -> Result<()> {
+    let record = grid_dir.join(GRID_SOURCE);
+    let mine = std::fs::canonicalize(grid_file).map_err(|e| crate::fsio::io_error(grid_file, e))?;
+    let dir = std::fs::canonicalize(grid_dir).map_err(|e| crate::fsio::io_error(grid_dir, e))?;
+    if let Ok(text) = std::fs::read_to_string(&record) {
+        let recorded = text.trim();
+        let owner = std::fs::canonicalize(dir.join(recorded)).ok();
+        match owner {
+            Some(owner) if owner != mine && !replace => {
+                return Err(Error::input(
+                    grid_file.display().to_string(),
+                    format!(
+                        "{} holds the results of another grid file with the same name ({}); \
+                         give this grid another `name`, sweep into another --out, or pass \
+                         --replace-grid to make this file its grid (the other grid's runs stay \
+                         on disk but leave the merged tables)",
+                        grid_dir.display(),
+                        owner.display()
+                    ),
+                ));
+            }
+            Some(owner) if owner == mine => return Ok(()),
+            // The recorded file is gone (moved or renamed): this file takes over.
+            _ => {}
+        }
+    }
+    crate::store::write_text_atomic(&record, &format!("{}\n", relative_path(&dir, &mine)))
+}
+
+/// `to` relative to the directory `from` (both absolute, canonical).
+fn relative_path(from: &Path, to: &Path) -> String {
+    let from: Vec<_> = from.components().collect();
+    let to_parts: Vec<_> = to.components().collect();
+    let common = from.iter().zip(&to_parts).take_while(|(a, b)| a == b).count();
+    let mut out = PathBuf::new();
+    for _ in common..from.len() {
+        out.push("..");
+    }
+    for c in &to_parts[common..] {
+        out.push(c);
+    }
+    out.display().to_string()
 }
 
 /// What follows a finished (unsharded) sweep: merge the tables, print the

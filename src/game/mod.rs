@@ -67,6 +67,15 @@ pub struct Game {
     jam: Vec<f64>,
 }
 
+/// The closest two UAVs of different kinds (a jammer and a Blue node), or
+/// two Blue nodes, may come at any step, km (1 m): the JSR grows as
+/// 1/d^alpha, and a zero signal distance makes it 0.
+pub const MIN_DISTANCE_KM: f64 = 1e-3;
+
+/// The largest magnitude a stage payoff's jamming term or `switch_cost` may
+/// have: values sum T of them and learners square them.
+pub const MAX_STAGE_PAYOFF: f64 = 1e12;
+
 fn distance(p: Point, q: Point) -> f64 {
     ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
 }
@@ -88,7 +97,12 @@ impl Game {
     /// Builds the game; the scenario (and any overrides) must be valid.
     pub fn new(scenario: Scenario) -> Result<Game> {
         let origin = format!("scenario `{}`", scenario.name);
-        scenario.validate(&origin)?;
+        Game::with_origin(scenario, &origin)
+    }
+
+    /// [`Game::new`]; `origin` (the scenario's file or name) starts errors.
+    pub fn with_origin(scenario: Scenario, origin: &str) -> Result<Game> {
+        scenario.validate(origin)?;
         let p = &scenario.params;
         let m = scenario.red_count();
         let n = scenario.blue_count();
@@ -145,13 +159,25 @@ impl Game {
                         distance(blue[j], blue[b])
                     };
                     let weight = if j == b { p.w_head } else { p.w_member };
+                    if j != b && sig < MIN_DISTANCE_KM {
+                        return Err(Error::input(
+                            origin,
+                            format!(
+                                "Blue nodes {j} and {b} are {sig:.3e} km apart at step {t}; nodes must \
+                                 stay at least {MIN_DISTANCE_KM} km apart (a zero signal distance \
+                                 makes every JSR 0)"
+                            ),
+                        ));
+                    }
                     for i in 0..m {
                         let d = distance(red[i], blue[j]);
-                        if d == 0.0 {
+                        if d < MIN_DISTANCE_KM {
                             return Err(Error::input(
                                 origin,
                                 format!(
-                                    "jammer {i} and Blue node {j} are at the same point at step {t}; the JSR would be infinite"
+                                    "jammer {i} and Blue node {j} are {d:.3e} km apart at step {t}; \
+                                     they must stay at least {MIN_DISTANCE_KM} km apart (the JSR \
+                                     grows as 1/d^alpha)"
                                 ),
                             ));
                         }
@@ -160,6 +186,40 @@ impl Game {
                     }
                 }
             }
+        }
+        // Every stage payoff is at most Σ_i max c_t(i, ·, b) + |switch_cost|:
+        // bounded so that values, squares and gradients stay finite.
+        let jam_max = (0..steps * n)
+            .map(|tb| {
+                let (t, b) = (tb / n, tb % n);
+                (0..m)
+                    .map(|i| {
+                        (0..n)
+                            .map(|j| jam[((t * m + i) * n + j) * n + b])
+                            .fold(0.0, f64::max)
+                    })
+                    .sum::<f64>()
+            })
+            .fold(0.0, f64::max);
+        if !(jam_max <= MAX_STAGE_PAYOFF) {
+            return Err(Error::input(
+                origin,
+                format!(
+                    "the jamming term of a stage payoff reaches {jam_max:.3e}; it must be finite and \
+                     at most {MAX_STAGE_PAYOFF:e} (lower `w_head`, `w_member`, `power_ratio` or \
+                     `alpha`, or move the UAVs apart)"
+                ),
+            ));
+        }
+        if !(p.switch_cost.abs() <= MAX_STAGE_PAYOFF) {
+            return Err(Error::input(
+                origin,
+                format!(
+                    "key `switch_cost` = {:e}: its magnitude must be at most {MAX_STAGE_PAYOFF:e} \
+                     (stage payoffs, values and learners' squared errors must stay finite)",
+                    p.switch_cost
+                ),
+            ));
         }
         let actions = n.pow(m as u32);
         Ok(Game {
@@ -186,7 +246,12 @@ impl Game {
                 .params
                 .validate(n, &format!("--set {}", overrides.join(" --set ")))?;
         }
-        Game::new(scenario)
+        let origin = if scenario::is_builtin_name(name_or_path) {
+            format!("scenario `{name_or_path}`")
+        } else {
+            format!("scenario file {name_or_path}")
+        };
+        Game::with_origin(scenario, &origin)
     }
 
     pub fn scenario(&self) -> &Scenario {

@@ -78,6 +78,12 @@ fn points<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec<Poi
         .collect()
 }
 
+/// True if `name` is a built-in or generated (`line-…`) scenario name,
+/// not a file path.
+pub fn is_builtin_name(name: &str) -> bool {
+    BUILTIN.iter().any(|(n, _)| *n == name) || name.starts_with("line-")
+}
+
 impl Scenario {
     /// A built-in scenario by name, or a TOML file if `name_or_path` is not
     /// one (a path is anything ending in `.toml` or naming an existing file).
@@ -107,12 +113,6 @@ impl Scenario {
         }
         let path = Path::new(name_or_path);
         if name_or_path.ends_with(".toml") || path.exists() {
-            if !path.is_file() {
-                return Err(Error::input(
-                    format!("--scenario {name_or_path}"),
-                    "no such scenario file",
-                ));
-            }
             let text = read_file(path)?;
             return Scenario::from_toml(&text, &path.display().to_string());
         }

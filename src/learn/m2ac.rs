@@ -218,6 +218,10 @@ impl LearnerConfig for M2acConfig {
         game.blue_count()
     }
 
+    fn extra_rollouts(&self) -> usize {
+        self.critic_refit_episodes
+    }
+
     fn train(&self, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
         train(self, ctx)
     }

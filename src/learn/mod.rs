@@ -65,6 +65,11 @@ pub trait LearnerConfig: fmt::Debug + Send + Sync {
     fn threads(&self, _game: &Game) -> usize {
         1
     }
+    /// Further rollouts per thread after the training episodes that count as
+    /// environment steps but not as episodes (M2AC's critic refit).
+    fn extra_rollouts(&self) -> usize {
+        0
+    }
     /// Trains on `ctx` and returns the trained learner.
     fn train(&self, ctx: &mut TrainContext) -> Result<Box<dyn Learner>>;
     /// A rough training cost of one environment step on `game` with the LP

@@ -377,9 +377,17 @@ impl Backend {
             )));
         }
         let scaled = g.mapv(|e| 1.0 + (e - lo) / range);
-        let (x, y) = self
-            .solve_scaled(&scaled)
-            .map_err(|message| self.error(message))?;
+        let (x, y) = match self.solve_scaled(&scaled) {
+            Ok(xy) => xy,
+            // An interior point that ends without a solution (HiGHS's IPM
+            // reports "Unknown" on some degenerate games:
+            // tests/fixtures/highs-ipm-unknown-status-27x3.txt) is finished
+            // by the native simplex from scratch, certified as always.
+            Err(_) if self.is_interior_point() && g.ncols() <= NATIVE_MAX_COLS => {
+                return native_solver::NATIVE.with(|cell| cell.borrow_mut().solve(g, None).cloned());
+            }
+            Err(message) => return Err(self.error(message)),
+        };
         let x =
             clean_strategy(x, g.nrows()).map_err(|m| self.error(format!("Red strategy: {m}")))?;
         let y =
@@ -388,13 +396,13 @@ impl Backend {
         let gap = upper - lower;
         // gap is finite: G, x and y are.
         if gap > CERTIFICATE_TOL * range
-            && *self == Backend::Clarabel
+            && self.is_interior_point()
             && g.ncols() <= NATIVE_MAX_COLS
         {
-            // An interior point that stops short of the certificate is
-            // finished by a simplex crossover from its support, as HiGHS's
-            // interior point runs crossover by default: the native simplex,
-            // warm-started on the rows Clarabel's x keeps, certified as always.
+            // An interior point that stops short of the certificate (Clarabel;
+            // HiGHS's even after its own crossover) is finished by a simplex
+            // crossover from its support: the native simplex, warm-started on
+            // the rows the interior point's x keeps, certified as always.
             let x_max = x.iter().fold(0.0f64, |m, &p| m.max(p));
             let support: Vec<usize> = (0..x.len()).filter(|&a| x[a] > 1e-6 * x_max).collect();
             return native_solver::NATIVE.with(|cell| {
@@ -428,6 +436,17 @@ impl Backend {
             #[cfg(feature = "highs")]
             Backend::HighsIpm => highs::solve(scaled.view(), LpMethod::Ipm),
             Backend::Native => unreachable!("native solves go through NativeSolver"),
+        }
+    }
+
+    /// Clarabel and HiGHS's IPM: finished by the native simplex where they
+    /// stop short.
+    fn is_interior_point(&self) -> bool {
+        match self {
+            Backend::Clarabel => true,
+            #[cfg(feature = "highs")]
+            Backend::HighsIpm => true,
+            _ => false,
         }
     }
 

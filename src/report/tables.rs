@@ -88,6 +88,10 @@ fn distinct<'a>(runs: &[&'a RunRecord], f: impl Fn(&'a RunRecord) -> &'a str) ->
 
 /// `mean ± std`, with the bootstrap interval when there are enough runs.
 fn summary(v: &[f64], digits: usize, ci_name: &str) -> String {
+    // One run has no spread to show: its value and "(1 run)".
+    if v.len() == 1 {
+        return format!("{:.digits$} (1 run)", v[0]);
+    }
     let mut s = format!("{:.digits$} ± {:.digits$}", mean(v), std(v));
     if let Some((lo, hi)) = bootstrap_ci(&[v], ci_name) {
         let _ = write!(s, " [{lo:.digits$}, {hi:.digits$}]");

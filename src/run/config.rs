@@ -431,7 +431,7 @@ impl RunConfig {
                 ));
             }
         }
-        let game = Game::new(scenario)?;
+        let game = Game::with_origin(scenario, &format!("{origin}: scenario {}", self.scenario))?;
         Ok(ResolvedRun {
             config: self.clone(),
             game,

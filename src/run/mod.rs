@@ -189,7 +189,7 @@ pub fn run_with(
     let game = &resolved.game;
     let c = &resolved.config;
     let backend = resolved.learner_backend();
-    let eq = exact::solve_equilibrium(game, Backend::referee(game.blue_count()))?;
+    let eq = exact::solve_equilibrium_reporting(game, Backend::referee(game.blue_count()))?;
     let recorder = Recorder::new(observer);
     let mut ctx = TrainContext::new(
         game,

@@ -88,6 +88,10 @@ struct GroupFile {
 }
 
 /// The axes with their own meaning; every other axis is a config key.
+/// The most runs one grid expands to (each holds its resolved config and
+/// game; a larger study is several grids).
+pub const MAX_GRID_RUNS: usize = 20_000;
+
 const NAMED_AXES: [&str; 4] = ["scenario", "algorithm", "lp", "seed"];
 
 /// One expanded run of a grid.
@@ -197,6 +201,26 @@ fn learner_of(key: &str) -> Option<Algorithm> {
     key.split('.').next().and_then(|k| k.parse().ok())
 }
 
+/// A scenario file path of a grid, resolved against the grid file's
+/// directory `dir`; a name, an absolute path, or a path that exists only
+/// relative to the working directory (grids written before this rule) is
+/// kept as it is.
+fn grid_relative(dir: &Path, scenario: &str) -> String {
+    let path = Path::new(scenario);
+    if dir.as_os_str().is_empty()
+        || crate::game::scenario::is_builtin_name(scenario)
+        || path.is_absolute()
+    {
+        return scenario.to_string();
+    }
+    let beside = dir.join(path);
+    if beside.exists() || !path.exists() {
+        beside.display().to_string()
+    } else {
+        scenario.to_string()
+    }
+}
+
 /// Expands one group (or the whole grid without groups) into `runs`:
 /// `base_pairs` are the flattened base assignments already checked,
 /// `prefix` names the group in errors (`group[2].`, or empty).
@@ -207,6 +231,7 @@ fn expand(
     base_pairs: &[(String, toml::Value)],
     group: &GroupFile,
     set_pairs: &[Override],
+    scenario_dir: &Path,
     runs: &mut BTreeMap<String, GridRun>,
 ) -> Result<()> {
     // [axes]
@@ -294,6 +319,26 @@ fn expand(
         ("seed", &seeds),
     ];
     dims.extend(extra.iter().map(|(k, v)| (k.as_str(), *v)));
+    // Sized before anything is allocated for it.
+    let combos_len = dims
+        .iter()
+        .try_fold(1usize, |acc, (_, v)| acc.checked_mul(v.len()))
+        .unwrap_or(usize::MAX);
+    if runs.len().saturating_add(combos_len) > MAX_GRID_RUNS {
+        let shape: Vec<String> = dims
+            .iter()
+            .filter(|(_, v)| v.len() > 1)
+            .map(|(k, v)| format!("{} {k}", v.len()))
+            .collect();
+        return Err(Error::input(
+            format!("{file}: key `{prefix}axes`"),
+            format!(
+                "the axes' product ({}) makes more than {MAX_GRID_RUNS} runs, the most one grid \
+                 holds; split it into several grids",
+                shape.join(" × ")
+            ),
+        ));
+    }
     for (key, values) in dims {
         combos = combos
             .into_iter()
@@ -342,6 +387,11 @@ fn expand(
                 axes_json.insert(short_key(key).to_string(), json_value(value));
             }
         }
+        // A scenario file named in the grid is relative to the grid file.
+        if let Some(toml::Value::String(path)) = table.get("scenario") {
+            let resolved = grid_relative(scenario_dir, path);
+            table.insert("scenario".into(), resolved.into());
+        }
         for o in set_pairs {
             set_dotted(&mut table, &o.key, o.value.clone())?;
         }
@@ -368,14 +418,20 @@ impl Grid {
     /// `--set key=value` assignments applied to every run.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Grid> {
         let text = crate::config::read_file(path)?;
-        let mut grid = Grid::parse(&text, &path.display().to_string(), overrides)?;
         let base = path.parent().unwrap_or(Path::new(""));
+        let mut grid = Grid::parse_in(&text, &path.display().to_string(), overrides, base)?;
         grid.figures_dir = grid.figures_dir.map(|d| base.join(d));
         Ok(grid)
     }
 
-    /// [`Grid::load`] from text; `file` names it in errors.
+    /// [`Grid::load`] from text; `file` names it in errors; scenario paths
+    /// stay relative to the working directory.
     pub fn parse(text: &str, file: &str, overrides: &[String]) -> Result<Grid> {
+        Grid::parse_in(text, file, overrides, Path::new(""))
+    }
+
+    /// [`Grid::parse`] with scenario file paths relative to `dir`.
+    pub fn parse_in(text: &str, file: &str, overrides: &[String], dir: &Path) -> Result<Grid> {
         let raw: GridFile = toml::from_str(text)
             .map_err(|e| Error::input(file, crate::config::toml_error_paragraph(&e, text)))?;
         if raw.name.is_empty()
@@ -419,6 +475,7 @@ impl Grid {
                 &base_pairs,
                 &top,
                 &set_pairs,
+                dir,
                 &mut runs,
             )?;
         } else {
@@ -446,7 +503,7 @@ impl Grid {
                 }
                 pairs.extend(own);
                 expand(
-                    file, &prefix, &raw.name, &pairs, group, &set_pairs, &mut runs,
+                    file, &prefix, &raw.name, &pairs, group, &set_pairs, dir, &mut runs,
                 )?;
             }
         }

@@ -78,11 +78,39 @@ pub fn merge_grid(grid_dir: &Path) -> Result<MergeReport> {
     let mut ids = ids;
     ids.sort();
     ids.dedup();
-    let (complete, missing): (Vec<String>, Vec<String>) = ids
-        .into_iter()
-        .partition(|id| store::is_complete(&runs.join(id)));
+    let mut complete = Vec::new();
+    let mut missing = Vec::new();
+    let mut broken = Vec::new();
+    for id in ids {
+        match store::run_state(&runs.join(&id)) {
+            store::RunState::Complete => complete.push(id),
+            store::RunState::Missing => missing.push(id),
+            store::RunState::Broken(why) => broken.push(format!("{id}: {why}")),
+        }
+    }
+    if !broken.is_empty() {
+        return Err(Error::input(
+            runs.display().to_string(),
+            format!(
+                "{} run(s) marked complete have files that do not read back:\n  {}\n\
+                 Rerun the same `uavcj sweep` command to train them again (the other runs \
+                 are kept), or delete those run directories; then merge again",
+                broken.len(),
+                broken.join("\n  ")
+            ),
+        ));
+    }
     let dirs: Vec<PathBuf> = complete.iter().map(|id| runs.join(id)).collect();
-    let results = store::merge_runs(&dirs, grid_dir)?;
+    let results = store::merge_runs(&dirs, grid_dir).map_err(|e| match e {
+        Error::Table { path, message } => Error::input(
+            path.display().to_string(),
+            format!(
+                "{message}; this run's tables do not read back: rerun the same `uavcj sweep` \
+                 command to train it again, or delete its run directory"
+            ),
+        ),
+        e => e,
+    })?;
     Ok(MergeReport {
         grid_dir: grid_dir.to_path_buf(),
         merged: dirs.len(),

@@ -5,17 +5,21 @@
 //! - [`grid`]: the grid file, its expansion and validation;
 //! - [`runner`]: resume, atomic run directories, the thread pool, estimates;
 //! - [`progress`]: progress bars on a terminal, plain lines otherwise;
-//! - [`merge`]: merged tables per grid and the summary table.
+//! - [`merge`]: merged tables per grid and the summary table;
+//! - [`lock`]: one sweep per grid dir (or shard) at a time.
 //!
 //! Results layout:
 //!
 //! ```text
 //! DIR/<grid name>/run_ids.txt          the grid's run ids (merge uses it)
+//! DIR/<grid name>/grid.toml            a copy of the grid file; grid_source.txt: its path
+//! DIR/<grid name>/.lock-all, .lock-K-of-N   held while a sweep (shard) runs
 //! DIR/<grid name>/runs/<run id>/       config.toml, <table>.parquet ×7, COMPLETE
 //! DIR/<grid name>/<table>.parquet      merged over the complete runs
 //! ```
 
 pub mod grid;
+pub mod lock;
 pub mod merge;
 pub mod progress;
 pub mod runner;

@@ -44,7 +44,7 @@ fn io(path: &Path, source: std::io::Error) -> Error {
 
 /// This machine's name (temp dirs of other hosts sharing the file system
 /// are never touched).
-fn host() -> String {
+pub(crate) fn host() -> String {
     std::fs::read_to_string("/proc/sys/kernel/hostname")
         .ok()
         .map(|s| s.trim().to_string())
@@ -101,10 +101,17 @@ pub fn run_all(
     let mut report = SweepReport::default();
     let mut pending = Vec::new();
     for r in runs {
-        if !force && store::is_complete(&runs_root.join(&r.ids.run_id)) {
-            report.skipped.push(r.ids.run_id.clone());
-        } else {
-            pending.push(*r);
+        match store::run_state(&runs_root.join(&r.ids.run_id)) {
+            store::RunState::Complete if !force => report.skipped.push(r.ids.run_id.clone()),
+            store::RunState::Broken(why) => {
+                eprintln!(
+                    "warning: run {} is marked complete but {why}; it is not counted and is \
+                     trained again",
+                    r.ids.run_id
+                );
+                pending.push(*r);
+            }
+            _ => pending.push(*r),
         }
     }
     if pending.is_empty() {
@@ -272,10 +279,21 @@ pub fn estimated_env_steps(run: &GridRun) -> f64 {
     } else {
         t
     };
-    run.total_episodes() as f64 * per_episode
+    let learner = run.resolved.config.learner();
+    let refit = learner.extra_rollouts() * learner.threads(&run.resolved.game);
+    (run.total_episodes() + refit) as f64 * per_episode
 }
 
 /// A rough training-time estimate of a run, seconds.
 pub fn estimated_seconds(run: &GridRun) -> f64 {
     estimated_env_steps(run) * step_cost_us(run) * 1e-6
+}
+
+/// A rough estimate of a run's exact-referee work, seconds: the solve, and
+/// a best response and an evaluation (each about half a solve) at every
+/// checkpoint and at the end.
+pub fn estimated_exact_seconds(run: &GridRun) -> f64 {
+    let game = &run.resolved.game;
+    let (_, solve) = crate::exact::estimate(game, crate::lp::Backend::referee(game.blue_count()));
+    solve * (1.0 + 0.5 * (run.resolved.config.eval.checkpoints + 1) as f64)
 }

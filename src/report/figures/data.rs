@@ -61,7 +61,7 @@ pub(crate) fn thread_bands(
         .iter()
         .enumerate()
         .map(|(i, &t)| Band {
-            label: format!("{prefix}B{}", t + 1),
+            label: format!("{prefix}B{t}"),
             color: color(i),
             points: curve_band(results, runs, metric_name, Some(t)),
             dashed: false,
@@ -178,7 +178,7 @@ pub(crate) fn decision_panel(results: &Results, scenario: &str) -> Option<LinePa
             let e = per_step_min.entry(x as i64).or_insert(f64::INFINITY);
             *e = e.min(y);
         }
-        bands.push(line(format!("M2AC-B{}", t + 1), color(i), pts, false));
+        bands.push(line(format!("M2AC-B{t}"), color(i), pts, false));
     }
     if !per_step_min.is_empty() {
         bands.push(line(

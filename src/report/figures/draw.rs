@@ -325,7 +325,7 @@ impl Plot for Heatmaps {
             let nt = probs.first().map_or(0, Vec::len);
             let mut chart = ChartBuilder::on(area)
                 .caption(
-                    format!("Blue action B{0} (cluster head Blue{0})", thread + 1),
+                    format!("Blue action B{thread} (Blue node {thread} is the cluster head)"),
                     (FONT, 24),
                 )
                 .margin(15)
@@ -344,11 +344,11 @@ impl Plot for Heatmaps {
                 .label_style((FONT, 20))
                 .axis_desc_style((FONT, 22))
                 .x_label_formatter(&|v| match v {
-                    SegmentValue::CenterOf(t) => format!("Blue{}", t + 1),
+                    SegmentValue::CenterOf(t) => format!("B{t}"),
                     _ => String::new(),
                 })
                 .y_label_formatter(&|v| match v {
-                    SegmentValue::CenterOf(r) => format!("Red{}", nj - r),
+                    SegmentValue::CenterOf(r) => format!("J{}", nj - 1 - r),
                     _ => String::new(),
                 })
                 .draw()?;
@@ -447,7 +447,7 @@ impl Plot for Forecasts {
                 });
             let (y0, y1) = padded(y0, y1);
             let mut chart = ChartBuilder::on(area)
-                .caption(format!("thread B{}", thread + 1), (FONT, 24))
+                .caption(format!("thread B{thread}"), (FONT, 24))
                 .margin(15)
                 .x_label_area_size(60)
                 .y_label_area_size(80)

@@ -206,7 +206,7 @@ pub fn fig5_critic(
                 .map(|r| r.br_value_s0)
                 .collect();
             (!v.is_empty()).then(|| HLine {
-                label: format!("B{} exact best-response value", t + 1),
+                label: format!("B{t} exact best-response value"),
                 color: color(i),
                 y: mean(&v),
             })

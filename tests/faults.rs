@@ -1,0 +1,251 @@
+//! The fault suite: a sweep killed (SIGKILL) or interrupted (SIGINT) at
+//! several points, two sweeps on one grid dir, a truncated table and a
+//! table of another schema. In every case no complete run is lost or
+//! counted twice, and the damaged state is reported with its repair.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use uavcj::store::{self, Results, Table};
+
+const BIN: &str = env!("CARGO_BIN_EXE_uavcj");
+
+/// Eight MAQL runs on 2v2-toy, long enough to be interrupted mid-way.
+const GRID: &str = r#"
+name = "f"
+[base]
+eval.checkpoints = 2
+eval.latency_episodes = 1
+eval.forecast_episodes = 2
+"maql.episodes" = 3000
+[axes]
+scenario = ["2v2-toy"]
+algorithm = ["maql"]
+seed = [1, 2, 3, 4, 5, 6, 7, 8]
+"#;
+const RUNS: usize = 8;
+
+fn setup() -> (tempfile::TempDir, PathBuf) {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("f.toml"), GRID).unwrap();
+    let g = tmp.path().join("r/f");
+    (tmp, g)
+}
+
+fn sweep(cwd: &Path, extra: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(["sweep", "f.toml", "--out", "r", "--no-report", "--jobs", "1"])
+        .args(extra)
+        .current_dir(cwd)
+        .output()
+        .unwrap()
+}
+
+fn spawn(cwd: &Path, extra: &[&str]) -> Child {
+    Command::new(BIN)
+        .args(["sweep", "f.toml", "--out", "r", "--no-report", "--jobs", "1"])
+        .args(extra)
+        .current_dir(cwd)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// Visible run dirs.
+fn run_dirs(g: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(g.join("runs")) else {
+        return Vec::new();
+    };
+    let mut v: Vec<PathBuf> = entries
+        .flatten()
+        .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
+        .map(|e| e.path())
+        .collect();
+    v.sort();
+    v
+}
+
+fn wait_for(mut done: impl FnMut() -> bool, limit: Duration) {
+    let start = Instant::now();
+    while !done() && start.elapsed() < limit {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Every visible run is complete and reads back; the final sweep then
+/// finishes the grid with exactly `RUNS` distinct runs in the merged table.
+fn check_nothing_lost(cwd: &Path, g: &Path) {
+    let before = run_dirs(g);
+    for d in &before {
+        assert!(store::is_complete(d), "incomplete run visible: {}", d.display());
+        Results::load(d).unwrap();
+    }
+    let o = sweep(cwd, &[]);
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("{} runs trained, {} already complete", RUNS - before.len(), before.len())),
+        "{err}"
+    );
+    let runs = Results::load(g).unwrap().runs;
+    let mut ids: Vec<&str> = runs.iter().map(|r| r.run_id.as_str()).collect();
+    ids.sort();
+    ids.dedup();
+    assert_eq!((runs.len(), ids.len()), (RUNS, RUNS));
+    let leftovers: Vec<String> = std::fs::read_dir(g.join("runs"))
+        .unwrap()
+        .chain(std::fs::read_dir(g).unwrap())
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "left behind: {leftovers:?}");
+}
+
+#[test]
+fn sigkill_at_several_points_loses_no_complete_run() {
+    for wait_runs in [0usize, 1, 3] {
+        let (tmp, g) = setup();
+        let mut child = spawn(tmp.path(), &[]);
+        if wait_runs == 0 {
+            // Killed while the first run trains (its temp dir exists).
+            wait_for(
+                || {
+                    std::fs::read_dir(g.join("runs")).is_ok_and(|mut e| {
+                        e.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().starts_with(".tmp-")))
+                    })
+                },
+                Duration::from_secs(60),
+            );
+        } else {
+            wait_for(|| run_dirs(&g).len() >= wait_runs, Duration::from_secs(120));
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+        check_nothing_lost(tmp.path(), &g);
+    }
+}
+
+#[test]
+fn sigint_says_how_to_resume_and_releases_the_lock() {
+    let (tmp, g) = setup();
+    let child = spawn(tmp.path(), &[]);
+    wait_for(|| !run_dirs(&g).is_empty(), Duration::from_secs(120));
+    assert!(g.join(".lock-all").exists(), "the sweep holds its lock");
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("interrupted — complete runs are kept; rerun the same command to resume"),
+        "{err}"
+    );
+    assert!(!g.join(".lock-all").exists(), "the lock is released");
+    check_nothing_lost(tmp.path(), &g);
+}
+
+#[test]
+fn a_second_sweep_on_the_same_dir_is_refused_and_shards_share_it() {
+    let (tmp, g) = setup();
+    let mut first = spawn(tmp.path(), &[]);
+    wait_for(|| g.join(".lock-all").exists(), Duration::from_secs(60));
+    let before: Vec<PathBuf> = run_dirs(&g);
+    let second = sweep(tmp.path(), &[]);
+    assert_eq!(second.status.code(), Some(2), "{}", text(&second));
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert!(err.contains("another sweep is using this grid dir"), "{err}");
+    assert!(err.contains(".lock-all"), "{err}");
+    // A shard overlaps the whole grid: refused too.
+    let shard = sweep(tmp.path(), &["--shard", "1/2"]);
+    assert_eq!(shard.status.code(), Some(2), "{}", text(&shard));
+    assert!(run_dirs(&g).len() >= before.len());
+    let status = first.wait().unwrap();
+    assert!(status.success());
+    assert_eq!(run_dirs(&g).len(), RUNS);
+    assert!(!g.join(".lock-all").exists());
+
+    // Two shards of one N run side by side and together cover the grid.
+    let (tmp, g) = setup();
+    let a = spawn(tmp.path(), &["--shard", "1/2"]);
+    let b = spawn(tmp.path(), &["--shard", "2/2"]);
+    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+    assert_eq!(run_dirs(&g).len(), RUNS);
+}
+
+#[test]
+fn a_truncated_or_foreign_table_is_not_counted_and_says_how_to_repair() {
+    let (tmp, g) = setup();
+    let o = sweep(tmp.path(), &["--set", "maql.episodes=50"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let runs = run_dirs(&g);
+
+    // Truncate one table of the first run.
+    let victim = Table::Curves.path_in(&runs[0]);
+    let bytes = std::fs::read(&victim).unwrap();
+    std::fs::write(&victim, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(!store::is_complete(&runs[0]));
+    let merged_before = std::fs::read(Table::Runs.path_in(&g)).unwrap();
+    let m = Command::new(BIN)
+        .args(["merge", "r/f"])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(m.status.code(), Some(2), "{}", text(&m));
+    let err = String::from_utf8_lossy(&m.stderr);
+    let id = runs[0].file_name().unwrap().to_string_lossy().into_owned();
+    assert!(err.contains(&id) && err.contains("curves.parquet"), "{err}");
+    assert!(err.contains("Rerun the same `uavcj sweep` command"), "{err}");
+    assert_eq!(std::fs::read(Table::Runs.path_in(&g)).unwrap(), merged_before);
+
+    // The sweep trains exactly that run again.
+    let o = sweep(tmp.path(), &["--set", "maql.episodes=50"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("is marked complete but"), "{err}");
+    assert!(err.contains(&format!("1 runs trained, {} already complete", RUNS - 1)), "{err}");
+    assert!(store::is_complete(&runs[0]));
+
+    // A table of another schema (a curves table where the runs table
+    // belongs, with a marker that matches its size): merge refuses it.
+    let runs_table = Table::Runs.path_in(&runs[1]);
+    std::fs::copy(Table::Curves.path_in(&runs[1]), &runs_table).unwrap();
+    let marker = runs[1].join(store::COMPLETE);
+    let len = std::fs::metadata(&runs_table).unwrap().len();
+    let fixed: String = std::fs::read_to_string(&marker)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            if l.starts_with("runs.parquet ") {
+                format!("runs.parquet {len}\n")
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(&marker, fixed).unwrap();
+    let m = Command::new(BIN)
+        .args(["merge", "r/f"])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(m.status.code(), Some(2), "{}", text(&m));
+    let err = String::from_utf8_lossy(&m.stderr);
+    assert!(err.contains("runs.parquet") && err.contains("do not read back"), "{err}");
+}
