@@ -297,6 +297,13 @@ pub fn toml_error_paragraph(err: &toml::de::Error, text: &str) -> String {
                 .rsplit('\n')
                 .next()
                 .map_or(1, |s| s.chars().count() + 1);
+            // toml says "duplicate key" without the key: the span holds it.
+            let reason = match text.get(span.clone()) {
+                Some(key) if reason == "duplicate key" && !key.contains('\n') => {
+                    format!("duplicate key `{}` (each key may appear once per table)", key.trim())
+                }
+                _ => reason,
+            };
             format!("line {line}, column {col}: {reason}")
         }
         None => reason,

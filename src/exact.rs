@@ -295,12 +295,12 @@ pub fn solve_equilibrium_reporting(game: &Game, backend: Backend) -> Result<Equi
     check_size(game)?;
     eprintln!(
         "note: the exact solve of {} ({} joint Red actions, {} LPs with {}) needs about {:.1} GB \
-         and roughly {:.0} s on one core",
+         for its tables and roughly {:.0} s on one core",
         game.name(),
         game.num_actions(),
         game.steps() * game.blue_count(),
         backend.name(),
-        bytes * 2.0 / 1e9,
+        bytes / 1e9,
         seconds
     );
     let terminal = std::io::stderr().is_terminal();

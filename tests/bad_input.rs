@@ -55,7 +55,11 @@ fn scenario(red: &str, blue: &str, extra: &str) -> String {
             .collect();
         let moved: Vec<String> = nums
             .iter()
-            .map(|p| format!("[{}, {}]", p[0] + dx, p[1]))
+            .map(|p| {
+                let mut q: Vec<String> = p.iter().map(|v| v.to_string()).collect();
+                q[0] = (p[0] + dx).to_string();
+                format!("[{}]", q.join(", "))
+            })
             .collect();
         format!("[{}]", moved.join(", "))
     };
@@ -129,7 +133,7 @@ fn cases() -> Vec<Case> {
         case(&[], "solve --scenario 3v3 --set switch_cost=1e308", &["switch_cost", "1e12"]),
         case(&[], "solve --scenario 3v3 --set switch_cost=-1e308", &["switch_cost", "1e12"]),
         case(&[], "solve --scenario 3v3 --set w_head=1e308", &["w_head", "jamming term"]),
-        case(&[], "solve --scenario 3v3 --set alpha=400", &["alpha", "jamming term"]),
+        case(&[], "solve --scenario 3v3 --set power_ratio=1e300", &["power_ratio", "jamming term"]),
         case(&[], "solve --scenario 3v3 --set gamma", &["key=value"]),
         case(&[], "run --scenario 2v2-toy --algorithm m2ac --set m2ac.episodes=abc", &["m2ac.episodes", "abc"]),
         case(&[], "run --scenario 2v2-toy --algorithm m2ac --set m2ac.nope=1", &["m2ac", "nope"]),
@@ -154,7 +158,7 @@ fn cases() -> Vec<Case> {
         // --- Grid files: sections and keys.
         case(&[("g.toml", &format!("{GRID_OK}bogus = 1\n"))], "sweep g.toml", &["g.toml", "bogus"]),
         case(&[("g.toml", "name = 'g'\nbogus = 1\n")], "sweep g.toml", &["g.toml", "bogus"]),
-        case(&[("g.toml", &grid("[axes]\nseed = [1]\nseed = [2]\n"))], "sweep g.toml", &["g.toml", "seed", "line 4"]),
+        case(&[("g.toml", &grid("[axes]\nseed = [1]\nseed = [2]\n"))], "sweep g.toml", &["g.toml", "duplicate key `seed`", "line 4"]),
         case(&[("g.toml", &grid("[axes]\nseed = []\n"))], "sweep g.toml", &["g.toml", "axes.seed"]),
         case(&[("g.toml", &grid("[axes]\nseed = 3\n"))], "sweep g.toml", &["g.toml", "axes.seed"]),
         case(&[("g.toml", &grid("[axes]\nalgorithm = ['sarsa']\n"))], "sweep g.toml", &["g.toml", "axes.algorithm"]),
@@ -176,7 +180,7 @@ fn cases() -> Vec<Case> {
         // --- Run config files.
         case(&[("c.toml", "seed = 1\nbogus = 2\n")], "run --config c.toml", &["c.toml", "bogus"]),
         case(&[("c.toml", "seed = = 1\n")], "run --config c.toml", &["c.toml", "line 1"]),
-        case(&[("c.toml", "[m2ac]\nepisodes = 'x'\n")], "run --config c.toml", &["c.toml", "episodes"]),
+        case(&[("c.toml", "[m2ac]\nepisodes = 'x'\n")], "run --config c.toml", &["c.toml", "m2ac.episodes"]),
         case(&[], "run --config nope.toml", &["nope.toml", "no such file"]),
         // --- Results directories.
         case(&[("out/x.txt", "keep")], "run --scenario 2v2-toy --algorithm uniform --out out", &["--out out", "not empty"]),
@@ -184,6 +188,24 @@ fn cases() -> Vec<Case> {
         case(&[("r/x.txt", "")], "merge r", &["r", "neither a grid dir"]),
         case(&[("r/x.txt", "")], "report r", &["r"]),
     ];
+    // A grid dir owned by another grid file with the same name, and one
+    // held by a live sweep (pid 1 on this host).
+    v.push(case(
+        &[("other.toml", GRID_OK), ("g.toml", GRID_OK), ("r/g/grid_source.txt", "../../other.toml\n")],
+        "sweep g.toml --out r",
+        &["g.toml", "another grid file with the same name", "other.toml", "--replace-grid"],
+    ));
+    let host: String = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .unwrap_or_default()
+        .trim()
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+        .collect();
+    v.push(Case {
+        files: vec![("g.toml", GRID_OK.as_bytes().to_vec()), ("r/g/.lock-all", format!("{host} 1").into_bytes())],
+        args: "sweep g.toml --out r".split(' ').map(String::from).collect(),
+        needles: vec!["r/g", "another sweep is using this grid dir", "pid 1"],
+    });
     // Files that are not UTF-8 text, and a directory given as a file.
     v.push(Case {
         files: vec![("s.toml", vec![b'n', b'a', 0xff, 0xfe, b'\n'])],

@@ -180,7 +180,7 @@ fn unknown_scenario() {
     );
     rejects(
         &["solve", "--scenario", "missing.toml"],
-        &["missing.toml", "no such scenario file"],
+        &["missing.toml", "no such file"],
     );
 }
 

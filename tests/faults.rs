@@ -249,3 +249,41 @@ fn a_truncated_or_foreign_table_is_not_counted_and_says_how_to_repair() {
     let err = String::from_utf8_lossy(&m.stderr);
     assert!(err.contains("runs.parquet") && err.contains("do not read back"), "{err}");
 }
+
+#[test]
+fn a_grid_dir_belongs_to_one_grid_file_unless_replaced() {
+    let (tmp, g) = setup();
+    let quick = ["--set", "maql.episodes=20"];
+    let o = sweep(tmp.path(), &quick);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(g.join("grid_source.txt")).unwrap().trim(),
+        "../../f.toml"
+    );
+    // The same file, edited: fine (one more run).
+    std::fs::write(tmp.path().join("f.toml"), GRID.replace("7, 8]", "7, 8, 9]")).unwrap();
+    let o = sweep(tmp.path(), &quick);
+    assert!(o.status.success(), "{}", text(&o));
+    // Another file with the same grid name: refused, then replaced on request.
+    std::fs::write(tmp.path().join("other.toml"), GRID).unwrap();
+    let run = |extra: &[&str]| {
+        Command::new(BIN)
+            .args(["sweep", "other.toml", "--out", "r", "--no-report", "--jobs", "1"])
+            .args(quick)
+            .args(extra)
+            .current_dir(tmp.path())
+            .output()
+            .unwrap()
+    };
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = run(&["--replace-grid"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(g.join("grid_source.txt")).unwrap().trim(),
+        "../../other.toml"
+    );
+    // The merged tables hold the new grid's runs only; the ninth run stays on disk.
+    assert_eq!(Results::load(&g).unwrap().runs.len(), RUNS);
+    assert_eq!(run_dirs(&g).len(), RUNS + 1);
+}

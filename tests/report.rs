@@ -594,7 +594,7 @@ mod pipeline {
         // value estimate, V*, J: all V*₀; exploitability 0 (to 4 decimals).
         assert_eq!(row.matches("51.8846").count(), 3, "{row}");
         assert!(
-            row.contains("| 0.0000 ± 0.0000 |") || row.contains("| -0.0000 ± 0.0000 |"),
+            row.contains("| 0.0000 (1 run) |") || row.contains("| -0.0000 (1 run) |"),
             "{row}"
         );
         assert!(row.contains("| 100.00 % |"), "{row}");

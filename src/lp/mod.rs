@@ -62,7 +62,10 @@
 //!    upper = max_a (Gy)_a, so lower ≤ val G ≤ upper. A gap above
 //!    [`CERTIFICATE_TOL`]·(max G − min G) is an error, never a silent wrong
 //!    answer; otherwise the reported value is the midpoint, within half the
-//!    gap of the true value.
+//!    gap of the true value. The interior points (Clarabel, HiGHS IPM) are
+//!    the exception where they stop short of the certificate or end without
+//!    a solution: the native simplex finishes the solve (a crossover from
+//!    their support, or from scratch), certified the same way.
 //!
 //! The result depends only on G: every step is sequential with fixed
 //! summation order, HiGHS runs on one thread, so the same G gives the same

@@ -264,11 +264,31 @@ impl RunConfig {
                 ));
             };
             rename_aliases(&mut given, algorithm, origin)?;
-            let toml::Value::Table(mut full) = learners.get(algorithm).to_toml() else {
+            let toml::Value::Table(defaults) = learners.get(algorithm).to_toml() else {
                 unreachable!("a learner config serialises to a table");
             };
-            merge_onto(&mut full, given);
-            learners.set_from(algorithm, toml::Value::Table(full), origin)?;
+            let mut full = defaults.clone();
+            merge_onto(&mut full, given.clone());
+            if let Err(e) = learners.set_from(algorithm, toml::Value::Table(full), origin) {
+                // Serde's message names the type, not the key: find the key
+                // that fails on its own over the defaults.
+                let bad = given.iter().find(|(k, v)| {
+                    let mut probe = defaults.clone();
+                    let mut one = toml::Table::new();
+                    one.insert((*k).clone(), (*v).clone());
+                    merge_onto(&mut probe, one);
+                    LearnerTables::default()
+                        .set_from(algorithm, toml::Value::Table(probe), origin)
+                        .is_err()
+                });
+                return Err(match (bad, e) {
+                    (Some((key, _)), Error::Input { message, .. }) => Error::input(
+                        format!("{origin}: key `{algorithm}.{key}`"),
+                        message,
+                    ),
+                    (_, e) => e,
+                });
+            }
         }
         if let Some(unknown) = table.keys().find(|k| !COMMON_KEYS.contains(&k.as_str())) {
             let mut valid: Vec<&str> = COMMON_KEYS.to_vec();
