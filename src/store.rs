@@ -801,10 +801,10 @@ pub fn run_state(dir: &Path) -> RunState {
             }
             Ok(_) => {}
         }
-        if name.ends_with(".parquet") {
-            if let Err(m) = parquet_magic_ok(&path) {
-                return broken(format!("{}: {m}", path.display()));
-            }
+        if name.ends_with(".parquet")
+            && let Err(m) = parquet_magic_ok(&path)
+        {
+            return broken(format!("{}: {m}", path.display()));
         }
     }
     RunState::Complete

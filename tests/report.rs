@@ -105,7 +105,7 @@ fn add_run(
         // CPU time differs from wall time (M2AC: half, the others 0.8), so
         // the CPU ratios are not the wall ratios.
         train_cpu_seconds: if m2ac { 0.5 } else { 0.8 } * train,
-        worker_threads: Some(if m2ac { n as i64 } else { 1 }),
+        worker_threads: Some(if m2ac { n } else { 1 }),
         concurrent_runs: Some(1),
     });
     for k in 0..50 {

@@ -201,7 +201,7 @@ impl Game {
                     .sum::<f64>()
             })
             .fold(0.0, f64::max);
-        if !(jam_max <= MAX_STAGE_PAYOFF) {
+        if jam_max.is_nan() || jam_max > MAX_STAGE_PAYOFF {
             return Err(Error::input(
                 origin,
                 format!(
@@ -211,7 +211,7 @@ impl Game {
                 ),
             ));
         }
-        if !(p.switch_cost.abs() <= MAX_STAGE_PAYOFF) {
+        if p.switch_cost.is_nan() || p.switch_cost.abs() > MAX_STAGE_PAYOFF {
             return Err(Error::input(
                 origin,
                 format!(

@@ -221,19 +221,31 @@ fn grid_relative(dir: &Path, scenario: &str) -> String {
     }
 }
 
+/// Where a grid comes from: the file named in errors, the grid's name, and
+/// the directory its scenario paths are relative to.
+#[derive(Clone, Copy)]
+struct GridSource<'a> {
+    file: &'a str,
+    name: &'a str,
+    dir: &'a Path,
+}
+
 /// Expands one group (or the whole grid without groups) into `runs`:
 /// `base_pairs` are the flattened base assignments already checked,
 /// `prefix` names the group in errors (`group[2].`, or empty).
 fn expand(
-    file: &str,
+    source: &GridSource,
     prefix: &str,
-    grid_name: &str,
     base_pairs: &[(String, toml::Value)],
     group: &GroupFile,
     set_pairs: &[Override],
-    scenario_dir: &Path,
     runs: &mut BTreeMap<String, GridRun>,
 ) -> Result<()> {
+    let GridSource {
+        file,
+        name: grid_name,
+        dir: scenario_dir,
+    } = *source;
     // [axes]
     let mut axis_pairs = Vec::new();
     flatten("", &group.axes, &mut axis_pairs);
@@ -460,6 +472,11 @@ impl Grid {
             check_assignment(&o.origin(), &o.key, &o.value)?;
         }
 
+        let source = GridSource {
+            file,
+            name: &raw.name,
+            dir,
+        };
         let mut runs: BTreeMap<String, GridRun> = BTreeMap::new();
         if raw.group.is_empty() {
             let top = GroupFile {
@@ -468,16 +485,7 @@ impl Grid {
                 axes: raw.axes.clone(),
                 per_scenario: raw.per_scenario.clone(),
             };
-            expand(
-                file,
-                "",
-                &raw.name,
-                &base_pairs,
-                &top,
-                &set_pairs,
-                dir,
-                &mut runs,
-            )?;
+            expand(&source, "", &base_pairs, &top, &set_pairs, &mut runs)?;
         } else {
             for key in ["axes", "per_scenario"] {
                 let given = if key == "axes" {
@@ -502,9 +510,7 @@ impl Grid {
                     check_assignment(&format!("{file}: key `{prefix}base.{key}`"), key, value)?;
                 }
                 pairs.extend(own);
-                expand(
-                    file, &prefix, &raw.name, &pairs, group, &set_pairs, dir, &mut runs,
-                )?;
+                expand(&source, &prefix, &pairs, group, &set_pairs, &mut runs)?;
             }
         }
         // Runs are grouped by scenario name in the tables and the report:
