@@ -258,18 +258,24 @@ pub fn read_file(path: &std::path::Path) -> Result<String> {
             return Err(Error::input(origin, "is a directory, not a TOML file"));
         }
         Ok(m) if !m.is_file() => {
-            return Err(Error::input(origin, "is not a regular file (a device or a pipe?)"));
+            return Err(Error::input(
+                origin,
+                "is not a regular file (a device or a pipe?)",
+            ));
         }
         Ok(m) if m.len() > MAX_INPUT_BYTES => {
             return Err(Error::input(
                 origin,
-                format!("is {} bytes; input files are at most {MAX_INPUT_BYTES}", m.len()),
+                format!(
+                    "is {} bytes; input files are at most {MAX_INPUT_BYTES}",
+                    m.len()
+                ),
             ));
         }
         Ok(_) => {}
     }
-    let bytes = std::fs::read(path)
-        .map_err(|e| Error::input(&origin, format!("cannot be read: {e}")))?;
+    let bytes =
+        std::fs::read(path).map_err(|e| Error::input(&origin, format!("cannot be read: {e}")))?;
     String::from_utf8(bytes).map_err(|e| {
         Error::input(
             origin,
@@ -300,7 +306,10 @@ pub fn toml_error_paragraph(err: &toml::de::Error, text: &str) -> String {
             // toml says "duplicate key" without the key: the span holds it.
             let reason = match text.get(span.clone()) {
                 Some(key) if reason == "duplicate key" && !key.contains('\n') => {
-                    format!("duplicate key `{}` (each key may appear once per table)", key.trim())
+                    format!(
+                        "duplicate key `{}` (each key may appear once per table)",
+                        key.trim()
+                    )
                 }
                 _ => reason,
             };

@@ -740,7 +740,9 @@ pub fn write_run_files(dir: &Path, config_toml: &str, tables: &Results) -> Resul
     let mut manifest = String::new();
     for name in run_file_names() {
         let path = dir.join(&name);
-        let len = std::fs::metadata(&path).map_err(|e| io_error(&path, e))?.len();
+        let len = std::fs::metadata(&path)
+            .map_err(|e| io_error(&path, e))?
+            .len();
         manifest.push_str(&format!("{name} {len}\n"));
     }
     write_text_atomic(&dir.join(COMPLETE), &manifest)
@@ -816,9 +818,12 @@ fn parquet_magic_ok(path: &Path) -> std::result::Result<(), String> {
     let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
     let mut head = [0u8; 4];
     let mut tail = [0u8; 4];
-    f.read_exact(&mut head).map_err(|_| "shorter than a Parquet file".to_string())?;
-    f.seek(SeekFrom::End(-4)).map_err(|_| "shorter than a Parquet file".to_string())?;
-    f.read_exact(&mut tail).map_err(|_| "shorter than a Parquet file".to_string())?;
+    f.read_exact(&mut head)
+        .map_err(|_| "shorter than a Parquet file".to_string())?;
+    f.seek(SeekFrom::End(-4))
+        .map_err(|_| "shorter than a Parquet file".to_string())?;
+    f.read_exact(&mut tail)
+        .map_err(|_| "shorter than a Parquet file".to_string())?;
     if &head != b"PAR1" || &tail != b"PAR1" {
         return Err("not a complete Parquet file (truncated or overwritten)".into());
     }

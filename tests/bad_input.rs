@@ -102,98 +102,408 @@ fn cases() -> Vec<Case> {
     let sc = |extra: &str| scenario(RED, BLUE, extra);
     let mut v = vec![
         // --- Scenario files: syntax, keys, shapes, values.
-        case(&[("s.toml", "name = 'x'\nred_start = = 1\n")], "solve --scenario s.toml", &["s.toml", "line 2"]),
-        case(&[("s.toml", &sc("wind = 3\n"))], "solve --scenario s.toml", &["s.toml", "wind"]),
-        case(&[("s.toml", &scenario("[0, 0, 50], [0, 1]", BLUE, ""))], "solve --scenario s.toml", &["s.toml", "point 0 has 3 coordinates"]),
-        case(&[("s.toml", &scenario("[0], [0, 1]", BLUE, ""))], "solve --scenario s.toml", &["s.toml", "point 0 has 1 coordinate"]),
-        case(&[("s.toml", &sc("").replace("red_end = [[0.5, 0], [0.5, 1]]", "red_end = [[0.5, 0]]"))], "solve --scenario s.toml", &["s.toml", "red_end"]),
-        case(&[("s.toml", &scenario(RED, "[3, 0]", ""))], "solve --scenario s.toml", &["s.toml", "blue_start"]),
-        case(&[("s.toml", "name = 'x'\nred_start = []\nred_end = []\nblue_start = [[3, 0], [3, 1]]\nblue_end = [[2, 0], [2, 1]]\n")], "solve --scenario s.toml", &["s.toml", "red_start"]),
-        case(&[("s.toml", &sc("").replace("[[0, 0], [0, 1]]", "[[inf, 0], [0, 1]]"))], "solve --scenario s.toml", &["s.toml", "red_start", "not finite"]),
-        case(&[("s.toml", &sc("").replace("name = 'mine'", "name = 'a b'"))], "solve --scenario s.toml", &["s.toml", "name"]),
-        case(&[("s.toml", &sc("").replace("name = 'mine'", "name = '.tmp-host-1-x'"))], "solve --scenario s.toml", &["s.toml", "name"]),
-        case(&[("s.toml", &sc("[params]\ngamma = 1.5\n"))], "solve --scenario s.toml", &["s.toml", "gamma", "[0, 1)"]),
-        case(&[("s.toml", &sc("[params]\nwind = 1\n"))], "solve --scenario s.toml", &["s.toml", "wind"]),
-        case(&[("s.toml", &sc("[params]\nswitch_cost = 1e308\n"))], "solve --scenario s.toml", &["s.toml", "switch_cost"]),
-        case(&[("s.toml", &scenario("[3, 0], [0, 1]", BLUE, ""))], "solve --scenario s.toml", &["s.toml", "jammer 0 and Blue node 0", "km apart"]),
-        case(&[("s.toml", &scenario("[3.0000000001, 0], [0, 1]", BLUE, ""))], "solve --scenario s.toml", &["s.toml", "jammer 0 and Blue node 0", "0.001"]),
-        case(&[("s.toml", &scenario(RED, "[3, 0], [3, 0], [3, 1.6]", ""))], "solve --scenario s.toml", &["s.toml", "Blue nodes", "apart"]),
-        case(&[("s.toml", "name = 'x'\nred_start = [[0, 0]]\nred_end = [[0, 0]]\nblue_start = [[3, 0], [3, 1]]\nblue_end = [[3, 0], [3, 1]]\n")], "solve --scenario s.toml", &["s.toml", "horizon"]),
-        case(&[], "solve --scenario missing.toml", &["missing.toml", "no such file"]),
-        case(&[], "solve --scenario /dev/null", &["/dev/null", "not a regular file"]),
+        case(
+            &[("s.toml", "name = 'x'\nred_start = = 1\n")],
+            "solve --scenario s.toml",
+            &["s.toml", "line 2"],
+        ),
+        case(
+            &[("s.toml", &sc("wind = 3\n"))],
+            "solve --scenario s.toml",
+            &["s.toml", "wind"],
+        ),
+        case(
+            &[("s.toml", &scenario("[0, 0, 50], [0, 1]", BLUE, ""))],
+            "solve --scenario s.toml",
+            &["s.toml", "point 0 has 3 coordinates"],
+        ),
+        case(
+            &[("s.toml", &scenario("[0], [0, 1]", BLUE, ""))],
+            "solve --scenario s.toml",
+            &["s.toml", "point 0 has 1 coordinate"],
+        ),
+        case(
+            &[(
+                "s.toml",
+                &sc("").replace("red_end = [[0.5, 0], [0.5, 1]]", "red_end = [[0.5, 0]]"),
+            )],
+            "solve --scenario s.toml",
+            &["s.toml", "red_end"],
+        ),
+        case(
+            &[("s.toml", &scenario(RED, "[3, 0]", ""))],
+            "solve --scenario s.toml",
+            &["s.toml", "blue_start"],
+        ),
+        case(
+            &[(
+                "s.toml",
+                "name = 'x'\nred_start = []\nred_end = []\nblue_start = [[3, 0], [3, 1]]\nblue_end = [[2, 0], [2, 1]]\n",
+            )],
+            "solve --scenario s.toml",
+            &["s.toml", "red_start"],
+        ),
+        case(
+            &[(
+                "s.toml",
+                &sc("").replace("[[0, 0], [0, 1]]", "[[inf, 0], [0, 1]]"),
+            )],
+            "solve --scenario s.toml",
+            &["s.toml", "red_start", "not finite"],
+        ),
+        case(
+            &[("s.toml", &sc("").replace("name = 'mine'", "name = 'a b'"))],
+            "solve --scenario s.toml",
+            &["s.toml", "name"],
+        ),
+        case(
+            &[(
+                "s.toml",
+                &sc("").replace("name = 'mine'", "name = '.tmp-host-1-x'"),
+            )],
+            "solve --scenario s.toml",
+            &["s.toml", "name"],
+        ),
+        case(
+            &[("s.toml", &sc("[params]\ngamma = 1.5\n"))],
+            "solve --scenario s.toml",
+            &["s.toml", "gamma", "[0, 1)"],
+        ),
+        case(
+            &[("s.toml", &sc("[params]\nwind = 1\n"))],
+            "solve --scenario s.toml",
+            &["s.toml", "wind"],
+        ),
+        case(
+            &[("s.toml", &sc("[params]\nswitch_cost = 1e308\n"))],
+            "solve --scenario s.toml",
+            &["s.toml", "switch_cost"],
+        ),
+        case(
+            &[("s.toml", &scenario("[3, 0], [0, 1]", BLUE, ""))],
+            "solve --scenario s.toml",
+            &["s.toml", "jammer 0 and Blue node 0", "km apart"],
+        ),
+        case(
+            &[("s.toml", &scenario("[3.0000000001, 0], [0, 1]", BLUE, ""))],
+            "solve --scenario s.toml",
+            &["s.toml", "jammer 0 and Blue node 0", "0.001"],
+        ),
+        case(
+            &[("s.toml", &scenario(RED, "[3, 0], [3, 0], [3, 1.6]", ""))],
+            "solve --scenario s.toml",
+            &["s.toml", "Blue nodes", "apart"],
+        ),
+        case(
+            &[(
+                "s.toml",
+                "name = 'x'\nred_start = [[0, 0]]\nred_end = [[0, 0]]\nblue_start = [[3, 0], [3, 1]]\nblue_end = [[3, 0], [3, 1]]\n",
+            )],
+            "solve --scenario s.toml",
+            &["s.toml", "horizon"],
+        ),
+        case(
+            &[],
+            "solve --scenario missing.toml",
+            &["missing.toml", "no such file"],
+        ),
+        case(
+            &[],
+            "solve --scenario /dev/null",
+            &["/dev/null", "not a regular file"],
+        ),
         case(&[], "solve --scenario 9v9", &["9v9", "unknown scenario"]),
         case(&[], "solve --scenario line-0v3", &["line-0v3", "line-MvN"]),
         case(&[], "solve --scenario line-21v2", &["joint Red actions"]),
         // --- --set families: game parameters, learners, eval, solver, seed.
-        case(&[], "solve --scenario 3v3 --set wind=3", &["--set wind=3", "wind"]),
-        case(&[], "solve --scenario 3v3 --set gamma=fast", &["gamma", "number"]),
-        case(&[], "solve --scenario 3v3 --set gamma=1", &["gamma", "[0, 1)"]),
-        case(&[], "solve --scenario 3v3 --set speed_mps=-5", &["speed_mps"]),
-        case(&[], "solve --scenario 3v3 --set initial_head=3", &["initial_head"]),
-        case(&[], "solve --scenario 3v3 --set switch_cost=1e308", &["switch_cost", "1e12"]),
-        case(&[], "solve --scenario 3v3 --set switch_cost=-1e308", &["switch_cost", "1e12"]),
-        case(&[], "solve --scenario 3v3 --set w_head=1e308", &["w_head", "jamming term"]),
-        case(&[], "solve --scenario 3v3 --set power_ratio=1e300", &["power_ratio", "jamming term"]),
-        case(&[], "solve --scenario 3v3 --set gamma", &["key=value"]),
-        case(&[], "run --scenario 2v2-toy --algorithm m2ac --set m2ac.episodes=abc", &["m2ac.episodes", "abc"]),
-        case(&[], "run --scenario 2v2-toy --algorithm m2ac --set m2ac.nope=1", &["m2ac", "nope"]),
-        case(&[], "run --scenario 2v2-toy --algorithm maql --set maql.episodes=0", &["maql", "episodes"]),
-        case(&[], "run --scenario 2v2-toy --algorithm maql --set maql.epsilon_start=2", &["epsilon_start", "[0, 1]"]),
-        case(&[], "run --scenario 2v2-toy --set eval.checkpoints=-1", &["eval.checkpoints"]),
-        case(&[], "run --scenario 2v2-toy --set eval.nope=1", &["eval", "nope"]),
-        case(&[], "run --scenario 2v2-toy --set lp_solver=simplex", &["lp_solver", "simplex"]),
-        case(&[], "run --scenario 2v2-toy --set seed=-1", &["seed"]),
-        case(&[], "run --scenario 2v2-toy --set switch_cost=1e308", &["switch_cost"]),
-        // --- Flags.
-        case(&[], "run --scenario 2v2-toy --seed 9223372036854775808", &["--seed", "9223372036854775808"]),
-        case(&[], "run --scenario 2v2-toy --algorithm sarsa", &["sarsa"]),
-        case(&[], "run --scenario 2v2-toy --lp-solver simplex", &["simplex", "native"]),
-        case(&[], "solve --scenario 3v3 --lp simplex", &["simplex", "ds", "ipm"]),
-        case(&[("g.toml", GRID_OK)], "sweep g.toml --shard -1/2", &["--shard -1/2", "K/N"]),
-        case(&[("g.toml", GRID_OK)], "sweep g.toml --shard 0/2", &["--shard 0/2"]),
-        case(&[("g.toml", GRID_OK)], "sweep g.toml --shard 3/2", &["--shard 3/2"]),
-        case(&[("g.toml", GRID_OK)], "sweep g.toml --jobs 0", &["--jobs 0"]),
-        case(&[("g.toml", GRID_OK)], "sweep g.toml --jobs 100000", &["--jobs 100000", "cores"]),
-        case(&[("g.toml", GRID_OK)], "sweep g.toml --set maql.nope=1", &["maql", "nope"]),
-        // --- Grid files: sections and keys.
-        case(&[("g.toml", &format!("{GRID_OK}bogus = 1\n"))], "sweep g.toml", &["g.toml", "bogus"]),
-        case(&[("g.toml", "name = 'g'\nbogus = 1\n")], "sweep g.toml", &["g.toml", "bogus"]),
-        case(&[("g.toml", &grid("[axes]\nseed = [1]\nseed = [2]\n"))], "sweep g.toml", &["g.toml", "duplicate key `seed`", "line 4"]),
-        case(&[("g.toml", &grid("[axes]\nseed = []\n"))], "sweep g.toml", &["g.toml", "axes.seed"]),
-        case(&[("g.toml", &grid("[axes]\nseed = 3\n"))], "sweep g.toml", &["g.toml", "axes.seed"]),
-        case(&[("g.toml", &grid("[axes]\nalgorithm = ['sarsa']\n"))], "sweep g.toml", &["g.toml", "axes.algorithm"]),
-        case(&[("g.toml", &grid("[axes]\nw_member = [0.5, -1.0]\n"))], "sweep g.toml", &["g.toml", "w_member"]),
-        case(&[("g.toml", &grid("[base]\nnope = 1\n"))], "sweep g.toml", &["g.toml", "base.nope"]),
-        case(&[("g.toml", &grid("[base]\n\"maql.episodes\" = 'many'\n"))], "sweep g.toml", &["g.toml", "maql.episodes"]),
-        case(&[("g.toml", &format!("{GRID_OK}[per_scenario.'5v5']\n\"maql.episodes\" = 3\n"))], "sweep g.toml", &["g.toml", "per_scenario.5v5"]),
-        case(&[("g.toml", "name = '../up'\n")], "sweep g.toml", &["g.toml", "name"]),
-        case(&[("g.toml", &grid("[axes]\nseed = [1]\n[[group]]\naxes = { seed = [2] }\n"))], "sweep g.toml", &["g.toml", "axes"]),
-        case(&[("g.toml", &grid("[[group]]\nbase = { nope = 1 }\n"))], "sweep g.toml", &["g.toml", "group[1].base.nope"]),
-        case(&[("g.toml", &grid(&format!("[axes]\nseed = [{}]\n", (0..20_001).map(|i| i.to_string()).collect::<Vec<_>>().join(", "))))], "sweep g.toml --dry-run", &["g.toml", "axes", "20000"]),
         case(
-            &[("a.toml", &sc("")), ("b.toml", &sc("").replace("[3, 1.6]", "[3, 1.9]")), ("g.toml", &grid("[axes]\nscenario = ['a.toml', 'b.toml']\nalgorithm = ['uniform']\n"))],
+            &[],
+            "solve --scenario 3v3 --set wind=3",
+            &["--set wind=3", "wind"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set gamma=fast",
+            &["gamma", "number"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set gamma=1",
+            &["gamma", "[0, 1)"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set speed_mps=-5",
+            &["speed_mps"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set initial_head=3",
+            &["initial_head"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set switch_cost=1e308",
+            &["switch_cost", "1e12"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set switch_cost=-1e308",
+            &["switch_cost", "1e12"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set w_head=1e308",
+            &["w_head", "jamming term"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set power_ratio=1e300",
+            &["power_ratio", "jamming term"],
+        ),
+        case(&[], "solve --scenario 3v3 --set gamma", &["key=value"]),
+        case(
+            &[],
+            "run --scenario 2v2-toy --algorithm m2ac --set m2ac.episodes=abc",
+            &["m2ac.episodes", "abc"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --algorithm m2ac --set m2ac.nope=1",
+            &["m2ac", "nope"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --algorithm maql --set maql.episodes=0",
+            &["maql", "episodes"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --algorithm maql --set maql.epsilon_start=2",
+            &["epsilon_start", "[0, 1]"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --set eval.checkpoints=-1",
+            &["eval.checkpoints"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --set eval.nope=1",
+            &["eval", "nope"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --set lp_solver=simplex",
+            &["lp_solver", "simplex"],
+        ),
+        case(&[], "run --scenario 2v2-toy --set seed=-1", &["seed"]),
+        case(
+            &[],
+            "run --scenario 2v2-toy --set switch_cost=1e308",
+            &["switch_cost"],
+        ),
+        // --- Flags.
+        case(
+            &[],
+            "run --scenario 2v2-toy --seed 9223372036854775808",
+            &["--seed", "9223372036854775808"],
+        ),
+        case(&[], "run --scenario 2v2-toy --algorithm sarsa", &["sarsa"]),
+        case(
+            &[],
+            "run --scenario 2v2-toy --lp-solver simplex",
+            &["simplex", "native"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --lp simplex",
+            &["simplex", "ds", "ipm"],
+        ),
+        case(
+            &[("g.toml", GRID_OK)],
+            "sweep g.toml --shard -1/2",
+            &["--shard -1/2", "K/N"],
+        ),
+        case(
+            &[("g.toml", GRID_OK)],
+            "sweep g.toml --shard 0/2",
+            &["--shard 0/2"],
+        ),
+        case(
+            &[("g.toml", GRID_OK)],
+            "sweep g.toml --shard 3/2",
+            &["--shard 3/2"],
+        ),
+        case(
+            &[("g.toml", GRID_OK)],
+            "sweep g.toml --jobs 0",
+            &["--jobs 0"],
+        ),
+        case(
+            &[("g.toml", GRID_OK)],
+            "sweep g.toml --jobs 100000",
+            &["--jobs 100000", "cores"],
+        ),
+        case(
+            &[("g.toml", GRID_OK)],
+            "sweep g.toml --set maql.nope=1",
+            &["maql", "nope"],
+        ),
+        // --- Grid files: sections and keys.
+        case(
+            &[("g.toml", &format!("{GRID_OK}bogus = 1\n"))],
+            "sweep g.toml",
+            &["g.toml", "bogus"],
+        ),
+        case(
+            &[("g.toml", "name = 'g'\nbogus = 1\n")],
+            "sweep g.toml",
+            &["g.toml", "bogus"],
+        ),
+        case(
+            &[("g.toml", &grid("[axes]\nseed = [1]\nseed = [2]\n"))],
+            "sweep g.toml",
+            &["g.toml", "duplicate key `seed`", "line 4"],
+        ),
+        case(
+            &[("g.toml", &grid("[axes]\nseed = []\n"))],
+            "sweep g.toml",
+            &["g.toml", "axes.seed"],
+        ),
+        case(
+            &[("g.toml", &grid("[axes]\nseed = 3\n"))],
+            "sweep g.toml",
+            &["g.toml", "axes.seed"],
+        ),
+        case(
+            &[("g.toml", &grid("[axes]\nalgorithm = ['sarsa']\n"))],
+            "sweep g.toml",
+            &["g.toml", "axes.algorithm"],
+        ),
+        case(
+            &[("g.toml", &grid("[axes]\nw_member = [0.5, -1.0]\n"))],
+            "sweep g.toml",
+            &["g.toml", "w_member"],
+        ),
+        case(
+            &[("g.toml", &grid("[base]\nnope = 1\n"))],
+            "sweep g.toml",
+            &["g.toml", "base.nope"],
+        ),
+        case(
+            &[("g.toml", &grid("[base]\n\"maql.episodes\" = 'many'\n"))],
+            "sweep g.toml",
+            &["g.toml", "maql.episodes"],
+        ),
+        case(
+            &[(
+                "g.toml",
+                &format!("{GRID_OK}[per_scenario.'5v5']\n\"maql.episodes\" = 3\n"),
+            )],
+            "sweep g.toml",
+            &["g.toml", "per_scenario.5v5"],
+        ),
+        case(
+            &[("g.toml", "name = '../up'\n")],
+            "sweep g.toml",
+            &["g.toml", "name"],
+        ),
+        case(
+            &[(
+                "g.toml",
+                &grid("[axes]\nseed = [1]\n[[group]]\naxes = { seed = [2] }\n"),
+            )],
+            "sweep g.toml",
+            &["g.toml", "axes"],
+        ),
+        case(
+            &[("g.toml", &grid("[[group]]\nbase = { nope = 1 }\n"))],
+            "sweep g.toml",
+            &["g.toml", "group[1].base.nope"],
+        ),
+        case(
+            &[(
+                "g.toml",
+                &grid(&format!(
+                    "[axes]\nseed = [{}]\n",
+                    (0..20_001)
+                        .map(|i| i.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )),
+            )],
+            "sweep g.toml --dry-run",
+            &["g.toml", "axes", "20000"],
+        ),
+        case(
+            &[
+                ("a.toml", &sc("")),
+                ("b.toml", &sc("").replace("[3, 1.6]", "[3, 1.9]")),
+                (
+                    "g.toml",
+                    &grid("[axes]\nscenario = ['a.toml', 'b.toml']\nalgorithm = ['uniform']\n"),
+                ),
+            ],
             "sweep g.toml",
             &["g.toml", "same name", "mine"],
         ),
-        case(&[("g.toml", &grid("[axes]\nscenario = ['nowhere.toml']\n"))], "sweep g.toml", &["g.toml", "nowhere.toml", "no such file"]),
+        case(
+            &[("g.toml", &grid("[axes]\nscenario = ['nowhere.toml']\n"))],
+            "sweep g.toml",
+            &["g.toml", "nowhere.toml", "no such file"],
+        ),
         case(&[], "sweep missing.toml", &["missing.toml", "no such file"]),
         // --- Run config files.
-        case(&[("c.toml", "seed = 1\nbogus = 2\n")], "run --config c.toml", &["c.toml", "bogus"]),
-        case(&[("c.toml", "seed = = 1\n")], "run --config c.toml", &["c.toml", "line 1"]),
-        case(&[("c.toml", "[m2ac]\nepisodes = 'x'\n")], "run --config c.toml", &["c.toml", "m2ac.episodes"]),
-        case(&[], "run --config nope.toml", &["nope.toml", "no such file"]),
+        case(
+            &[("c.toml", "seed = 1\nbogus = 2\n")],
+            "run --config c.toml",
+            &["c.toml", "bogus"],
+        ),
+        case(
+            &[("c.toml", "seed = = 1\n")],
+            "run --config c.toml",
+            &["c.toml", "line 1"],
+        ),
+        case(
+            &[("c.toml", "[m2ac]\nepisodes = 'x'\n")],
+            "run --config c.toml",
+            &["c.toml", "m2ac.episodes"],
+        ),
+        case(
+            &[],
+            "run --config nope.toml",
+            &["nope.toml", "no such file"],
+        ),
         // --- Results directories.
-        case(&[("out/x.txt", "keep")], "run --scenario 2v2-toy --algorithm uniform --out out", &["--out out", "not empty"]),
-        case(&[("out", "a file")], "run --scenario 2v2-toy --algorithm uniform --out out", &["--out out", "not a directory"]),
+        case(
+            &[("out/x.txt", "keep")],
+            "run --scenario 2v2-toy --algorithm uniform --out out",
+            &["--out out", "not empty"],
+        ),
+        case(
+            &[("out", "a file")],
+            "run --scenario 2v2-toy --algorithm uniform --out out",
+            &["--out out", "not a directory"],
+        ),
         case(&[("r/x.txt", "")], "merge r", &["r", "neither a grid dir"]),
         case(&[("r/x.txt", "")], "report r", &["r"]),
     ];
     // A grid dir owned by another grid file with the same name, and one
     // held by a live sweep (pid 1 on this host).
     v.push(case(
-        &[("other.toml", GRID_OK), ("g.toml", GRID_OK), ("r/g/grid_source.txt", "../../other.toml\n")],
+        &[
+            ("other.toml", GRID_OK),
+            ("g.toml", GRID_OK),
+            ("r/g/grid_source.txt", "../../other.toml\n"),
+        ],
         "sweep g.toml --out r",
-        &["g.toml", "another grid file with the same name", "other.toml", "--replace-grid"],
+        &[
+            "g.toml",
+            "another grid file with the same name",
+            "other.toml",
+            "--replace-grid",
+        ],
     ));
     let host: String = std::fs::read_to_string("/proc/sys/kernel/hostname")
         .unwrap_or_default()
@@ -202,14 +512,23 @@ fn cases() -> Vec<Case> {
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
         .collect();
     v.push(Case {
-        files: vec![("g.toml", GRID_OK.as_bytes().to_vec()), ("r/g/.lock-all", format!("{host} 1").into_bytes())],
-        args: "sweep g.toml --out r".split(' ').map(String::from).collect(),
+        files: vec![
+            ("g.toml", GRID_OK.as_bytes().to_vec()),
+            ("r/g/.lock-all", format!("{host} 1").into_bytes()),
+        ],
+        args: "sweep g.toml --out r"
+            .split(' ')
+            .map(String::from)
+            .collect(),
         needles: vec!["r/g", "another sweep is using this grid dir", "pid 1"],
     });
     // Files that are not UTF-8 text, and a directory given as a file.
     v.push(Case {
         files: vec![("s.toml", vec![b'n', b'a', 0xff, 0xfe, b'\n'])],
-        args: "solve --scenario s.toml".split(' ').map(String::from).collect(),
+        args: "solve --scenario s.toml"
+            .split(' ')
+            .map(String::from)
+            .collect(),
         needles: vec!["s.toml", "UTF-8"],
     });
     v.push(Case {
@@ -219,7 +538,10 @@ fn cases() -> Vec<Case> {
     });
     v.push(Case {
         files: vec![("d.toml/x", Vec::new())],
-        args: "solve --scenario d.toml".split(' ').map(String::from).collect(),
+        args: "solve --scenario d.toml"
+            .split(' ')
+            .map(String::from)
+            .collect(),
         needles: vec!["d.toml", "is a directory"],
     });
     v.push(Case {

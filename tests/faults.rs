@@ -35,7 +35,15 @@ fn setup() -> (tempfile::TempDir, PathBuf) {
 
 fn sweep(cwd: &Path, extra: &[&str]) -> Output {
     Command::new(BIN)
-        .args(["sweep", "f.toml", "--out", "r", "--no-report", "--jobs", "1"])
+        .args([
+            "sweep",
+            "f.toml",
+            "--out",
+            "r",
+            "--no-report",
+            "--jobs",
+            "1",
+        ])
         .args(extra)
         .current_dir(cwd)
         .output()
@@ -44,7 +52,15 @@ fn sweep(cwd: &Path, extra: &[&str]) -> Output {
 
 fn spawn(cwd: &Path, extra: &[&str]) -> Child {
     Command::new(BIN)
-        .args(["sweep", "f.toml", "--out", "r", "--no-report", "--jobs", "1"])
+        .args([
+            "sweep",
+            "f.toml",
+            "--out",
+            "r",
+            "--no-report",
+            "--jobs",
+            "1",
+        ])
         .args(extra)
         .current_dir(cwd)
         .stdout(Stdio::null())
@@ -88,14 +104,22 @@ fn wait_for(mut done: impl FnMut() -> bool, limit: Duration) {
 fn check_nothing_lost(cwd: &Path, g: &Path) {
     let before = run_dirs(g);
     for d in &before {
-        assert!(store::is_complete(d), "incomplete run visible: {}", d.display());
+        assert!(
+            store::is_complete(d),
+            "incomplete run visible: {}",
+            d.display()
+        );
         Results::load(d).unwrap();
     }
     let o = sweep(cwd, &[]);
     assert!(o.status.success(), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains(&format!("{} runs trained, {} already complete", RUNS - before.len(), before.len())),
+        err.contains(&format!(
+            "{} runs trained, {} already complete",
+            RUNS - before.len(),
+            before.len()
+        )),
         "{err}"
     );
     let runs = Results::load(g).unwrap().runs;
@@ -123,7 +147,9 @@ fn sigkill_at_several_points_loses_no_complete_run() {
             wait_for(
                 || {
                     std::fs::read_dir(g.join("runs")).is_ok_and(|mut e| {
-                        e.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().starts_with(".tmp-")))
+                        e.any(|e| {
+                            e.is_ok_and(|e| e.file_name().to_string_lossy().starts_with(".tmp-"))
+                        })
                     })
                 },
                 Duration::from_secs(60),
@@ -168,7 +194,10 @@ fn a_second_sweep_on_the_same_dir_is_refused_and_shards_share_it() {
     let second = sweep(tmp.path(), &[]);
     assert_eq!(second.status.code(), Some(2), "{}", text(&second));
     let err = String::from_utf8_lossy(&second.stderr);
-    assert!(err.contains("another sweep is using this grid dir"), "{err}");
+    assert!(
+        err.contains("another sweep is using this grid dir"),
+        "{err}"
+    );
     assert!(err.contains(".lock-all"), "{err}");
     // A shard overlaps the whole grid: refused too.
     let shard = sweep(tmp.path(), &["--shard", "1/2"]);
@@ -211,15 +240,24 @@ fn a_truncated_or_foreign_table_is_not_counted_and_says_how_to_repair() {
     let err = String::from_utf8_lossy(&m.stderr);
     let id = runs[0].file_name().unwrap().to_string_lossy().into_owned();
     assert!(err.contains(&id) && err.contains("curves.parquet"), "{err}");
-    assert!(err.contains("Rerun the same `uavcj sweep` command"), "{err}");
-    assert_eq!(std::fs::read(Table::Runs.path_in(&g)).unwrap(), merged_before);
+    assert!(
+        err.contains("Rerun the same `uavcj sweep` command"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(Table::Runs.path_in(&g)).unwrap(),
+        merged_before
+    );
 
     // The sweep trains exactly that run again.
     let o = sweep(tmp.path(), &["--set", "maql.episodes=50"]);
     assert!(o.status.success(), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("is marked complete but"), "{err}");
-    assert!(err.contains(&format!("1 runs trained, {} already complete", RUNS - 1)), "{err}");
+    assert!(
+        err.contains(&format!("1 runs trained, {} already complete", RUNS - 1)),
+        "{err}"
+    );
     assert!(store::is_complete(&runs[0]));
 
     // A table of another schema (a curves table where the runs table
@@ -247,7 +285,10 @@ fn a_truncated_or_foreign_table_is_not_counted_and_says_how_to_repair() {
         .unwrap();
     assert_eq!(m.status.code(), Some(2), "{}", text(&m));
     let err = String::from_utf8_lossy(&m.stderr);
-    assert!(err.contains("runs.parquet") && err.contains("do not read back"), "{err}");
+    assert!(
+        err.contains("runs.parquet") && err.contains("do not read back"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -257,7 +298,9 @@ fn a_grid_dir_belongs_to_one_grid_file_unless_replaced() {
     let o = sweep(tmp.path(), &quick);
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(
-        std::fs::read_to_string(g.join("grid_source.txt")).unwrap().trim(),
+        std::fs::read_to_string(g.join("grid_source.txt"))
+            .unwrap()
+            .trim(),
         "../../f.toml"
     );
     // The same file, edited: fine (one more run).
@@ -268,7 +311,15 @@ fn a_grid_dir_belongs_to_one_grid_file_unless_replaced() {
     std::fs::write(tmp.path().join("other.toml"), GRID).unwrap();
     let run = |extra: &[&str]| {
         Command::new(BIN)
-            .args(["sweep", "other.toml", "--out", "r", "--no-report", "--jobs", "1"])
+            .args([
+                "sweep",
+                "other.toml",
+                "--out",
+                "r",
+                "--no-report",
+                "--jobs",
+                "1",
+            ])
             .args(quick)
             .args(extra)
             .current_dir(tmp.path())
@@ -280,7 +331,9 @@ fn a_grid_dir_belongs_to_one_grid_file_unless_replaced() {
     let o = run(&["--replace-grid"]);
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(
-        std::fs::read_to_string(g.join("grid_source.txt")).unwrap().trim(),
+        std::fs::read_to_string(g.join("grid_source.txt"))
+            .unwrap()
+            .trim(),
         "../../other.toml"
     );
     // The merged tables hold the new grid's runs only; the ninth run stays on disk.

@@ -86,9 +86,7 @@ pub fn run(cli: Cli) -> crate::Result<()> {
         Command::Sweep(_) => signals::install(
             "interrupted — complete runs are kept; rerun the same command to resume",
         ),
-        Command::Run(_) => {
-            signals::install("interrupted — rerun the same command")
-        }
+        Command::Run(_) => signals::install("interrupted — rerun the same command"),
         _ => {}
     }
     match cli.command {

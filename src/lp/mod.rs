@@ -387,7 +387,8 @@ impl Backend {
             // tests/fixtures/highs-ipm-unknown-status-27x3.txt) is finished
             // by the native simplex from scratch, certified as always.
             Err(_) if self.is_interior_point() && g.ncols() <= NATIVE_MAX_COLS => {
-                return native_solver::NATIVE.with(|cell| cell.borrow_mut().solve(g, None).cloned());
+                return native_solver::NATIVE
+                    .with(|cell| cell.borrow_mut().solve(g, None).cloned());
             }
             Err(message) => return Err(self.error(message)),
         };
@@ -398,9 +399,7 @@ impl Backend {
         let (lower, upper) = certificates(g, &x, &y);
         let gap = upper - lower;
         // gap is finite: G, x and y are.
-        if gap > CERTIFICATE_TOL * range
-            && self.is_interior_point()
-            && g.ncols() <= NATIVE_MAX_COLS
+        if gap > CERTIFICATE_TOL * range && self.is_interior_point() && g.ncols() <= NATIVE_MAX_COLS
         {
             // An interior point that stops short of the certificate (Clarabel;
             // HiGHS's even after its own crossover) is finished by a simplex

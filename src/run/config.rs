@@ -282,10 +282,9 @@ impl RunConfig {
                         .is_err()
                 });
                 return Err(match (bad, e) {
-                    (Some((key, _)), Error::Input { message, .. }) => Error::input(
-                        format!("{origin}: key `{algorithm}.{key}`"),
-                        message,
-                    ),
+                    (Some((key, _)), Error::Input { message, .. }) => {
+                        Error::input(format!("{origin}: key `{algorithm}.{key}`"), message)
+                    }
                     (_, e) => e,
                 });
             }
