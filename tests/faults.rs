@@ -33,36 +33,29 @@ fn setup() -> (tempfile::TempDir, PathBuf) {
     (tmp, g)
 }
 
+/// The sweep of `f.toml` into `r/`, one run at a time, with `extra` flags.
+fn command(cwd: &Path, extra: &[&str]) -> Command {
+    let mut c = Command::new(BIN);
+    c.args([
+        "sweep",
+        "f.toml",
+        "--out",
+        "r",
+        "--no-report",
+        "--jobs",
+        "1",
+    ])
+    .args(extra)
+    .current_dir(cwd);
+    c
+}
+
 fn sweep(cwd: &Path, extra: &[&str]) -> Output {
-    Command::new(BIN)
-        .args([
-            "sweep",
-            "f.toml",
-            "--out",
-            "r",
-            "--no-report",
-            "--jobs",
-            "1",
-        ])
-        .args(extra)
-        .current_dir(cwd)
-        .output()
-        .unwrap()
+    command(cwd, extra).output().unwrap()
 }
 
 fn spawn(cwd: &Path, extra: &[&str]) -> Child {
-    Command::new(BIN)
-        .args([
-            "sweep",
-            "f.toml",
-            "--out",
-            "r",
-            "--no-report",
-            "--jobs",
-            "1",
-        ])
-        .args(extra)
-        .current_dir(cwd)
+    command(cwd, extra)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()

@@ -373,12 +373,9 @@ fn free_function_uses_the_method_backend() {
 /// crossover from its support and agrees with every other backend.
 #[test]
 fn an_interior_point_short_of_the_certificate_is_finished_by_crossover() {
-    let text = include_str!("fixtures/clarabel-short-of-certificate-256x4.txt");
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
-        .collect();
-    let g = Array2::from_shape_fn((rows.len(), rows[0].len()), |(a, b)| rows[a][b]);
+    let g = fixture(include_str!(
+        "fixtures/clarabel-short-of-certificate-256x4.txt"
+    ));
     assert_eq!(g.dim(), (256, 4));
     let ipm = solve_with(Backend::Clarabel, g.view());
     assert_certified(Backend::Clarabel, g.view(), &ipm);
@@ -400,12 +397,7 @@ fn an_interior_point_short_of_the_certificate_is_finished_by_crossover() {
 /// certified, and agrees with every backend.
 #[test]
 fn a_game_where_highs_ipm_ends_without_status_is_still_solved() {
-    let text = include_str!("fixtures/highs-ipm-unknown-status-27x3.txt");
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
-        .collect();
-    let g = Array2::from_shape_fn((rows.len(), rows[0].len()), |(a, b)| rows[a][b]);
+    let g = fixture(include_str!("fixtures/highs-ipm-unknown-status-27x3.txt"));
     assert_eq!(g.dim(), (27, 3));
     let reference = solve_with(Backend::Native, g.view());
     for &backend in Backend::compiled() {
@@ -419,4 +411,13 @@ fn a_game_where_highs_ipm_ends_without_status_is_still_solved() {
             reference.value
         );
     }
+}
+
+/// A game stored as text, one row per line.
+fn fixture(text: &str) -> Array2<f64> {
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    Array2::from_shape_fn((rows.len(), rows[0].len()), |(a, b)| rows[a][b])
 }

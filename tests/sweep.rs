@@ -1,11 +1,10 @@
 //! The sweep end to end through the binary on a tiny grid (2v2-toy, M2AC
-//! and MAQL): full run, resume, shards + merge, SIGKILL mid-way, read-back
-//! of every table, and the bad-grid errors. Plus a store round trip driven
+//! and MAQL): full run, resume, shards + merge, read-back of every table,
+//! and the bad-grid errors (kills and interrupts: tests/faults.rs). Plus a store round trip driven
 //! by a learner that plays the exact equilibrium.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output};
 
 use polars::prelude::{DataType, ParquetReader, SerReader};
 use uavcj::exact::solve_equilibrium;
@@ -219,56 +218,6 @@ fn sweep_resume_shards_merge_and_read_back() {
     let err = String::from_utf8_lossy(&forced.stderr);
     assert!(err.contains("6 runs trained"), "{err}");
     assert_eq!(comparable_runs(&a).len(), 6);
-}
-
-#[test]
-fn sigkill_loses_only_runs_in_flight() {
-    let tmp = tempfile::tempdir().unwrap();
-    let grid = write_grid(tmp.path(), "tiny.toml", GRID);
-    let grid_s = grid.to_str().unwrap();
-    let g = tmp.path().join("k/tiny");
-    let mut child = Command::new(BIN)
-        .args(["sweep", grid_s, "--out", "k", "--set", "maql.episodes=100"])
-        .current_dir(tmp.path())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    // Kill as soon as the first run is in place (or after a while).
-    let start = Instant::now();
-    while run_dirs(&g).is_empty() && start.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let before = run_dirs(&g);
-    for d in &before {
-        assert!(
-            store::is_complete(d),
-            "incomplete run visible: {}",
-            d.display()
-        );
-        Results::load(d).unwrap();
-    }
-    let o = uavcj(
-        &["sweep", grid_s, "--out", "k", "--set", "maql.episodes=100"],
-        tmp.path(),
-    );
-    assert!(o.status.success(), "{}", text(&o));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains(&format!("{} already complete", before.len())),
-        "{err}"
-    );
-    assert_eq!(run_dirs(&g).len(), 6);
-    assert_eq!(Results::load(&g).unwrap().runs.len(), 6);
-    // No temp dirs left behind by this host.
-    let hidden = std::fs::read_dir(g.join("runs"))
-        .unwrap()
-        .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
-        .count();
-    assert_eq!(hidden, 0);
 }
 
 #[test]
