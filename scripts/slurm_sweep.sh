@@ -208,7 +208,7 @@ while read -r jid comment; do
 done < <(squeue -h -u "$user" -n "uavcj-merge-$name" -o '%i %k' 2>/dev/null || true)
 older=$(squeue -h -u "$user" -n "uavcj-sweep-$name" -o '%i %k' 2>/dev/null |
     awk -v d="$dir" '{ id = $1; $1 = ""; if (substr($0, 2) == d) printf " %s", id }') || older=""
-[[ -z $older ]] || echo "note: earlier shard arrays of $dir are still queued or running (jobs$older): they may train the same runs as the new array (harmless: a run dir is renamed into place whole); scancel them if unwanted"
+[[ -z $older ]] || echo "note: earlier shard arrays of $dir are still queued or running (jobs$older): a shard of theirs that is running when its twin of the new array starts makes the twin stop at once (one sweep per shard at a time; the merge job then names it), so scancel them first unless they are held"
 
 # The command a user reruns to resume, as they ran it.
 resume="cd $(sq "$PWD") &&"
