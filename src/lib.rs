@@ -20,6 +20,7 @@ pub mod clock;
 pub mod config;
 pub mod error;
 pub mod exact;
+pub mod factored;
 pub mod fsio;
 pub mod game;
 pub mod learn;

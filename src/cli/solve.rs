@@ -50,9 +50,85 @@ pub struct SolveArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 
+    /// The LP form (SPEC §1.8): `factored` solves each stage game on Red's
+    /// per-jammer marginals by row generation (any swarm size); `joint`
+    /// solves the paper's LP over all N^M joint actions (at most 2^20).
+    #[arg(long, value_enum, default_value_t = Form::Factored)]
+    pub form: Form,
+
     /// Print one JSON object instead of tables.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--form` (config key `lp_form`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Form {
+    Factored,
+    Joint,
+}
+
+impl Form {
+    fn as_str(self) -> &'static str {
+        match self {
+            Form::Factored => "factored",
+            Form::Joint => "joint",
+        }
+    }
+}
+
+/// What `solve` prints, from either form.
+struct Solved {
+    form: Form,
+    values: ndarray::Array2<f64>,
+    blue_s0: Vec<f64>,
+    /// Per-jammer marginals at s_0, `[i][k]`.
+    marginals_s0: Vec<Vec<f64>>,
+    /// Red's most likely joint actions at s_0: (targets, probability).
+    top_s0: Vec<(Vec<usize>, f64)>,
+    lp_method: crate::lp::LpMethod,
+    lp_solver: &'static str,
+    /// Rounds of row generation (factored form).
+    rounds: Option<usize>,
+}
+
+fn solved_joint(game: &Game, eq: &Equilibrium) -> Solved {
+    let s0 = game.initial_state();
+    let x = eq.red.at(s0);
+    Solved {
+        form: Form::Joint,
+        values: eq.values.clone(),
+        blue_s0: eq.blue.at(s0).to_vec(),
+        marginals_s0: red_marginals(game, x),
+        top_s0: top_actions(x, TOP_ACTIONS)
+            .into_iter()
+            .map(|(a, p)| (game.decode(a), p))
+            .collect(),
+        lp_method: eq.lp_method,
+        lp_solver: eq.lp_solver,
+        rounds: None,
+    }
+}
+
+fn solved_factored(game: &Game, eq: &crate::factored::FactoredEquilibrium, backend: Backend) -> Solved {
+    let s0 = game.initial_state();
+    let mut top = eq.support_s0.clone();
+    top.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+    top.truncate(TOP_ACTIONS);
+    Solved {
+        form: Form::Factored,
+        values: eq.values.clone(),
+        blue_s0: eq.blue_at(game, s0).to_vec(),
+        marginals_s0: eq
+            .marginals(game, s0)
+            .chunks(game.blue_count())
+            .map(<[f64]>::to_vec)
+            .collect(),
+        top_s0: top,
+        lp_method: backend.method(),
+        lp_solver: eq.lp_solver,
+        rounds: Some(eq.rounds),
+    }
 }
 
 /// Red's per-jammer target marginals at a strategy x: `marg[i][j]` = P(a_i = j).
@@ -82,68 +158,87 @@ pub fn run(args: &SolveArgs) -> crate::Result<()> {
         (None, None) => Backend::referee(game.blue_count()),
     };
     let started = Instant::now();
-    let eq = crate::exact::solve_equilibrium_reporting(&game, backend)?;
+    let solved = match args.form {
+        Form::Joint => solved_joint(&game, &crate::exact::solve_equilibrium_reporting(&game, backend)?),
+        Form::Factored => solved_factored(
+            &game,
+            &crate::factored::solve_equilibrium(&game, backend)?,
+            backend,
+        ),
+    };
     let seconds = started.elapsed().as_secs_f64();
     if args.json {
-        println!("{}", to_json(&game, &eq, seconds));
+        println!("{}", to_json(&game, &solved, seconds));
     } else {
-        print!("{}", to_text(&game, &eq, seconds));
+        print!("{}", to_text(&game, &solved, seconds));
     }
     Ok(())
 }
 
-fn to_json(game: &Game, eq: &Equilibrium, seconds: f64) -> serde_json::Value {
+fn to_json(game: &Game, eq: &Solved, seconds: f64) -> serde_json::Value {
     let s0 = game.initial_state();
-    let x = eq.red.at(s0);
     let values: Vec<Vec<f64>> = (0..game.steps())
         .map(|t| eq.values.row(t).to_vec())
         .collect();
-    let top: Vec<_> = top_actions(x, TOP_ACTIONS)
-        .into_iter()
-        .map(|(a, p)| json!({"action": a, "targets": game.decode(a), "probability": p}))
+    let joint = game.num_actions() > 0;
+    let top: Vec<_> = eq
+        .top_s0
+        .iter()
+        .map(|(targets, p)| {
+            let action = joint.then(|| game.encode(targets));
+            json!({"action": action, "targets": targets, "probability": p})
+        })
         .collect();
     json!({
         "scenario": game.name(),
         "red_jammers": game.red_count(),
         "blue_nodes": game.blue_count(),
         "steps": game.steps(),
-        "actions": game.num_actions(),
+        "actions": joint.then(|| game.num_actions()),
         "initial_head": s0.head,
-        "value_s0": eq.value(s0),
+        "value_s0": eq.values[[s0.t, s0.head]],
         "values": values,
-        "blue_strategy_s0": eq.blue.at(s0),
-        "red_marginals_s0": red_marginals(game, x),
+        "blue_strategy_s0": eq.blue_s0,
+        "red_marginals_s0": eq.marginals_s0,
         "red_top_actions_s0": top,
+        "lp_form": eq.form.as_str(),
         "lp_method": eq.lp_method,
         "lp_solver": eq.lp_solver,
         "lp_solves": game.steps() * game.blue_count(),
+        "row_generation_rounds": eq.rounds,
         "solve_seconds": seconds,
         "params": game.params(),
     })
 }
 
-fn to_text(game: &Game, eq: &Equilibrium, seconds: f64) -> String {
+fn to_text(game: &Game, eq: &Solved, seconds: f64) -> String {
     let (m, n) = (game.red_count(), game.blue_count());
     let s0 = game.initial_state();
     let mut o = String::new();
+    let actions = if game.num_actions() > 0 {
+        game.num_actions().to_string()
+    } else {
+        format!("{n}^{m}")
+    };
     let _ = writeln!(
         o,
-        "scenario {}: {m} jammers vs {n} Blue nodes, T = {} steps, |A| = {} joint Red actions",
+        "scenario {}: {m} jammers vs {n} Blue nodes, T = {} steps, |A| = {actions} joint Red actions",
         game.name(),
         game.steps(),
-        game.num_actions()
     );
+    let how = match eq.rounds {
+        Some(r) => format!("factored form, {r} rounds of row generation, restricted games by {}", eq.lp_solver),
+        None => format!("joint form, LP {} ({})", eq.lp_method, eq.lp_solver),
+    };
     let _ = writeln!(
         o,
-        "LP {} ({}): {} matrix games solved in {seconds:.3} s\n",
-        eq.lp_method,
-        eq.lp_solver,
+        "{how}: {} matrix games solved in {seconds:.3} s\n",
         game.steps() * n
     );
     let _ = writeln!(
         o,
         "V*_0(s_0) = {:.6}   (s_0 = (t=0, h={}))\n",
-        eq.value(s0),
+        eq.values[[s0.t, s0.head]],
         s0.head
     );
     let _ = writeln!(o, "value table V*_t(h):");
@@ -163,10 +258,9 @@ fn to_text(game: &Game, eq: &Equilibrium, seconds: f64) -> String {
         o,
         "\nBlue equilibrium strategy at s_0 (probability of each new head):"
     );
-    for (b, p) in eq.blue.at(s0).iter().enumerate() {
+    for (b, p) in eq.blue_s0.iter().enumerate() {
         let _ = write!(o, "  B{b} {p:.4}");
     }
-    let x = eq.red.at(s0);
     let _ = writeln!(
         o,
         "\n\nRed equilibrium strategy at s_0, per-jammer target marginals P(a_i = j):"
@@ -176,7 +270,7 @@ fn to_text(game: &Game, eq: &Equilibrium, seconds: f64) -> String {
         let _ = write!(o, " {:>7}", format!("B{j}"));
     }
     o.push('\n');
-    for (i, row) in red_marginals(game, x).iter().enumerate() {
+    for (i, row) in eq.marginals_s0.iter().enumerate() {
         let _ = write!(o, "{:>6}", format!("J{i}"));
         for p in row {
             let _ = write!(o, " {p:>7.4}");
@@ -184,14 +278,18 @@ fn to_text(game: &Game, eq: &Equilibrium, seconds: f64) -> String {
         o.push('\n');
     }
     let _ = writeln!(o, "top joint actions:");
-    for (a, p) in top_actions(x, TOP_ACTIONS) {
-        let targets: Vec<String> = game
-            .decode(a)
+    for (targets, p) in &eq.top_s0 {
+        let text: Vec<String> = targets
             .iter()
             .enumerate()
             .map(|(i, j)| format!("J{i}→B{j}"))
             .collect();
-        let _ = writeln!(o, "  p = {p:.4}  a = {a:<5} ({})", targets.join(", "));
+        let index = if game.num_actions() > 0 {
+            format!("a = {:<5} ", game.encode(targets))
+        } else {
+            String::new()
+        };
+        let _ = writeln!(o, "  p = {p:.4}  {index}({})", text.join(", "));
     }
     o
 }

@@ -76,6 +76,10 @@ pub const MIN_DISTANCE_KM: f64 = 1e-3;
 /// have: values sum T of them and learners square them.
 pub const MAX_STAGE_PAYOFF: f64 = 1e12;
 
+/// The most jamming terms c_t(i, k, b) a game holds (1 GiB): T·M·N² bounds
+/// the factored form's memory too.
+pub const MAX_JAM_ENTRIES: usize = 1 << 27;
+
 fn distance(p: Point, q: Point) -> f64 {
     ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
 }
@@ -145,6 +149,19 @@ impl Game {
             .map(|t| track(&scenario.blue_start, &scenario.blue_end, t))
             .collect();
 
+        // c_t(i, k, b) for every t, i, k, b: sized before it is allocated.
+        let entries = (steps as u128) * (m as u128) * (n as u128) * (n as u128);
+        if entries > MAX_JAM_ENTRIES as u128 {
+            return Err(Error::input(
+                origin,
+                format!(
+                    "{m} jammers against {n} nodes over {steps} steps: the jamming terms \
+                     c_t(i, k, b) take T·M·N² = {entries} numbers, more than {MAX_JAM_ENTRIES} \
+                     ({} GiB); fewer UAVs or a shorter horizon fit",
+                    MAX_JAM_ENTRIES * 8 >> 30
+                ),
+            ));
+        }
         let mut jam = vec![0.0; steps * m * n * n];
         for t in 0..steps {
             let (red, blue) = (&red_pos[t], &blue_pos[t]);
@@ -221,7 +238,12 @@ impl Game {
                 ),
             ));
         }
-        let actions = n.pow(m as u32);
+        // The joint action count where the joint form is supported, else 0
+        // (every joint-form user calls `check_joint` first).
+        let actions = n
+            .checked_pow(m as u32)
+            .filter(|&a| a <= scenario::MAX_JOINT_ACTIONS)
+            .unwrap_or(0);
         Ok(Game {
             scenario,
             m,
@@ -275,7 +297,27 @@ impl Game {
     pub fn steps(&self) -> usize {
         self.steps
     }
-    /// |A| = N^M, the number of joint Red actions.
+    /// Refuses a game whose joint form (N^M joint Red actions) is beyond
+    /// [`scenario::MAX_JOINT_ACTIONS`]; `what` names the part that needs it.
+    pub fn check_joint(&self, what: &str) -> Result<()> {
+        if self.actions > 0 {
+            return Ok(());
+        }
+        let (m, n) = (self.m, self.n);
+        Err(Error::input(
+            format!("scenario `{}`", self.scenario.name),
+            format!(
+                "{what} needs the joint form: N^M = {n}^{m} joint Red actions, more than the \
+                 {} it supports (at {n} nodes, at most {} jammers); the exact solve's factored \
+                 form (`solve --form factored`) has no such limit",
+                scenario::MAX_JOINT_ACTIONS,
+                (1..=m).take_while(|&k| n.checked_pow(k as u32).is_some_and(|a| a <= scenario::MAX_JOINT_ACTIONS)).last().unwrap_or(0)
+            ),
+        ))
+    }
+
+    /// |A| = N^M, the number of joint Red actions (0 where the joint form
+    /// is not supported: see [`check_joint`](Self::check_joint)).
     pub fn num_actions(&self) -> usize {
         self.actions
     }

@@ -237,15 +237,6 @@ impl Scenario {
                 ));
             }
         }
-        let actions = (n as u128).checked_pow(m as u32).unwrap_or(u128::MAX);
-        if actions > MAX_JOINT_ACTIONS as u128 {
-            return Err(Error::input(
-                origin,
-                format!(
-                    "{m} jammers against {n} nodes gives N^M = {n}^{m} joint Red actions; at most {MAX_JOINT_ACTIONS} are supported"
-                ),
-            ));
-        }
         self.params.validate(n, &format!("{origin}, [params]"))
     }
 }

@@ -451,6 +451,8 @@ impl RunConfig {
             }
         }
         let game = Game::with_origin(scenario, &format!("{origin}: scenario {}", self.scenario))?;
+        // Every learner and the run's exact referee use the joint form.
+        game.check_joint(&format!("{} and the run's exact referee", self.algorithm))?;
         Ok(ResolvedRun {
             config: self.clone(),
             game,

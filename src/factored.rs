@@ -1,0 +1,268 @@
+//! The factored form (SPEC §1.8): the exact equilibrium without the joint
+//! action space.
+//!
+//! Every stage game is G_ab = Σ_i c_t(i, a_i, b) + d_h(b). Blue has only N
+//! actions, and against a mixed Blue y Red's best joint action decomposes:
+//! each jammer takes argmax_k Σ_b y_b c_t(i, k, b) on its own, O(M·N²). So
+//! a stage game is solved by *row generation* (double oracle with Blue's
+//! side complete): solve the restricted game on a few joint rows R with an
+//! LP backend, ask the oracle for Red's best row against the restricted y,
+//! add it, repeat. It stops when Red's mixture over R and y certify each
+//! other on the *whole* game:
+//!
+//!   lower = min_b Σ_r x_r G_rb  ≤  val G  ≤  upper = max_a (G y)_a,
+//!
+//! upper from the oracle, with the gap ≤ `CERTIFICATE_TOL`·(max G − min G),
+//! the joint pipeline's tolerance. The reported value is the midpoint, Red's
+//! strategy its per-jammer marginals (the product policy of the marginals
+//! earns the same against every b, so it is minimax too), Blue's the
+//! restricted y. Rows start from the support found at the same head one step
+//! later, so most states need one or two rounds.
+//!
+//! Memory is O(T·M·N²) (the marginals), work O(rounds·(LP + M·N²)) per
+//! state; the restricted games have at most a few times N rows.
+
+use ndarray::Array2;
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::game::{Game, State};
+use crate::lp::{Backend, CERTIFICATE_TOL};
+
+/// Most rounds of row generation per state before giving up (the oracle
+/// adds a new joint row each round, and a basic solution needs ≤ N).
+const MAX_ROUNDS_PER_COL: usize = 20;
+
+/// One solved stage game of the factored form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageSolution {
+    /// val G (midpoint of the certificate).
+    pub value: f64,
+    /// Red's per-jammer marginals, entry i·N + k = P(jammer i targets k).
+    pub marginals: Vec<f64>,
+    /// Blue's minimax strategy.
+    pub y: Vec<f64>,
+    /// Red's joint rows with positive probability: (targets, probability).
+    pub support: Vec<(Vec<usize>, f64)>,
+    /// Rounds of row generation taken.
+    pub rounds: usize,
+}
+
+/// d_h(b) = switch_cost·[b ≠ h] + γ·next(b).
+fn continuation(game: &Game, head: usize, next: &[f64]) -> Vec<f64> {
+    (0..game.blue_count())
+        .map(|b| game.switch_term(head, b) + game.gamma() * next[b])
+        .collect()
+}
+
+/// Row r's payoffs against every b.
+fn row_payoffs(game: &Game, t: usize, targets: &[usize], d: &[f64], out: &mut [f64]) {
+    out.copy_from_slice(d);
+    for (i, &k) in targets.iter().enumerate() {
+        for (b, o) in out.iter_mut().enumerate() {
+            *o += game.jam_term(t, i, k, b);
+        }
+    }
+}
+
+/// Red's best joint row against y (each jammer on its own; ties to the
+/// lowest target) and its payoff Σ_b y_b G_ab.
+fn best_row(game: &Game, t: usize, y: &[f64], d: &[f64]) -> (Vec<usize>, f64) {
+    let (m, n) = (game.red_count(), game.blue_count());
+    let mut payoff: f64 = y.iter().zip(d).map(|(p, v)| p * v).sum();
+    let targets = (0..m)
+        .map(|i| {
+            let mut best = (0, f64::NEG_INFINITY);
+            for k in 0..n {
+                let s: f64 = (0..n).map(|b| y[b] * game.jam_term(t, i, k, b)).sum();
+                if s > best.1 {
+                    best = (k, s);
+                }
+            }
+            payoff += best.1;
+            best.0
+        })
+        .collect();
+    (targets, payoff)
+}
+
+/// Solves the stage game of state (t, head) whose continuation values at
+/// t + 1 are `next`, starting from the joint rows `warm` (may be empty).
+pub fn solve_stage(
+    game: &Game,
+    backend: Backend,
+    s: State,
+    next: &[f64],
+    warm: &[Vec<usize>],
+) -> Result<StageSolution> {
+    let (m, n, t) = (game.red_count(), game.blue_count(), s.t);
+    let d = continuation(game, s.head, next);
+    // max G − min G is at most Σ_i (spread of c_t(i, ·, ·)) + spread of d.
+    let spread = |v: &mut dyn Iterator<Item = f64>| {
+        v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
+            (lo.min(e), hi.max(e))
+        })
+    };
+    let mut range = {
+        let (lo, hi) = spread(&mut d.iter().copied());
+        hi - lo
+    };
+    for i in 0..m {
+        let (lo, hi) = spread(&mut (0..n * n).map(|kb| game.jam_term(t, i, kb / n, kb % n)));
+        range += hi - lo;
+    }
+    let tol = CERTIFICATE_TOL * range;
+
+    let mut rows: Vec<Vec<usize>> = Vec::new();
+    for r in warm {
+        if !rows.contains(r) {
+            rows.push(r.clone());
+        }
+    }
+    if rows.is_empty() {
+        rows.push(best_row(game, t, &vec![1.0 / n as f64; n], &d).0);
+    }
+    let cap = MAX_ROUNDS_PER_COL * n + warm.len();
+    let mut payoffs = vec![0.0; n];
+    for round in 1..=cap {
+        let mut g = Array2::zeros((rows.len(), n));
+        for (r, targets) in rows.iter().enumerate() {
+            row_payoffs(game, t, targets, &d, &mut payoffs);
+            g.row_mut(r)
+                .iter_mut()
+                .zip(&payoffs)
+                .for_each(|(e, p)| *e = *p);
+        }
+        let sol = backend.solve(g.view())?;
+        // Red's mixture over the rows guarantees `lower` in the whole game.
+        let lower = (0..n)
+            .map(|b| sol.x.iter().zip(g.column(b)).map(|(p, e)| p * e).sum::<f64>())
+            .fold(f64::INFINITY, f64::min);
+        let (candidate, upper) = best_row(game, t, &sol.y, &d);
+        let gap = upper - lower;
+        let known = rows.contains(&candidate);
+        if gap <= tol || known {
+            if gap > tol {
+                return Err(Error::Lp {
+                    solver: backend.name(),
+                    message: format!(
+                        "factored stage game at t = {t}, h = {}: the best row against Blue's \
+                         strategy is already in the restricted game but the certificate gap \
+                         {gap:e} exceeds {tol:e}",
+                        s.head
+                    ),
+                });
+            }
+            let mut marginals = vec![0.0; m * n];
+            let mut support = Vec::new();
+            for (targets, &p) in rows.iter().zip(&sol.x) {
+                if p > 0.0 {
+                    for (i, &k) in targets.iter().enumerate() {
+                        marginals[i * n + k] += p;
+                    }
+                    support.push((targets.clone(), p));
+                }
+            }
+            return Ok(StageSolution {
+                value: 0.5 * (lower + upper),
+                marginals,
+                y: sol.y.clone(),
+                support,
+                rounds: round,
+            });
+        }
+        rows.push(candidate);
+    }
+    Err(Error::Lp {
+        solver: backend.name(),
+        message: format!(
+            "factored stage game at t = {t}, h = {}: no certificate after {cap} rounds of row \
+             generation",
+            s.head
+        ),
+    })
+}
+
+/// The exact equilibrium in the factored form.
+#[derive(Debug, Clone)]
+pub struct FactoredEquilibrium {
+    /// V*_t(h) for t = 0..=T (row T is zero), shape (T+1)×N.
+    pub values: Array2<f64>,
+    /// Red's per-jammer marginals at every state: index ((t·N + h)·M + i)·N + k.
+    pub red: Vec<f64>,
+    /// Blue's strategy at every state: index (t·N + h)·N + b.
+    pub blue: Vec<f64>,
+    /// Red's joint support at s_0 with its probabilities.
+    pub support_s0: Vec<(Vec<usize>, f64)>,
+    /// The backend of the restricted games.
+    pub lp_solver: &'static str,
+    /// Rounds of row generation over all states.
+    pub rounds: usize,
+}
+
+impl FactoredEquilibrium {
+    /// V*_t(h).
+    pub fn value(&self, s: State) -> f64 {
+        self.values[[s.t, s.head]]
+    }
+
+    /// Red's marginals at s (M·N entries).
+    pub fn marginals(&self, game: &Game, s: State) -> &[f64] {
+        let (m, n) = (game.red_count(), game.blue_count());
+        let k = (s.t * n + s.head) * m * n;
+        &self.red[k..k + m * n]
+    }
+
+    /// Blue's strategy at s.
+    pub fn blue_at(&self, game: &Game, s: State) -> &[f64] {
+        let n = game.blue_count();
+        let k = (s.t * n + s.head) * n;
+        &self.blue[k..k + n]
+    }
+}
+
+/// The restricted games' backend of the factored form: native where N fits
+/// it, else microlp.
+pub fn default_backend(game: &Game) -> Backend {
+    Backend::referee(game.blue_count())
+}
+
+/// Solves the game by backward induction in the factored form; the N heads
+/// of each step run in parallel (the result does not depend on the thread
+/// count), each warm-started from its own support one step later.
+pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquilibrium> {
+    let (steps, m, n) = (game.steps(), game.red_count(), game.blue_count());
+    let mut values = Array2::zeros((steps + 1, n));
+    let mut red = vec![0.0; steps * n * m * n];
+    let mut blue = vec![0.0; steps * n * n];
+    let mut warm: Vec<Vec<Vec<usize>>> = vec![Vec::new(); n];
+    let mut support_s0 = Vec::new();
+    let mut rounds = 0;
+    let s0 = game.initial_state();
+    for t in (0..steps).rev() {
+        let next = values.row(t + 1).to_vec();
+        let solved: Vec<StageSolution> = (0..n)
+            .into_par_iter()
+            .map(|h| solve_stage(game, backend, State { t, head: h }, &next, &warm[h]))
+            .collect::<Result<_>>()?;
+        for (h, sol) in solved.into_iter().enumerate() {
+            values[[t, h]] = sol.value;
+            let k = t * n + h;
+            red[k * m * n..(k + 1) * m * n].copy_from_slice(&sol.marginals);
+            blue[k * n..(k + 1) * n].copy_from_slice(&sol.y);
+            rounds += sol.rounds;
+            if (State { t, head: h }) == s0 {
+                support_s0.clone_from(&sol.support);
+            }
+            warm[h] = sol.support.into_iter().map(|(r, _)| r).collect();
+        }
+    }
+    Ok(FactoredEquilibrium {
+        values,
+        red,
+        blue,
+        support_s0,
+        lp_solver: backend.name(),
+        rounds,
+    })
+}
