@@ -11,7 +11,9 @@
 //!   does to a state's game);
 //! - `exact-5v5/<backend>`: the full exact solve of 5v5 (250 LPs of 3125×5);
 //! - `m2dqn-update-5v5/<backend>`: the LP work of one M2DQN update on 5v5
-//!   (32 bootstrap targets, one 3125×5 stage game each).
+//!   (32 bootstrap targets, one 3125×5 stage game each);
+//! - `exact-factored/<scenario>/<form>`: the exact solve in the factored form
+//!   (5v5 to line-64v64) beside the joint form on 5v5.
 //!
 //! Run: `cargo bench --bench lp` (add `--features highs` for HiGHS);
 //! `scripts/bench_medians.py lp-game lp-warm exact-5v5 m2dqn-update` collects the medians into
@@ -160,11 +162,35 @@ fn m2dqn_update_5v5(c: &mut Criterion) {
     group.finish();
 }
 
+/// The exact solve in the factored form (SPEC §1.8) against the joint form
+/// (native) on 5v5, and the factored form alone where the joint one cannot
+/// go (restricted games by native up to N = 8, microlp beyond).
+fn exact_factored(c: &mut Criterion) {
+    let mut group = c.benchmark_group("exact-factored");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5))
+        .warm_up_time(Duration::from_secs(1));
+    let five = Game::from_spec("5v5", &[]).expect("built-in scenario");
+    group.bench_function("5v5/joint-native", |bench| {
+        bench.iter(|| solve_equilibrium(&five, Backend::Native).expect("solve"))
+    });
+    for name in ["5v5", "line-8v8", "line-10v10", "line-20v20", "line-64v64"] {
+        let game = Game::from_spec(name, &[]).expect("scenario");
+        let backend = uavcj::factored::default_backend(&game);
+        group.bench_function(format!("{name}/factored-{}", backend.name()), |bench| {
+            bench.iter(|| uavcj::factored::solve_equilibrium(&game, backend).expect("solve"))
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     stage_games,
     warm_starts,
     exact_5v5,
-    m2dqn_update_5v5
+    m2dqn_update_5v5,
+    exact_factored
 );
 criterion_main!(benches);

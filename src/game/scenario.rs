@@ -274,11 +274,13 @@ mod tests {
             "line-65v2",
             "line-3x3",
             "line-v3",
-            "line-8v8",
         ] {
             let e = Scenario::load(bad).unwrap_err();
             assert!(e.is_input(), "{bad}: {e}");
         }
+        // Beyond the joint form's 2^20 actions a scenario is still valid
+        // (the factored form solves it; the joint form refuses: tests/factored.rs).
+        assert_eq!(Scenario::load("line-64v64").unwrap().red_count(), 64);
     }
 
     #[test]

@@ -1,0 +1,144 @@
+//! The factored form (SPEC §1.8) against independent references: the joint
+//! LP (values, and the factored strategies judged in the joint game), the
+//! closed form of 2×2 games (one jammer, two nodes), the paper's 3v3 as
+//! `line-3v3`, and size refusals that return before allocating.
+
+use ndarray::Array2;
+use uavcj::exact::{self, stage_matrix};
+use uavcj::factored;
+use uavcj::game::scenario::Scenario;
+use uavcj::game::{Game, State};
+use uavcj::lp::Backend;
+
+fn game(name: &str) -> Game {
+    Game::from_spec(name, &[]).unwrap()
+}
+
+/// Factored and joint values agree at every state, and at every state the
+/// factored Red marginals (as a product policy) and Blue strategy certify
+/// the value in the joint stage game.
+#[test]
+fn factored_equals_joint_and_its_strategies_are_minimax_in_the_joint_game() {
+    for name in ["2v2-toy", "3v3", "4v4", "5v5", "line-6v6"] {
+        let g = game(name);
+        let (m, n) = (g.red_count(), g.blue_count());
+        let joint = exact::solve_equilibrium(&g, Backend::referee(n)).unwrap();
+        let fact = factored::solve_equilibrium(&g, factored::default_backend(&g)).unwrap();
+        let scale = joint.values[[0, g.initial_state().head]].abs();
+        for t in 0..g.steps() {
+            for h in 0..n {
+                let (vj, vf) = (joint.values[[t, h]], fact.values[[t, h]]);
+                assert!((vj - vf).abs() <= 1e-9 * scale, "{name} ({t},{h}): {vj} vs {vf}");
+            }
+        }
+        // The joint stage game at a few states of every step, built on the
+        // factored values one step later.
+        for t in (0..g.steps()).step_by(if name == "line-6v6" { 7 } else { 1 }) {
+            let next = fact.values.row(t + 1).to_vec();
+            for h in 0..n {
+                let s = State { t, head: h };
+                let gm: Array2<f64> = stage_matrix(&g, s, &next);
+                let marg = fact.marginals(&g, s);
+                let y = fact.blue_at(&g, s);
+                // x(a) = Π_i P(jammer i targets a_i).
+                let x: Vec<f64> = (0..g.num_actions())
+                    .map(|a| {
+                        g.decode(a)
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &k)| marg[i * n + k])
+                            .product()
+                    })
+                    .collect();
+                let lower = (0..n)
+                    .map(|b| x.iter().zip(gm.column(b)).map(|(p, e)| p * e).sum::<f64>())
+                    .fold(f64::INFINITY, f64::min);
+                let upper = gm
+                    .rows()
+                    .into_iter()
+                    .map(|r| r.iter().zip(y).map(|(e, p)| e * p).sum::<f64>())
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let v = fact.values[[t, h]];
+                let tol = 1e-9 * scale;
+                assert!(lower >= v - tol && upper <= v + tol, "{name} ({t},{h}): {lower} ≤ {v} ≤ {upper}");
+                assert!((marg.iter().sum::<f64>() - m as f64).abs() < 1e-12);
+            }
+        }
+    }
+}
+
+/// One jammer against two nodes: every stage game is 2×2, whose value has
+/// a closed form (a saddle point, or (ad − bc)/(a + d − b − c)).
+#[test]
+fn one_jammer_reduces_to_two_by_two_games_with_a_closed_form() {
+    let text = "name = 'one-vs-two'\nred_start = [[0, 0.5]]\nred_end = [[5, 0.5]]\n\
+                blue_start = [[15, 1], [14.7, 0]]\nblue_end = [[10, 1], [9.7, 0]]\n";
+    let g = Game::new(Scenario::from_toml(text, "1v2").unwrap()).unwrap();
+    let fact = factored::solve_equilibrium(&g, factored::default_backend(&g)).unwrap();
+    for t in 0..g.steps() {
+        for h in 0..2 {
+            let e = |k: usize, b: usize| {
+                g.jam_term(t, 0, k, b) + g.switch_term(h, b) + g.gamma() * fact.values[[t + 1, b]]
+            };
+            let (a, b, c, d) = (e(0, 0), e(0, 1), e(1, 0), e(1, 1));
+            let maximin = a.min(b).max(c.min(d));
+            let minimax = a.max(c).min(b.max(d));
+            let value = if maximin == minimax {
+                maximin
+            } else {
+                (a * d - b * c) / (a + d - b - c)
+            };
+            let got = fact.values[[t, h]];
+            assert!((got - value).abs() <= 1e-9 * value.abs(), "({t},{h}): {got} vs {value}");
+        }
+    }
+}
+
+#[test]
+fn line_3v3_is_the_papers_3v3() {
+    let (line, paper) = (game("line-3v3"), game("3v3"));
+    let (a, b) = (line.scenario(), paper.scenario());
+    assert_eq!(
+        (&a.red_start, &a.red_end, &a.blue_start, &a.blue_end),
+        (&b.red_start, &b.red_end, &b.blue_start, &b.blue_end)
+    );
+    let backend = factored::default_backend(&paper);
+    let (x, y) = (
+        factored::solve_equilibrium(&line, backend).unwrap(),
+        factored::solve_equilibrium(&paper, backend).unwrap(),
+    );
+    assert_eq!(x.values, y.values);
+}
+
+#[test]
+fn the_factored_solve_does_not_depend_on_the_thread_count() {
+    let g = game("line-10v6");
+    let solve = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| factored::solve_equilibrium(&g, factored::default_backend(&g)).unwrap())
+    };
+    let (one, two) = (solve(1), solve(2));
+    assert_eq!(one.values, two.values);
+    assert_eq!(one.red, two.red);
+    assert_eq!(one.blue, two.blue);
+}
+
+/// Sizes beyond a form are refused by a check on the sizes, before any
+/// table is allocated: the joint form past 2^20 joint actions, and any game
+/// whose T·M·N² jamming terms would not fit.
+#[test]
+fn impossible_sizes_are_refused_before_allocating() {
+    let big = game("line-8v8"); // 8^8 = 16.7 M joint actions
+    let err = exact::solve_equilibrium(&big, Backend::Native).unwrap_err();
+    assert!(err.is_input(), "{err}");
+    assert!(err.to_string().contains("8^8"), "{err}");
+    // The factored form solves it.
+    let fact = factored::solve_equilibrium(&big, factored::default_backend(&big)).unwrap();
+    assert!(fact.values[[0, 0]] > 0.0);
+    // 300 × 300 over 50 steps: 1.35e9 jamming terms.
+    let err = Game::new(Scenario::line(300, 300)).unwrap_err();
+    assert!(err.is_input() && err.to_string().contains("T·M·N²"), "{err}");
+}
