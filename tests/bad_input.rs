@@ -214,7 +214,11 @@ fn cases() -> Vec<Case> {
         ),
         case(&[], "solve --scenario 9v9", &["9v9", "unknown scenario"]),
         case(&[], "solve --scenario line-0v3", &["line-0v3", "line-MvN"]),
-        case(&[], "solve --form joint --scenario line-21v2", &["2^21", "joint Red actions", "--form factored"]),
+        case(
+            &[],
+            "solve --form joint --scenario line-21v2",
+            &["2^21", "joint Red actions", "--form factored"],
+        ),
         // --- --set families: game parameters, learners, eval, solver, seed.
         case(
             &[],

@@ -28,7 +28,10 @@ fn factored_equals_joint_and_its_strategies_are_minimax_in_the_joint_game() {
         for t in 0..g.steps() {
             for h in 0..n {
                 let (vj, vf) = (joint.values[[t, h]], fact.values[[t, h]]);
-                assert!((vj - vf).abs() <= 1e-9 * scale, "{name} ({t},{h}): {vj} vs {vf}");
+                assert!(
+                    (vj - vf).abs() <= 1e-9 * scale,
+                    "{name} ({t},{h}): {vj} vs {vf}"
+                );
             }
         }
         // The joint stage game at a few states of every step, built on the
@@ -60,7 +63,10 @@ fn factored_equals_joint_and_its_strategies_are_minimax_in_the_joint_game() {
                     .fold(f64::NEG_INFINITY, f64::max);
                 let v = fact.values[[t, h]];
                 let tol = 1e-9 * scale;
-                assert!(lower >= v - tol && upper <= v + tol, "{name} ({t},{h}): {lower} ≤ {v} ≤ {upper}");
+                assert!(
+                    lower >= v - tol && upper <= v + tol,
+                    "{name} ({t},{h}): {lower} ≤ {v} ≤ {upper}"
+                );
                 assert!((marg.iter().sum::<f64>() - m as f64).abs() < 1e-12);
             }
         }
@@ -89,7 +95,10 @@ fn one_jammer_reduces_to_two_by_two_games_with_a_closed_form() {
                 (a * d - b * c) / (a + d - b - c)
             };
             let got = fact.values[[t, h]];
-            assert!((got - value).abs() <= 1e-9 * value.abs(), "({t},{h}): {got} vs {value}");
+            assert!(
+                (got - value).abs() <= 1e-9 * value.abs(),
+                "({t},{h}): {got} vs {value}"
+            );
         }
     }
 }
@@ -140,5 +149,99 @@ fn impossible_sizes_are_refused_before_allocating() {
     assert!(fact.values[[0, 0]] > 0.0);
     // 300 × 300 over 50 steps: 1.35e9 jamming terms.
     let err = Game::new(Scenario::line(300, 300)).unwrap_err();
-    assert!(err.is_input() && err.to_string().contains("T·M·N²"), "{err}");
+    assert!(
+        err.is_input() && err.to_string().contains("T·M·N²"),
+        "{err}"
+    );
+}
+
+/// A mixed product policy and a mixed Blue policy that vary by state.
+fn mixed_policies(g: &Game) -> (factored::ProductPolicy, exact::PolicyTable) {
+    let (m, n) = (g.red_count(), g.blue_count());
+    let red = factored::ProductPolicy::from_fn(g, |s| {
+        let mut x = Vec::with_capacity(m * n);
+        for i in 0..m {
+            let w: Vec<f64> = (0..n)
+                .map(|k| 1.0 + ((s.t * 31 + s.head * 17 + i * 7 + k * 3) % 5) as f64)
+                .collect();
+            let total: f64 = w.iter().sum();
+            x.extend(w.iter().map(|v| v / total));
+        }
+        x
+    })
+    .unwrap();
+    let blue = exact::PolicyTable::blue_from_fn(g, |s| {
+        let w: Vec<f64> = (0..n)
+            .map(|b| 1.0 + ((s.t * 13 + s.head * 5 + b * 11) % 7) as f64)
+            .collect();
+        let total: f64 = w.iter().sum();
+        w.iter().map(|v| v / total).collect()
+    })
+    .unwrap();
+    (red, blue)
+}
+
+/// Product-policy evaluation and both best responses equal the joint-form
+/// computations on the expanded product policy (enumeration over N^M).
+#[test]
+fn product_policies_are_judged_as_their_joint_expansion() {
+    for name in ["2v2-toy", "3v3", "4v4", "5v5"] {
+        let g = game(name);
+        let (red, blue) = mixed_policies(&g);
+        let joint = red.to_joint(&g).unwrap();
+        let close = |a: &Array2<f64>, b: &Array2<f64>, what: &str| {
+            let scale = b.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            for (x, y) in a.iter().zip(b) {
+                assert!((x - y).abs() <= 1e-10 * scale, "{name} {what}: {x} vs {y}");
+            }
+        };
+        close(
+            &factored::evaluate(&g, &red, &blue).unwrap(),
+            &exact::evaluate(&g, &joint, &blue).unwrap(),
+            "J(π, μ)",
+        );
+        let (bf, bpol) = factored::blue_best_response(&g, &red).unwrap();
+        let (bj, _) = exact::blue_best_response(&g, &joint).unwrap();
+        close(&bf, &bj, "Blue's best response");
+        // Blue's best-response policy earns its value against π.
+        close(
+            &factored::evaluate(&g, &red, &bpol).unwrap(),
+            &bj,
+            "J(π, BR)",
+        );
+        let (rf, rpol) = factored::red_best_response(&g, &blue).unwrap();
+        let (rj, _) = exact::red_best_response(&g, &blue).unwrap();
+        close(&rf, &rj, "Red's best response");
+        close(
+            &factored::evaluate(&g, &rpol, &blue).unwrap(),
+            &rj,
+            "J(BR, μ)",
+        );
+    }
+}
+
+/// The factored equilibrium's own strategies are unexploitable on both
+/// sides (to the certificate tolerance) at sizes the joint form cannot take.
+#[test]
+fn the_factored_equilibrium_is_unexploitable_at_any_size() {
+    for name in ["3v3", "line-8v8", "line-12v12"] {
+        let g = game(name);
+        let eq = factored::solve_equilibrium(&g, factored::default_backend(&g)).unwrap();
+        let s0 = g.initial_state();
+        let v = eq.value(s0);
+        let red = factored::ProductPolicy::from_equilibrium(&g, &eq).unwrap();
+        let blue = exact::PolicyTable::blue_from_fn(&g, |s| eq.blue_at(&g, s).to_vec()).unwrap();
+        let er = factored::red_exploitability(&g, v, &red).unwrap();
+        let eb = factored::blue_exploitability(&g, v, &blue).unwrap();
+        assert!(
+            er.abs() <= 1e-7 * v && eb.abs() <= 1e-7 * v,
+            "{name}: {er} {eb}"
+        );
+        // A uniform Red is exploitable.
+        let n = g.blue_count();
+        let uniform =
+            factored::ProductPolicy::from_fn(&g, |_| vec![1.0 / n as f64; g.red_count() * n])
+                .unwrap();
+        assert!(factored::red_exploitability(&g, v, &uniform).unwrap() > 1e-3 * v);
+    }
 }

@@ -110,7 +110,11 @@ fn solved_joint(game: &Game, eq: &Equilibrium) -> Solved {
     }
 }
 
-fn solved_factored(game: &Game, eq: &crate::factored::FactoredEquilibrium, backend: Backend) -> Solved {
+fn solved_factored(
+    game: &Game,
+    eq: &crate::factored::FactoredEquilibrium,
+    backend: Backend,
+) -> Solved {
     let s0 = game.initial_state();
     let mut top = eq.support_s0.clone();
     top.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
@@ -159,7 +163,10 @@ pub fn run(args: &SolveArgs) -> crate::Result<()> {
     };
     let started = Instant::now();
     let solved = match args.form {
-        Form::Joint => solved_joint(&game, &crate::exact::solve_equilibrium_reporting(&game, backend)?),
+        Form::Joint => solved_joint(
+            &game,
+            &crate::exact::solve_equilibrium_reporting(&game, backend)?,
+        ),
         Form::Factored => solved_factored(
             &game,
             &crate::factored::solve_equilibrium(&game, backend)?,
@@ -227,7 +234,10 @@ fn to_text(game: &Game, eq: &Solved, seconds: f64) -> String {
         game.steps(),
     );
     let how = match eq.rounds {
-        Some(r) => format!("factored form, {r} rounds of row generation, restricted games by {}", eq.lp_solver),
+        Some(r) => format!(
+            "factored form, {r} rounds of row generation, restricted games by {}",
+            eq.lp_solver
+        ),
         None => format!("joint form, LP {} ({})", eq.lp_method, eq.lp_solver),
     };
     let _ = writeln!(

@@ -311,7 +311,12 @@ impl Game {
                  {} it supports (at {n} nodes, at most {} jammers); the exact solve's factored \
                  form (`solve --form factored`) has no such limit",
                 scenario::MAX_JOINT_ACTIONS,
-                (1..=m).take_while(|&k| n.checked_pow(k as u32).is_some_and(|a| a <= scenario::MAX_JOINT_ACTIONS)).last().unwrap_or(0)
+                (1..=m)
+                    .take_while(|&k| n
+                        .checked_pow(k as u32)
+                        .is_some_and(|a| a <= scenario::MAX_JOINT_ACTIONS))
+                    .last()
+                    .unwrap_or(0)
             ),
         ))
     }

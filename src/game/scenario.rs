@@ -268,13 +268,7 @@ mod tests {
         let one = Scenario::line(1, 2);
         assert_eq!(one.red_start, vec![[0.0, 1.0]]);
         assert_eq!(one.blue_start, vec![[15.0, 1.0], [15.0, 0.0]]);
-        for bad in [
-            "line-0v3",
-            "line-3v0",
-            "line-65v2",
-            "line-3x3",
-            "line-v3",
-        ] {
+        for bad in ["line-0v3", "line-3v0", "line-65v2", "line-3x3", "line-v3"] {
             let e = Scenario::load(bad).unwrap_err();
             assert!(e.is_input(), "{bad}: {e}");
         }
