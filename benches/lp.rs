@@ -13,7 +13,8 @@
 //! - `m2dqn-update-5v5/<backend>`: the LP work of one M2DQN update on 5v5
 //!   (32 bootstrap targets, one 3125×5 stage game each);
 //! - `exact-factored/<scenario>/<form>`: the exact solve in the factored form
-//!   (5v5 to line-64v64) beside the joint form on 5v5.
+//!   (5v5 to line-64v64) beside the joint form on 5v5, and the exact
+//!   exploitability of a product policy on line-20v20.
 //!
 //! Run: `cargo bench --bench lp` (add `--features highs` for HiGHS);
 //! `scripts/bench_medians.py lp-game lp-warm exact-5v5 m2dqn-update` collects the medians into
@@ -182,6 +183,27 @@ fn exact_factored(c: &mut Criterion) {
             bench.iter(|| uavcj::factored::solve_equilibrium(&game, backend).expect("solve"))
         });
     }
+    // Red's exact exploitability of a mixed product policy (M2AC's kind):
+    // Blue's best response in O(T·N·M·N²), given V*_0.
+    let game = Game::from_spec("line-20v20", &[]).expect("scenario");
+    let (m, n) = (game.red_count(), game.blue_count());
+    let red = uavcj::factored::ProductPolicy::from_fn(&game, |s| {
+        let w: Vec<f64> = (0..m * n)
+            .map(|ik| 1.0 + ((s.t * 31 + s.head * 17 + ik * 3) % 5) as f64)
+            .collect();
+        w.chunks(n)
+            .flat_map(|row| {
+                let total: f64 = row.iter().sum();
+                row.iter().map(move |v| v / total)
+            })
+            .collect()
+    })
+    .expect("a product policy");
+    group.bench_function("line-20v20/red-exploitability", |bench| {
+        bench.iter(|| {
+            uavcj::factored::red_exploitability(&game, 183.7, &red).expect("exploitability")
+        })
+    });
     group.finish();
 }
 
