@@ -179,7 +179,8 @@ fn exact_factored(c: &mut Criterion) {
     for name in ["5v5", "line-8v8", "line-10v10", "line-20v20", "line-64v64"] {
         let game = Game::from_spec(name, &[]).expect("scenario");
         let backend = uavcj::factored::default_backend(&game);
-        group.bench_function(format!("{name}/factored-{}", backend.name()), |bench| {
+        let solver = uavcj::factored::restricted_solver(&game, backend);
+        group.bench_function(format!("{name}/factored-{solver}"), |bench| {
             bench.iter(|| uavcj::factored::solve_equilibrium(&game, backend).expect("solve"))
         });
     }
