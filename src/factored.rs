@@ -206,7 +206,7 @@ fn dense_game(g: &Array2<f64>) -> Option<crate::lp::GameSolution> {
     let lo = g.fold(f64::INFINITY, |m, &e| m.min(e));
     let hi = g.fold(f64::NEG_INFINITY, |m, &e| m.max(e));
     let range = hi - lo;
-    if !(range > 0.0) {
+    if range.is_nan() || range <= 0.0 {
         // A constant game: any strategies.
         let mut x = vec![0.0; rows];
         x[0] = 1.0;

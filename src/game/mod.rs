@@ -158,7 +158,7 @@ impl Game {
                     "{m} jammers against {n} nodes over {steps} steps: the jamming terms \
                      c_t(i, k, b) take T·M·N² = {entries} numbers, more than {MAX_JAM_ENTRIES} \
                      ({} GiB); fewer UAVs or a shorter horizon fit",
-                    MAX_JAM_ENTRIES * 8 >> 30
+                    (MAX_JAM_ENTRIES * 8) >> 30
                 ),
             ));
         }
