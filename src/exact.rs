@@ -204,7 +204,7 @@ pub fn solve_equilibrium_with(
     backend: Backend,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Equilibrium> {
-    game.check_joint("the joint-form exact solve")?;
+    game.check_joint("the joint exact solve (`--form joint`, and every run's referee)")?;
     check_size(game)?;
     let (steps, n, actions) = (game.steps(), game.blue_count(), game.num_actions());
     let mut values = Array2::zeros((steps + 1, n));
@@ -289,7 +289,7 @@ pub fn check_size(game: &Game) -> Result<()> {
 /// in place on a terminal, a line every 10 s otherwise).
 pub fn solve_equilibrium_reporting(game: &Game, backend: Backend) -> Result<Equilibrium> {
     use std::io::{IsTerminal as _, Write as _};
-    game.check_joint("the joint-form exact solve")?;
+    game.check_joint("the joint exact solve (`--form joint`, and every run's referee)")?;
     let (bytes, seconds) = estimate(game, backend);
     if bytes < 256e6 && seconds < 5.0 {
         return solve_equilibrium(game, backend);

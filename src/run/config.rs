@@ -452,7 +452,7 @@ impl RunConfig {
         }
         let game = Game::with_origin(scenario, &format!("{origin}: scenario {}", self.scenario))?;
         // Every learner and the run's exact referee use the joint form.
-        game.check_joint(&format!("{} and the run's exact referee", self.algorithm))?;
+        game.check_joint(&format!("a run ({} and its exact referee)", self.algorithm))?;
         Ok(ResolvedRun {
             config: self.clone(),
             game,
