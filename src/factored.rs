@@ -86,6 +86,14 @@ fn best_row(game: &Game, t: usize, y: &[f64], d: &[f64]) -> (Vec<usize>, f64) {
     (targets, payoff)
 }
 
+/// min_b Σ_r x_r G_rb: what Red's mixture x over the rows of G guarantees.
+fn worst_column(x: &[f64], g: &Array2<f64>) -> f64 {
+    g.columns()
+        .into_iter()
+        .map(|col| x.iter().zip(col).map(|(p, e)| p * e).sum::<f64>())
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Solves the stage game of state (t, head) whose continuation values at
 /// t + 1 are `next`, starting from the joint rows `warm` (may be empty).
 pub fn solve_stage(
@@ -141,15 +149,7 @@ pub fn solve_stage(
             None => backend.solve(g.view())?,
         };
         // Red's mixture over the rows guarantees `lower` in the whole game.
-        let lower = (0..n)
-            .map(|b| {
-                sol.x
-                    .iter()
-                    .zip(g.column(b))
-                    .map(|(p, e)| p * e)
-                    .sum::<f64>()
-            })
-            .fold(f64::INFINITY, f64::min);
+        let lower = worst_column(&sol.x, &g);
         let (candidate, upper) = best_row(game, t, &sol.y, &d);
         let gap = upper - lower;
         let known = rows.contains(&candidate);
@@ -665,15 +665,7 @@ mod tests {
                     (sol.value - reference.value).abs() <= 1e-9 * range,
                     "{rows}x{cols}"
                 );
-                let lower = (0..cols)
-                    .map(|b| {
-                        sol.x
-                            .iter()
-                            .zip(g.column(b))
-                            .map(|(p, e)| p * e)
-                            .sum::<f64>()
-                    })
-                    .fold(f64::INFINITY, f64::min);
+                let lower = worst_column(&sol.x, &g);
                 let upper = (0..rows)
                     .map(|a| sol.y.iter().zip(g.row(a)).map(|(p, e)| p * e).sum::<f64>())
                     .fold(f64::NEG_INFINITY, f64::max);

@@ -18,7 +18,7 @@ name = "f"
 eval.checkpoints = 2
 eval.latency_episodes = 1
 eval.forecast_episodes = 2
-"maql.episodes" = 3000
+"maql.episodes" = 6000
 [axes]
 scenario = ["2v2-toy"]
 algorithm = ["maql"]
@@ -59,6 +59,14 @@ fn spawn(cwd: &Path, extra: &[&str]) -> Child {
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
+        .unwrap()
+}
+
+fn merge(cwd: &Path) -> Output {
+    Command::new(BIN)
+        .args(["merge", "r/f"])
+        .current_dir(cwd)
+        .output()
         .unwrap()
 }
 
@@ -224,11 +232,7 @@ fn a_truncated_or_foreign_table_is_not_counted_and_says_how_to_repair() {
     std::fs::write(&victim, &bytes[..bytes.len() / 2]).unwrap();
     assert!(!store::is_complete(&runs[0]));
     let merged_before = std::fs::read(Table::Runs.path_in(&g)).unwrap();
-    let m = Command::new(BIN)
-        .args(["merge", "r/f"])
-        .current_dir(tmp.path())
-        .output()
-        .unwrap();
+    let m = merge(tmp.path());
     assert_eq!(m.status.code(), Some(2), "{}", text(&m));
     let err = String::from_utf8_lossy(&m.stderr);
     let id = runs[0].file_name().unwrap().to_string_lossy().into_owned();
@@ -271,11 +275,7 @@ fn a_truncated_or_foreign_table_is_not_counted_and_says_how_to_repair() {
         })
         .collect();
     std::fs::write(&marker, fixed).unwrap();
-    let m = Command::new(BIN)
-        .args(["merge", "r/f"])
-        .current_dir(tmp.path())
-        .output()
-        .unwrap();
+    let m = merge(tmp.path());
     assert_eq!(m.status.code(), Some(2), "{}", text(&m));
     let err = String::from_utf8_lossy(&m.stderr);
     assert!(
