@@ -144,15 +144,22 @@ pub fn solve_stage(
         // Games wider than the native solver's columns go to the dense
         // tableau below when the backend would be microlp (the default);
         // a named backend is used as named.
-        let sol = match uses_dense(n, backend).then(|| dense_game(&g)).flatten() {
+        let mut sol = match uses_dense(n, backend).then(|| dense_game(&g)).flatten() {
             Some(sol) => sol,
             None => backend.solve(g.view())?,
         };
         // Red's mixture over the rows guarantees `lower` in the whole game.
-        let lower = worst_column(&sol.x, &g);
-        let (candidate, upper) = best_row(game, t, &sol.y, &d);
+        let mut lower = worst_column(&sol.x, &g);
+        let (mut candidate, mut upper) = best_row(game, t, &sol.y, &d);
+        let mut known = rows.contains(&candidate);
+        if known && upper - lower > tol && uses_dense(n, backend) {
+            // The dense tableau was not accurate enough: the backend decides.
+            sol = backend.solve(g.view())?;
+            lower = worst_column(&sol.x, &g);
+            (candidate, upper) = best_row(game, t, &sol.y, &d);
+            known = rows.contains(&candidate);
+        }
         let gap = upper - lower;
-        let known = rows.contains(&candidate);
         if gap <= tol || known {
             if gap > tol {
                 return Err(Error::Lp {

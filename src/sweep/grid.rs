@@ -87,11 +87,11 @@ struct GroupFile {
     per_scenario: toml::Table,
 }
 
-/// The axes with their own meaning; every other axis is a config key.
 /// The most runs one grid expands to (each holds its resolved config and
 /// game; a larger study is several grids).
 pub const MAX_GRID_RUNS: usize = 20_000;
 
+/// The axes with their own meaning; every other axis is a config key.
 const NAMED_AXES: [&str; 4] = ["scenario", "algorithm", "lp", "seed"];
 
 /// One expanded run of a grid.
