@@ -307,6 +307,22 @@ fn cases() -> Vec<Case> {
             "run --scenario 2v2-toy --set switch_cost=1e308",
             &["switch_cost"],
         ),
+        // --- Sizes: a run's joint-form tables are sized before allocating.
+        case(
+            &[],
+            "run --scenario line-7v7 --algorithm maql",
+            &["line-7v7", "run of maql", "GiB limit"],
+        ),
+        case(
+            &[],
+            "run --scenario line-7v7 --algorithm m2dqn --set m2dqn.head=dense",
+            &["line-7v7", "run of m2dqn", "GiB limit"],
+        ),
+        case(
+            &[],
+            "run --scenario line-8v8 --algorithm m2ac",
+            &["line-8v8", "8^8", "joint form"],
+        ),
         // --- Flags.
         case(
             &[],

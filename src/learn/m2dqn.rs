@@ -239,6 +239,18 @@ impl LearnerConfig for M2dqnConfig {
     /// targets, one LP each, plus the network step. An LP of an |A|×N game
     /// costs about linearly in |A|; a dense Q-network step too, an additive
     /// one linearly in its N·(1 + M·N) outputs (benches/lp, benches/nn).
+    /// The dense head's output layer (|A|·N units on the last hidden layer):
+    /// weights, target copy, gradient and Adam's two moments, f32.
+    fn table_bytes(&self, game: &Game) -> f64 {
+        match self.head {
+            QHeadKind::Dense => {
+                let last = self.net.hidden.last().copied().unwrap_or(1) as f64 + 1.0;
+                last * game.num_actions() as f64 * game.blue_count() as f64 * 4.0 * 5.0
+            }
+            QHeadKind::Additive => 0.0,
+        }
+    }
+
     fn step_cost_us(&self, game: &Game, lp: Backend) -> f64 {
         let lp_us = lp_cost_us(lp, game.num_actions());
         let scale = game.num_actions() as f64 / 27.0;

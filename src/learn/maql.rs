@@ -157,6 +157,14 @@ impl LearnerConfig for MaqlConfig {
 
     /// One LP per step (the target's LP is the next acting LP), plus the
     /// table bookkeeping.
+    /// Q (f64) and visit counts (u32) for every (t, h, a, b).
+    fn table_bytes(&self, game: &Game) -> f64 {
+        (game.steps() * game.blue_count()) as f64
+            * game.num_actions() as f64
+            * game.blue_count() as f64
+            * 12.0
+    }
+
     fn step_cost_us(&self, game: &Game, lp: Backend) -> f64 {
         lp_cost_us(lp, game.num_actions()) + 2.0
     }

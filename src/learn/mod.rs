@@ -65,6 +65,12 @@ pub trait LearnerConfig: fmt::Debug + Send + Sync {
     fn threads(&self, _game: &Game) -> usize {
         1
     }
+    /// Bytes of the learner's own tables that grow with the joint action
+    /// count (MAQL's Q table, a dense M2DQN head): checked before training
+    /// allocates them.
+    fn table_bytes(&self, _game: &Game) -> f64 {
+        0.0
+    }
     /// Further rollouts per thread after the training episodes that count as
     /// environment steps but not as episodes (M2AC's critic refit).
     fn extra_rollouts(&self) -> usize {

@@ -247,6 +247,46 @@ fn rename_aliases(table: &mut toml::Table, algorithm: Algorithm, origin: &str) -
     Ok(())
 }
 
+/// The most memory a run's joint-form tables may take: the referee's
+/// (equilibrium and judged policy, T·N·|A| probabilities each) and the
+/// learner's own.
+pub const MAX_RUN_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
+
+/// A run's joint-form tables, bytes.
+fn run_bytes(game: &Game, learner: &dyn crate::learn::LearnerConfig) -> f64 {
+    let referee = 2.0 * (game.steps() * game.blue_count()) as f64 * game.num_actions() as f64 * 8.0;
+    referee + learner.table_bytes(game)
+}
+
+/// Refuses a run whose tables would not fit in [`MAX_RUN_BYTES`], before
+/// anything is allocated, naming the size and what would fit.
+fn check_run_memory(
+    game: &Game,
+    learner: &dyn crate::learn::LearnerConfig,
+    algorithm: Algorithm,
+) -> Result<()> {
+    let bytes = run_bytes(game, learner);
+    if bytes <= MAX_RUN_BYTES {
+        return Ok(());
+    }
+    let gib = |b: f64| b / (1u64 << 30) as f64;
+    Err(Error::input(
+        format!("scenario `{}`", game.name()),
+        format!(
+            "a run of {algorithm} on {} jammers × {} nodes needs about {:.1} GiB for its tables \
+             (T·N·N^M = {}·{}·{} joint-action entries), more than the {:.0} GiB limit; a smaller \
+             swarm fits (the exact solve alone: `uavcj solve`, factored)",
+            game.red_count(),
+            game.blue_count(),
+            gib(bytes),
+            game.steps(),
+            game.blue_count(),
+            game.num_actions(),
+            gib(MAX_RUN_BYTES)
+        ),
+    ))
+}
+
 impl RunConfig {
     /// Parses a config table; `origin` names its file for errors. Old
     /// learner key spellings are renamed, and the tables merge onto the
@@ -453,6 +493,7 @@ impl RunConfig {
         let game = Game::with_origin(scenario, &format!("{origin}: scenario {}", self.scenario))?;
         // Every learner and the run's exact referee use the joint form.
         game.check_joint(&format!("a run ({} and its exact referee)", self.algorithm))?;
+        check_run_memory(&game, self.learner(), self.algorithm)?;
         Ok(ResolvedRun {
             config: self.clone(),
             game,
