@@ -170,11 +170,9 @@ fn sigint_says_how_to_resume_and_releases_the_lock() {
     let child = spawn(tmp.path(), &[]);
     wait_for(|| !run_dirs(&g).is_empty(), Duration::from_secs(120));
     assert!(g.join(".lock-all").exists(), "the sweep holds its lock");
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    // SIGINT, as Ctrl-C sends it.
+    let pid = libc::pid_t::try_from(child.id()).unwrap();
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{err}");
