@@ -33,6 +33,10 @@ use crate::lp::{Backend, CERTIFICATE_TOL};
 /// adds a new joint row each round, and a basic solution needs ≤ N).
 const MAX_ROUNDS_PER_COL: usize = 20;
 
+/// Below this many jamming terms per step (M·N²), a step's N stage games
+/// are solved on the calling thread.
+const PARALLEL_MIN_WORK: usize = 300;
+
 /// One solved stage game of the factored form.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StageSolution {
@@ -385,10 +389,13 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquili
     let s0 = game.initial_state();
     for t in (0..steps).rev() {
         let next = values.row(t + 1).to_vec();
-        let solved: Vec<StageSolution> = (0..n)
-            .into_par_iter()
-            .map(|h| solve_stage(game, backend, State { t, head: h }, &next, &warm[h]))
-            .collect::<Result<_>>()?;
+        let solve = |h: usize| solve_stage(game, backend, State { t, head: h }, &next, &warm[h]);
+        // Small stages are cheaper than handing them to the thread pool.
+        let solved: Vec<StageSolution> = if m * n * n < PARALLEL_MIN_WORK {
+            (0..n).map(solve).collect::<Result<_>>()?
+        } else {
+            (0..n).into_par_iter().map(solve).collect::<Result<_>>()?
+        };
         for (h, sol) in solved.into_iter().enumerate() {
             values[[t, h]] = sol.value;
             let k = t * n + h;
