@@ -170,11 +170,8 @@ impl Equilibrium {
 
 /// Turns `g`, holding the jamming part of the reward at t, into the stage
 /// matrix G_ab = r(t, h, a, b) + γ·next(b).
-fn add_continuation(game: &Game, h: usize, next: ArrayView1<f64>, g: &mut Array2<f64>) {
-    let gamma = game.gamma();
-    let tail: Vec<f64> = (0..game.blue_count())
-        .map(|b| game.switch_term(h, b) + gamma * next[b])
-        .collect();
+fn add_continuation(game: &Game, h: usize, next: &[f64], g: &mut Array2<f64>) {
+    let tail = game.continuation(h, next);
     for mut row in g.rows_mut() {
         for (v, add) in row.iter_mut().zip(&tail) {
             *v += add;
@@ -187,7 +184,7 @@ fn add_continuation(game: &Game, h: usize, next: ArrayView1<f64>, g: &mut Array2
 pub fn stage_matrix(game: &Game, s: State, next: &[f64]) -> Array2<f64> {
     let mut g = Array2::zeros((game.num_actions(), game.blue_count()));
     game.jam_matrix_into(s.t, &mut g);
-    add_continuation(game, s.head, ArrayView1::from(next), &mut g);
+    add_continuation(game, s.head, next, &mut g);
     g
 }
 
@@ -213,12 +210,12 @@ pub fn solve_equilibrium_with(
     let mut jam = Array2::zeros((actions, n));
     for t in (0..steps).rev() {
         game.jam_matrix_into(t, &mut jam);
-        let next = values.row(t + 1).to_owned();
+        let next = values.row(t + 1).to_vec();
         let solved: Vec<_> = (0..n)
             .into_par_iter()
             .map(|h| {
                 let mut g = jam.clone();
-                add_continuation(game, h, next.view(), &mut g);
+                add_continuation(game, h, &next, &mut g);
                 backend.solve(g.view())
             })
             .collect::<Result<_>>()?;
@@ -269,7 +266,7 @@ pub fn check_size(game: &Game) -> Result<()> {
             format!(
                 "{} jammers against {} nodes: the exact referee's joint-form tables need \
                  {:.1} GiB (T·N·N^M = {}·{}·{} probabilities, several copies), more than the \
-                 {:.0} GiB limit; 6v6 and smaller fit",
+                 {:.0} GiB limit; a smaller swarm or a shorter horizon fits",
                 game.red_count(),
                 game.blue_count(),
                 bytes / (1u64 << 30) as f64,
@@ -289,7 +286,7 @@ pub fn check_size(game: &Game) -> Result<()> {
 /// in place on a terminal, a line every 10 s otherwise).
 pub fn solve_equilibrium_reporting(game: &Game, backend: Backend) -> Result<Equilibrium> {
     use std::io::{IsTerminal as _, Write as _};
-    game.check_joint("the joint exact solve (`--form joint`, and every run's referee)")?;
+    // (Beyond the joint form the estimate is 0 and the solve refuses.)
     let (bytes, seconds) = estimate(game, backend);
     if bytes < 256e6 && seconds < 5.0 {
         return solve_equilibrium(game, backend);
@@ -348,10 +345,10 @@ fn backward(game: &Game, mut stage: impl FnMut(State, &Array2<f64>) -> f64) -> A
     let mut g = Array2::zeros((actions, n));
     for t in (0..steps).rev() {
         game.jam_matrix_into(t, &mut jam);
-        let next = values.row(t + 1).to_owned();
+        let next = values.row(t + 1).to_vec();
         for h in 0..n {
             g.assign(&jam);
-            add_continuation(game, h, next.view(), &mut g);
+            add_continuation(game, h, &next, &mut g);
             values[[t, h]] = stage(State { t, head: h }, &g);
         }
     }

@@ -22,7 +22,7 @@
 //! Memory is O(T·M·N²) (the marginals), work O(rounds·(LP + M·N²)) per
 //! state; the restricted games have at most a few times N rows.
 
-use ndarray::Array2;
+use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
@@ -50,13 +50,6 @@ pub struct StageSolution {
     pub support: Vec<(Vec<usize>, f64)>,
     /// Rounds of row generation taken.
     pub rounds: usize,
-}
-
-/// d_h(b) = switch_cost·[b ≠ h] + γ·next(b).
-fn continuation(game: &Game, head: usize, next: &[f64]) -> Vec<f64> {
-    (0..game.blue_count())
-        .map(|b| game.switch_term(head, b) + game.gamma() * next[b])
-        .collect()
 }
 
 /// Row r's payoffs against every b.
@@ -91,39 +84,45 @@ fn best_row(game: &Game, t: usize, y: &[f64], d: &[f64]) -> (Vec<usize>, f64) {
 }
 
 /// min_b Σ_r x_r G_rb: what Red's mixture x over the rows of G guarantees.
-fn worst_column(x: &[f64], g: &Array2<f64>) -> f64 {
+fn worst_column(x: &[f64], g: ArrayView2<f64>) -> f64 {
     g.columns()
         .into_iter()
         .map(|col| x.iter().zip(col).map(|(p, e)| p * e).sum::<f64>())
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Σ_i (max − min of c_t(i, ·, ·)): with the spread of d_h, a bound on
+/// max G − min G of every stage game at step t (the tolerance's scale).
+fn jam_spread(game: &Game, t: usize) -> f64 {
+    let (m, n) = (game.red_count(), game.blue_count());
+    (0..m)
+        .map(|i| {
+            let (lo, hi) = (0..n * n)
+                .map(|kb| game.jam_term(t, i, kb / n, kb % n))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
+                    (lo.min(e), hi.max(e))
+                });
+            hi - lo
+        })
+        .sum()
+}
+
 /// Solves the stage game of state (t, head) whose continuation values at
-/// t + 1 are `next`, starting from the joint rows `warm` (may be empty).
-pub fn solve_stage(
+/// t + 1 are `next`, starting from the joint rows `warm` (may be empty);
+/// `spread` is [`jam_spread`] of step t.
+fn solve_stage(
     game: &Game,
     backend: Backend,
     s: State,
     next: &[f64],
     warm: &[Vec<usize>],
+    spread: f64,
 ) -> Result<StageSolution> {
     let (m, n, t) = (game.red_count(), game.blue_count(), s.t);
-    let d = continuation(game, s.head, next);
-    // max G − min G is at most Σ_i (spread of c_t(i, ·, ·)) + spread of d.
-    let spread = |v: &mut dyn Iterator<Item = f64>| {
-        v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
-            (lo.min(e), hi.max(e))
-        })
-    };
-    let mut range = {
-        let (lo, hi) = spread(&mut d.iter().copied());
-        hi - lo
-    };
-    for i in 0..m {
-        let (lo, hi) = spread(&mut (0..n * n).map(|kb| game.jam_term(t, i, kb / n, kb % n)));
-        range += hi - lo;
-    }
-    let tol = CERTIFICATE_TOL * range;
+    let d = game.continuation(s.head, next);
+    let d_spread = d.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+        - d.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    let tol = CERTIFICATE_TOL * (spread + d_spread);
 
     let mut rows: Vec<Vec<usize>> = Vec::new();
     for r in warm {
@@ -135,31 +134,28 @@ pub fn solve_stage(
         rows.push(best_row(game, t, &vec![1.0 / n as f64; n], &d).0);
     }
     let cap = MAX_ROUNDS_PER_COL * n + warm.len();
-    let mut payoffs = vec![0.0; n];
+    // The restricted game's payoffs, row after row: a round appends one.
+    let mut flat = vec![0.0; rows.len() * n];
+    for (targets, out) in rows.iter().zip(flat.chunks_mut(n)) {
+        row_payoffs(game, t, targets, &d, out);
+    }
     for round in 1..=cap {
-        let mut g = Array2::zeros((rows.len(), n));
-        for (r, targets) in rows.iter().enumerate() {
-            row_payoffs(game, t, targets, &d, &mut payoffs);
-            g.row_mut(r)
-                .iter_mut()
-                .zip(&payoffs)
-                .for_each(|(e, p)| *e = *p);
-        }
+        let g = ArrayView2::from_shape((rows.len(), n), &flat).expect("rows × N payoffs");
         // Games wider than the native solver's columns go to the dense
         // tableau below when the backend would be microlp (the default);
         // a named backend is used as named.
-        let mut sol = match uses_dense(n, backend).then(|| dense_game(&g)).flatten() {
+        let mut sol = match uses_dense(n, backend).then(|| dense_game(g)).flatten() {
             Some(sol) => sol,
             None => backend.solve(g.view())?,
         };
         // Red's mixture over the rows guarantees `lower` in the whole game.
-        let mut lower = worst_column(&sol.x, &g);
+        let mut lower = worst_column(&sol.x, g);
         let (mut candidate, mut upper) = best_row(game, t, &sol.y, &d);
         let mut known = rows.contains(&candidate);
         if known && upper - lower > tol && uses_dense(n, backend) {
             // The dense tableau was not accurate enough: the backend decides.
             sol = backend.solve(g.view())?;
-            lower = worst_column(&sol.x, &g);
+            lower = worst_column(&sol.x, g);
             (candidate, upper) = best_row(game, t, &sol.y, &d);
             known = rows.contains(&candidate);
         }
@@ -194,6 +190,9 @@ pub fn solve_stage(
                 rounds: round,
             });
         }
+        let start = flat.len();
+        flat.resize(start + n, 0.0);
+        row_payoffs(game, t, &candidate, &d, &mut flat[start..]);
         rows.push(candidate);
     }
     Err(Error::Lp {
@@ -212,7 +211,7 @@ pub fn solve_stage(
 /// optimum is 1/val, y = w/Σw, and Red's x is the normalised duals. `None`
 /// if it does not finish (the caller then uses the LP backend). Its answer
 /// needs no trust: the caller certifies x and y on the whole game.
-fn dense_game(g: &Array2<f64>) -> Option<crate::lp::GameSolution> {
+fn dense_game(g: ArrayView2<f64>) -> Option<crate::lp::GameSolution> {
     let (rows, cols) = g.dim();
     let lo = g.fold(f64::INFINITY, |m, &e| m.min(e));
     let hi = g.fold(f64::NEG_INFINITY, |m, &e| m.max(e));
@@ -389,7 +388,9 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquili
     let s0 = game.initial_state();
     for t in (0..steps).rev() {
         let next = values.row(t + 1).to_vec();
-        let solve = |h: usize| solve_stage(game, backend, State { t, head: h }, &next, &warm[h]);
+        let spread = jam_spread(game, t);
+        let solve =
+            |h: usize| solve_stage(game, backend, State { t, head: h }, &next, &warm[h], spread);
         // Small stages are cheaper than handing them to the thread pool.
         let solved: Vec<StageSolution> = if m * n * n < PARALLEL_MIN_WORK {
             (0..n).map(solve).collect::<Result<_>>()?
@@ -548,11 +549,7 @@ pub fn evaluate(
         for h in 0..n {
             let s = State { t, head: h };
             expected_jam(game, t, red.at(s), &mut jam);
-            let d = continuation(
-                game,
-                h,
-                values.row(t + 1).as_slice().expect("standard layout"),
-            );
+            let d = game.continuation(h, values.row(t + 1).as_slice().expect("standard layout"));
             values[[t, h]] = blue
                 .at(s)
                 .iter()
@@ -578,11 +575,7 @@ pub fn blue_best_response(
     for t in (0..game.steps()).rev() {
         for h in 0..n {
             expected_jam(game, t, red.at(State { t, head: h }), &mut jam);
-            let d = continuation(
-                game,
-                h,
-                values.row(t + 1).as_slice().expect("standard layout"),
-            );
+            let d = game.continuation(h, values.row(t + 1).as_slice().expect("standard layout"));
             let (b, v) = (0..n)
                 .map(|b| (b, jam[b] + d[b]))
                 .fold(
@@ -609,11 +602,7 @@ pub fn red_best_response(
     for t in (0..game.steps()).rev() {
         for h in 0..n {
             let y = blue.at(State { t, head: h });
-            let d = continuation(
-                game,
-                h,
-                values.row(t + 1).as_slice().expect("standard layout"),
-            );
+            let d = game.continuation(h, values.row(t + 1).as_slice().expect("standard layout"));
             let (row, v) = best_row(game, t, y, &d);
             values[[t, h]] = v;
             targets[(t * n + h) * m..(t * n + h + 1) * m].copy_from_slice(&row);
@@ -672,14 +661,14 @@ mod tests {
         ] {
             for _ in 0..5 {
                 let g = Array2::from_shape_fn((rows, cols), |_| (10.0 * next()).round() - 3.0);
-                let sol = dense_game(&g).expect("finishes");
+                let sol = dense_game(g.view()).expect("finishes");
                 let reference = Backend::Microlp.solve(g.view()).unwrap();
                 let range = g.fold(0.0f64, |m, &e| m.max(e.abs())).max(1.0);
                 assert!(
                     (sol.value - reference.value).abs() <= 1e-9 * range,
                     "{rows}x{cols}"
                 );
-                let lower = worst_column(&sol.x, &g);
+                let lower = worst_column(&sol.x, g.view());
                 let upper = (0..rows)
                     .map(|a| sol.y.iter().zip(g.row(a)).map(|(p, e)| p * e).sum::<f64>())
                     .fold(f64::NEG_INFINITY, f64::max);

@@ -82,11 +82,17 @@ struct Case {
 }
 
 fn case(files: &[(&'static str, &str)], args: &str, needles: &[&'static str]) -> Case {
+    let files = files
+        .iter()
+        .map(|(n, t)| (*n, t.as_bytes().to_vec()))
+        .collect();
+    bytes_case(files, args, needles)
+}
+
+/// [`case`] with files given as bytes (not UTF-8, or empty).
+fn bytes_case(files: Vec<(&'static str, Vec<u8>)>, args: &str, needles: &[&'static str]) -> Case {
     Case {
-        files: files
-            .iter()
-            .map(|(n, t)| (*n, t.as_bytes().to_vec()))
-            .collect(),
+        files,
         args: args.split_whitespace().map(str::to_string).collect(),
         needles: needles.to_vec(),
     }
@@ -531,44 +537,39 @@ fn cases() -> Vec<Case> {
         .chars()
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
         .collect();
-    v.push(Case {
-        files: vec![
+    v.push(bytes_case(
+        vec![
             ("g.toml", GRID_OK.as_bytes().to_vec()),
             ("r/g/.lock-all", format!("{host} 1").into_bytes()),
         ],
-        args: "sweep g.toml --out r"
-            .split(' ')
-            .map(String::from)
-            .collect(),
-        needles: vec!["r/g", "another sweep is using this grid dir", "pid 1"],
-    });
+        "sweep g.toml --out r",
+        &["r/g", "another sweep is using this grid dir", "pid 1"],
+    ));
     // Files that are not UTF-8 text, and a directory given as a file.
-    v.push(Case {
-        files: vec![("s.toml", vec![b'n', b'a', 0xff, 0xfe, b'\n'])],
-        args: "solve --scenario s.toml"
-            .split(' ')
-            .map(String::from)
-            .collect(),
-        needles: vec!["s.toml", "UTF-8"],
-    });
-    v.push(Case {
-        files: vec![("g.toml", vec![0xc3, 0x28])],
-        args: "sweep g.toml".split(' ').map(String::from).collect(),
-        needles: vec!["g.toml", "UTF-8"],
-    });
-    v.push(Case {
-        files: vec![("d.toml/x", Vec::new())],
-        args: "solve --scenario d.toml"
-            .split(' ')
-            .map(String::from)
-            .collect(),
-        needles: vec!["d.toml", "is a directory"],
-    });
-    v.push(Case {
-        files: vec![("d.toml/x", Vec::new())],
-        args: "run --config d.toml".split(' ').map(String::from).collect(),
-        needles: vec!["d.toml", "is a directory"],
-    });
+    for (files, args, needles) in [
+        (
+            vec![("s.toml", vec![b'n', b'a', 0xff, 0xfe, b'\n'])],
+            "solve --scenario s.toml",
+            ["s.toml", "UTF-8"],
+        ),
+        (
+            vec![("g.toml", vec![0xc3, 0x28])],
+            "sweep g.toml",
+            ["g.toml", "UTF-8"],
+        ),
+        (
+            vec![("d.toml/x", Vec::new())],
+            "solve --scenario d.toml",
+            ["d.toml", "is a directory"],
+        ),
+        (
+            vec![("d.toml/x", Vec::new())],
+            "run --config d.toml",
+            ["d.toml", "is a directory"],
+        ),
+    ] {
+        v.push(bytes_case(files, args, &needles));
+    }
     v
 }
 

@@ -33,21 +33,18 @@ fn setup() -> (tempfile::TempDir, PathBuf) {
     (tmp, g)
 }
 
-/// The sweep of `f.toml` into `r/`, one run at a time, with `extra` flags.
-fn command(cwd: &Path, extra: &[&str]) -> Command {
+/// The sweep of `grid` into `r/`, one run at a time, with `extra` flags.
+fn command_for(cwd: &Path, grid: &str, extra: &[&str]) -> Command {
     let mut c = Command::new(BIN);
-    c.args([
-        "sweep",
-        "f.toml",
-        "--out",
-        "r",
-        "--no-report",
-        "--jobs",
-        "1",
-    ])
-    .args(extra)
-    .current_dir(cwd);
+    c.args(["sweep", grid, "--out", "r", "--no-report", "--jobs", "1"])
+        .args(extra)
+        .current_dir(cwd);
     c
+}
+
+/// The sweep of `f.toml`.
+fn command(cwd: &Path, extra: &[&str]) -> Command {
+    command_for(cwd, "f.toml", extra)
 }
 
 fn sweep(cwd: &Path, extra: &[&str]) -> Output {
@@ -301,19 +298,8 @@ fn a_grid_dir_belongs_to_one_grid_file_unless_replaced() {
     // Another file with the same grid name: refused, then replaced on request.
     std::fs::write(tmp.path().join("other.toml"), GRID).unwrap();
     let run = |extra: &[&str]| {
-        Command::new(BIN)
-            .args([
-                "sweep",
-                "other.toml",
-                "--out",
-                "r",
-                "--no-report",
-                "--jobs",
-                "1",
-            ])
-            .args(quick)
-            .args(extra)
-            .current_dir(tmp.path())
+        let args: Vec<&str> = quick.iter().chain(extra).copied().collect();
+        command_for(tmp.path(), "other.toml", &args)
             .output()
             .unwrap()
     };

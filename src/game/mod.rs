@@ -392,6 +392,15 @@ impl Game {
         r + self.switch_term(h, b)
     }
 
+    /// d_h(b) = switch_cost·[b ≠ h] + γ·next(b) for every b: the part of a
+    /// stage payoff that does not depend on Red's action, given the values
+    /// `next` one step later.
+    pub fn continuation(&self, h: usize, next: &[f64]) -> Vec<f64> {
+        (0..self.n)
+            .map(|b| self.switch_term(h, b) + self.gamma() * next[b])
+            .collect()
+    }
+
     /// switch_cost·[b ≠ h].
     pub fn switch_term(&self, h: usize, b: usize) -> f64 {
         if b != h {

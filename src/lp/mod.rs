@@ -361,10 +361,7 @@ impl Backend {
     /// Solves the matrix game G (rows: Red, the maximiser).
     pub fn solve(&self, g: ArrayView2<f64>) -> Result<GameSolution> {
         if *self == Backend::Native {
-            return native_solver::NATIVE.with(|cell| {
-                let mut solver = cell.borrow_mut();
-                solver.solve(g, None).cloned()
-            });
+            return native_solve(g, None);
         }
         validate(g, self.name())?;
         if let Some(saddle) = saddle_point(g) {
@@ -387,8 +384,7 @@ impl Backend {
             // tests/fixtures/highs-ipm-unknown-status-27x3.txt) is finished
             // by the native simplex from scratch, certified as always.
             Err(_) if self.is_interior_point() && g.ncols() <= NATIVE_MAX_COLS => {
-                return native_solver::NATIVE
-                    .with(|cell| cell.borrow_mut().solve(g, None).cloned());
+                return native_solve(g, None);
             }
             Err(message) => return Err(self.error(message)),
         };
@@ -407,10 +403,7 @@ impl Backend {
             // the rows the interior point's x keeps, certified as always.
             let x_max = x.iter().fold(0.0f64, |m, &p| m.max(p));
             let support: Vec<usize> = (0..x.len()).filter(|&a| x[a] > 1e-6 * x_max).collect();
-            return native_solver::NATIVE.with(|cell| {
-                let mut solver = cell.borrow_mut();
-                solver.solve(g, Some(&support)).cloned()
-            });
+            return native_solve(g, Some(&support));
         }
         if gap > CERTIFICATE_TOL * range {
             return Err(self.error(format!(
@@ -458,6 +451,13 @@ impl Backend {
             message: message.into(),
         }
     }
+}
+
+/// A native solve on this thread's workspace, warm from `support` if given
+/// (also how an interior point's solve is finished: a crossover from its
+/// support, or from scratch).
+fn native_solve(g: ArrayView2<f64>, support: Option<&[usize]>) -> Result<GameSolution> {
+    native_solver::NATIVE.with(|cell| cell.borrow_mut().solve(g, support).cloned())
 }
 
 impl fmt::Display for Backend {

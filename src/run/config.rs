@@ -254,8 +254,8 @@ pub const MAX_RUN_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
 
 /// A run's joint-form tables, bytes.
 fn run_bytes(game: &Game, learner: &dyn crate::learn::LearnerConfig) -> f64 {
-    let referee = 2.0 * (game.steps() * game.blue_count()) as f64 * game.num_actions() as f64 * 8.0;
-    referee + learner.table_bytes(game)
+    let (table, _) = crate::exact::estimate(game, crate::lp::Backend::Native);
+    2.0 * table + learner.table_bytes(game)
 }
 
 /// Refuses a run whose tables would not fit in [`MAX_RUN_BYTES`], before
