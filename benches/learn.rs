@@ -24,10 +24,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use uavcj::exact::solve_equilibrium;
 use uavcj::game::State;
-use uavcj::learn::{Algorithm, Learner, NullObserver, TrainContext};
-use uavcj::lp::{Backend, LpMethod, SolverName};
+use uavcj::learn::{Algorithm, Learner, NullObserver, Referee, TrainContext};
+use uavcj::lp::{LpMethod, SolverName};
 use uavcj::rng::{rng_stream, sample_index};
 use uavcj::run::{ResolvedRun, RunConfig};
 
@@ -98,8 +97,7 @@ fn resolved(size: &str, variant: &Variant, episodes: usize) -> ResolvedRun {
 fn train(r: &ResolvedRun) -> (Box<dyn Learner>, Duration) {
     let c = &r.config;
     let backend = r.learner_backend();
-    let eq =
-        solve_equilibrium(&r.game, Backend::referee(r.game.blue_count())).expect("exact solve");
+    let eq = Referee::solve(&r.game, c.lp_form).expect("exact solve");
     let mut ctx = TrainContext::new(
         &r.game,
         &eq,
@@ -125,23 +123,26 @@ fn decide(c: &mut Criterion) {
             let r = resolved(size, &variant, 20);
             let (mut learner, _) = train(&r);
             // The states of one evaluation episode against the equilibrium Blue.
-            let eq = solve_equilibrium(&r.game, Backend::referee(r.game.blue_count()))
-                .expect("exact solve");
+            let eq = Referee::solve(&r.game, r.config.lp_form).expect("exact solve");
             let mut rng = rng_stream(1, "bench/decide");
             let mut states = Vec::new();
             let mut s = r.game.initial_state();
+            let mut targets = vec![0; r.game.red_count()];
             while s.t < r.game.steps() {
                 states.push(s);
-                let a = learner.decide(s, &mut rng).expect("decision");
+                learner.decide(s, &mut rng, &mut targets).expect("decision");
                 let b = sample_index(eq.blue.at(s), &mut rng);
-                s = r.game.step(s, a, b).next;
+                s = r.game.step_targets(s, &targets, b).next;
             }
             let mut k = 0;
             group.bench_function(BenchmarkId::new(&name, size), |bench| {
                 bench.iter(|| {
                     let s: State = states[k % states.len()];
                     k += 1;
-                    black_box(learner.decide(black_box(s), &mut rng).expect("decision"))
+                    learner
+                        .decide(black_box(s), &mut rng, &mut targets)
+                        .expect("decision");
+                    black_box(targets[0])
                 })
             });
         }

@@ -58,7 +58,14 @@ fn bench_step(c: &mut Criterion, name: &str, obs_dim: usize, head: Head) {
     let (index, red, blue): (Vec<usize>, Vec<usize>, Vec<usize>) = match &head {
         Head::Q(q) => (draw(q.n_outputs()), vec![], vec![]),
         Head::AdditiveQ(q) => (vec![], draw(q.red_actions()), draw(q.blue_actions())),
-        Head::Actor(p) => (vec![], draw(p.n_joint()), vec![]),
+        Head::Actor(p) => (
+            vec![],
+            draw(p.n_joint())
+                .into_iter()
+                .flat_map(|a| p.decode(a).expect("a joint action"))
+                .collect(),
+            vec![],
+        ),
         Head::Critic => (vec![], vec![], vec![]),
     };
     let mut group = c.benchmark_group("train_step_b32");

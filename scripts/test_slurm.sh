@@ -215,7 +215,7 @@ import pyarrow.parquet as pq
 
 TABLES = ["runs", "curves", "decisions", "policy", "forecast", "decision_rewards", "threads"]
 TIMING = {  # columns that hold wall/CPU time, latencies or concurrency
-    "runs": lambda c: c in ("train_seconds", "train_cpu_seconds", "concurrent_runs")
+    "runs": lambda c: c in ("train_seconds", "train_cpu_seconds", "concurrent_runs", "exact_seconds")
     or c.startswith("decision_latency_"),
     "decisions": lambda c: c == "latency_us",
 }

@@ -52,35 +52,103 @@ pub struct StageSolution {
     pub rounds: usize,
 }
 
-/// Row r's payoffs against every b.
-fn row_payoffs(game: &Game, t: usize, targets: &[usize], d: &[f64], out: &mut [f64]) {
-    out.copy_from_slice(d);
-    for (i, &k) in targets.iter().enumerate() {
-        for (b, o) in out.iter_mut().enumerate() {
-            *o += game.jam_term(t, i, k, b);
+/// A separable matrix game G_ab = Σ_i c(i, a_i, b) + d(b) with M jammers
+/// choosing among N targets against N columns: a stage game of the game
+/// (c = c_t, d = d_h) or of a learned additive Q (M2DQN's head).
+#[derive(Debug, Clone, Copy)]
+pub struct Separable<'a> {
+    pub m: usize,
+    pub n: usize,
+    /// c(i, k, b) at index (i·N + k)·N + b.
+    pub c: &'a [f64],
+    /// d(b), N entries.
+    pub d: &'a [f64],
+}
+
+impl Separable<'_> {
+    fn c(&self, i: usize, k: usize, b: usize) -> f64 {
+        self.c[(i * self.n + k) * self.n + b]
+    }
+
+    /// Row r's payoffs against every b.
+    fn row_payoffs(&self, targets: &[usize], out: &mut [f64]) {
+        out.copy_from_slice(self.d);
+        for (i, &k) in targets.iter().enumerate() {
+            let row = &self.c[(i * self.n + k) * self.n..][..self.n];
+            for (o, &e) in out.iter_mut().zip(row) {
+                *o += e;
+            }
         }
+    }
+
+    /// Red's best joint row against y (each jammer on its own; ties to the
+    /// lowest target) and its payoff Σ_b y_b G_ab.
+    fn best_row(&self, y: &[f64]) -> (Vec<usize>, f64) {
+        let n = self.n;
+        let mut payoff: f64 = y.iter().zip(self.d).map(|(p, v)| p * v).sum();
+        let targets = (0..self.m)
+            .map(|i| {
+                let mut best = (0, f64::NEG_INFINITY);
+                for k in 0..n {
+                    let s: f64 = (0..n).map(|b| y[b] * self.c(i, k, b)).sum();
+                    if s > best.1 {
+                        best = (k, s);
+                    }
+                }
+                payoff += best.1;
+                best.0
+            })
+            .collect();
+        (targets, payoff)
+    }
+
+    /// Σ_i (max − min of c(i, ·, ·)): with the spread of d, a bound on
+    /// max G − min G (the tolerance's scale). Shared by every stage game of
+    /// a step, so computed once per step.
+    pub fn c_spread(&self) -> f64 {
+        self.c.chunks(self.n * self.n).map(range).sum()
+    }
+
+    fn check(&self) -> Result<()> {
+        let bad = |message: String| Error::Lp {
+            solver: "factored",
+            message,
+        };
+        if self.m == 0 || self.n == 0 {
+            return Err(bad(format!(
+                "a separable game of {} jammers × {} targets",
+                self.m, self.n
+            )));
+        }
+        if self.c.len() != self.m * self.n * self.n || self.d.len() != self.n {
+            return Err(bad(format!(
+                "a separable game of {} jammers × {} targets needs {} + {} entries, got {} + {}",
+                self.m,
+                self.n,
+                self.m * self.n * self.n,
+                self.n,
+                self.c.len(),
+                self.d.len()
+            )));
+        }
+        if let Some(e) = self.c.iter().chain(self.d).find(|e| !e.is_finite()) {
+            return Err(bad(format!(
+                "a separable game of {} jammers × {} targets has an entry {e}",
+                self.m, self.n
+            )));
+        }
+        Ok(())
     }
 }
 
-/// Red's best joint row against y (each jammer on its own; ties to the
-/// lowest target) and its payoff Σ_b y_b G_ab.
-fn best_row(game: &Game, t: usize, y: &[f64], d: &[f64]) -> (Vec<usize>, f64) {
-    let (m, n) = (game.red_count(), game.blue_count());
-    let mut payoff: f64 = y.iter().zip(d).map(|(p, v)| p * v).sum();
-    let targets = (0..m)
-        .map(|i| {
-            let mut best = (0, f64::NEG_INFINITY);
-            for k in 0..n {
-                let s: f64 = (0..n).map(|b| y[b] * game.jam_term(t, i, k, b)).sum();
-                if s > best.1 {
-                    best = (k, s);
-                }
-            }
-            payoff += best.1;
-            best.0
-        })
-        .collect();
-    (targets, payoff)
+/// max − min of `v`.
+fn range(v: &[f64]) -> f64 {
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &e| {
+            (lo.min(e), hi.max(e))
+        });
+    hi - lo
 }
 
 /// min_b Σ_r x_r G_rb: what Red's mixture x over the rows of G guarantees.
@@ -91,38 +159,19 @@ fn worst_column(x: &[f64], g: ArrayView2<f64>) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Σ_i (max − min of c_t(i, ·, ·)): with the spread of d_h, a bound on
-/// max G − min G of every stage game at step t (the tolerance's scale).
-fn jam_spread(game: &Game, t: usize) -> f64 {
-    let (m, n) = (game.red_count(), game.blue_count());
-    (0..m)
-        .map(|i| {
-            let (lo, hi) = (0..n * n)
-                .map(|kb| game.jam_term(t, i, kb / n, kb % n))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
-                    (lo.min(e), hi.max(e))
-                });
-            hi - lo
-        })
-        .sum()
-}
-
-/// Solves the stage game of state (t, head) whose continuation values at
-/// t + 1 are `next`, starting from the joint rows `warm` (may be empty);
-/// `spread` is [`jam_spread`] of step t.
-fn solve_stage(
-    game: &Game,
+/// Solves a separable game by row generation (module doc) from the joint
+/// rows `warm` (may be empty); `c_spread` is [`Separable::c_spread`], and
+/// `where_` names the game in errors.
+pub fn solve_separable(
+    game: Separable,
+    c_spread: f64,
     backend: Backend,
-    s: State,
-    next: &[f64],
     warm: &[Vec<usize>],
-    spread: f64,
+    where_: &dyn Fn() -> String,
 ) -> Result<StageSolution> {
-    let (m, n, t) = (game.red_count(), game.blue_count(), s.t);
-    let d = game.continuation(s.head, next);
-    let d_spread = d.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
-        - d.iter().fold(f64::INFINITY, |a, &b| a.min(b));
-    let tol = CERTIFICATE_TOL * (spread + d_spread);
+    game.check()?;
+    let (m, n) = (game.m, game.n);
+    let tol = CERTIFICATE_TOL * (c_spread + range(game.d));
 
     let mut rows: Vec<Vec<usize>> = Vec::new();
     for r in warm {
@@ -131,13 +180,13 @@ fn solve_stage(
         }
     }
     if rows.is_empty() {
-        rows.push(best_row(game, t, &vec![1.0 / n as f64; n], &d).0);
+        rows.push(game.best_row(&vec![1.0 / n as f64; n]).0);
     }
     let cap = MAX_ROUNDS_PER_COL * n + warm.len();
     // The restricted game's payoffs, row after row: a round appends one.
     let mut flat = vec![0.0; rows.len() * n];
     for (targets, out) in rows.iter().zip(flat.chunks_mut(n)) {
-        row_payoffs(game, t, targets, &d, out);
+        game.row_payoffs(targets, out);
     }
     for round in 1..=cap {
         let g = ArrayView2::from_shape((rows.len(), n), &flat).expect("rows × N payoffs");
@@ -150,13 +199,13 @@ fn solve_stage(
         };
         // Red's mixture over the rows guarantees `lower` in the whole game.
         let mut lower = worst_column(&sol.x, g);
-        let (mut candidate, mut upper) = best_row(game, t, &sol.y, &d);
+        let (mut candidate, mut upper) = game.best_row(&sol.y);
         let mut known = rows.contains(&candidate);
         if known && upper - lower > tol && uses_dense(n, backend) {
             // The dense tableau was not accurate enough: the backend decides.
             sol = backend.solve(g.view())?;
             lower = worst_column(&sol.x, g);
-            (candidate, upper) = best_row(game, t, &sol.y, &d);
+            (candidate, upper) = game.best_row(&sol.y);
             known = rows.contains(&candidate);
         }
         let gap = upper - lower;
@@ -165,10 +214,9 @@ fn solve_stage(
                 return Err(Error::Lp {
                     solver: backend.name(),
                     message: format!(
-                        "factored stage game at t = {t}, h = {}: the best row against Blue's \
-                         strategy is already in the restricted game but the certificate gap \
-                         {gap:e} exceeds {tol:e}",
-                        s.head
+                        "{}: the best row against Blue's strategy is already in the restricted \
+                         game but the certificate gap {gap:e} exceeds {tol:e}",
+                        where_()
                     ),
                 });
             }
@@ -192,17 +240,37 @@ fn solve_stage(
         }
         let start = flat.len();
         flat.resize(start + n, 0.0);
-        row_payoffs(game, t, &candidate, &d, &mut flat[start..]);
+        game.row_payoffs(&candidate, &mut flat[start..]);
         rows.push(candidate);
     }
     Err(Error::Lp {
         solver: backend.name(),
         message: format!(
-            "factored stage game at t = {t}, h = {}: no certificate after {cap} rounds of row \
-             generation",
-            s.head
+            "{}: no certificate after {cap} rounds of row generation",
+            where_()
         ),
     })
+}
+
+/// Solves the stage game of state (t, head) whose continuation values at
+/// t + 1 are `next`, starting from the joint rows `warm` (may be empty).
+fn solve_stage(
+    game: &Game,
+    backend: Backend,
+    s: State,
+    next: &[f64],
+    warm: &[Vec<usize>],
+    c_spread: f64,
+) -> Result<StageSolution> {
+    let d = game.continuation(s.head, next);
+    let sep = Separable {
+        m: game.red_count(),
+        n: game.blue_count(),
+        c: game.jam_step(s.t),
+        d: &d,
+    };
+    let where_ = || format!("factored stage game at t = {}, h = {}", s.t, s.head);
+    solve_separable(sep, c_spread, backend, warm, &where_)
 }
 
 /// A small dense matrix game (the restricted games, a few times N rows) by
@@ -352,6 +420,15 @@ impl FactoredEquilibrium {
     }
 }
 
+/// Rough seconds of one factored solve on one core: per state a few
+/// rounds of a small LP and the oracle's M·N² scans (fitted to the
+/// `exact-factored` benchmark medians, good to a factor of a few).
+pub fn estimate_seconds(game: &Game) -> f64 {
+    let (m, n) = (game.red_count(), game.blue_count());
+    let states = (game.steps() * n) as f64;
+    states * (4e-6 + 3e-9 * (m * n * n) as f64)
+}
+
 /// The restricted games' backend of the factored form: native where N fits
 /// it, else microlp (which the dense tableau of [`dense_game`] stands in
 /// for: see [`restricted_solver`]).
@@ -363,10 +440,22 @@ pub fn default_backend(game: &Game) -> Backend {
 /// (the tableau simplex, microlp where it does not finish) for microlp on
 /// games wider than the native solver, else the backend's own.
 pub fn restricted_solver(game: &Game, backend: Backend) -> &'static str {
+    let backend = restricted_backend(game.blue_count(), backend);
     if uses_dense(game.blue_count(), backend) {
         "dense"
     } else {
         backend.name()
+    }
+}
+
+/// The backend restricted games of N columns use when `backend` is asked
+/// for: the native solver's games are at most `NATIVE_MAX_COLS` wide, so
+/// beyond that native stands for the dense tableau (via microlp).
+pub fn restricted_backend(n: usize, backend: Backend) -> Backend {
+    if backend == Backend::Native && n > crate::lp::NATIVE_MAX_COLS {
+        Backend::Microlp
+    } else {
+        backend
     }
 }
 
@@ -379,6 +468,7 @@ fn uses_dense(n: usize, backend: Backend) -> bool {
 /// count), each warm-started from its own support one step later.
 pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquilibrium> {
     let (steps, m, n) = (game.steps(), game.red_count(), game.blue_count());
+    let backend = restricted_backend(n, backend);
     let mut values = Array2::zeros((steps + 1, n));
     let mut red = vec![0.0; steps * n * m * n];
     let mut blue = vec![0.0; steps * n * n];
@@ -388,9 +478,23 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquili
     let s0 = game.initial_state();
     for t in (0..steps).rev() {
         let next = values.row(t + 1).to_vec();
-        let spread = jam_spread(game, t);
-        let solve =
-            |h: usize| solve_stage(game, backend, State { t, head: h }, &next, &warm[h], spread);
+        let c_spread = Separable {
+            m,
+            n,
+            c: game.jam_step(t),
+            d: &next,
+        }
+        .c_spread();
+        let solve = |h: usize| {
+            solve_stage(
+                game,
+                backend,
+                State { t, head: h },
+                &next,
+                &warm[h],
+                c_spread,
+            )
+        };
         // Small stages are cheaper than handing them to the thread pool.
         let solved: Vec<StageSolution> = if m * n * n < PARALLEL_MIN_WORK {
             (0..n).map(solve).collect::<Result<_>>()?
@@ -603,7 +707,13 @@ pub fn red_best_response(
         for h in 0..n {
             let y = blue.at(State { t, head: h });
             let d = game.continuation(h, values.row(t + 1).as_slice().expect("standard layout"));
-            let (row, v) = best_row(game, t, y, &d);
+            let sep = Separable {
+                m,
+                n,
+                c: game.jam_step(t),
+                d: &d,
+            };
+            let (row, v) = sep.best_row(y);
             values[[t, h]] = v;
             targets[(t * n + h) * m..(t * n + h + 1) * m].copy_from_slice(&row);
         }
@@ -632,6 +742,40 @@ pub fn blue_exploitability(
 ) -> Result<f64> {
     let s0 = game.initial_state();
     Ok(red_best_response(game, blue)?.0[[s0.t, s0.head]] - value_s0)
+}
+
+/// Expected reward at each step t = 0..T−1 when (π, μ) are played from s_0,
+/// π a product policy: the head distribution is pushed forward exactly.
+pub fn expected_step_rewards(
+    game: &Game,
+    red: &ProductPolicy,
+    blue: &crate::exact::PolicyTable,
+) -> Result<Vec<f64>> {
+    check_game(game, red)?;
+    let n = game.blue_count();
+    let s0 = game.initial_state();
+    let mut dist = vec![0.0; n];
+    dist[s0.head] = 1.0;
+    let mut jam = vec![0.0; n];
+    let mut out = Vec::with_capacity(game.steps());
+    for t in 0..game.steps() {
+        let mut next = vec![0.0; n];
+        let mut expected = 0.0;
+        for (h, &p) in dist.iter().enumerate() {
+            if p == 0.0 {
+                continue;
+            }
+            let s = State { t, head: h };
+            expected_jam(game, t, red.at(s), &mut jam);
+            for (b, &y) in blue.at(s).iter().enumerate() {
+                expected += p * y * (jam[b] + game.switch_term(h, b));
+                next[b] += p * y;
+            }
+        }
+        out.push(expected);
+        dist = next;
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -27,8 +27,9 @@ use crate::{Error, Result};
 /// version 1 had no `schema_version` column; versions 1–2 had no
 /// `train_cpu_seconds` (read as NaN), `blue_exploitability` and `nash_conv`
 /// (read as null) in `runs`; versions 1–3 had no `worker_threads` and
-/// `concurrent_runs` (read as null).
-pub const SCHEMA_VERSION: i64 = 4;
+/// `concurrent_runs` (read as null); versions 1–4 had no `lp_form` (read as
+/// "joint", the only form then) and `exact_seconds` (read as null).
+pub const SCHEMA_VERSION: i64 = 5;
 
 /// The metric names of the `curves` table (column `metric`).
 pub mod metric {
@@ -407,6 +408,10 @@ record! {
         pub lp_solver: String,
         /// The LP backend of the exact ground truth.
         pub exact_lp_solver: String,
+        /// The exact referee's LP form, "factored" or "joint" (SPEC §1.8).
+        pub lp_form: String,
+        /// Wall seconds of the exact referee's solve (null in version ≤ 4).
+        pub exact_seconds: Option<f64>,
         pub seed: i64,
         /// Training episodes (M2AC: per thread).
         pub episodes: i64,
@@ -574,6 +579,14 @@ fn upgrade_runs(mut df: DataFrame) -> polars::prelude::PolarsResult<DataFrame> {
         df.with_column(Column::new("schema_version".into(), vec![1i64; h]))?;
     }
     let version = schema_version_of(&df);
+    if version.is_some_and(|v| v < 5) {
+        if df.column("lp_form").is_err() {
+            df.with_column(Column::new("lp_form".into(), vec!["joint"; h]))?;
+        }
+        if df.column("exact_seconds").is_err() {
+            df.with_column(Column::new("exact_seconds".into(), vec![None::<f64>; h]))?;
+        }
+    }
     if version.is_some_and(|v| v < 4) {
         for name in ["worker_threads", "concurrent_runs"] {
             if df.column(name).is_err() {

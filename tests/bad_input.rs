@@ -326,8 +326,18 @@ fn cases() -> Vec<Case> {
         ),
         case(
             &[],
-            "run --scenario line-8v8 --algorithm m2ac",
-            &["line-8v8", "8^8", "joint form"],
+            "run --scenario line-8v8 --algorithm m2ac --set lp_form=joint",
+            &["line-8v8", "8^8", "joint form", "lp_form"],
+        ),
+        case(
+            &[],
+            "run --scenario line-8v8 --algorithm m2dqn",
+            &["line-8v8", "8^8", "joint form", "m2dqn.lp_form"],
+        ),
+        case(
+            &[],
+            "run --scenario 3v3 --algorithm m2dqn --set m2dqn.head=dense --set m2dqn.lp_form=factored",
+            &["m2dqn", "lp_form", "additive"],
         ),
         // --- Flags.
         case(

@@ -3,7 +3,7 @@
 
 use uavcj::exact::{Equilibrium, solve_equilibrium};
 use uavcj::game::Game;
-use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, TrainContext};
+use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, Referee, TrainContext};
 use uavcj::lp::Backend;
 use uavcj::run::{self, RunConfig, RunOutput};
 use uavcj::store::{Series, metric};
@@ -19,7 +19,7 @@ fn oracle_run(scenario: &str) -> (Game, Equilibrium, RunOutput) {
     let eq = solve_equilibrium(&game, Backend::referee(game.blue_count())).unwrap();
     let oracle_eq = eq.clone();
     let out = run::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
-        let mut oracle = EquilibriumPlayer::new(oracle_eq);
+        let mut oracle = EquilibriumPlayer::new(ctx.game, Referee::from_joint(oracle_eq.clone()));
         for e in ctx.checkpoint_episodes(10) {
             ctx.checkpoint(e, &mut oracle)?;
         }
@@ -90,7 +90,12 @@ fn equilibrium_player_is_judged_exact() {
         .filter(|r| r.series == Series::LpPolicy)
         .map(|r| r.reward)
         .collect();
-    assert_eq!(lp, mpe);
+    // The oracle plays the joint form's equilibrium, the referee's is the
+    // factored form's: the same rewards up to rounding.
+    assert_eq!(lp.len(), mpe.len());
+    for (a, b) in lp.iter().zip(&mpe) {
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} vs {b}");
+    }
 }
 
 #[test]

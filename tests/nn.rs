@@ -245,6 +245,14 @@ fn critic_loss_is_rho_delta_squared_over_two_with_its_gradient() {
     );
 }
 
+/// Joint actions as the actor loss takes them: M per-jammer targets each.
+fn targets_of(pol: &FactorisedPolicy, actions: &[usize]) -> Vec<usize> {
+    actions
+        .iter()
+        .flat_map(|&a| pol.decode(a).unwrap())
+        .collect()
+}
+
 #[test]
 fn actor_loss_and_entropy_gradients_match_finite_differences() {
     let pol = FactorisedPolicy::new(3, 4).unwrap();
@@ -253,10 +261,10 @@ fn actor_loss_and_entropy_gradients_match_finite_differences() {
     let actions = [0, 63, 17, 42, 5];
     let coef = [1.3, -0.4, 0.8, 2.0, -1.1];
     let mut d = Array2::zeros((5, 12));
-    loss::actor_loss(&pol, z.view(), &actions, &coef, &mut d).unwrap();
+    loss::actor_loss(&pol, z.view(), &targets_of(&pol, &actions), &coef, &mut d).unwrap();
     let f = |o: &Array2<f64>| {
         let mut s = Array2::zeros((5, 12));
-        loss::actor_loss(&pol, o.view(), &actions, &coef, &mut s).unwrap()
+        loss::actor_loss(&pol, o.view(), &targets_of(&pol, &actions), &coef, &mut s).unwrap()
     };
     assert_grad_close(
         "actor",
@@ -269,7 +277,8 @@ fn actor_loss_and_entropy_gradients_match_finite_differences() {
     let h = loss::add_entropy_bonus(&pol, z.view(), beta, &mut d).unwrap();
     let f2 = |o: &Array2<f64>| {
         let mut s = Array2::zeros((5, 12));
-        let a = loss::actor_loss(&pol, o.view(), &actions, &coef, &mut s).unwrap();
+        let a =
+            loss::actor_loss(&pol, o.view(), &targets_of(&pol, &actions), &coef, &mut s).unwrap();
         let mean_h: f64 = (0..5).map(|k| pol.entropy(o.row(k)).unwrap()).sum::<f64>() / 5.0;
         a - beta * mean_h
     };
@@ -311,11 +320,11 @@ fn heads_backpropagate_through_the_network() {
     let f = |n: &Mlp<f64>| {
         let out = n.predict(x.view()).unwrap();
         let mut s = Array2::zeros(out.raw_dim());
-        loss::actor_loss(&pol, out.view(), &actions, &coef, &mut s).unwrap()
+        loss::actor_loss(&pol, out.view(), &targets_of(&pol, &actions), &coef, &mut s).unwrap()
     };
     let out = actor.predict(x.view()).unwrap();
     let mut d = Array2::zeros(out.raw_dim());
-    loss::actor_loss(&pol, out.view(), &actions, &coef, &mut d).unwrap();
+    loss::actor_loss(&pol, out.view(), &targets_of(&pol, &actions), &coef, &mut d).unwrap();
     assert_grad_close(
         "actor net",
         &backward_of(&actor, &x, &d),
@@ -590,7 +599,7 @@ fn actor_loss_ascent_learns_a_bandit() {
             .iter()
             .map(|&a| if a == a_star { 1.0 } else { 0.0 } - base)
             .collect();
-        loss::actor_loss(&pol, out, &actions, &coef, &mut d).unwrap();
+        loss::actor_loss(&pol, out, &targets_of(&pol, &actions), &coef, &mut d).unwrap();
         net.backward(&mut ws, d.view(), &mut g).unwrap();
         adam.step(&mut net, &mut g).unwrap();
     }
@@ -651,7 +660,18 @@ fn joint_index_encoding_has_jammer_zero_least_significant() {
     assert!(pol.encode(&[5, 0, 0]).is_err());
     assert!(pol.encode(&[0, 0]).is_err());
     assert!(FactorisedPolicy::new(0, 3).is_err());
-    assert!(FactorisedPolicy::new(64, 5).is_err()); // 5^64 overflows
+    // 5^64 overflows an index: the policy exists, its joint-index methods refuse.
+    let big = FactorisedPolicy::new(64, 5).unwrap();
+    assert_eq!(big.n_joint(), 0);
+    assert!(big.decode(0).is_err());
+    assert!(
+        big.greedy(ndarray::Array1::<f64>::zeros(320).view())
+            .is_err()
+    );
+    assert!(
+        big.joint_probs(ndarray::Array1::<f64>::zeros(320).view())
+            .is_err()
+    );
     // Greedy takes each jammer's argmax.
     let z = ndarray::arr1(&[
         0.0, 2.0, 1.0, 0.0, 0.0, 5.0, 0.0, 0.0, 3.0, -1.0, 0.0, 9.0, 0.0, 0.0, 0.0,
@@ -700,7 +720,7 @@ fn policy_is_stable_for_huge_logits() {
     let l = loss::actor_loss(
         &pol,
         z32.view().insert_axis(ndarray::Axis(0)),
-        &[4],
+        &targets_of(&pol, &[4]),
         &[1.0],
         &mut d,
     )

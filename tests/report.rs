@@ -71,6 +71,8 @@ fn add_run(
         }
         .into(),
         exact_lp_solver: "microlp".into(),
+        lp_form: "joint".into(),
+        exact_seconds: Some(0.02),
         seed,
         episodes: 200,
         env_steps: 200 * 14,
@@ -553,7 +555,9 @@ mod pipeline {
     //! (J = V*₀ = 51.884614 at 3v3, exploitability 0).
 
     use uavcj::exact::solve_equilibrium;
-    use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, TrainContext};
+    use uavcj::learn::{
+        Algorithm, EquilibriumPlayer, Learner, NullObserver, Referee, TrainContext,
+    };
     use uavcj::lp::Backend;
     use uavcj::run::{self, RunConfig};
     use uavcj::store;
@@ -570,7 +574,7 @@ mod pipeline {
         let eq = solve_equilibrium(&resolved.game, Backend::referee(resolved.game.blue_count()))
             .expect("solve");
         let out = run::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
-            let mut oracle = EquilibriumPlayer::new(eq);
+            let mut oracle = EquilibriumPlayer::new(ctx.game, Referee::from_joint(eq));
             for e in ctx.checkpoint_episodes(10) {
                 ctx.checkpoint(e, &mut oracle)?;
             }

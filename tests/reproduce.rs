@@ -38,6 +38,8 @@ fn comparable(r: &RunRecord) -> RunRecord {
         worker_threads: None,
         concurrent_runs: None,
         exact_lp_solver: String::new(),
+        lp_form: String::new(),
+        exact_seconds: None,
         ..r.clone()
     }
 }

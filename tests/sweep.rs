@@ -8,7 +8,7 @@ use std::process::{Command, Output};
 
 use polars::prelude::{DataType, ParquetReader, SerReader};
 use uavcj::exact::solve_equilibrium;
-use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, TrainContext};
+use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, Referee, TrainContext};
 use uavcj::lp::Backend;
 use uavcj::run::{self, RunConfig};
 use uavcj::store::{self, Record, Results, RunRecord, Table};
@@ -81,6 +81,7 @@ fn comparable_runs(grid_dir: &Path) -> Vec<RunRecord> {
         r.decision_latency_std_us = 0.0;
         r.decision_latency_p50_us = 0.0;
         r.decision_latency_p99_us = 0.0;
+        r.exact_seconds = None;
         // How many runs shared the process depends on the schedule.
         r.concurrent_runs = None;
     }
@@ -296,7 +297,7 @@ fn store_round_trip_of_a_known_run() {
     let eq =
         solve_equilibrium(&resolved.game, Backend::referee(resolved.game.blue_count())).unwrap();
     let out = run::run_with(&resolved, &NullObserver, |ctx: &mut TrainContext| {
-        let mut oracle = EquilibriumPlayer::new(eq);
+        let mut oracle = EquilibriumPlayer::new(ctx.game, Referee::from_joint(eq));
         for e in ctx.checkpoint_episodes(5) {
             ctx.checkpoint(e, &mut oracle)?;
         }

@@ -347,6 +347,14 @@ impl Game {
             .collect()
     }
 
+    /// [`decode`](Self::decode) into `out` (M long), allocating nothing.
+    pub fn decode_into(&self, mut a: usize, out: &mut [usize]) {
+        for d in out.iter_mut() {
+            *d = a % self.n;
+            a /= self.n;
+        }
+    }
+
     /// Joint index of per-jammer targets: a = Σ_i a_i·N^i.
     pub fn encode(&self, targets: &[usize]) -> usize {
         targets.iter().rev().fold(0, |acc, &d| acc * self.n + d)
@@ -379,6 +387,13 @@ impl Game {
     /// and Blue's head is b (t < T).
     pub fn jam_term(&self, t: usize, i: usize, j: usize, b: usize) -> f64 {
         self.jam[((t * self.m + i) * self.n + j) * self.n + b]
+    }
+
+    /// Every c_t(i, k, b) of step t (t < T), at index (i·N + k)·N + b: the
+    /// separable part of the stage games (SPEC §1.8).
+    pub fn jam_step(&self, t: usize) -> &[f64] {
+        let size = self.m * self.n * self.n;
+        &self.jam[t * size..(t + 1) * size]
     }
 
     /// r(t, h, a, b) of SPEC §1.4 (t < T).
@@ -444,6 +459,31 @@ impl Game {
             }
         }
         g
+    }
+
+    /// r(t, h, a, b) for per-jammer targets (jammer 0 first): the same sum,
+    /// in the same order, as [`reward`](Self::reward) of the joint index.
+    pub fn reward_targets(&self, t: usize, h: usize, targets: &[usize], b: usize) -> f64 {
+        let mut r = 0.0;
+        for (i, &k) in targets.iter().enumerate() {
+            r += self.jam_term(t, i, k, b);
+        }
+        r + self.switch_term(h, b)
+    }
+
+    /// [`step`](Self::step) for per-jammer targets: the transition of a game
+    /// of any size (no joint index).
+    pub fn step_targets(&self, s: State, targets: &[usize], b: usize) -> Step {
+        debug_assert!(s.t < self.steps && targets.len() == self.m && b < self.n);
+        let next = State {
+            t: s.t + 1,
+            head: b,
+        };
+        Step {
+            reward: self.reward_targets(s.t, s.head, targets, b),
+            next,
+            done: next.t == self.steps,
+        }
     }
 
     /// One deterministic transition from a non-terminal state.

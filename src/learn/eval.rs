@@ -1,79 +1,307 @@
-//! Judging a learner exactly (SPEC §1.6): its views and its decision
+//! Judging a learner exactly (SPEC §1.6, §1.8): its views and its decision
 //! policy as policy tables over every state, and the exploitability of the
-//! decision policy against the exact equilibrium. Pure functions of the
+//! decision policy against the exact referee. Pure functions of the
 //! learner's answers; nothing here trains.
+//!
+//! Red's tables come in the learner's own form ([`RedTable`]): joint tables
+//! (over the N^M joint actions) for the LP learners, product tables (per-
+//! jammer marginals) for factorised actors, which are judged in O(T·N·M·N²)
+//! at any swarm size. The referee ([`Referee`]) is the exact equilibrium in
+//! the run's `lp_form`: factored by default, joint as the paper's form.
 
-use super::Learner;
-use crate::error::Result;
+use serde::{Deserialize, Serialize};
+
+use super::{Learner, RedMix};
+use crate::error::{Error, Result};
 use crate::exact::{self, Equilibrium, PolicyTable};
+use crate::factored::{self, FactoredEquilibrium, ProductPolicy};
 use crate::game::{Game, State};
-use crate::rng::argmax;
+use crate::lp::Backend;
+use crate::rng::{Rng64, argmax, sample_index};
+
+/// The form of the exact referee's LPs (SPEC §1.8; config key `lp_form`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LpForm {
+    /// One LP on Red's M·N marginals per stage game (any swarm size).
+    #[default]
+    Factored,
+    /// The paper's LP over the N^M joint actions (up to 2^20 of them).
+    Joint,
+}
+
+impl LpForm {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            LpForm::Factored => "factored",
+            LpForm::Joint => "joint",
+        }
+    }
+}
+
+/// A Red policy table in a learner's own form.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RedTable {
+    Joint(PolicyTable),
+    Product(ProductPolicy),
+}
+
+impl RedTable {
+    /// Tabulates `f` over every state; all its answers must have one form.
+    pub fn from_fn(game: &Game, f: impl Fn(State) -> RedMix) -> Result<RedTable> {
+        let mixes: Vec<RedMix> = states(game).map(&f).collect();
+        let product = matches!(mixes.first(), Some(RedMix::Product(_)));
+        let mut parts = Vec::with_capacity(mixes.len());
+        for mix in mixes {
+            match (mix, product) {
+                (RedMix::Product(x), true) | (RedMix::Joint(x), false) => parts.push(x),
+                _ => {
+                    return Err(Error::Internal {
+                        what: "Red policy".into(),
+                        message: "a learner answered in both the joint and the product form".into(),
+                    });
+                }
+            }
+        }
+        let n = game.blue_count();
+        let at = |s: State| parts[s.t * n + s.head].clone();
+        if product {
+            ProductPolicy::from_fn(game, at).map(RedTable::Product)
+        } else {
+            PolicyTable::red_from_fn(game, at).map(RedTable::Joint)
+        }
+    }
+
+    /// The strategy at s.
+    pub fn at(&self, s: State) -> RedMix {
+        match self {
+            RedTable::Joint(t) => RedMix::Joint(t.at(s).to_vec()),
+            RedTable::Product(p) => RedMix::Product(p.at(s).to_vec()),
+        }
+    }
+
+    /// Draws every jammer's target at s into `targets`. A joint table draws
+    /// its joint action with one uniform; so does a product table where the
+    /// joint form fits (the draw the stored results were made with), else
+    /// one uniform per jammer.
+    pub fn sample(&self, game: &Game, s: State, rng: &mut Rng64, targets: &mut [usize]) {
+        let n = game.blue_count();
+        match self {
+            RedTable::Joint(t) => game.decode_into(sample_index(t.at(s), rng), targets),
+            RedTable::Product(p) if game.num_actions() > 0 => {
+                let joint = expand(p.at(s), game);
+                game.decode_into(sample_index(&joint, rng), targets)
+            }
+            RedTable::Product(p) => {
+                for (target, x) in targets.iter_mut().zip(p.at(s).chunks(n)) {
+                    *target = sample_index(x, rng);
+                }
+            }
+        }
+    }
+}
+
+fn states(game: &Game) -> impl Iterator<Item = State> + '_ {
+    (0..game.steps()).flat_map(move |t| (0..game.blue_count()).map(move |head| State { t, head }))
+}
+
+/// The joint distribution Π_i x_i(a_i) over the N^M joint actions.
+fn expand(x: &[f64], game: &Game) -> Vec<f64> {
+    let n = game.blue_count();
+    (0..game.num_actions())
+        .map(|a| {
+            let mut rest = a;
+            let mut p = 1.0;
+            for i in 0..game.red_count() {
+                p *= x[i * n + rest % n];
+                rest /= n;
+            }
+            p
+        })
+        .collect()
+}
+
+/// The exact equilibrium a run is judged against, in its LP form.
+#[derive(Debug, Clone)]
+pub struct Referee {
+    form: LpForm,
+    /// V*_t(h), shape (T+1)×N.
+    values: ndarray::Array2<f64>,
+    /// Red's minimax strategy at every state (joint or per-jammer).
+    pub red: RedTable,
+    /// Blue's minimax strategy at every state.
+    pub blue: PolicyTable,
+    /// The backend that solved it (the restricted games' for `factored`).
+    pub lp_solver: &'static str,
+}
+
+impl Referee {
+    /// Solves `game` in `form` with the referee's default backend (the
+    /// joint form with progress lines for long solves).
+    pub fn solve(game: &Game, form: LpForm) -> Result<Referee> {
+        match form {
+            LpForm::Joint => Ok(Referee::from_joint(exact::solve_equilibrium_reporting(
+                game,
+                Backend::referee(game.blue_count()),
+            )?)),
+            LpForm::Factored => {
+                let eq = factored::solve_equilibrium(game, factored::default_backend(game))?;
+                Referee::from_factored(game, &eq)
+            }
+        }
+    }
+
+    /// The joint form's equilibrium as a referee.
+    pub fn from_joint(eq: Equilibrium) -> Referee {
+        Referee {
+            form: LpForm::Joint,
+            values: eq.values,
+            red: RedTable::Joint(eq.red),
+            blue: eq.blue,
+            lp_solver: eq.lp_solver,
+        }
+    }
+
+    /// The factored form's equilibrium as a referee.
+    pub fn from_factored(game: &Game, eq: &FactoredEquilibrium) -> Result<Referee> {
+        Ok(Referee {
+            form: LpForm::Factored,
+            values: eq.values.clone(),
+            red: RedTable::Product(ProductPolicy::from_equilibrium(game, eq)?),
+            blue: PolicyTable::blue_from_fn(game, |s| eq.blue_at(game, s).to_vec())?,
+            lp_solver: eq.lp_solver,
+        })
+    }
+
+    pub fn form(&self) -> LpForm {
+        self.form
+    }
+
+    /// V*_t(h).
+    pub fn value(&self, s: State) -> f64 {
+        self.values[[s.t, s.head]]
+    }
+}
+
+/// Exact J_t(h) of (π, μ), shape (T+1)×N.
+pub fn evaluate(game: &Game, red: &RedTable, blue: &PolicyTable) -> Result<ndarray::Array2<f64>> {
+    match red {
+        RedTable::Joint(t) => exact::evaluate(game, t, blue),
+        RedTable::Product(p) => factored::evaluate(game, p, blue),
+    }
+}
+
+/// min_μ J(π, μ) at every state: the values of Blue's best response to π.
+pub fn blue_best_response_values(game: &Game, red: &RedTable) -> Result<ndarray::Array2<f64>> {
+    Ok(match red {
+        RedTable::Joint(t) => exact::blue_best_response(game, t)?.0,
+        RedTable::Product(p) => factored::blue_best_response(game, p)?.0,
+    })
+}
+
+/// max_π J(π, μ) at every state: the values of Red's best response to μ,
+/// in the referee's form (per jammer in the factored form).
+pub fn red_best_response_values(
+    game: &Game,
+    form: LpForm,
+    blue: &PolicyTable,
+) -> Result<ndarray::Array2<f64>> {
+    Ok(match form {
+        LpForm::Joint => exact::red_best_response(game, blue)?.0,
+        LpForm::Factored => factored::red_best_response(game, blue)?.0,
+    })
+}
+
+/// Expected reward at each step from s_0 under (π, μ), pushed forward exactly.
+pub fn expected_step_rewards(game: &Game, red: &RedTable, blue: &PolicyTable) -> Result<Vec<f64>> {
+    match red {
+        RedTable::Joint(t) => exact::expected_step_rewards(game, t, blue),
+        RedTable::Product(p) => factored::expected_step_rewards(game, p, blue),
+    }
+}
 
 /// Red's and Blue's policy tables of view k.
 pub fn view_tables(
     game: &Game,
     learner: &mut dyn Learner,
     k: usize,
-) -> Result<(PolicyTable, PolicyTable)> {
+) -> Result<(RedTable, PolicyTable)> {
     let mut red = Vec::with_capacity(game.steps() * game.blue_count());
     let mut blue = Vec::with_capacity(red.capacity());
-    for t in 0..game.steps() {
-        for head in 0..game.blue_count() {
-            let v = learner.view(k, State { t, head })?;
-            red.push(v.red);
-            blue.push(v.blue);
-        }
+    for s in states(game) {
+        let v = learner.view(k, s)?;
+        red.push(v.red);
+        blue.push(v.blue);
     }
     let n = game.blue_count();
     let at = |s: State| s.t * n + s.head;
     Ok((
-        PolicyTable::red_from_fn(game, |s| red[at(s)].clone())?,
+        RedTable::from_fn(game, |s| red[at(s)].clone())?,
         PolicyTable::blue_from_fn(game, |s| blue[at(s)].clone())?,
     ))
 }
 
 /// The table of Red's decision policy.
-pub fn decision_table(game: &Game, learner: &mut dyn Learner) -> Result<PolicyTable> {
+pub fn decision_table(game: &Game, learner: &mut dyn Learner) -> Result<RedTable> {
     let mut red = Vec::with_capacity(game.steps() * game.blue_count());
-    for t in 0..game.steps() {
-        for head in 0..game.blue_count() {
-            red.push(learner.decision(State { t, head })?.red);
-        }
+    for s in states(game) {
+        red.push(learner.decision(s)?.red);
     }
     let n = game.blue_count();
-    PolicyTable::red_from_fn(game, |s| red[s.t * n + s.head].clone())
+    RedTable::from_fn(game, |s| red[s.t * n + s.head].clone())
 }
 
-/// The deterministic policy playing the most probable action of `table`.
-pub fn greedy_table(game: &Game, table: &PolicyTable) -> Result<PolicyTable> {
-    if table.width() == game.num_actions() {
-        PolicyTable::red_pure(game, |s| argmax(table.at(s)))
-    } else {
-        PolicyTable::blue_pure(game, |s| argmax(table.at(s)))
+/// The deterministic Red policy playing the most probable action of
+/// `table` (a product table: every jammer its most probable target).
+pub fn greedy_red(game: &Game, table: &RedTable) -> Result<RedTable> {
+    match table {
+        RedTable::Joint(t) => Ok(RedTable::Joint(PolicyTable::red_pure(game, |s| {
+            argmax(t.at(s))
+        })?)),
+        RedTable::Product(p) => {
+            let n = game.blue_count();
+            ProductPolicy::from_fn(game, |s| {
+                let mut x = vec![0.0; p.at(s).len()];
+                for (i, row) in p.at(s).chunks(n).enumerate() {
+                    x[i * n + argmax(row)] = 1.0;
+                }
+                x
+            })
+            .map(RedTable::Product)
+        }
     }
+}
+
+/// The deterministic Blue policy playing the most probable head of `table`.
+pub fn greedy_blue(game: &Game, table: &PolicyTable) -> Result<PolicyTable> {
+    PolicyTable::blue_pure(game, |s| argmax(table.at(s)))
 }
 
 /// The table of Blue's decision policy, for learners that have one.
 pub fn blue_decision_table(game: &Game, learner: &mut dyn Learner) -> Result<Option<PolicyTable>> {
     let mut blue = Vec::with_capacity(game.steps() * game.blue_count());
-    for t in 0..game.steps() {
-        for head in 0..game.blue_count() {
-            match learner.blue_decision(State { t, head })? {
-                Some(y) => blue.push(y),
-                None => return Ok(None),
-            }
+    for s in states(game) {
+        match learner.blue_decision(s)? {
+            Some(y) => blue.push(y),
+            None => return Ok(None),
         }
     }
     let n = game.blue_count();
     PolicyTable::blue_from_fn(game, |s| blue[s.t * n + s.head].clone()).map(Some)
 }
 
+/// Exploitability of a Red policy π (SPEC §1.6): V*_0 − min_μ J(π, μ).
+pub fn red_exploitability(game: &Game, referee: &Referee, red: &RedTable) -> Result<f64> {
+    let s0 = game.initial_state();
+    Ok(referee.value(s0) - blue_best_response_values(game, red)?[[s0.t, s0.head]])
+}
+
 /// Exploitability of a Blue policy μ (SPEC §1.6): max_π J(π, μ) − V*_0,
 /// Red's exact best response to it.
-pub fn blue_exploitability(game: &Game, eq: &Equilibrium, blue: &PolicyTable) -> Result<f64> {
+pub fn blue_exploitability(game: &Game, referee: &Referee, blue: &PolicyTable) -> Result<f64> {
     let s0 = game.initial_state();
-    let (br, _) = exact::red_best_response(game, blue)?;
-    Ok(br[[s0.t, s0.head]] - eq.value(s0))
+    let br = red_best_response_values(game, referee.form(), blue)?;
+    Ok(br[[s0.t, s0.head]] - referee.value(s0))
 }
 
 /// The exact judgement of a learner's decision policy.
@@ -84,18 +312,18 @@ pub struct Judgement {
     pub j_vs_mpe_blue: f64,
     /// Exploitability of the learner's Blue policy (None without one).
     pub blue_exploitability: Option<f64>,
-    pub decision_table: PolicyTable,
+    pub decision_table: RedTable,
 }
 
-/// Judges the decision policy against the equilibrium (SPEC §1.6), and the
+/// Judges the decision policy against the referee (SPEC §1.6), and the
 /// learner's Blue policy where it has one.
-pub fn judge(game: &Game, eq: &Equilibrium, learner: &mut dyn Learner) -> Result<Judgement> {
+pub fn judge(game: &Game, referee: &Referee, learner: &mut dyn Learner) -> Result<Judgement> {
     let s0 = game.initial_state();
     let table = decision_table(game, learner)?;
-    let exploitability = exact::red_exploitability(game, eq, &table)?;
-    let j = exact::evaluate(game, &table, &eq.blue)?;
+    let exploitability = red_exploitability(game, referee, &table)?;
+    let j = evaluate(game, &table, &referee.blue)?;
     let blue_exploitability = match blue_decision_table(game, learner)? {
-        Some(blue) => Some(blue_exploitability(game, eq, &blue)?),
+        Some(blue) => Some(blue_exploitability(game, referee, &blue)?),
         None => None,
     };
     Ok(Judgement {

@@ -62,8 +62,8 @@ use serde::{Deserialize, Serialize};
 
 use super::replay::Replay;
 use super::{
-    Decision, Learner, LearnerConfig, LinearSchedule, Observer, TrainContext, ViewAt, check_unit,
-    section_toml,
+    Decision, Learner, LearnerConfig, LinearSchedule, Observer, RedMix, TrainContext, ViewAt,
+    check_unit, section_toml,
 };
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
@@ -264,9 +264,11 @@ impl M2acConfig {
 
 /// One stored step of thread n (Blue's action is always n).
 #[derive(Debug, Clone, Copy)]
+/// A replayed step; its per-jammer targets a sit in the thread's
+/// `replay_targets` at the transition's slot (M entries), so no joint index
+/// is ever formed.
 struct Transition {
     s: State,
-    a: usize,
     r: f32,
     next: State,
     done: bool,
@@ -308,7 +310,12 @@ struct Thread {
     d_logits: Array2<f32>,
     d_v: Array2<f32>,
     idx: Vec<usize>,
+    /// The batch's targets, M per sample.
     actions: Vec<usize>,
+    /// Targets of every replayed transition, M per slot.
+    replay_targets: Vec<u16>,
+    /// The acting step's targets (M).
+    act_targets: Vec<usize>,
     targets: Vec<f32>,
     rho: Vec<f32>,
     coef: Vec<f32>,
@@ -380,7 +387,9 @@ impl Thread {
             d_logits: Array2::zeros((b, policy.n_logits())),
             d_v: Array2::zeros((b, 1)),
             idx: Vec::with_capacity(b),
-            actions: vec![0; b],
+            actions: vec![0; b * game.red_count()],
+            replay_targets: Vec::new(),
+            act_targets: vec![0; game.red_count()],
             targets: vec![0.0; b],
             rho: vec![0.0; b],
             coef: vec![0.0; b],
@@ -400,18 +409,30 @@ impl Thread {
             while s.t < game.steps() {
                 game.observe_into(s, row_mut(&mut self.obs1, 0)?);
                 let logits = self.actor.forward(self.obs1.view(), &mut self.ws_act)?;
-                let (a, beta) =
-                    sh.policy
-                        .sample_behaviour(logits.row(0), eps, &mut self.rng_act)?;
-                let step = game.step(s, a, self.n);
-                self.replay.push(Transition {
+                let beta = sh.policy.sample_behaviour_targets(
+                    logits.row(0),
+                    eps,
+                    &mut self.rng_act,
+                    &mut self.act_targets,
+                )?;
+                let step = game.step_targets(s, &self.act_targets, self.n);
+                let slot = self.replay.push(Transition {
                     s,
-                    a,
                     r: step.reward as f32,
                     next: step.next,
                     done: step.done,
                     beta: beta as f32,
                 });
+                let m = self.act_targets.len();
+                if self.replay_targets.len() < (slot + 1) * m {
+                    self.replay_targets.resize((slot + 1) * m, 0);
+                }
+                for (dst, &a) in self.replay_targets[slot * m..(slot + 1) * m]
+                    .iter_mut()
+                    .zip(&self.act_targets)
+                {
+                    *dst = a as u16;
+                }
                 self.env_steps += 1;
                 if self.replay.len() >= learning_starts
                     && self.env_steps.is_multiple_of(cfg.train_every as u64)
@@ -438,7 +459,11 @@ impl Thread {
             let tr = *self.replay.get(self.idx[k]);
             game.observe_into(tr.s, row_mut(&mut self.xs, k)?);
             game.observe_into(tr.next, row_mut(&mut self.xs_next, k)?);
-            self.actions[k] = tr.a;
+            let m = self.act_targets.len();
+            let (i, dst) = (self.idx[k] * m, &mut self.actions[k * m..(k + 1) * m]);
+            for (d, &a) in dst.iter_mut().zip(&self.replay_targets[i..i + m]) {
+                *d = usize::from(a);
+            }
         }
         // Targets in network units: y/scale = r/scale + γ·V'(s')·(1 − done).
         let v_next = self
@@ -452,7 +477,9 @@ impl Thread {
         let logits = self.actor.forward(self.xs.view(), &mut self.ws_actor)?;
         for k in 0..b {
             let tr = self.replay.get(self.idx[k]);
-            let pi = sh.policy.log_prob(logits.row(k), tr.a)?.exp();
+            let m = self.act_targets.len();
+            let a = &self.actions[k * m..(k + 1) * m];
+            let pi = sh.policy.log_prob_targets(logits.row(k), a)?.exp();
             self.rho[k] = (pi / tr.beta).min(cfg.rho_max as f32);
         }
         let v = self.critic.forward(self.xs.view(), &mut self.ws_critic)?;
@@ -535,8 +562,9 @@ impl Thread {
             while s.t < steps {
                 game.observe_into(s, row_mut(&mut self.obs1, 0)?);
                 let logits = self.actor.forward(self.obs1.view(), &mut self.ws_act)?;
-                let a = sh.policy.sample(logits.row(0), &mut rng)?;
-                let step = game.step(s, a, self.n);
+                sh.policy
+                    .sample_targets(logits.row(0), &mut rng, &mut self.act_targets)?;
+                let step = game.step_targets(s, &self.act_targets, self.n);
                 visited.push(s);
                 rewards.push(step.reward);
                 s = step.next;
@@ -657,12 +685,15 @@ impl M2acLearner {
         Ok(best)
     }
 
-    fn red_probs(&mut self, k: usize) -> Result<Vec<f64>> {
+    /// Actor k's per-jammer marginals at the observed state, in f64 (in f32
+    /// a softmax sums to 1 only within ~1e-7, short of the exact
+    /// evaluation's tolerance).
+    fn red_probs(&mut self, k: usize) -> Result<RedMix> {
         let logits = self.actors[k].forward(self.obs.view(), &mut self.ws_actor)?;
-        // The product of M softmaxes in f64: in f32 the N^M products sum to
-        // 1 only within ~1e-6, short of the exact evaluation's tolerance.
         let z = logits.row(0).mapv(f64::from);
-        Ok(self.policy.joint_probs(z.view())?.to_vec())
+        let mut p = ndarray::Array1::zeros(self.policy.n_logits());
+        self.policy.marginals(z.view(), p.view_mut())?;
+        Ok(RedMix::Product(p.to_vec()))
     }
 }
 
@@ -700,7 +731,7 @@ impl Learner for M2acLearner {
     }
     /// The fast path: per-row forward passes (no matrix-product packing),
     /// argmin over the critics, one actor pass, one sample per jammer.
-    fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
+    fn decide(&mut self, s: State, rng: &mut Rng64, targets: &mut [usize]) -> Result<()> {
         self.check_state(s)?;
         self.game.observe_into(s, &mut self.obs_row);
         let mut best = (0, f32::INFINITY);
@@ -711,7 +742,8 @@ impl Learner for M2acLearner {
             }
         }
         let logits = self.actors[best.0].forward_row(&self.obs_row, &mut self.row)?;
-        self.policy.sample(ndarray::ArrayView1::from(logits), rng)
+        self.policy
+            .sample_targets(ndarray::ArrayView1::from(logits), rng, targets)
     }
     fn value_estimate(&mut self, s: State) -> Result<f64> {
         self.observe(s)?;

@@ -51,6 +51,19 @@
 //!
 //! Decision at s: L(Q_θ(s)), one forward pass and one LP per call.
 //!
+//! **The factored LP** (`lp_form = "factored"`, additive head only; SPEC
+//! §1.8). The additive head's game Q_θ(s, a, b) = u_b + Σ_i w_{i,a_i,b} is
+//! separable, so L is solved on Red's M·N marginals by row generation
+//! ([`crate::factored::solve_separable`]) instead of over the N^M joint
+//! rows: the same value val Q(s) (to the certificate's tolerance), x(s) the
+//! per-jammer marginals (their product is a maximin strategy of the joint
+//! game), y(s) the same kind of minimax strategy. Acting, targets and the
+//! decision then need no joint action space, so M2DQN trains at any swarm
+//! size: Red explores each jammer uniformly (the joint uniform), samples
+//! each jammer from its marginal otherwise, and the replay keeps per-jammer
+//! targets. Each state's solve starts from the joint rows of the last solve
+//! at that state (warm start; per network).
+//!
 //! [`QLayout`]: crate::nn::QLayout
 //! [`AdditiveQ`]: crate::nn::AdditiveQ
 
@@ -62,9 +75,10 @@ use serde::{Deserialize, Serialize};
 
 use super::replay::Replay;
 use super::{
-    Decision, Learner, LearnerConfig, TrainContext, ViewAt, check_unit,
+    Decision, Learner, LearnerConfig, LpForm, RedMix, TrainContext, ViewAt, check_unit,
     section_toml,
 };
+use crate::factored::{Separable, solve_separable};
 use super::schedule::epsilon_pair;
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
@@ -87,7 +101,7 @@ pub const KEY_ALIASES: &[(&str, &str)] = &[
 
 /// Keys added after results were first stored, whose default is the
 /// earlier behaviour: left out of the run id's hash while at the default.
-pub const ADDED_KEYS: &[&str] = &["target_cache"];
+pub const ADDED_KEYS: &[&str] = &["target_cache", "lp_form"];
 
 /// Hyper-parameters of M2DQN (table `[m2dqn]`; the network is `[m2dqn.net]`,
 /// whose missing keys keep these defaults). Why each default was chosen,
@@ -148,6 +162,11 @@ pub struct M2dqnConfig {
     /// `double = false` (the double estimator reads the changing online
     /// network).
     pub target_cache: bool,
+    /// How L(Q(s)) is solved (default `joint`: the paper's LP over the N^M
+    /// joint rows): `factored` solves the additive head's separable game on
+    /// per-jammer marginals (module doc), the same values at any swarm
+    /// size; needs `head = "additive"`.
+    pub lp_form: LpForm,
 }
 
 impl Default for M2dqnConfig {
@@ -174,6 +193,7 @@ impl Default for M2dqnConfig {
             blue_epsilon_end: 0.1,
             epsilon_decay_fraction: 0.3,
             target_cache: false,
+            lp_form: LpForm::Joint,
         }
     }
 }
@@ -224,7 +244,24 @@ impl LearnerConfig for M2dqnConfig {
                 "needs `double = false`: the double estimator's targets change with every update",
             ));
         }
+        if self.lp_form == LpForm::Factored && self.head == QHeadKind::Dense {
+            return Err(Error::input(
+                at("lp_form"),
+                "`factored` needs `head = \"additive\"`: a dense head's game is not separable",
+            ));
+        }
         self.net.validate(&format!("{origin} [m2dqn.net]"))
+    }
+
+    fn joint_form(&self) -> Option<&'static str> {
+        match (self.head, self.lp_form) {
+            (QHeadKind::Additive, LpForm::Factored) => None,
+            (QHeadKind::Dense, _) => Some("M2DQN with the dense head (|A|·N outputs)"),
+            (QHeadKind::Additive, LpForm::Joint) => Some(
+                "M2DQN with the joint LP (`m2dqn.lp_form = \"factored\"` solves on per-jammer \
+                 marginals instead)",
+            ),
+        }
     }
 
     fn episodes(&self) -> usize {
@@ -252,14 +289,17 @@ impl LearnerConfig for M2dqnConfig {
     }
 
     fn step_cost_us(&self, game: &Game, lp: Backend) -> f64 {
-        let lp_us = lp_cost_us(lp, game.num_actions());
+        let (m, n) = (game.red_count(), game.blue_count());
+        let lp_us = match self.lp_form {
+            LpForm::Joint => lp_cost_us(lp, game.num_actions()),
+            // A few rounds of a restricted game of ~N rows plus the M·N²
+            // oracle scans (benches/lp, exact-factored per state).
+            LpForm::Factored => 4.0 + 0.003 * (m * n * n) as f64,
+        };
         let scale = game.num_actions() as f64 / 27.0;
         let q_net_us = match self.head {
             QHeadKind::Dense => 58.0 * scale.powf(1.05),
-            QHeadKind::Additive => {
-                let (m, n) = (game.red_count(), game.blue_count());
-                40.0 + 0.26 * (n * (1 + m * n)) as f64
-            }
+            QHeadKind::Additive => 40.0 + 0.26 * (n * (1 + m * n)) as f64,
         };
         let every = self.train_every.max(1) as f64;
         // With the target cache an update solves at most the T·N states'
@@ -395,6 +435,155 @@ struct Transition {
     next: State,
 }
 
+/// What solves L(Q(s)): the joint |A| × N game, or the additive head's
+/// separable game with a warm start per state (module doc).
+enum LpWork {
+    /// The |A| × N game in reward units.
+    Joint(Array2<f64>),
+    Factored(FactoredLp),
+}
+
+/// Buffers of the factored L: the separable game and each state's last
+/// joint rows.
+struct FactoredLp {
+    c: Vec<f64>,
+    d: Vec<f64>,
+    warm: Vec<Vec<Vec<usize>>>,
+}
+
+impl LpWork {
+    fn new(form: LpForm, head: &QHead, game: &Game) -> LpWork {
+        match (form, head) {
+            (LpForm::Factored, QHead::Additive(_)) => {
+                let (m, n) = (game.red_count(), game.blue_count());
+                LpWork::Factored(FactoredLp {
+                    c: vec![0.0; m * n * n],
+                    d: vec![0.0; n],
+                    warm: vec![Vec::new(); game.steps() * n],
+                })
+            }
+            _ => LpWork::Joint(Array2::zeros(head.shape())),
+        }
+    }
+
+    /// L of one output row at state slot `slot` (t·N + h): (val, x, y), x
+    /// over joint actions or per-jammer marginals.
+    fn solve(
+        &mut self,
+        head: &QHead,
+        row: ndarray::ArrayView1<f32>,
+        value_scale: f64,
+        backend: Backend,
+        slot: usize,
+    ) -> Result<GameSolution> {
+        match (self, head) {
+            (LpWork::Joint(g), _) => {
+                head.fill_game(row, value_scale, g)?;
+                backend.solve(g.view())
+            }
+            (LpWork::Factored(f), QHead::Additive(h)) => {
+                h.separable_into(row, value_scale, &mut f.c, &mut f.d)?;
+                let game = Separable {
+                    m: h.jammers(),
+                    n: h.blue_actions(),
+                    c: &f.c,
+                    d: &f.d,
+                };
+                let where_ = || format!("M2DQN's factored L at state slot {slot}");
+                let backend = crate::factored::restricted_backend(game.n, backend);
+                let sol = solve_separable(game, game.c_spread(), backend, &f.warm[slot], &where_)?;
+                f.warm[slot] = sol.support.into_iter().map(|(r, _)| r).collect();
+                Ok(GameSolution {
+                    value: sol.value,
+                    x: sol.marginals,
+                    y: sol.y,
+                })
+            }
+            (LpWork::Factored(_), QHead::Dense(_)) => {
+                Err(model_err("the factored L needs the additive head"))
+            }
+        }
+    }
+
+    /// val of one output row's game (the joint form reads only the value).
+    fn value(
+        &mut self,
+        head: &QHead,
+        row: ndarray::ArrayView1<f32>,
+        value_scale: f64,
+        backend: Backend,
+        slot: usize,
+    ) -> Result<f64> {
+        match self {
+            LpWork::Joint(g) => {
+                head.fill_game(row, value_scale, g)?;
+                backend.value(g.view())
+            }
+            LpWork::Factored(_) => Ok(self.solve(head, row, value_scale, backend, slot)?.value),
+        }
+    }
+
+    /// xᵀ G y for a solution (x, y) of this form, G one output row's game.
+    fn value_of(
+        &mut self,
+        head: &QHead,
+        row: ndarray::ArrayView1<f32>,
+        value_scale: f64,
+        sol: &GameSolution,
+    ) -> Result<f64> {
+        match (self, head) {
+            (LpWork::Joint(g), _) => {
+                head.fill_game(row, value_scale, g)?;
+                // (The committed m2dqn-variants runs were made with this
+                // summation order.)
+                let xg = ndarray::Array1::from(sol.x.clone()).dot(&*g);
+                Ok(xg.iter().zip(&sol.y).map(|(v, y)| v * y).sum())
+            }
+            (LpWork::Factored(f), QHead::Additive(h)) => {
+                h.separable_into(row, value_scale, &mut f.c, &mut f.d)?;
+                let n = h.blue_actions();
+                let mut total = 0.0;
+                for (b, &yb) in sol.y.iter().enumerate() {
+                    let mut g = f.d[b];
+                    for (ik, &p) in sol.x.iter().enumerate() {
+                        g += p * f.c[ik * n + b];
+                    }
+                    total += yb * g;
+                }
+                Ok(total)
+            }
+            (LpWork::Factored(_), QHead::Dense(_)) => {
+                Err(model_err("the factored L needs the additive head"))
+            }
+        }
+    }
+
+    fn is_factored(&self) -> bool {
+        matches!(self, LpWork::Factored(_))
+    }
+
+    /// Red's strategy of a solution in this form.
+    fn red(&self, x: &[f64]) -> RedMix {
+        if self.is_factored() {
+            RedMix::Product(x.to_vec())
+        } else {
+            RedMix::Joint(x.to_vec())
+        }
+    }
+
+    /// Draws Red's per-jammer targets from a solution's x.
+    fn sample_red(&self, game: &Game, x: &[f64], rng: &mut Rng64, targets: &mut [usize]) {
+        if self.is_factored() {
+            let n = game.blue_count();
+            for (t, xi) in targets.iter_mut().zip(x.chunks(n)) {
+                *t = sample_index(xi, rng);
+            }
+        } else {
+            game.decode_into(sample_index(x, rng), targets);
+        }
+    }
+}
+
 /// The trained (or training) minimax DQN: the online network and what it
 /// needs to answer L(Q(s)).
 pub struct M2dqn {
@@ -407,8 +596,8 @@ pub struct M2dqn {
     ws1: Workspace<f32>,
     /// The 1 × obs_dim input row.
     obs1: Array2<f32>,
-    /// The |A| × N game in reward units.
-    g: Array2<f64>,
+    /// L's buffers (the online network's).
+    lp: LpWork,
     /// L(Q_θ(s)) per state t·N + h, valid while θ is unchanged (evaluation).
     cache: Vec<Option<GameSolution>>,
 }
@@ -423,7 +612,7 @@ impl M2dqn {
         Ok(M2dqn {
             ws1: online.workspace(1),
             obs1: Array2::zeros((1, game.obs_dim())),
-            g: Array2::zeros(head.shape()),
+            lp: LpWork::new(cfg.lp_form, &head, game),
             cache: vec![None; game.steps() * game.blue_count()],
             game: game.clone(),
             backend,
@@ -447,8 +636,9 @@ impl M2dqn {
             .ok_or_else(|| model_err("observation buffer is not contiguous"))?;
         self.game.observe_into(s, obs);
         let out = self.online.forward(self.obs1.view(), &mut self.ws1)?;
-        self.head.fill_game(out.row(0), self.value_scale, &mut self.g)?;
-        self.backend.solve(self.g.view())
+        let slot = s.t * self.game.blue_count() + s.head;
+        self.lp
+            .solve(&self.head, out.row(0), self.value_scale, self.backend, slot)
     }
 
     /// L(Q_θ(s)), cached until the next update.
@@ -492,24 +682,25 @@ impl Learner for M2dqn {
         None
     }
     fn view(&mut self, _k: usize, s: State) -> Result<ViewAt> {
-        let sol = self.solve_cached(s)?;
+        let sol = self.solve_cached(s)?.clone();
         Ok(ViewAt {
-            red: sol.x.clone(),
+            red: self.lp.red(&sol.x),
             blue: sol.y.clone(),
             value: sol.value,
         })
     }
     fn decision(&mut self, s: State) -> Result<Decision> {
-        let sol = self.solve_cached(s)?;
+        let sol = self.solve_cached(s)?.clone();
         Ok(Decision {
-            red: sol.x.clone(),
+            red: self.lp.red(&sol.x),
             value: sol.value,
             view: 0,
         })
     }
-    fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
+    fn decide(&mut self, s: State, rng: &mut Rng64, targets: &mut [usize]) -> Result<()> {
         let sol = self.solve_fresh(s)?;
-        Ok(sample_index(&sol.x, rng))
+        self.lp.sample_red(&self.game, &sol.x, rng, targets);
+        Ok(())
     }
     fn blue_decision(&mut self, s: State) -> Result<Option<Vec<f64>>> {
         Ok(Some(self.solve_cached(s)?.y.clone()))
@@ -523,14 +714,21 @@ struct Trainer {
     ws_online: Workspace<f32>,
     ws_target: Workspace<f32>,
     ws_next: Workspace<f32>,
-    g_eval: Array2<f64>,
+    /// L's buffers for the next states' games (target network; the online
+    /// one with `double`), and for valuing x, y on the target network.
+    lp_next: LpWork,
+    lp_eval: LpWork,
     grads: Params<f32>,
     d_out: Array2<f32>,
     x: Array2<f32>,
     x_next: Array2<f32>,
-    g: Array2<f64>,
     idx: Vec<usize>,
     a: Vec<usize>,
+    /// Factored L: the batch's per-jammer targets (M per sample), every
+    /// replayed transition's (M per slot), and the acting step's.
+    a_targets: Vec<usize>,
+    replay_targets: Vec<u16>,
+    act_targets: Vec<usize>,
     b: Vec<usize>,
     sel: Vec<usize>,
     y: Vec<f32>,
@@ -551,14 +749,17 @@ impl Trainer {
             ws_online: learner.online.workspace(bsz),
             ws_target: learner.online.workspace(bsz),
             ws_next: learner.online.workspace(bsz),
-            g_eval: Array2::zeros(learner.head.shape()),
+            lp_next: LpWork::new(cfg.lp_form, &learner.head, &learner.game),
+            lp_eval: LpWork::new(cfg.lp_form, &learner.head, &learner.game),
             grads: learner.online.zero_grads(),
             d_out: Array2::zeros((bsz, learner.head.n_outputs())),
             x: Array2::zeros((bsz, d)),
             x_next: Array2::zeros((bsz, d)),
-            g: Array2::zeros(learner.head.shape()),
             idx: Vec::with_capacity(bsz),
             a: vec![0; bsz],
+            a_targets: vec![0; bsz * learner.game.red_count()],
+            replay_targets: Vec::new(),
+            act_targets: vec![0; learner.game.red_count()],
             b: vec![0; bsz],
             sel: vec![0; bsz],
             y: vec![0.0; bsz],
@@ -577,12 +778,21 @@ impl Trainer {
         let inv_scale = 1.0 / learner.value_scale;
         self.replay
             .sample_indices(cfg.batch_size, rng, &mut self.idx);
+        let m = game.red_count();
         for (k, &i) in self.idx.iter().enumerate() {
             let tr = self.replay.get(i);
             game.observe_into(tr.s, batch_row(&mut self.x, k)?);
             game.observe_into(tr.next, batch_row(&mut self.x_next, k)?);
             self.a[k] = tr.a;
             self.b[k] = tr.b;
+            if learner.lp.is_factored() {
+                for (d, &a) in self.a_targets[k * m..(k + 1) * m]
+                    .iter_mut()
+                    .zip(&self.replay_targets[i * m..(i + 1) * m])
+                {
+                    *d = usize::from(a);
+                }
+            }
         }
         let q_next = self
             .target
@@ -598,29 +808,18 @@ impl Trainer {
         };
         for (k, &i) in self.idx.iter().enumerate() {
             let tr = self.replay.get(i);
+            let slot = tr.next.t * game.blue_count() + tr.next.head;
+            let (head, scale, backend) = (&learner.head, learner.value_scale, learner.backend);
             let boot = if tr.next.t >= game.steps() {
                 0.0
             } else if let Some(qo) = &q_next_online {
-                learner
-                    .head
-                    .fill_game(qo.row(k), learner.value_scale, &mut self.g)?;
-                let sol = learner.backend.solve(self.g.view())?;
-                learner
-                    .head
-                    .fill_game(q_next.row(k), learner.value_scale, &mut self.g_eval)?;
-                // x^T G y, G the target network's game (the committed
-                // m2dqn-variants runs were made with this summation order).
-                let xg = ndarray::Array1::from(sol.x).dot(&self.g_eval);
-                xg.iter().zip(&sol.y).map(|(v, y)| v * y).sum()
+                let sol = self.lp_next.solve(head, qo.row(k), scale, backend, slot)?;
+                self.lp_eval.value_of(head, q_next.row(k), scale, &sol)?
             } else {
-                let slot = tr.next.t * game.blue_count() + tr.next.head;
                 match self.target_values[slot].filter(|_| cfg.target_cache) {
                     Some(v) => v,
                     None => {
-                        learner
-                            .head
-                            .fill_game(q_next.row(k), learner.value_scale, &mut self.g)?;
-                        let v = learner.backend.value(self.g.view())?;
+                        let v = self.lp_next.value(head, q_next.row(k), scale, backend, slot)?;
                         if cfg.target_cache {
                             self.target_values[slot] = Some(v);
                         }
@@ -631,9 +830,17 @@ impl Trainer {
             self.y[k] = ((tr.r + gamma * boot) * inv_scale) as f32;
         }
         let q = learner.online.forward(self.x.view(), &mut self.ws_online)?;
-        let l = learner
-            .head
-            .loss(q, &self.a, &self.b, &self.y, &mut self.sel, &mut self.d_out)?;
+        let l = match (&learner.head, learner.lp.is_factored()) {
+            (QHead::Additive(h), true) => loss::squared_error_additive_targets(
+                h,
+                q,
+                &self.a_targets,
+                &self.b,
+                &self.y,
+                &mut self.d_out,
+            )?,
+            (head, _) => head.loss(q, &self.a, &self.b, &self.y, &mut self.sel, &mut self.d_out)?,
+        };
         learner
             .online
             .backward(&mut self.ws_online, self.d_out.view(), &mut self.grads)?;
@@ -672,6 +879,7 @@ pub fn train(cfg: &M2dqnConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learne
     let checkpoints: BTreeSet<usize> = ctx.checkpoint_episodes(cfg.episodes).into_iter().collect();
     ctx.observer.set_total(cfg.episodes);
     let (n_red, n_blue) = (game.num_actions(), game.blue_count());
+    let factored = learner.lp.is_factored();
     let mut steps_total: u64 = 0;
     for episode in 0..cfg.episodes {
         let (eps_red, eps_blue) = cfg.epsilons(episode);
@@ -683,33 +891,79 @@ pub fn train(cfg: &M2dqnConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learne
             while s.t < game.steps() {
                 let explore_red = act_rng.random::<f64>() < eps_red;
                 let explore_blue = act_rng.random::<f64>() < eps_blue;
-                let (a, b) = if explore_red && explore_blue {
-                    (
-                        act_rng.random_range(0..n_red),
-                        act_rng.random_range(0..n_blue),
-                    )
-                } else {
-                    let sol = learner.solve_cached(s)?;
-                    let a = if explore_red {
-                        act_rng.random_range(0..n_red)
-                    } else {
-                        sample_index(&sol.x, &mut act_rng)
-                    };
-                    let b = if explore_blue {
+                let st = if factored {
+                    // Per jammer (module doc): uniform targets when
+                    // exploring, else each jammer's marginal.
+                    let targets = &mut trainer.act_targets;
+                    let b = if explore_red && explore_blue {
+                        for t in targets.iter_mut() {
+                            *t = act_rng.random_range(0..n_blue);
+                        }
                         act_rng.random_range(0..n_blue)
                     } else {
-                        sample_index(&sol.y, &mut act_rng)
+                        let sol = learner.solve_cached(s)?;
+                        for (t, x) in targets.iter_mut().zip(sol.x.chunks(n_blue)) {
+                            *t = if explore_red {
+                                act_rng.random_range(0..n_blue)
+                            } else {
+                                sample_index(x, &mut act_rng)
+                            };
+                        }
+                        if explore_blue {
+                            act_rng.random_range(0..n_blue)
+                        } else {
+                            sample_index(&sol.y, &mut act_rng)
+                        }
                     };
-                    (a, b)
+                    let st = game.step_targets(s, targets, b);
+                    let slot = trainer.replay.push(Transition {
+                        s,
+                        a: 0,
+                        b,
+                        r: st.reward,
+                        next: st.next,
+                    });
+                    let m = targets.len();
+                    if trainer.replay_targets.len() < (slot + 1) * m {
+                        trainer.replay_targets.resize((slot + 1) * m, 0);
+                    }
+                    for (d, &t) in trainer.replay_targets[slot * m..(slot + 1) * m]
+                        .iter_mut()
+                        .zip(targets.iter())
+                    {
+                        *d = t as u16;
+                    }
+                    st
+                } else {
+                    let (a, b) = if explore_red && explore_blue {
+                        (
+                            act_rng.random_range(0..n_red),
+                            act_rng.random_range(0..n_blue),
+                        )
+                    } else {
+                        let sol = learner.solve_cached(s)?;
+                        let a = if explore_red {
+                            act_rng.random_range(0..n_red)
+                        } else {
+                            sample_index(&sol.x, &mut act_rng)
+                        };
+                        let b = if explore_blue {
+                            act_rng.random_range(0..n_blue)
+                        } else {
+                            sample_index(&sol.y, &mut act_rng)
+                        };
+                        (a, b)
+                    };
+                    let st = game.step(s, a, b);
+                    trainer.replay.push(Transition {
+                        s,
+                        a,
+                        b,
+                        r: st.reward,
+                        next: st.next,
+                    });
+                    st
                 };
-                let st = game.step(s, a, b);
-                trainer.replay.push(Transition {
-                    s,
-                    a,
-                    b,
-                    r: st.reward,
-                    next: st.next,
-                });
                 steps += 1;
                 steps_total += 1;
                 if trainer.replay.len() >= cfg.learning_starts.max(1)

@@ -48,7 +48,7 @@ use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
 use super::{
-    Decision, Learner, LearnerConfig, TrainContext, ViewAt, check_unit,
+    Decision, Learner, LearnerConfig, RedMix, TrainContext, ViewAt, check_unit,
     section_toml,
 };
 use super::schedule::epsilon_pair;
@@ -158,6 +158,9 @@ impl LearnerConfig for MaqlConfig {
     /// One LP per step (the target's LP is the next acting LP), plus the
     /// table bookkeeping.
     /// Q (f64) and visit counts (u32) for every (t, h, a, b).
+    fn joint_form(&self) -> Option<&'static str> {
+        Some("MAQL (its Q table is over joint actions)")
+    }
     fn table_bytes(&self, game: &Game) -> f64 {
         (game.steps() * game.blue_count()) as f64
             * game.num_actions() as f64
@@ -333,7 +336,7 @@ impl Learner for Maql {
     fn view(&mut self, _k: usize, s: State) -> Result<ViewAt> {
         let sol = self.cached(s)?;
         Ok(ViewAt {
-            red: sol.x.clone(),
+            red: RedMix::Joint(sol.x.clone()),
             blue: sol.y.clone(),
             value: sol.value,
         })
@@ -342,16 +345,18 @@ impl Learner for Maql {
     fn decision(&mut self, s: State) -> Result<Decision> {
         let sol = self.cached(s)?;
         Ok(Decision {
-            red: sol.x.clone(),
+            red: RedMix::Joint(sol.x.clone()),
             value: sol.value,
             view: 0,
         })
     }
 
-    fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
+    fn decide(&mut self, s: State, rng: &mut Rng64, targets: &mut [usize]) -> Result<()> {
         // One LP per decision, never cached: this is the latency MAQL pays.
         let sol = self.solve(s)?;
-        Ok(sample_index(&sol.x, rng))
+        let a = sample_index(&sol.x, rng);
+        self.game.decode_into(a, targets);
+        Ok(())
     }
 
     fn blue_decision(&mut self, s: State) -> Result<Option<Vec<f64>>> {

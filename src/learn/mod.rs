@@ -44,12 +44,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::clock::CpuMeter;
 use crate::error::{Error, Result};
-use crate::exact::{self, Equilibrium};
 use crate::game::{Game, State};
 use crate::lp::Backend;
 use crate::store::metric;
 
 pub use crate::rng::Rng64;
+pub use eval::{LpForm, RedTable, Referee};
 pub use oracle::EquilibriumPlayer;
 pub use schedule::LinearSchedule;
 
@@ -70,6 +70,11 @@ pub trait LearnerConfig: fmt::Debug + Send + Sync {
     /// allocates them.
     fn table_bytes(&self, _game: &Game) -> f64 {
         0.0
+    }
+    /// Why the learner needs the joint form (N^M joint actions: its table,
+    /// network head or LP), or None if it works per jammer at any size.
+    fn joint_form(&self) -> Option<&'static str> {
+        None
     }
     /// Further rollouts per thread after the training episodes that count as
     /// environment steps but not as episodes (M2AC's critic refit).
@@ -269,7 +274,7 @@ pub fn start_state<R: Rng + ?Sized>(game: &Game, exploring_starts: bool, rng: &m
 pub struct TrainContext<'a> {
     pub game: &'a Game,
     /// Ground truth, for the checkpoints only — learners never look at it.
-    equilibrium: &'a Equilibrium,
+    referee: &'a eval::Referee,
     /// Backend of the run's LP method (what MAQL/M2DQN must use).
     pub backend: Backend,
     pub seed: u64,
@@ -282,11 +287,11 @@ pub struct TrainContext<'a> {
 }
 
 impl<'a> TrainContext<'a> {
-    /// A context for training on `game`; `equilibrium` is used only by
+    /// A context for training on `game`; `referee` is used only by
     /// [`checkpoint`](Self::checkpoint), `checkpoints` is how many there are.
     pub fn new(
         game: &'a Game,
-        equilibrium: &'a Equilibrium,
+        referee: &'a eval::Referee,
         backend: Backend,
         seed: u64,
         exploring_starts: bool,
@@ -295,7 +300,7 @@ impl<'a> TrainContext<'a> {
     ) -> Self {
         TrainContext {
             game,
-            equilibrium,
+            referee,
             backend,
             seed,
             exploring_starts,
@@ -315,6 +320,11 @@ impl<'a> TrainContext<'a> {
     /// Training CPU seconds so far, over every thread that did the work.
     pub fn train_cpu_seconds(&self) -> f64 {
         self.cpu.seconds()
+    }
+
+    /// The LP form of the run's referee (the `mpe` reference row plays it).
+    pub fn lp_form(&self) -> eval::LpForm {
+        self.referee.form()
     }
 
     /// Environment steps counted so far.
@@ -376,15 +386,15 @@ impl<'a> TrainContext<'a> {
         for k in 0..learner.views() {
             let thread = learner.view_thread(k);
             let (red, blue) = eval::view_tables(game, learner, k)?;
-            let greedy = eval::greedy_table(game, &red)?;
-            let j = exact::evaluate(game, &greedy, &blue)?;
+            let greedy = eval::greedy_red(game, &red)?;
+            let j = eval::evaluate(game, &greedy, &blue)?;
             self.observer
                 .record(episode, thread, metric::EVAL_RETURN, j[[s0.t, s0.head]]);
             let v = learner.view(k, s0)?.value;
             self.observer
                 .record(episode, thread, metric::VIEW_VALUE_S0, v);
         }
-        let judged = eval::judge(game, self.equilibrium, learner)?;
+        let judged = eval::judge(game, self.referee, learner)?;
         let record = |m: &str, v: f64| self.observer.record(episode, None, m, v);
         record(metric::VALUE_ESTIMATE_S0, judged.value_estimate_s0);
         record(metric::EXPLOITABILITY, judged.exploitability);
@@ -405,11 +415,31 @@ impl<'a> TrainContext<'a> {
 // The learner interface
 // ---------------------------------------------------------------------------
 
+/// Red's mixed strategy at one state: a distribution over the N^M joint
+/// actions (the LP learners' tables and networks), or one distribution over
+/// targets per jammer (factorised actors, π(a) = Π_i x_i(a_i); entry
+/// i·N + k), which needs no joint action space at any swarm size.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RedMix {
+    Joint(Vec<f64>),
+    Product(Vec<f64>),
+}
+
+impl RedMix {
+    /// Each jammer's target marginals, entry i·N + k.
+    pub fn marginals(&self, game: &Game) -> Vec<f64> {
+        match self {
+            RedMix::Joint(x) => game.jammer_marginals(x),
+            RedMix::Product(p) => p.clone(),
+        }
+    }
+}
+
 /// A view's strategies and prediction at one state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ViewAt {
-    /// Red's distribution over the |A| joint actions.
-    pub red: Vec<f64>,
+    /// Red's strategy.
+    pub red: RedMix,
     /// Blue's distribution over its N actions.
     pub blue: Vec<f64>,
     /// The view's value prediction at the state.
@@ -419,8 +449,8 @@ pub struct ViewAt {
 /// What the decision rule does at a state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Decision {
-    /// Red's decision distribution over the |A| joint actions.
-    pub red: Vec<f64>,
+    /// Red's decision strategy.
+    pub red: RedMix,
     /// The value the rule promises (M2AC: min_n V_n(s); LP learners: val Q(s)).
     pub value: f64,
     /// The view the decision came from (M2AC: argmin thread; else 0).
@@ -437,9 +467,10 @@ pub trait Learner: Send {
     fn view(&mut self, k: usize, s: State) -> Result<ViewAt>;
     /// The decision rule at s, as a distribution.
     fn decision(&mut self, s: State) -> Result<Decision>;
-    /// One decision: Red's joint action sampled from the decision rule. The
-    /// fast path whose wall time is the decision latency.
-    fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize>;
+    /// One decision: every jammer's target (`targets`, M long, jammer 0
+    /// first) sampled from the decision rule. The fast path whose wall time
+    /// is the decision latency.
+    fn decide(&mut self, s: State, rng: &mut Rng64, targets: &mut [usize]) -> Result<()>;
     /// The value the decision rule promises at s.
     fn value_estimate(&mut self, s: State) -> Result<f64> {
         Ok(self.decision(s)?.value)

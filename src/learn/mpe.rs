@@ -5,9 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{EquilibriumPlayer, Learner, LearnerConfig, TrainContext, section_toml};
+use super::{EquilibriumPlayer, Learner, LearnerConfig, Referee, TrainContext, section_toml};
 use crate::error::Result;
-use crate::exact;
 use crate::game::Game;
 use crate::lp::Backend;
 
@@ -29,8 +28,8 @@ impl LearnerConfig for MpeConfig {
     }
     fn train(&self, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
         // The reference is the exact solution itself, not a learner.
-        let eq = exact::solve_equilibrium(ctx.game, Backend::referee(ctx.game.blue_count()))?;
-        let mut player = EquilibriumPlayer::new(eq);
+        let eq = Referee::solve(ctx.game, ctx.lp_form())?;
+        let mut player = EquilibriumPlayer::new(ctx.game, eq);
         ctx.checkpoint(0, &mut player)?;
         Ok(Box::new(player))
     }

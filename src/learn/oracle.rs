@@ -5,20 +5,24 @@
 //! the run pipeline, the store and the report, and a zero-exploitability
 //! baseline beside the learners.
 
-use super::{Decision, Learner, ViewAt};
+use super::{Decision, Learner, Referee, ViewAt};
 use crate::error::Result;
-use crate::exact::Equilibrium;
-use crate::game::State;
-use crate::rng::{Rng64, sample_index};
+use crate::game::{Game, State};
+use crate::rng::Rng64;
 
-/// Plays `eq` on both sides.
+/// Plays the referee's equilibrium on both sides (joint or per jammer, in
+/// the referee's form).
 pub struct EquilibriumPlayer {
-    eq: Equilibrium,
+    game: Game,
+    eq: Referee,
 }
 
 impl EquilibriumPlayer {
-    pub fn new(eq: Equilibrium) -> Self {
-        EquilibriumPlayer { eq }
+    pub fn new(game: &Game, eq: Referee) -> Self {
+        EquilibriumPlayer {
+            game: game.clone(),
+            eq,
+        }
     }
 }
 
@@ -32,20 +36,21 @@ impl Learner for EquilibriumPlayer {
     }
     fn view(&mut self, _: usize, s: State) -> Result<ViewAt> {
         Ok(ViewAt {
-            red: self.eq.red.at(s).to_vec(),
+            red: self.eq.red.at(s),
             blue: self.eq.blue.at(s).to_vec(),
             value: self.eq.value(s),
         })
     }
     fn decision(&mut self, s: State) -> Result<Decision> {
         Ok(Decision {
-            red: self.eq.red.at(s).to_vec(),
+            red: self.eq.red.at(s),
             value: self.eq.value(s),
             view: 0,
         })
     }
-    fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
-        Ok(sample_index(self.eq.red.at(s), rng))
+    fn decide(&mut self, s: State, rng: &mut Rng64, targets: &mut [usize]) -> Result<()> {
+        self.eq.red.sample(&self.game, s, rng, targets);
+        Ok(())
     }
     fn blue_decision(&mut self, s: State) -> Result<Option<Vec<f64>>> {
         Ok(Some(self.eq.blue.at(s).to_vec()))

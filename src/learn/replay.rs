@@ -34,14 +34,18 @@ impl<T> Replay<T> {
         self.capacity
     }
 
-    /// Adds a transition, overwriting the oldest one when full.
-    pub fn push(&mut self, item: T) {
+    /// Adds a transition, overwriting the oldest one when full; returns the
+    /// slot it went to (the index [`get`](Self::get) reads it at), so side
+    /// data of variable length can live in a parallel buffer.
+    pub fn push(&mut self, item: T) -> usize {
+        let slot = self.next;
         if self.items.len() < self.capacity {
             self.items.push(item);
         } else {
-            self.items[self.next] = item;
+            self.items[slot] = item;
         }
         self.next = (self.next + 1) % self.capacity;
+        slot
     }
 
     /// Fills `out` with `batch` indices drawn uniformly with replacement.

@@ -7,9 +7,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Decision, Learner, LearnerConfig, TrainContext, ViewAt, section_toml};
+use super::{Decision, Learner, LearnerConfig, RedMix, RedTable, TrainContext, ViewAt, eval, section_toml};
 use crate::error::Result;
-use crate::exact::{self, PolicyTable};
+use crate::exact::PolicyTable;
 use crate::game::{Game, State};
 use crate::lp::Backend;
 use crate::rng::Rng64;
@@ -44,9 +44,10 @@ impl LearnerConfig for UniformConfig {
 }
 
 /// Plays uniformly at random on both sides; its value is the exact
-/// J(uniform, uniform).
+/// J(uniform, uniform). Red's strategy is the joint uniform where the joint
+/// form fits (as its stored results were made), else per jammer.
 pub struct UniformPlayer {
-    red: Vec<f64>,
+    red: RedMix,
     blue: Vec<f64>,
     /// J(uniform, uniform) per state, T×N (+ the terminal row).
     values: ndarray::Array2<f64>,
@@ -54,14 +55,16 @@ pub struct UniformPlayer {
 
 impl UniformPlayer {
     pub fn new(game: &Game) -> Result<Self> {
-        let (a, n) = (game.num_actions(), game.blue_count());
-        let values = exact::evaluate(
-            game,
-            &PolicyTable::uniform(game, a),
-            &PolicyTable::uniform(game, n),
-        )?;
+        let (a, m, n) = (game.num_actions(), game.red_count(), game.blue_count());
+        let red = if a > 0 {
+            RedMix::Joint(vec![1.0 / a as f64; a])
+        } else {
+            RedMix::Product(vec![1.0 / n as f64; m * n])
+        };
+        let table = RedTable::from_fn(game, |_| red.clone())?;
+        let values = eval::evaluate(game, &table, &PolicyTable::uniform(game, n))?;
         Ok(UniformPlayer {
-            red: vec![1.0 / a as f64; a],
+            red,
             blue: vec![1.0 / n as f64; n],
             values,
         })
@@ -89,9 +92,20 @@ impl Learner for UniformPlayer {
             view: 0,
         })
     }
-    fn decide(&mut self, _s: State, rng: &mut Rng64) -> Result<usize> {
+    fn decide(&mut self, _s: State, rng: &mut Rng64, targets: &mut [usize]) -> Result<()> {
         use rand::Rng as _;
-        Ok(rng.random_range(0..self.red.len()))
+        let n = self.blue.len();
+        match &self.red {
+            RedMix::Joint(x) => {
+                let mut a = rng.random_range(0..x.len());
+                for t in targets.iter_mut() {
+                    *t = a % n;
+                    a /= n;
+                }
+            }
+            RedMix::Product(_) => targets.iter_mut().for_each(|t| *t = rng.random_range(0..n)),
+        }
+        Ok(())
     }
     fn blue_decision(&mut self, _s: State) -> Result<Option<Vec<f64>>> {
         Ok(Some(self.blue.clone()))

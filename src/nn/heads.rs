@@ -151,6 +151,10 @@ impl AdditiveQ {
     pub fn blue_actions(&self) -> usize {
         self.n
     }
+    /// M.
+    pub fn jammers(&self) -> usize {
+        self.m
+    }
     /// Network output size N·(1 + M·N).
     pub fn n_outputs(&self) -> usize {
         self.n * (1 + self.m * self.n)
@@ -209,6 +213,74 @@ impl AdditiveQ {
         for i in 0..self.m {
             d_row[self.term(i, rest % self.n, b)] += g;
             rest /= self.n;
+        }
+        Ok(())
+    }
+
+    /// Q(s, a, b) for per-jammer targets a (the same sum, in the same
+    /// order, as [`entry`](Self::entry) of the joint index).
+    pub fn entry_targets<T: Scalar>(&self, row: ArrayView1<T>, a: &[usize], b: usize) -> Result<T> {
+        self.check_row(row.len(), "additive Q entry")?;
+        self.check_targets(a, b, "additive Q entry")?;
+        let mut q = row[b];
+        for (i, &k) in a.iter().enumerate() {
+            q += row[self.term(i, k, b)];
+        }
+        Ok(q)
+    }
+
+    /// [`add_entry_grad`](Self::add_entry_grad) for per-jammer targets.
+    pub fn add_entry_grad_targets<T: Scalar>(
+        &self,
+        a: &[usize],
+        b: usize,
+        g: T,
+        mut d_row: ArrayViewMut1<T>,
+    ) -> Result<()> {
+        self.check_row(d_row.len(), "additive Q gradient")?;
+        self.check_targets(a, b, "additive Q gradient")?;
+        d_row[b] += g;
+        for (i, &k) in a.iter().enumerate() {
+            d_row[self.term(i, k, b)] += g;
+        }
+        Ok(())
+    }
+
+    fn check_targets(&self, a: &[usize], b: usize, what: &str) -> Result<()> {
+        if a.len() != self.m || a.iter().any(|&k| k >= self.n) || b >= self.n {
+            return Err(model_err(
+                what,
+                format!(
+                    "targets {a:?} and head {b} outside {} jammers × {} nodes",
+                    self.m, self.n
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The separable form of one output row's game, times `scale` (SPEC
+    /// §1.8): `c`[(i·N + k)·N + b] = w_{i,k,b}, `d`[b] = u_b. No joint space.
+    pub fn separable_into<T: Scalar>(
+        &self,
+        row: ArrayView1<T>,
+        scale: f64,
+        c: &mut [f64],
+        d: &mut [f64],
+    ) -> Result<()> {
+        self.check_row(row.len(), "additive Q game")?;
+        let (m, n) = (self.m, self.n);
+        if c.len() != m * n * n || d.len() != n {
+            return Err(model_err(
+                "additive Q game",
+                format!("buffers of {} and {} entries", c.len(), d.len()),
+            ));
+        }
+        for (b, v) in d.iter_mut().enumerate() {
+            *v = row[b].as_f64() * scale;
+        }
+        for (j, v) in c.iter_mut().enumerate() {
+            *v = row[n + j].as_f64() * scale;
         }
         Ok(())
     }
@@ -297,17 +369,19 @@ impl FactorisedPolicy {
         let n_joint = u32::try_from(jammers)
             .ok()
             .and_then(|m| targets.checked_pow(m));
-        match n_joint {
-            Some(n_joint) if jammers > 0 && targets > 0 => Ok(FactorisedPolicy {
-                m: jammers,
-                n: targets,
-                n_joint,
-            }),
-            _ => Err(model_err(
+        if jammers == 0 || targets == 0 {
+            return Err(model_err(
                 "policy head",
-                format!("M = {jammers}, N = {targets} (need ≥ 1 each, N^M must fit)"),
-            )),
+                format!("M = {jammers}, N = {targets} (need ≥ 1 each)"),
+            ));
         }
+        // Beyond usize the joint-index methods refuse; the per-jammer ones
+        // (`*_targets`) work at any size.
+        Ok(FactorisedPolicy {
+            m: jammers,
+            n: targets,
+            n_joint: n_joint.unwrap_or(0),
+        })
     }
     pub fn jammers(&self) -> usize {
         self.m
@@ -319,9 +393,156 @@ impl FactorisedPolicy {
     pub fn n_logits(&self) -> usize {
         self.m * self.n
     }
-    /// Number of joint Red actions N^M.
+    /// Number of joint Red actions N^M (0 where it does not fit a usize).
     pub fn n_joint(&self) -> usize {
         self.n_joint
+    }
+
+    fn check_joint(&self, what: &str) -> Result<()> {
+        if self.n_joint > 0 {
+            Ok(())
+        } else {
+            Err(model_err(
+                what,
+                format!(
+                    "{}^{} joint actions do not fit an index; use the per-jammer methods",
+                    self.n, self.m
+                ),
+            ))
+        }
+    }
+
+    fn check_targets(&self, targets: &[usize], what: &str) -> Result<()> {
+        if targets.len() != self.m || targets.iter().any(|&t| t >= self.n) {
+            return Err(model_err(
+                what,
+                format!(
+                    "{} targets, expected {} targets < {}",
+                    targets.len(),
+                    self.m,
+                    self.n
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// ln π(a|s) = Σ_i (z_{i,a_i} − lse_i) for per-jammer targets a.
+    pub fn log_prob_targets<T: Scalar>(
+        &self,
+        logits: ArrayView1<T>,
+        targets: &[usize],
+    ) -> Result<T> {
+        self.check_row(&logits)?;
+        self.check_targets(targets, "policy head")?;
+        let mut lp = T::zero();
+        for (i, &ai) in targets.iter().enumerate() {
+            let z = self.group(&logits, i);
+            lp += z[ai] - log_sum_exp(z);
+        }
+        Ok(lp)
+    }
+
+    /// [`log_prob_grad`](Self::log_prob_grad) for per-jammer targets.
+    pub fn log_prob_grad_targets<T: Scalar>(
+        &self,
+        logits: ArrayView1<T>,
+        targets: &[usize],
+        mut grad: ArrayViewMut1<T>,
+    ) -> Result<T> {
+        self.check_row(&logits)?;
+        self.check_targets(targets, "policy head")?;
+        if grad.len() != self.n_logits() {
+            return Err(model_err(
+                "policy head",
+                format!(
+                    "{} gradient slots, expected {}",
+                    grad.len(),
+                    self.n_logits()
+                ),
+            ));
+        }
+        let mut lp = T::zero();
+        for (i, &ai) in targets.iter().enumerate() {
+            let z = self.group(&logits, i);
+            let lse = log_sum_exp(z);
+            lp += z[ai] - lse;
+            for k in 0..self.n {
+                grad[i * self.n + k] = -(z[k] - lse).exp();
+            }
+            grad[i * self.n + ai] += T::one();
+        }
+        Ok(lp)
+    }
+
+    /// [`sample`](Self::sample) into per-jammer targets (the same draws:
+    /// one `f64` uniform per jammer, jammer 0 first).
+    pub fn sample_targets<T: Scalar, R: Rng + ?Sized>(
+        &self,
+        logits: ArrayView1<T>,
+        rng: &mut R,
+        targets: &mut [usize],
+    ) -> Result<()> {
+        self.check_row(&logits)?;
+        if targets.len() != self.m {
+            return Err(model_err(
+                "policy head",
+                format!("{} target slots", targets.len()),
+            ));
+        }
+        for (i, target) in targets.iter_mut().enumerate() {
+            let z = self.group(&logits, i);
+            let lse = log_sum_exp(z).as_f64();
+            let u: f64 = rng.random();
+            let mut cum = 0.0;
+            let mut pick = self.n - 1; // if rounding leaves cum < u
+            for k in 0..self.n {
+                cum += (z[k].as_f64() - lse).exp();
+                if u < cum {
+                    pick = k;
+                    break;
+                }
+            }
+            *target = pick;
+        }
+        Ok(())
+    }
+
+    /// [`sample_behaviour`](Self::sample_behaviour) into per-jammer targets;
+    /// returns β(a|s). Where N^M fits an index the draws are those of
+    /// `sample_behaviour` (a uniform joint index when exploring); beyond it
+    /// an exploring step draws each jammer's target uniformly (the same
+    /// distribution).
+    pub fn sample_behaviour_targets<T: Scalar, R: Rng + ?Sized>(
+        &self,
+        logits: ArrayView1<T>,
+        epsilon: f64,
+        rng: &mut R,
+        targets: &mut [usize],
+    ) -> Result<f64> {
+        if !(0.0..=1.0).contains(&epsilon) {
+            return Err(model_err(
+                "behaviour policy",
+                format!("epsilon = {epsilon} outside [0, 1]"),
+            ));
+        }
+        let explore = rng.random::<f64>() < epsilon;
+        if explore && self.n_joint > 0 {
+            self.decode_into(rng.random_range(0..self.n_joint), targets)?;
+        } else if explore {
+            targets
+                .iter_mut()
+                .for_each(|t| *t = rng.random_range(0..self.n));
+        } else {
+            self.sample_targets(logits.view(), rng, targets)?;
+        }
+        let pi = self.log_prob_targets(logits, targets)?.as_f64().exp();
+        let explore_mass = if self.n_joint > 0 {
+            epsilon / self.n_joint as f64
+        } else {
+            epsilon * (-(self.m as f64) * (self.n as f64).ln()).exp()
+        };
+        Ok((1.0 - epsilon) * pi + explore_mass)
     }
 
     /// a = Σ_i a_i·N^i.
@@ -498,6 +719,7 @@ impl FactorisedPolicy {
 
     /// The full joint distribution π(a|s) over all N^M actions (small M only).
     pub fn joint_probs<T: Scalar>(&self, logits: ArrayView1<T>) -> Result<Array1<T>> {
+        self.check_joint("policy head")?;
         let mut p = Array1::zeros(self.n_logits());
         self.marginals(logits, p.view_mut())?;
         let mut out = Array1::zeros(self.n_joint);
@@ -519,6 +741,7 @@ impl FactorisedPolicy {
 
     /// The joint action taking every jammer's most probable target (ties: lowest index).
     pub fn greedy<T: Scalar>(&self, logits: ArrayView1<T>) -> Result<usize> {
+        self.check_joint("policy head")?;
         self.check_row(&logits)?;
         let mut a = 0;
         for i in (0..self.m).rev() {
@@ -537,6 +760,7 @@ impl FactorisedPolicy {
         rng: &mut R,
     ) -> Result<usize> {
         self.check_row(&logits)?;
+        self.check_joint("policy head")?;
         let mut a = 0;
         let mut place = 1;
         for i in 0..self.m {

@@ -111,6 +111,42 @@ pub fn squared_error_additive<T: Scalar>(
     Ok(loss * inv_b)
 }
 
+/// [`squared_error_additive`] for per-jammer targets: `a` holds each
+/// sample's M targets, sample after sample.
+pub fn squared_error_additive_targets<T: Scalar>(
+    head: &AdditiveQ,
+    out: ArrayView2<T>,
+    a: &[usize],
+    b: &[usize],
+    target: &[T],
+    d_out: &mut Array2<T>,
+) -> Result<T> {
+    check_batch(
+        "additive squared-error loss",
+        &out,
+        d_out,
+        &[b.len(), target.len()],
+    )?;
+    let m = a.len() / out.nrows().max(1);
+    if a.len() != m * out.nrows() {
+        return Err(model_err(
+            "additive squared-error loss",
+            format!("{} targets for {} samples", a.len(), out.nrows()),
+        ));
+    }
+    let inv_b = T::one() / T::cast_from(out.nrows() as f64);
+    let half = T::cast_from(0.5);
+    d_out.fill(T::zero());
+    let mut loss = T::zero();
+    for k in 0..out.nrows() {
+        let ak = &a[k * m..(k + 1) * m];
+        let e = head.entry_targets(out.row(k), ak, b[k])? - target[k];
+        loss += half * e * e;
+        head.add_entry_grad_targets(ak, b[k], e * inv_b, d_out.row_mut(k))?;
+    }
+    Ok(loss * inv_b)
+}
+
 /// M2AC critic loss (1/B) Σ ρ_k δ_k²/2 on a B × 1 value output.
 pub fn critic_loss<T: Scalar>(
     values: ArrayView2<T>,
@@ -136,20 +172,27 @@ pub fn critic_loss<T: Scalar>(
     Ok(loss * inv_b)
 }
 
-/// M2AC actor loss −(1/B) Σ c_k ln π(a_k|s_k), c_k = ρ_k δ_k (see module doc).
+/// M2AC actor loss −(1/B) Σ c_k ln π(a_k|s_k), c_k = ρ_k δ_k (see module doc);
+/// `targets` holds each a_k as its M per-jammer targets, sample after sample.
 pub fn actor_loss<T: Scalar>(
     policy: &FactorisedPolicy,
     logits: ArrayView2<T>,
-    actions: &[usize],
+    targets: &[usize],
     coef: &[T],
     d_logits: &mut Array2<T>,
 ) -> Result<T> {
-    check_batch(
-        "actor loss",
-        &logits,
-        d_logits,
-        &[actions.len(), coef.len()],
-    )?;
+    let m = policy.jammers();
+    if targets.len() != coef.len() * m {
+        return Err(model_err(
+            "actor loss",
+            format!(
+                "{} targets for {} samples of {m} jammers",
+                targets.len(),
+                coef.len()
+            ),
+        ));
+    }
+    check_batch("actor loss", &logits, d_logits, &[coef.len()])?;
     if logits.ncols() != policy.n_logits() {
         return Err(model_err(
             "actor loss",
@@ -158,9 +201,9 @@ pub fn actor_loss<T: Scalar>(
     }
     let inv_b = T::one() / T::cast_from(logits.nrows() as f64);
     let mut loss = T::zero();
-    for (k, (&a, &c)) in actions.iter().zip(coef).enumerate() {
+    for (k, (a, &c)) in targets.chunks(m).zip(coef).enumerate() {
         let mut g = d_logits.row_mut(k);
-        let lp = policy.log_prob_grad(logits.row(k), a, g.view_mut())?;
+        let lp = policy.log_prob_grad_targets(logits.row(k), a, g.view_mut())?;
         let s = -c * inv_b;
         g.mapv_inplace(|v| v * s);
         loss -= c * lp;

@@ -32,7 +32,7 @@ use crate::{Error, Result};
 /// Every algorithm column of the report, in display order: the reference
 /// rows, M2AC (no LP in training), then the LP learners per LP method with
 /// the paper's generic solvers, then with the native solver.
-pub const ALGORITHM_KEYS: [&str; 9] = [
+pub const ALGORITHM_KEYS: [&str; 10] = [
     "uniform",
     "mpe",
     "m2ac",
@@ -42,14 +42,19 @@ pub const ALGORITHM_KEYS: [&str; 9] = [
     "maql-ipm",
     "m2dqn-native",
     "maql-native",
+    "m2dqn-factored",
 ];
 
 /// The report key of a run: `m2ac` (or another learner without LP),
 /// `<algorithm>-<lp_method>` with a method's generic solver (microlp or
 /// HiGHS for ds, clarabel or HiGHS for ipm), `<algorithm>-<solver>` with a
-/// solver named on its own (`maql-native`), so runs of different solvers
-/// never share a row.
+/// solver named on its own (`maql-native`), `<algorithm>-factored` for LPs
+/// in the factored form (solver `<name>+factored`), so runs of different
+/// solvers never share a row.
 pub fn algorithm_key(algorithm: &str, lp_method: &str, lp_solver: &str) -> String {
+    if lp_solver.ends_with("+factored") {
+        return format!("{algorithm}-factored");
+    }
     let generic = matches!(
         (lp_method, lp_solver),
         ("ds", "microlp" | "highs-ds") | ("ipm", "clarabel" | "highs-ipm")

@@ -6,9 +6,8 @@
 use std::time::Instant;
 
 use crate::error::Result;
-use crate::exact::{self, Equilibrium, PolicyTable};
 use crate::game::Game;
-use crate::learn::{Learner, eval};
+use crate::learn::{Learner, RedTable, Referee, eval};
 use crate::rng::{rng_stream, sample_index};
 use crate::store::Series;
 
@@ -53,23 +52,24 @@ pub struct DecisionReward {
 /// equilibrium strategy (sampled), so the states are those of real play.
 pub fn measure_latency(
     game: &Game,
-    eq: &Equilibrium,
+    eq: &Referee,
     learner: &mut dyn Learner,
     c: &RunConfig,
 ) -> Result<Vec<f64>> {
     let mut rng = rng_stream(c.seed, "latency");
     let mut samples = Vec::with_capacity(c.eval.latency_episodes * game.steps());
+    let mut targets = vec![0; game.red_count()];
     for episode in 0..=c.eval.latency_episodes {
         let mut s = game.initial_state();
         while s.t < game.steps() {
             let start = Instant::now();
-            let a = learner.decide(s, &mut rng)?;
+            learner.decide(s, &mut rng, &mut targets)?;
             let elapsed = start.elapsed();
             if episode > 0 {
                 samples.push(elapsed.as_secs_f64() * 1e6);
             }
             let b = sample_index(eq.blue.at(s), &mut rng);
-            s = game.step(s, a, b).next;
+            s = game.step_targets(s, &targets, b).next;
         }
     }
     Ok(samples)
@@ -82,8 +82,7 @@ pub fn heatmap(game: &Game, learner: &mut dyn Learner) -> Result<Vec<PolicyCell>
     let mut cells = Vec::new();
     for k in 0..learner.views() {
         let thread = learner.view_thread(k);
-        let red = learner.view(k, s0)?.red;
-        let marg = game.jammer_marginals(&red);
+        let marg = learner.view(k, s0)?.red.marginals(game);
         for i in 0..m {
             for j in 0..n {
                 cells.push(PolicyCell {
@@ -107,7 +106,8 @@ pub fn forecast(game: &Game, learner: &mut dyn Learner, c: &RunConfig) -> Result
     for k in 0..learner.views() {
         let thread = learner.view_thread(k);
         let (red, blue) = eval::view_tables(game, learner, k)?;
-        let exact_j = exact::evaluate(game, &red, &blue)?;
+        let exact_j = eval::evaluate(game, &red, &blue)?;
+        let mut targets = vec![0; game.red_count()];
         let mut rng = rng_stream(c.seed, &format!("forecast/{k}"));
         // [episode][step] → (prediction, reward, exact)
         let mut pred = vec![vec![0.0; steps]; episodes];
@@ -119,9 +119,9 @@ pub fn forecast(game: &Game, learner: &mut dyn Learner, c: &RunConfig) -> Result
                 let t = s.t;
                 pred[e][t] = learner.view(k, s)?.value;
                 exact_v[e][t] = exact_j[[s.t, s.head]];
-                let a = sample_index(red.at(s), &mut rng);
+                red.sample(game, s, &mut rng, &mut targets);
                 let b = sample_index(blue.at(s), &mut rng);
-                let st = game.step(s, a, b);
+                let st = game.step_targets(s, &targets, b);
                 reward[e][t] = st.reward;
                 s = st.next;
             }
@@ -163,9 +163,9 @@ pub fn forecast(game: &Game, learner: &mut dyn Learner, c: &RunConfig) -> Result
 /// equilibrium Blue, and the exact equilibrium itself.
 pub fn decision_rewards(
     game: &Game,
-    eq: &Equilibrium,
+    eq: &Referee,
     learner: &mut dyn Learner,
-    decision: &PolicyTable,
+    decision: &RedTable,
 ) -> Result<Vec<DecisionReward>> {
     let mut out = Vec::new();
     let mut push = |series: Series, thread: Option<usize>, rewards: Vec<f64>| {
@@ -184,18 +184,18 @@ pub fn decision_rewards(
         push(
             super::view_series(thread),
             thread,
-            exact::expected_step_rewards(game, &red, &blue)?,
+            eval::expected_step_rewards(game, &red, &blue)?,
         );
     }
     push(
         Series::DecisionVsMpe,
         None,
-        exact::expected_step_rewards(game, decision, &eq.blue)?,
+        eval::expected_step_rewards(game, decision, &eq.blue)?,
     );
     push(
         Series::Mpe,
         None,
-        exact::expected_step_rewards(game, &eq.red, &eq.blue)?,
+        eval::expected_step_rewards(game, &eq.red, &eq.blue)?,
     );
     Ok(out)
 }

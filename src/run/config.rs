@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{GAME_PARAM_KEYS, GameParams, Override};
 use crate::error::{Error, Result};
 use crate::game::{Game, Scenario};
-use crate::learn::{Algorithm, LearnerConfig, LearnerTables, section_toml};
+use crate::learn::{Algorithm, LearnerConfig, LearnerTables, LpForm, section_toml};
 use crate::lp::{Backend, LpMethod, SolverName};
 
 /// How a run is judged (not part of training).
@@ -68,6 +68,7 @@ struct CommonKeys {
     algorithm: Algorithm,
     lp: LpMethod,
     lp_solver: Option<SolverName>,
+    lp_form: LpForm,
     seed: u64,
     exploring_starts: bool,
     replicate: u32,
@@ -84,6 +85,7 @@ impl Default for CommonKeys {
             algorithm: c.algorithm,
             lp: c.lp,
             lp_solver: c.lp_solver,
+            lp_form: c.lp_form,
             seed: c.seed,
             exploring_starts: c.exploring_starts,
             replicate: c.replicate,
@@ -95,11 +97,12 @@ impl Default for CommonKeys {
 }
 
 /// The top-level keys of [`CommonKeys`], for the unknown-key message.
-const COMMON_KEYS: [&str; 10] = [
+const COMMON_KEYS: [&str; 11] = [
     "scenario",
     "algorithm",
     "lp",
     "lp_solver",
+    "lp_form",
     "seed",
     "exploring_starts",
     "replicate",
@@ -122,6 +125,10 @@ pub struct RunConfig {
     /// (`microlp`, `clarabel`, `highs-ds`, `highs-ipm`, `native`); unset:
     /// the default of `lp`. The exact referee always uses `native`.
     pub lp_solver: Option<SolverName>,
+    /// The form of the exact referee's LPs (SPEC §1.8): `factored` (default:
+    /// per-jammer marginals, any swarm size) or `joint` (the paper's LP over
+    /// the N^M joint actions, the cross-check; same values to 1e-9).
+    pub lp_form: LpForm,
     /// The run's one seed; every random stream derives from it by name.
     pub seed: u64,
     /// SPEC §3: training episodes start at a uniformly random (t0, h);
@@ -149,6 +156,7 @@ impl Default for RunConfig {
             algorithm: Algorithm::M2ac,
             lp: LpMethod::Ds,
             lp_solver: None,
+            lp_form: LpForm::Factored,
             seed: 1,
             exploring_starts: true,
             replicate: 0,
@@ -252,10 +260,18 @@ fn rename_aliases(table: &mut toml::Table, algorithm: Algorithm, origin: &str) -
 /// learner's own.
 pub const MAX_RUN_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
 
-/// A run's joint-form tables, bytes.
-fn run_bytes(game: &Game, learner: &dyn crate::learn::LearnerConfig) -> f64 {
+/// A run's joint-form tables, bytes: the joint referee's equilibrium table,
+/// a joint learner's judged policy tables (a view's and its greedy or
+/// decision table at once), and the learner's own.
+fn run_bytes(game: &Game, learner: &dyn crate::learn::LearnerConfig, form: LpForm) -> f64 {
     let (table, _) = crate::exact::estimate(game, crate::lp::Backend::Native);
-    2.0 * table + learner.table_bytes(game)
+    let referee = if form == LpForm::Joint { table } else { 0.0 };
+    let judged = if learner.joint_form().is_some() {
+        2.0 * table
+    } else {
+        0.0
+    };
+    referee + judged + learner.table_bytes(game)
 }
 
 /// Refuses a run whose tables would not fit in [`MAX_RUN_BYTES`], before
@@ -264,8 +280,9 @@ fn check_run_memory(
     game: &Game,
     learner: &dyn crate::learn::LearnerConfig,
     algorithm: Algorithm,
+    form: LpForm,
 ) -> Result<()> {
-    let bytes = run_bytes(game, learner);
+    let bytes = run_bytes(game, learner, form);
     if bytes <= MAX_RUN_BYTES {
         return Ok(());
     }
@@ -343,6 +360,7 @@ impl RunConfig {
             algorithm: common.algorithm,
             lp: common.lp,
             lp_solver: common.lp_solver,
+            lp_form: common.lp_form,
             seed: common.seed,
             exploring_starts: common.exploring_starts,
             replicate: common.replicate,
@@ -360,6 +378,7 @@ impl RunConfig {
             algorithm: self.algorithm,
             lp: self.lp,
             lp_solver: self.lp_solver,
+            lp_form: self.lp_form,
             seed: self.seed,
             exploring_starts: self.exploring_starts,
             replicate: self.replicate,
@@ -479,7 +498,12 @@ impl RunConfig {
         {
             name.backend()
                 .map_err(|m| Error::input(format!("{origin}: key `lp_solver`"), m))?;
-            if name == SolverName::Native && scenario.blue_count() > crate::lp::NATIVE_MAX_COLS {
+            // (A learner in the factored form solves restricted games of N
+            // columns; beyond native's width they go to the dense tableau.)
+            if name == SolverName::Native
+                && scenario.blue_count() > crate::lp::NATIVE_MAX_COLS
+                && self.learner().joint_form().is_some()
+            {
                 return Err(Error::input(
                     format!("{origin}: key `lp_solver`"),
                     format!(
@@ -491,9 +515,15 @@ impl RunConfig {
             }
         }
         let game = Game::with_origin(scenario, &format!("{origin}: scenario {}", self.scenario))?;
-        // Every learner and the run's exact referee use the joint form.
-        game.check_joint(&format!("a run ({} and its exact referee)", self.algorithm))?;
-        check_run_memory(&game, self.learner(), self.algorithm)?;
+        // The joint form is needed only by the joint referee and the
+        // learners that work over joint actions; both are sized first.
+        if self.lp_form == LpForm::Joint {
+            game.check_joint("a run judged in the joint form (`lp_form = \"joint\"`)")?;
+        }
+        if let Some(why) = self.learner().joint_form() {
+            game.check_joint(&format!("a run of {why}"))?;
+        }
+        check_run_memory(&game, self.learner(), self.algorithm, self.lp_form)?;
         Ok(ResolvedRun {
             config: self.clone(),
             game,
@@ -546,6 +576,11 @@ impl ResolvedRun {
         }
         if let Some(solver) = self.lp_solver() {
             t.insert("lp_solver".into(), solver.as_str().into());
+        }
+        // Written only when not the default, so ids stored before the key
+        // existed stay valid.
+        if c.lp_form != LpForm::Factored {
+            t.insert("lp_form".into(), c.lp_form.as_str().into());
         }
         t.insert("seed".into(), toml::Value::Integer(c.seed as i64));
         t.insert("exploring_starts".into(), c.exploring_starts.into());

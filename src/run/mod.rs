@@ -22,9 +22,8 @@ use std::sync::Mutex;
 use serde::Serialize;
 
 use crate::error::Result;
-use crate::exact::{self, PolicyTable};
-use crate::learn::{Algorithm, Learner, Observer, TrainContext, eval};
-use crate::lp::Backend;
+use crate::exact::PolicyTable;
+use crate::learn::{Algorithm, Learner, Observer, Referee, TrainContext, eval};
 use crate::stats;
 use crate::store::Series;
 
@@ -93,6 +92,10 @@ pub struct RunSummary {
     pub lp_solver: String,
     /// The LP backend of the exact ground truth.
     pub exact_lp_solver: String,
+    /// The exact referee's LP form ("factored" or "joint").
+    pub lp_form: String,
+    /// Wall seconds of the exact referee's solve.
+    pub exact_seconds: f64,
     pub seed: u64,
     /// Training episodes (M2AC: per thread).
     pub episodes: usize,
@@ -136,6 +139,7 @@ impl RunSummary {
         RunSummary {
             train_seconds: 0.0,
             train_cpu_seconds: 0.0,
+            exact_seconds: 0.0,
             decision_latency_mean_us: 0.0,
             decision_latency_std_us: 0.0,
             decision_latency_p50_us: 0.0,
@@ -189,7 +193,9 @@ pub fn run_with(
     let game = &resolved.game;
     let c = &resolved.config;
     let backend = resolved.learner_backend();
-    let eq = exact::solve_equilibrium_reporting(game, Backend::referee(game.blue_count()))?;
+    let solve_start = std::time::Instant::now();
+    let eq = Referee::solve(game, c.lp_form)?;
+    let exact_seconds = solve_start.elapsed().as_secs_f64();
     let recorder = Recorder::new(observer);
     let mut ctx = TrainContext::new(
         game,
@@ -220,7 +226,7 @@ pub fn run_with(
             thread_values_s0.push(learner.view(k, s0)?.value);
             let n = learner.view_thread(k).unwrap_or(k);
             let blue = PolicyTable::blue_pure(game, |_| n)?;
-            let (br, _) = exact::red_best_response(game, &blue)?;
+            let br = eval::red_best_response_values(game, eq.form(), &blue)?;
             thread_br_values_s0.push(br[[s0.t, s0.head]]);
         }
         decided_thread_s0 = learner.decision(s0)?.view.into();
@@ -236,12 +242,20 @@ pub fn run_with(
         lp_method: resolved
             .lp_method()
             .map_or("none".into(), |m| m.as_str().into()),
-        lp_solver: if c.algorithm.uses_lp() {
+        lp_solver: if c.algorithm.uses_lp() && c.learner().joint_form().is_none() {
+            // The learner's LPs in the factored form (M2DQN's additive head).
+            format!(
+                "{}+factored",
+                crate::factored::restricted_solver(game, backend)
+            )
+        } else if c.algorithm.uses_lp() {
             backend.name().into()
         } else {
             "none".into()
         },
         exact_lp_solver: eq.lp_solver.into(),
+        lp_form: eq.form().as_str().into(),
+        exact_seconds,
         seed: c.seed,
         episodes: c.learner().episodes(),
         env_steps,

@@ -50,6 +50,8 @@ pub fn records(ids: &RunIds, resolved: &ResolvedRun, output: &RunOutput) -> Resu
         lp_method: s.lp_method.clone(),
         lp_solver: s.lp_solver.clone(),
         exact_lp_solver: s.exact_lp_solver.clone(),
+        lp_form: s.lp_form.clone(),
+        exact_seconds: Some(s.exact_seconds),
         seed: s.seed as i64,
         episodes: s.episodes as i64,
         env_steps: s.env_steps as i64,

@@ -294,6 +294,17 @@ pub fn estimated_seconds(run: &GridRun) -> f64 {
 /// checkpoint and at the end.
 pub fn estimated_exact_seconds(run: &GridRun) -> f64 {
     let game = &run.resolved.game;
-    let (_, solve) = crate::exact::estimate(game, crate::lp::Backend::referee(game.blue_count()));
-    solve * (1.0 + 0.5 * (run.resolved.config.eval.checkpoints + 1) as f64)
+    let joint = crate::exact::estimate(game, crate::lp::Backend::referee(game.blue_count())).1;
+    let factored = crate::factored::estimate_seconds(game);
+    let solve = match run.resolved.config.lp_form {
+        crate::learn::LpForm::Joint => joint,
+        crate::learn::LpForm::Factored => factored,
+    };
+    // Judging a joint policy costs about a joint solve's passes, a product
+    // policy a factored one's.
+    let judge = match run.resolved.config.learner().joint_form() {
+        Some(_) => joint,
+        None => factored,
+    };
+    solve + 0.5 * judge * (run.resolved.config.eval.checkpoints + 1) as f64
 }
