@@ -23,6 +23,12 @@ pub fn run_id(resolved: &ResolvedRun, extra: &[String]) -> (String, String) {
         (Some(lp), None) => format!("{}-{}", c.algorithm.as_str(), lp.as_str()),
         (None, _) => c.algorithm.as_str().to_string(),
     };
+    // An LP learner in the factored form (M2DQN's additive head) says so.
+    let algo = if c.algorithm.uses_lp() && c.learner().joint_form().is_none() {
+        format!("{algo}-factored")
+    } else {
+        algo
+    };
     let mut parts = vec![
         sanitize(resolved.game.name()),
         algo,
