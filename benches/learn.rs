@@ -17,7 +17,9 @@
 //!   whole runs give the per-step cost at real budgets.
 //!
 //! LP learners use `ds` (the generic microlp) and `native` (the project's
-//! solver; M2DQN with its target cache, MAQL with warm starts) here;
+//! solver; M2DQN with its target cache, MAQL with warm starts) here, and
+//! `m2dqn-factored` is M2DQN's additive head with the factored L (native
+//! restricted games, target cache);
 //! `UAVCJ_BENCH_IPM=1` adds `ipm`.
 
 use std::hint::black_box;
@@ -59,11 +61,18 @@ fn variants() -> Vec<Variant> {
             format!("{alg}-native"),
         ));
     }
+    // M2DQN's additive head with the factored L (SPEC §1.8).
+    v.push((
+        Algorithm::M2dqn,
+        LpMethod::Ds,
+        Some(SolverName::Native),
+        "m2dqn-factored".to_string(),
+    ));
     v
 }
 
 fn resolved(size: &str, variant: &Variant, episodes: usize) -> ResolvedRun {
-    let (alg, lp, solver, _) = variant.clone();
+    let (alg, lp, solver, name) = variant.clone();
     let config = RunConfig {
         scenario: size.into(),
         algorithm: alg,
@@ -83,6 +92,9 @@ fn resolved(size: &str, variant: &Variant, episodes: usize) -> ResolvedRun {
             keys.push("m2dqn.learning_starts=32".to_string());
             if solver.is_some() {
                 keys.push("m2dqn.target_cache=true".to_string());
+            }
+            if name.ends_with("-factored") {
+                keys.push("m2dqn.lp_form=factored".to_string());
             }
         }
         Algorithm::Maql | Algorithm::Uniform | Algorithm::Mpe => {}

@@ -25,6 +25,7 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use ndarray::Array2;
 use uavcj::exact::{solve_equilibrium, stage_matrix};
+use uavcj::factored;
 use uavcj::game::{Game, State};
 use uavcj::lp::{Backend, NativeSolver};
 
@@ -160,6 +161,35 @@ fn m2dqn_update_5v5(c: &mut Criterion) {
             })
         });
     }
+    // The same 32 games as separable games, solved by the factored L
+    // (native restricted games, cold: no warm rows).
+    let separable: Vec<(usize, Vec<f64>)> = (0..32)
+        .map(|k| {
+            let t = (k * 7) % (steps - 1);
+            let next = eq.values.row(t + 1).to_vec();
+            (t, game.continuation(k % n, &next))
+        })
+        .collect();
+    group.bench_function("factored-native", |bench| {
+        bench.iter(|| {
+            separable
+                .iter()
+                .map(|(t, d)| {
+                    let sep = factored::Separable {
+                        m: game.red_count(),
+                        n,
+                        c: game.jam_step(*t),
+                        d,
+                    };
+                    factored::solve_separable(sep, sep.c_spread(), Backend::Native, &[], &|| {
+                        String::new()
+                    })
+                    .expect("solve")
+                    .value
+                })
+                .sum::<f64>()
+        })
+    });
     group.finish();
 }
 
@@ -178,17 +208,17 @@ fn exact_factored(c: &mut Criterion) {
     });
     for name in ["5v5", "line-8v8", "line-10v10", "line-20v20", "line-64v64"] {
         let game = Game::from_spec(name, &[]).expect("scenario");
-        let backend = uavcj::factored::default_backend(&game);
-        let solver = uavcj::factored::restricted_solver(&game, backend);
+        let backend = factored::default_backend(&game);
+        let solver = factored::restricted_solver(&game, backend);
         group.bench_function(format!("{name}/factored-{solver}"), |bench| {
-            bench.iter(|| uavcj::factored::solve_equilibrium(&game, backend).expect("solve"))
+            bench.iter(|| factored::solve_equilibrium(&game, backend).expect("solve"))
         });
     }
     // Red's exact exploitability of a mixed product policy (M2AC's kind):
     // Blue's best response in O(T·N·M·N²), given V*_0.
     let game = Game::from_spec("line-20v20", &[]).expect("scenario");
     let (m, n) = (game.red_count(), game.blue_count());
-    let red = uavcj::factored::ProductPolicy::from_fn(&game, |s| {
+    let red = factored::ProductPolicy::from_fn(&game, |s| {
         let w: Vec<f64> = (0..m * n)
             .map(|ik| 1.0 + ((s.t * 31 + s.head * 17 + ik * 3) % 5) as f64)
             .collect();
@@ -201,9 +231,7 @@ fn exact_factored(c: &mut Criterion) {
     })
     .expect("a product policy");
     group.bench_function("line-20v20/red-exploitability", |bench| {
-        bench.iter(|| {
-            uavcj::factored::red_exploitability(&game, 183.7, &red).expect("exploitability")
-        })
+        bench.iter(|| factored::red_exploitability(&game, 183.7, &red).expect("exploitability"))
     });
     group.finish();
 }

@@ -27,6 +27,8 @@ fn size(s: &str) -> (i64, f64) {
     match s {
         "3v3" => (3, 51.884614),
         "4v4" => (4, 75.858602),
+        "line-6v6" => (6, 90.0),
+        "line-10v10" => (10, 100.0),
         _ => (5, 59.858080),
     }
 }
@@ -305,7 +307,15 @@ fn figures_and_report_from_stored_tables() {
     full_results(&dir);
 
     let notes = ok(&uavcj(&["figures", s(&dir)]));
-    assert!(!notes.contains("skipped"), "{notes}");
+    for name in FIGURES {
+        assert!(notes.contains(&format!("{name}: written")), "{notes}");
+    }
+    // The scale figures need a scaling study, which Table 4's grid is not.
+    assert_eq!(
+        notes.matches("skipped (not a scaling study").count(),
+        3,
+        "{notes}"
+    );
     // Time to quality, from the synthetic curves (see `add_run`).
     ok(&uavcj(&["report", s(&dir)]));
     let ttq = std::fs::read_to_string(dir.join("time_to_quality.csv")).expect("ttq csv");
@@ -613,4 +623,76 @@ mod pipeline {
             "{again}"
         );
     }
+}
+
+/// A scaling study (3+ sizes, one beyond 5v5): the report's scale section
+/// with the factored and joint solve times, the per-variant means computed
+/// here by hand, `scale.csv`, and figures 11–13.
+#[test]
+fn a_scaling_study_gets_its_section_and_figures() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = tmp.path().join("scaling");
+    let mut t = Tables::default();
+    for sc in ["3v3", "line-6v6", "line-10v10"] {
+        for seed in 1..=3 {
+            add_run(&mut t, sc, "m2ac", "none", seed, 10.0, "{}");
+        }
+        add_run(&mut t, sc, "mpe", "none", 1, 0.0, "{}");
+    }
+    add_run(
+        &mut t,
+        "3v3",
+        "mpe",
+        "none",
+        1,
+        0.0,
+        r#"{"lp_form":"joint"}"#,
+    );
+    for r in &mut t.runs {
+        let joint = r.axes.contains("joint");
+        r.lp_form = if joint { "joint" } else { "factored" }.into();
+        r.exact_seconds = Some(if joint { 0.02 } else { 0.001 });
+        r.env_steps = 1000;
+    }
+    write(&dir, &t);
+    ok(&uavcj(&["report", s(&dir)]));
+    let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
+    assert!(md.contains("## Scale"), "{md}");
+    // 3v3: factored 1.0 ms, joint 20.0 ms; line-10v10: no joint solve.
+    assert!(
+        md.contains("| 3v3 | 27 | 51.8846 | 1.0 ms | 20.0 ms |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| line-10v10 | 10^10.0 | 100.0000 | 1.0 ms | — |"),
+        "{md}"
+    );
+    // M2AC's exploitability 0.5 + 0.1·seed: mean 0.7, at line-6v6 0.7/90.
+    let pct = 100.0 * 0.7 / 90.0;
+    let csv = std::fs::read_to_string(dir.join("scale.csv")).expect("scale.csv");
+    let row = csv
+        .lines()
+        .find(|l| l.starts_with("line-6v6,6,6,M2AC,3,"))
+        .unwrap_or_else(|| panic!("{csv}"));
+    let cols: Vec<&str> = row.split(',').collect();
+    let got: f64 = cols[8].parse().unwrap();
+    assert!((got - pct).abs() < 1e-9, "{got} vs {pct}");
+    // Train seconds 10 + seed/10: mean 10.2; per env step 10.2e6/1000 µs.
+    assert!((cols[5].parse::<f64>().unwrap() - 10.2).abs() < 1e-9);
+    assert!((cols[6].parse::<f64>().unwrap() - 10_200.0).abs() < 1e-6);
+    ok(&uavcj(&["figures", s(&dir)]));
+    for f in [
+        "fig11_scale_exact_solve",
+        "fig12_scale_cost",
+        "fig13_scale_exploitability",
+    ] {
+        assert!(dir.join(format!("figures/{f}.png")).exists(), "{f}");
+        assert!(dir.join(format!("figures/{f}.svg")).exists(), "{f}");
+    }
+    // Table 4's grid (three sizes up to 5v5) is not a scaling study.
+    let t4 = tmp.path().join("t4");
+    full_results(&t4);
+    ok(&uavcj(&["report", s(&t4)]));
+    let md = std::fs::read_to_string(t4.join("report.md")).expect("report.md");
+    assert!(!md.contains("## Scale"));
 }

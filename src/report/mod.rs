@@ -6,6 +6,8 @@
 //! - [`tables`]: Table 4 (training time), decision time, quality,
 //!   sensitivity, as `report.md` and CSVs;
 //! - [`quality`]: time to quality (SPEC §4), a section of the same report;
+//! - [`scale`]: the referee and the learners by swarm size, a section of
+//!   the report for scaling studies;
 //! - [`published`]: the paper's numbers, read from
 //!   `experiments/published.toml`.
 //!
@@ -19,6 +21,7 @@
 pub mod figures;
 pub mod published;
 pub mod quality;
+pub mod scale;
 pub mod tables;
 
 use std::path::{Path, PathBuf};

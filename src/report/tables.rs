@@ -164,6 +164,7 @@ pub fn build(
     quality_section(&mut md, &mut csvs, &order);
     super::quality::section(&mut md, &mut csvs, results, &order, levels);
     sensitivity_section(&mut md, &mut csvs, results);
+    super::scale::section(&mut md, &mut csvs, results);
     if let Some(notes) = figures {
         let _ = writeln!(md, "## Figures\n\nIn `figures/` (PNG and SVG):\n");
         for n in notes {

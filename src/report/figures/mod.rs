@@ -16,7 +16,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::report::{ALGORITHM_KEYS, Published, algorithm_label};
+use crate::report::{ALGORITHM_KEYS, Published, algorithm_label, scale};
 use crate::stats::mean;
 use crate::store::metric;
 use crate::store::{ForecastRecord, Results, RunRecord};
@@ -55,7 +55,7 @@ pub fn write_all(
         path: out_dir.to_path_buf(),
         source,
     })?;
-    let figs: [(&str, FigureFn); 8] = [
+    let figs: [(&str, FigureFn); 11] = [
         ("fig3_training_3v3", fig3_training),
         ("fig4_policy_3v3", fig4_policy),
         ("fig5_critic_3v3", fig5_critic),
@@ -64,6 +64,9 @@ pub fn write_all(
         ("fig8_decision_4v4_5v5", fig8_decision),
         ("fig9_decision_time", fig9_decision_time),
         ("fig10_exploitability_vs_time", fig10_quality_time),
+        ("fig11_scale_exact_solve", fig11_scale_exact),
+        ("fig12_scale_cost", fig12_scale_cost),
+        ("fig13_scale_exploitability", fig13_scale_quality),
     ];
     figs.iter()
         .map(|(name, f)| f(results, published, out_dir, name))
@@ -378,6 +381,195 @@ pub fn fig9_decision_time(
         keys,
         values,
         bound_s,
+    };
+    render(out, name, SIZE, &plot)
+}
+
+/// The symmetric sizes (M = N) of a scaling study, ascending.
+fn symmetric_sizes(results: &Results) -> Vec<(String, usize)> {
+    scale::sizes(results)
+        .into_iter()
+        .filter(|(_, (m, n))| m == n)
+        .map(|(s, (m, _))| (s, m))
+        .collect()
+}
+
+/// One line per learner variant over the symmetric sizes: `f` maps a
+/// cell's runs to per-run values; the band is their min–max.
+fn variant_bands(results: &Results, f: &dyn Fn(&[&RunRecord]) -> Vec<f64>) -> Vec<Band> {
+    let sizes = symmetric_sizes(results);
+    scale::variants(results)
+        .iter()
+        .enumerate()
+        .filter_map(|(i, label)| {
+            let points: Vec<(f64, f64, f64, f64)> = sizes
+                .iter()
+                .filter_map(|(s, m)| {
+                    let v = f(&scale::runs_of(results, s, label));
+                    (!v.is_empty()).then(|| {
+                        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                        (*m as f64, mean(&v), lo, hi)
+                    })
+                })
+                .collect();
+            (!points.is_empty()).then(|| Band {
+                label: label.clone(),
+                color: color(i),
+                points,
+                dashed: false,
+            })
+        })
+        .collect()
+}
+
+fn log10_all(v: Vec<f64>) -> Vec<f64> {
+    v.into_iter().filter(|x| *x > 0.0).map(f64::log10).collect()
+}
+
+/// Beyond the paper: the exact solve's wall time against the swarm size
+/// M = N (log–log), the factored form at every size and the joint form
+/// where it fits (median over the runs that solved it).
+pub fn fig11_scale_exact(
+    results: &Results,
+    _published: &Published,
+    out: &Path,
+    name: &str,
+) -> Result<FigureNote> {
+    if !scale::applies(results) {
+        return skipped(
+            name,
+            "not a scaling study (fewer than 3 sizes, none beyond 5v5)",
+        );
+    }
+    let sizes = symmetric_sizes(results);
+    let bands: Vec<Band> = [("factored", 0), ("joint", 1)]
+        .iter()
+        .filter_map(|(form, i)| {
+            let points: Vec<(f64, f64, f64, f64)> = sizes
+                .iter()
+                .filter_map(|(s, m)| {
+                    let t = scale::exact_seconds(results, s, form)?;
+                    (t > 0.0).then(|| (*m as f64, t.log10(), t.log10(), t.log10()))
+                })
+                .collect();
+            (!points.is_empty()).then(|| Band {
+                label: format!("{form} form"),
+                color: color(*i),
+                points,
+                dashed: *form == "joint",
+            })
+        })
+        .collect();
+    if bands.is_empty() {
+        return skipped(name, "no runs with exact solve times");
+    }
+    let plot = TitledPanels {
+        title: "Exact equilibrium solve time by swarm size".into(),
+        panels: vec![LinePanel {
+            title: "median over the runs' referee solves".into(),
+            x_desc: "jammers = Blue nodes, M = N (log scale)".into(),
+            y_desc: "log₁₀ wall seconds".into(),
+            bands,
+            hlines: vec![],
+            legend_room: 0.3,
+            log_x: true,
+        }],
+    };
+    render(out, name, SIZE, &plot)
+}
+
+/// Beyond the paper: training wall seconds per run and decision time per
+/// call against the swarm size (log–log), one line per learner variant.
+pub fn fig12_scale_cost(
+    results: &Results,
+    _published: &Published,
+    out: &Path,
+    name: &str,
+) -> Result<FigureNote> {
+    if !scale::applies(results) {
+        return skipped(
+            name,
+            "not a scaling study (fewer than 3 sizes, none beyond 5v5)",
+        );
+    }
+    let train = variant_bands(results, &|runs| {
+        log10_all(runs.iter().map(|r| r.train_seconds).collect())
+    });
+    let decide = variant_bands(results, &|runs| {
+        log10_all(runs.iter().map(|r| r.decision_latency_mean_us).collect())
+    });
+    if train.is_empty() {
+        return skipped(name, "no learner runs");
+    }
+    let panel = |title: &str, y: &str, bands: Vec<Band>| LinePanel {
+        title: title.into(),
+        x_desc: "jammers = Blue nodes, M = N (log scale)".into(),
+        y_desc: y.into(),
+        bands,
+        hlines: vec![],
+        legend_room: 0.45,
+        log_x: true,
+    };
+    let plot = TitledPanels {
+        title: "Training and decision cost by swarm size (band: min–max over seeds)".into(),
+        panels: vec![
+            panel("training", "log₁₀ training wall seconds per run", train),
+            panel("decision", "log₁₀ µs per decision", decide),
+        ],
+    };
+    render(out, name, WIDE, &plot)
+}
+
+/// Beyond the paper: exploitability of each learner's decision policy (% of
+/// V*_0, exact) against the swarm size, with the uniform-random Red.
+pub fn fig13_scale_quality(
+    results: &Results,
+    _published: &Published,
+    out: &Path,
+    name: &str,
+) -> Result<FigureNote> {
+    if !scale::applies(results) {
+        return skipped(
+            name,
+            "not a scaling study (fewer than 3 sizes, none beyond 5v5)",
+        );
+    }
+    let mut bands = variant_bands(results, &|runs| scale::exploitability_pct(runs));
+    if bands.is_empty() {
+        return skipped(name, "no learner runs");
+    }
+    let uniform: Vec<(f64, f64, f64, f64)> = symmetric_sizes(results)
+        .iter()
+        .filter_map(|(s, m)| {
+            let u: Vec<&RunRecord> = results
+                .runs
+                .iter()
+                .filter(|r| &r.scenario == s && r.algorithm == "uniform")
+                .collect();
+            let v = scale::exploitability_pct(&u);
+            (!v.is_empty()).then(|| (*m as f64, mean(&v), mean(&v), mean(&v)))
+        })
+        .collect();
+    if !uniform.is_empty() {
+        bands.push(Band {
+            label: "uniform-random Red".into(),
+            color: BLACK,
+            points: uniform,
+            dashed: true,
+        });
+    }
+    let plot = TitledPanels {
+        title: "Exploitability by swarm size (exact; band: min–max over seeds)".into(),
+        panels: vec![LinePanel {
+            title: "decision policy against Blue's best response".into(),
+            x_desc: "jammers = Blue nodes, M = N (log scale)".into(),
+            y_desc: "exploitability, % of V*₀".into(),
+            bands,
+            hlines: vec![],
+            legend_room: 0.4,
+            log_x: true,
+        }],
     };
     render(out, name, SIZE, &plot)
 }
