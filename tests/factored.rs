@@ -220,6 +220,37 @@ fn product_policies_are_judged_as_their_joint_expansion() {
     }
 }
 
+/// Both best responses against brute force on 2v2-toy (T = 5, N = 2: 10
+/// states): Blue's against every one of its 2^10 deterministic policies,
+/// Red's against every one of its 4^10 deterministic joint policies, each
+/// evaluated exactly by the joint-form code.
+#[test]
+fn both_best_responses_match_brute_force_on_the_toy() {
+    let g = game("2v2-toy");
+    let (red, blue) = mixed_policies(&g);
+    let s0 = g.initial_state();
+    let states = g.steps() * g.blue_count();
+    let joint_red = red.to_joint(&g).unwrap();
+    let mut blue_best = f64::INFINITY;
+    for code in 0..(1usize << states) {
+        let pol = exact::PolicyTable::blue_pure(&g, |s| (code >> (s.t * 2 + s.head)) & 1).unwrap();
+        let j = exact::evaluate(&g, &joint_red, &pol).unwrap()[[s0.t, s0.head]];
+        blue_best = blue_best.min(j);
+    }
+    let (bf, _) = factored::blue_best_response(&g, &red).unwrap();
+    assert!((bf[[s0.t, s0.head]] - blue_best).abs() <= 1e-10 * blue_best.abs());
+
+    let mut red_best = f64::NEG_INFINITY;
+    for code in 0..(1usize << (2 * states)) {
+        let pol =
+            exact::PolicyTable::red_pure(&g, |s| (code >> (2 * (s.t * 2 + s.head))) & 3).unwrap();
+        let j = exact::evaluate(&g, &pol, &blue).unwrap()[[s0.t, s0.head]];
+        red_best = red_best.max(j);
+    }
+    let (rf, _) = factored::red_best_response(&g, &blue).unwrap();
+    assert!((rf[[s0.t, s0.head]] - red_best).abs() <= 1e-10 * red_best.abs());
+}
+
 /// The factored equilibrium's own strategies are unexploitable on both
 /// sides (to the certificate tolerance) at sizes the joint form cannot take.
 #[test]
