@@ -305,4 +305,22 @@ fn factored_m2dqn_is_deterministic() {
     assert_eq!(one.summary.without_timings(), two.summary.without_timings());
     assert_eq!(one.curves_without_timings(), two.curves_without_timings());
     assert_eq!(one.policy, two.policy);
+    // Checkpoints judge, they do not train: 2 or 5 of them, the same learner.
+    let fewer = config(
+        "4v4",
+        Algorithm::M2dqn,
+        &[
+            "m2dqn.episodes=30",
+            "m2dqn.lp_form=factored",
+            "eval.checkpoints=2",
+        ],
+    )
+    .resolve("test")
+    .unwrap();
+    let other = run::run(&fewer, &NullObserver).unwrap();
+    assert_eq!(
+        other.summary.without_timings(),
+        one.summary.without_timings()
+    );
+    assert_eq!(other.policy, one.policy);
 }

@@ -61,8 +61,9 @@
 //! decision then need no joint action space, so M2DQN trains at any swarm
 //! size: Red explores each jammer uniformly (the joint uniform), samples
 //! each jammer from its marginal otherwise, and the replay keeps per-jammer
-//! targets. Each state's solve starts from the joint rows of the last solve
-//! at that state (warm start; per network).
+//! targets. Every solve starts cold (no rows carried over), so a solution
+//! depends only on the network's outputs: checkpoints, which solve every
+//! state, cannot change what training does next.
 //!
 //! [`QLayout`]: crate::nn::QLayout
 //! [`AdditiveQ`]: crate::nn::AdditiveQ
@@ -436,19 +437,17 @@ struct Transition {
 }
 
 /// What solves L(Q(s)): the joint |A| × N game, or the additive head's
-/// separable game with a warm start per state (module doc).
+/// separable game (module doc).
 enum LpWork {
     /// The |A| × N game in reward units.
     Joint(Array2<f64>),
     Factored(FactoredLp),
 }
 
-/// Buffers of the factored L: the separable game and each state's last
-/// joint rows.
+/// Buffers of the factored L: the separable game.
 struct FactoredLp {
     c: Vec<f64>,
     d: Vec<f64>,
-    warm: Vec<Vec<Vec<usize>>>,
 }
 
 impl LpWork {
@@ -459,7 +458,6 @@ impl LpWork {
                 LpWork::Factored(FactoredLp {
                     c: vec![0.0; m * n * n],
                     d: vec![0.0; n],
-                    warm: vec![Vec::new(); game.steps() * n],
                 })
             }
             _ => LpWork::Joint(Array2::zeros(head.shape())),
@@ -491,8 +489,7 @@ impl LpWork {
                 };
                 let where_ = || format!("M2DQN's factored L at state slot {slot}");
                 let backend = crate::factored::restricted_backend(game.n, backend);
-                let sol = solve_separable(game, game.c_spread(), backend, &f.warm[slot], &where_)?;
-                f.warm[slot] = sol.support.into_iter().map(|(r, _)| r).collect();
+                let sol = solve_separable(game, game.c_spread(), backend, &[], &where_)?;
                 Ok(GameSolution {
                     value: sol.value,
                     x: sol.marginals,
