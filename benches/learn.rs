@@ -86,7 +86,7 @@ fn resolved(size: &str, variant: &Variant, episodes: usize) -> ResolvedRun {
                 keys.push("m2dqn.target_cache=true".to_string());
             }
         }
-        Algorithm::Maql | Algorithm::Uniform | Algorithm::Mpe => {}
+        Algorithm::Maql | Algorithm::Mmd | Algorithm::Uniform | Algorithm::Mpe => {}
     }
     config
         .with_overrides(&keys)

@@ -4,6 +4,8 @@
 //! - [`m2dqn`]: minimax DQN with one LP per target (SPEC §3.2, paper Alg. 1);
 //! - [`m2ac`]: minimax actor–critic, one thread per Blue action (SPEC §3.3,
 //!   paper Alg. 2);
+//! - [`mmd`]: magnetic mirror descent actor–critic, LP-free self-play of a
+//!   factorised Red and a Blue actor on an additive critic (SPEC §3.4);
 //! - [`eval`]: judging a learner exactly (its views and decision policy as
 //!   tables, exploitability);
 //! - [`replay`], [`schedule`]: the replay buffer and the linear schedule the
@@ -168,6 +170,7 @@ learners! {
     m2ac => M2ac(M2acConfig), lp: false, "Minimax actor–critic (the paper's method; no LP).";
     m2dqn => M2dqn(M2dqnConfig), lp: true, "Minimax DQN, LP in the loop.";
     maql => Maql(MaqlConfig), lp: true, "Tabular minimax-Q, LP in the loop.";
+    mmd => Mmd(MmdConfig), lp: false, "Magnetic mirror descent actor–critic (LP-free self-play).";
     uniform => Uniform(UniformConfig), lp: false, "Reference: uniform-random play on both sides.";
     mpe => Mpe(MpeConfig), lp: false, "Reference: the exact equilibrium (no training).";
 }
