@@ -142,6 +142,11 @@ pub struct MmdConfig {
     /// − min_k q_i(k))), so η and α are unitless and the regularised
     /// equilibrium's temperature at s is α·σ(s).
     pub scale_free: bool,
+    /// With `scale_free`, σ(s) is at least this fraction of the largest
+    /// payoff difference one jammer's choice makes against a single head,
+    /// max_{i,b} (max_k w_{i,k,b} − min_k w_{i,k,b}) (default 0.1): the
+    /// ranges of q and g vanish at a fully mixed equilibrium, this does not.
+    pub spread_floor: f64,
     /// Red's per-jammer exploration rate at the first episode (default 0.5).
     pub epsilon_start: f64,
     /// Red's exploration rate after the decay (default 0.2): the critic
@@ -178,6 +183,7 @@ impl Default for MmdConfig {
             policy_steps: 1,
             optimism: 1.0,
             scale_free: true,
+            spread_floor: 0.1,
             epsilon_start: 0.5,
             epsilon_end: 0.2,
             blue_epsilon_start: 0.5,
@@ -211,6 +217,9 @@ impl LearnerConfig for MmdConfig {
         check_unit(origin, "magnet_lr", self.magnet_lr)?;
         if !(self.optimism.is_finite() && self.optimism >= 0.0) {
             return Err(err("optimism", "must be a finite number ≥ 0"));
+        }
+        if !(self.spread_floor.is_finite() && self.spread_floor >= 0.0) {
+            return Err(err("spread_floor", "must be a finite number ≥ 0"));
         }
         if self.policy_steps == 0 {
             return Err(err("policy_steps", "must be at least 1"));
@@ -295,6 +304,7 @@ impl MmdConfig {
             optimism: self.optimism,
             rollout_steps: if exploring_starts { self.rollout_steps } else { 0 },
             scale_free: self.scale_free,
+            spread_floor: self.spread_floor,
             backward: self.backward_updates,
         }
     }
@@ -407,6 +417,7 @@ pub struct EpisodeSettings {
     pub optimism: f64,
     pub rollout_steps: usize,
     pub scale_free: bool,
+    pub spread_floor: f64,
     pub backward: bool,
 }
 
@@ -670,6 +681,21 @@ impl MmdCore {
             let mut sigma = range(&self.g);
             for i in 0..m {
                 sigma = sigma.max(range(&self.q[i * k..(i + 1) * k]));
+            }
+            // Floor: the most one jammer's choice can change Red's payoff
+            // against any single head, max_{i,b} range_k w_{i,k,b}. It does
+            // not vanish at a fully mixed equilibrium (where the ranges of q
+            // and g do), and is invariant to the critic's redundant offsets.
+            let w = &self.w[si * m * k * n..(si + 1) * m * k * n];
+            for i in 0..m {
+                for b in 0..n {
+                    let (lo, hi) = (0..k)
+                        .map(|c| w[(i * k + c) * n + b])
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                            (lo.min(v), hi.max(v))
+                        });
+                    sigma = sigma.max(set.spread_floor * (hi - lo));
+                }
             }
             if sigma > 1e-9 {
                 eta /= sigma;
