@@ -248,11 +248,20 @@ impl LearnerConfig for MmdConfig {
         states * (n * (1.0 + m * n) + 3.0 * (m * n + n)) * 8.0
     }
 
-    /// Per step: the critic's expected next value and one MMD step, each
-    /// O(M·N²) (benches/learn).
+    /// Per step: the critic's expected next value and the MMD steps, each
+    /// O(M·N²) (benches/learn). The sweep counts T steps per episode; an
+    /// episode here is `rollout_steps` steps (about T/2 without a cut), so
+    /// the cost of a real step is spread over the T counted ones.
     fn step_cost_us(&self, game: &Game, _lp: Backend) -> f64 {
         let (m, n) = (game.red_count() as f64, game.blue_count() as f64);
-        0.3 + 0.004 * m * n * n * (1.0 + self.policy_steps as f64)
+        let real = 0.3 + 0.004 * m * n * n * (1.0 + self.policy_steps as f64);
+        let t = game.steps().max(1) as f64;
+        let per_episode = if self.rollout_steps == 0 {
+            t / 2.0
+        } else {
+            (self.rollout_steps as f64).min(t)
+        };
+        real * per_episode / t
     }
 
     fn to_toml(&self) -> toml::Value {

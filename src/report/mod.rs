@@ -30,12 +30,13 @@ pub use published::Published;
 use crate::{Error, Result};
 
 /// Every algorithm column of the report, in display order: the reference
-/// rows, M2AC (no LP in training), then the LP learners per LP method with
-/// the paper's generic solvers, then with the native solver.
-pub const ALGORITHM_KEYS: [&str; 9] = [
+/// rows, the learners without LP (M2AC, MMD), then the LP learners per LP
+/// method with the paper's generic solvers, then with the native solver.
+pub const ALGORITHM_KEYS: [&str; 10] = [
     "uniform",
     "mpe",
     "m2ac",
+    "mmd",
     "m2dqn-ds",
     "m2dqn-ipm",
     "maql-ds",
