@@ -3,7 +3,8 @@
 //! - `decide/<algorithm>/<size>`: one decision from a state to Red's joint
 //!   action, on a briefly trained learner, cycling through the states of an
 //!   evaluation episode from s_0 (M2AC: N critics, argmin, one actor; M2DQN:
-//!   forward pass + LP; MAQL: table lookup + LP). The paper's bound is 0.05 s.
+//!   forward pass + LP; MAQL: table lookup + LP; MMD: a lookup of the
+//!   state's M softmaxes, one draw per jammer). The paper's bound is 0.05 s.
 //! - `train/<algorithm>/<size>`: training throughput at equal budgets —
 //!   wall time of `EPISODES` training episodes from s_0 (no exploring starts,
 //!   so every run takes exactly T steps per episode and thread), evaluation
@@ -15,6 +16,9 @@
 //!   zero table, a zero-initialised output layer: pure saddle points skip
 //!   the LP), so their throughput here is an upper bound; the sweep's
 //!   whole runs give the per-step cost at real budgets.
+//!
+//! MMD runs without exploring starts here, so its episodes run from s_0 to T
+//! like everyone's (its default one-step rollouts need uniform starts).
 //!
 //! LP learners use `ds` (the generic microlp) and `native` (the project's
 //! solver; M2DQN with its target cache, MAQL with warm starts) here;
@@ -48,7 +52,10 @@ fn methods() -> Vec<LpMethod> {
 type Variant = (Algorithm, LpMethod, Option<SolverName>, String);
 
 fn variants() -> Vec<Variant> {
-    let mut v = vec![(Algorithm::M2ac, LpMethod::Ds, None, "m2ac".to_string())];
+    let mut v = vec![
+        (Algorithm::M2ac, LpMethod::Ds, None, "m2ac".to_string()),
+        (Algorithm::Mmd, LpMethod::Ds, None, "mmd".to_string()),
+    ];
     for alg in [Algorithm::M2dqn, Algorithm::Maql] {
         for m in methods() {
             v.push((alg, m, None, format!("{alg}-{m}")));

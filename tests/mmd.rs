@@ -53,8 +53,16 @@ fn last_iterate_reaches_the_biased_rps_equilibrium() {
     for backend in [Backend::Microlp, Backend::Clarabel, Backend::Native] {
         let sol = backend.solve(biased_rps().view()).expect("LP solve");
         assert!(sol.value.abs() < 1e-7, "{backend:?}: value {}", sol.value);
-        assert!(max_abs_diff(&sol.x, &expected) < 1e-6, "{backend:?}: x {:?}", sol.x);
-        assert!(max_abs_diff(&sol.y, &expected) < 1e-6, "{backend:?}: y {:?}", sol.y);
+        assert!(
+            max_abs_diff(&sol.x, &expected) < 1e-6,
+            "{backend:?}: x {:?}",
+            sol.x
+        );
+        assert!(
+            max_abs_diff(&sol.y, &expected) < 1e-6,
+            "{backend:?}: y {:?}",
+            sol.y
+        );
     }
     // The fixed point of MMD with a uniform magnet is the quantal-response
     // equilibrium at temperature α·σ (module doc), within O(α) of Nash in
@@ -107,7 +115,11 @@ fn toy_game_red_and_blue_within_one_percent() {
     let s = &out.summary;
     eprintln!(
         "2v2-toy: exploitability {:.4}, Blue {:?}, value {:.4}, V* {:.6}, train {:.2}s",
-        s.exploitability, s.blue_exploitability, s.value_estimate_s0, s.exact_value_s0, s.train_seconds
+        s.exploitability,
+        s.blue_exploitability,
+        s.value_estimate_s0,
+        s.exact_value_s0,
+        s.train_seconds
     );
     assert!((s.exact_value_s0 - 72.714689).abs() < 1e-5);
     let v = s.exact_value_s0;

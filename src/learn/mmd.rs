@@ -1,11 +1,12 @@
 //! MMD — magnetic mirror descent actor–critic, LP-free and not exploitable
 //! (SPEC §3.4; Sokota, D'Orazio, Kolter, Loizou, Lanctot, Mitliagkas, Brown,
 //! Kroer, "A Unified Approach to Reinforcement Learning, Quantal Response
-//! Equilibria, and Two-Player Zero-Sum Games", ICLR 2023, §3–4).
+//! Equilibria, and Two-Player Zero-Sum Games", ICLR 2023, §3–4; optimistic
+//! steps after Rakhlin & Sridharan 2013 / Daskalakis & Panageas 2019).
 //!
 //! Self-play of two actors on one additive critic, every quantity learnt
-//! from sampled transitions (the game's reward and next state, nothing
-//! else), no LP anywhere:
+//! from sampled transitions (the reward and next state `step` returns,
+//! nothing else), no LP anywhere:
 //!
 //! - a **critic** per state s = (t, h) in the additive form of this game's Q*
 //!   (SPEC §1.8; the layout of [`AdditiveQ`]):
@@ -13,15 +14,23 @@
 //! - a **factorised Red actor**: one softmax per jammer, x_i(·|s) ∈ Δ_K
 //!   (K = N targets), π(a|s) = Π_i x_i(a_i|s) (as M2AC's actor);
 //! - a **Blue actor**: one softmax over the N heads, y(·|s) ∈ Δ_N;
-//! - a **magnet** per actor and state, ρ_i(·|s) and σ(·|s) (log-probabilities).
+//! - a **magnet** per softmax and state, ρ_i(·|s) and σ(·|s) (uniform unless
+//!   `magnet_lr` > 0).
 //!
-//! The critic and the actors are tables over the game's finite state set
-//! {(t, h)}: T·N states, each with N·(1 + M·N) critic entries and M·N + N
-//! logits (126 + 30 per state at 5v5, 505 000 critic entries in all at
-//! 10v10). Nothing grows with the joint action count N^M. A decision is one
-//! lookup of the state's M softmaxes and one draw per jammer.
+//! Critic and actors are tables over the game's finite state set {(t, h)}:
+//! T·N states, each with N·(1 + M·N) critic entries and M·N + N logits
+//! (130 + 30 per state at 5v5, 505 000 critic entries in all at line-10v10).
+//! Nothing grows with the joint action count N^M. A decision is one lookup
+//! of the state's M softmaxes and one draw per jammer.
 //!
-//! **Acting** (self-play; both sides explore independently):
+//! **Sampling.** An episode starts at [`TrainContext::start_state`]
+//! (uniform (t0, h) with exploring starts) and is cut after `rollout_steps`
+//! steps (default 1), bootstrapping from the critic at the cut: uniform
+//! starts then spread the samples evenly over the T·N states, where whole
+//! episodes (`rollout_steps = 0`) visit step t in proportion to t + 1 and
+//! leave the early states, the ones s_0's value hangs on, with the fewest
+//! samples. Without exploring starts every episode runs from s_0 to T.
+//! Both sides act on their actors and explore independently:
 //!
 //! ```text
 //! a_i ~ (1 − ε_R)·x_i(·|s) + ε_R·uniform(K)      for every jammer i
@@ -29,56 +38,57 @@
 //! (r, s') = env.step(s, a, b)
 //! ```
 //!
-//! An episode starts at [`TrainContext::start_state`] and runs to T. Its
-//! transitions are then replayed **last to first** (`backward_updates`), so
-//! a state's target already sees the update of its successor (values travel
-//! back a whole episode per episode, as in backward induction). At each
-//! transition (s, a, b, r, s'), with η = `eta`, α the current magnet weight,
-//! β = `magnet_lr`, c = `critic_lr`:
+//! **Updates.** An episode's transitions are replayed last to first
+//! (`backward_updates`), so each target already sees its successor's update.
+//! At each transition (s, a, b, r, s'), with c = `critic_lr`, η = `eta`,
+//! λ = `optimism`, α the current magnet weight, β = `magnet_lr`:
 //!
 //! ```text
 //! critic (expected SARSA on the additive form, normalised LMS):
 //!   V(s')  = Σ_b' y_b'(s') · [u_b'(s') + Σ_i Σ_k x_ik(s') w_{i,k,b'}(s')]   (0 at t' = T)
 //!   δ      = r + γ·V(s') − [u_b(s) + Σ_i w_{i,a_i,b}(s)]
 //!   u_b(s) += c·δ/(M + 1),   w_{i,a_i,b}(s) += c·δ/(M + 1)  for every i
-//! actor advantages from the critic (no sampling noise left):
+//! the stage game of s read off the critic (exact expectations, no sampling):
 //!   q_i(k) = Σ_b y_b(s) w_{i,k,b}(s)                      (Red maximises)
 //!   g_b    = u_b(s) + Σ_i Σ_k x_ik(s) w_{i,k,b}(s)        (Blue minimises)
-//! magnetic mirror descent step (Sokota et al. Eq. 6, closed form for the
-//! negative-entropy mirror map), in log-probabilities, `policy_steps` times:
-//!   ln x_i ← [ln x_i + ηα·ln ρ_i + η·q_i] / (1 + ηα)   − log-normaliser
-//!   ln y   ← [ln y   + ηα·ln σ   − η·g  ] / (1 + ηα)   − log-normaliser
-//! moving magnet (a geometric average of the actor's past iterates):
+//! optimism (the state's advantages at its previous step, q⁻ and g⁻):
+//!   q̂ = q + λ·(q − q⁻),   ĝ = g + λ·(g − g⁻)
+//! scale-free step (`scale_free`; σ_R(s) = max_{i,b} range_k w_{i,k,b}(s)):
+//!   η_s = η / max(range_b g_b, max_i range_k q_i(k), f·σ_R(s))   (f = `spread_floor`)
+//! magnetic mirror descent (Sokota et al. Eq. 6 with the negative-entropy
+//! mirror map, closed form), `policy_steps` times, both sides at once:
+//!   ln x_i ← [ln x_i + η_s α·ln ρ_i + η_s·q̂_i] / (1 + η_s α)   − log-normaliser
+//!   ln y   ← [ln y   + η_s α·ln σ   − η_s·ĝ  ] / (1 + η_s α)   − log-normaliser
+//! moving magnet (β > 0 only; a geometric average of the actor's iterates):
 //!   ln ρ_i ← (1 − β)·ln ρ_i + β·ln x_i − log-normaliser,  likewise σ
 //! ```
 //!
-//! Every MMD step is π ← argmax_π η⟨q, π⟩ − ηα·KL(π, ρ) − KL(π, π_old) for
-//! each softmax separately (the jammers' payoff is additive, so a product
-//! of per-jammer steps is the step on the product of simplices). With a
-//! fixed uniform magnet (β = 0) its last iterate converges to the
-//! α-regularised equilibrium, a quantal-response equilibrium at
-//! temperature α, which is only near Nash; α therefore decays
-//! geometrically from `alpha_start` to `alpha_end` over the first
-//! `alpha_decay_fraction` of the episodes, and the magnet moves towards the
-//! actor (β > 0), which makes the iteration a proximal-point method whose
-//! fixed points are the stage game's Nash equilibria (Sokota et al. §4.3).
-//! The stage game of s is exact once the critic is (Q is additive in this
-//! game, SPEC §1.8), and the product of the jammers' marginals is then a
-//! minimax policy of the joint game.
+//! Each MMD step is π ← argmax_π η⟨q, π⟩ − ηα·KL(π, ρ) − KL(π, π_old) for
+//! every softmax separately; the jammers' payoff is additive, so the product
+//! of per-jammer steps is the step on the product of simplices. Its fixed
+//! point does not depend on η: with the uniform magnet it is the
+//! quantal-response equilibrium x_i ∝ exp(q_i/α), y ∝ exp(−g/α) of the
+//! critic's stage game (η only sets speed and stability, which is why the
+//! step may be rescaled per state). That equilibrium is within O(α) of Nash,
+//! so α decays geometrically from `alpha_start` to `alpha_end` over the first
+//! `alpha_decay_fraction` of the episodes. Once the critic is exact (Q is
+//! additive in this game, SPEC §1.8) the stage game is exact, and the product
+//! of the jammers' marginals at its equilibrium is a minimax policy of the
+//! joint game.
 //!
 //! ε_R and ε_B move linearly from their `_start` to their `_end` values over
 //! the first `epsilon_decay_fraction` of the episodes. The critic starts at
-//! Q ≡ 0, the actors and magnets uniform.
+//! Q ≡ 0, actors and magnets uniform.
 //!
-//! **Decision.** a_i ~ x_i(·|s) for every jammer, encoded with
-//! [`Game::encode`]; value estimate V(s) (above); Blue's policy y(·|s). The
-//! joint Red distribution the referee reads is built from the marginals in
-//! one place ([`MmdLearner::joint_red`]).
+//! **Decision.** a_i ~ x_i(·|s) for every jammer, encoded as a = Σ_i a_i·N^i;
+//! value estimate V(s) (above); Blue's policy y(·|s). The joint Red
+//! distribution the referee reads is built from the marginals in one place
+//! ([`MmdLearner::joint_red`]; [`MmdLearner::marginals`] gives the marginals).
 //!
 //! **The core runs on any [`Env`].** The UAV game is one ([`Game`]); a
 //! one-step matrix game ([`MatrixGame`]: one "jammer" choosing a row, Blue a
-//! column) is another, which is how tests/mmd.rs checks the core's last
-//! iterate against a known mixed equilibrium.
+//! column) is another, on which tests/mmd.rs checks the core's last iterate
+//! against a known mixed equilibrium.
 //!
 //! **Determinism.** One thread; streams `mmd/start` (episode starts) and
 //! `mmd/act` (both sides' actions), derived from the run seed. Nothing runs
@@ -111,25 +121,30 @@ pub const ADDED_KEYS: &[&str] = &[];
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MmdConfig {
-    /// Training episodes (default 20 000).
+    /// Training episodes (default 2 500 000; each is `rollout_steps` = 1
+    /// step at the default, so 2.5 M environment steps).
     pub episodes: usize,
     /// Normalised step c of the critic (default 0.5): one update moves the
     /// sampled entry Q(s, a, b) the fraction c of the way to its target.
     /// In (0, 1]; the game is deterministic, so the only noise in a target
     /// is the drift of the values downstream.
     pub critic_lr: f64,
-    /// Mirror-descent step η, per reward unit (default 0.1).
+    /// Mirror-descent step η (default 0.05): per unit of the state's payoff
+    /// spread with `scale_free`, else per reward unit.
     pub eta: f64,
-    /// Magnet weight α at the first episode, in reward units (default 1.0).
+    /// Magnet weight α at the first episode, the temperature of the
+    /// regularised equilibrium in reward units (default 1.0).
     pub alpha_start: f64,
-    /// Magnet weight α after the decay (default 0.05).
+    /// Magnet weight α after the decay (default 0.005): the residual bias of
+    /// the last iterate towards the magnet (results/mmd-grid).
     pub alpha_end: f64,
     /// Fraction of the episodes over which α decays geometrically to
-    /// `alpha_end` (default 0.5).
+    /// `alpha_end` (default 0.8).
     pub alpha_decay_fraction: f64,
-    /// Step β of the moving magnet towards the actor (default 0.05; 0 keeps
-    /// the uniform magnet, whose fixed point is the quantal-response
-    /// equilibrium at temperature α).
+    /// Step β of a moving magnet towards the actor (default 0: the uniform
+    /// magnet, whose fixed point is the quantal-response equilibrium at
+    /// temperature α; a moving one makes the fixed points Nash equilibria but
+    /// trained worse here, results/mmd-grid).
     pub magnet_lr: f64,
     /// MMD steps per visit of a state (default 1).
     pub policy_steps: usize,
@@ -137,10 +152,11 @@ pub struct MmdConfig {
     /// each step uses q + λ·(q − q_prev), q_prev the state's advantages at
     /// its previous step (optimistic mirror descent).
     pub optimism: f64,
-    /// Divide each state's advantages by their spread σ(s) before the step
-    /// (default true): σ(s) = max(max_b g_b − min_b g_b, max_i (max_k q_i(k)
-    /// − min_k q_i(k))), so η and α are unitless and the regularised
-    /// equilibrium's temperature at s is α·σ(s).
+    /// Divide η by the state's payoff spread σ(s) (default true): σ(s) =
+    /// max(max_b g_b − min_b g_b, max_i (max_k q_i(k) − min_k q_i(k)), floor),
+    /// so η is unitless and one step moves the policies of a state with
+    /// payoffs of 0.1 as far as those of a state with payoffs of 10. The
+    /// fixed point does not depend on η (module doc).
     pub scale_free: bool,
     /// With `scale_free`, σ(s) is at least this fraction of the largest
     /// payoff difference one jammer's choice makes against a single head,
@@ -161,7 +177,7 @@ pub struct MmdConfig {
     /// end values (default 0.5).
     pub epsilon_decay_fraction: f64,
     /// Steps per training episode before it is cut, bootstrapping from the
-    /// critic at the cut (default 5; 0 runs every episode to T). Episodes
+    /// critic at the cut (default 1; 0 runs every episode to T). Episodes
     /// start at uniformly drawn states, so a short cut spreads the samples
     /// evenly over the steps t instead of in proportion to t + 1.
     pub rollout_steps: usize,
