@@ -25,8 +25,9 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The core's last iterate after `episodes` one-step episodes of `cfg`.
-fn rps_last_iterate(cfg: &MmdConfig, episodes: usize) -> (Vec<f64>, Vec<f64>) {
+/// The core's last iterate after `episodes` one-step episodes of `cfg`, and
+/// its Nash gap in the critic's stage game.
+fn rps_last_iterate(cfg: &MmdConfig, episodes: usize) -> (Vec<f64>, Vec<f64>, f64) {
     let env = MatrixGame::new(biased_rps()).expect("valid game");
     let mut core = MmdCore::new(&env).expect("core");
     let mut rng = rng_stream(1, "test/rps");
@@ -40,6 +41,7 @@ fn rps_last_iterate(cfg: &MmdConfig, episodes: usize) -> (Vec<f64>, Vec<f64>) {
     (
         core.marginals(s0).expect("state").to_vec(),
         core.blue(s0).expect("state").to_vec(),
+        core.stage_gap(s0).expect("state"),
     )
 }
 
@@ -73,12 +75,15 @@ fn last_iterate_reaches_the_biased_rps_equilibrium() {
         alpha_end: 1e-3,
         ..MmdConfig::default()
     };
-    let (x, y) = rps_last_iterate(&cfg, 1_000_000);
-    eprintln!("MMD last iterate: x {x:?}, y {y:?}");
+    let (x, y, gap) = rps_last_iterate(&cfg, 1_000_000);
+    eprintln!("MMD last iterate: x {x:?}, y {y:?}, stage gap {gap}");
     assert!(max_abs_diff(&x, &expected) < 1e-2, "x = {x:?}");
     assert!(max_abs_diff(&y, &expected) < 1e-2, "y = {y:?}");
+    // The critic has learnt the payoffs (the stage game is exact), so its
+    // Nash gap is the pair's: under 1 % of the payoff range (1.0).
+    assert!((0.0..1e-2).contains(&gap), "stage gap {gap}");
     // Too short a run is not there yet: the check can fail.
-    let (x, y) = rps_last_iterate(&cfg, 100);
+    let (x, y, _) = rps_last_iterate(&cfg, 100);
     assert!(
         max_abs_diff(&x, &expected).max(max_abs_diff(&y, &expected)) > 1e-2,
         "after 100 episodes already: x {x:?}, y {y:?}"

@@ -255,13 +255,14 @@ impl LearnerConfig for MmdConfig {
         train(self, ctx)
     }
 
-    /// The critic and actor tables: T·N states of N·(1 + M·N) + M·N + N
-    /// f64 entries, the actors' three copies (log-probabilities,
-    /// probabilities, magnet). No joint-action table.
+    /// The critic and actor tables: T·N states of N·(1 + M·N) critic
+    /// entries and four f64 copies of the M·N + N actor entries
+    /// (log-probabilities, probabilities, magnet, previous advantages). No
+    /// joint-action table.
     fn table_bytes(&self, game: &Game) -> f64 {
         let (m, n) = (game.red_count() as f64, game.blue_count() as f64);
         let states = game.steps() as f64 * n;
-        states * (n * (1.0 + m * n) + 3.0 * (m * n + n)) * 8.0
+        states * (n * (1.0 + m * n) + 4.0 * (m * n + n)) * 8.0
     }
 
     /// Per step: the critic's expected next value and the MMD steps, each
@@ -757,23 +758,6 @@ impl MmdCore {
         }
     }
 
-    /// The critic's stage game at s: (u_b, w_{i,k,b} at (i·K + k)·N + b).
-    pub fn stage_game(&self, s: State) -> Result<(&[f64], &[f64])> {
-        let si = self.index(s)?;
-        let (m, k, n) = (self.m, self.k, self.n);
-        Ok((
-            &self.u[si * n..(si + 1) * n],
-            &self.w[si * m * k * n..(si + 1) * m * k * n],
-        ))
-    }
-
-    /// One MMD step at every state on the critic as it stands (diagnostics).
-    pub fn policy_sweep(&mut self, set: &EpisodeSettings) {
-        for si in 0..self.steps * self.n {
-            self.policy_step(si, set);
-        }
-    }
-
     /// One training episode from `start` (module doc); returns (Σ δ², number
     /// of transitions).
     pub fn train_episode(
@@ -878,6 +862,8 @@ impl MmdCore {
 pub struct MmdLearner {
     game: Game,
     core: MmdCore,
+    /// The decision's per-jammer draws (reused).
+    targets: Vec<usize>,
 }
 
 impl MmdLearner {
@@ -889,9 +875,11 @@ impl MmdLearner {
     /// The joint distribution over the N^M joint actions, Π_i x_i(a_i|s):
     /// the one place a joint Red vector is built from the marginals.
     pub fn joint_red(&mut self, s: State) -> Result<Vec<f64>> {
+        self.game
+            .check_joint("the joint Red policy the exact referee reads")?;
         let x = self.marginals(s)?;
         let (m, n) = (self.game.red_count(), self.game.blue_count());
-        let mut out = vec![0.0; self.game.num_actions().max(1)];
+        let mut out = vec![0.0; self.game.num_actions()];
         out[0] = 1.0;
         // Extend the product over jammers 0..i by jammer i (index a + k·N^i);
         // k descends so out[0..len] is read before k = 0 overwrites it.
@@ -935,17 +923,16 @@ impl Learner for MmdLearner {
             view: 0,
         })
     }
-    /// One lookup of the state's marginals, one draw per jammer.
+    /// One lookup of the state's marginals, one draw per jammer, encoded by
+    /// [`Game::encode`].
     fn decide(&mut self, s: State, rng: &mut Rng64) -> Result<usize> {
         let x = self.core.marginals(s)?;
         let n = self.game.blue_count();
-        let mut a = 0;
-        let mut place = 1;
+        self.targets.clear();
         for i in 0..self.game.red_count() {
-            a += draw(&x[i * n..(i + 1) * n], rng) * place;
-            place *= n;
+            self.targets.push(draw(&x[i * n..(i + 1) * n], rng));
         }
-        Ok(a)
+        Ok(self.game.encode(&self.targets))
     }
     fn value_estimate(&mut self, s: State) -> Result<f64> {
         self.core.value(s)
@@ -962,6 +949,7 @@ pub fn train(cfg: &MmdConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learner>
     let mut learner = MmdLearner {
         game: game.clone(),
         core: MmdCore::new(game)?,
+        targets: Vec::with_capacity(game.red_count()),
     };
     let mut start_rng = rng_stream(ctx.seed, "mmd/start");
     let mut act_rng = rng_stream(ctx.seed, "mmd/act");
