@@ -147,13 +147,14 @@ fn reproduce(grid_file: &str, results_dir: &str, run_id: &str) {
 }
 
 #[test]
-#[ignore = "trains seven runs (about a minute); run with --ignored"]
+#[ignore = "trains ten runs (about two minutes); run with --ignored"]
 fn one_cell_of_every_committed_grid() {
     for (grid, dir) in [
         ("experiments/sensitivity.toml", "results/sensitivity"),
         ("experiments/m2dqn-variants.toml", "results/m2dqn-variants"),
         ("experiments/paper-lr.toml", "results/paper-lr"),
         ("experiments/paper-lr-m2dqn.toml", "results/paper-lr-m2dqn"),
+        ("experiments/mmd-grid.toml", "results/mmd-grid"),
     ] {
         let ids = std::fs::read_to_string(
             Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -174,6 +175,7 @@ fn one_cell_of_every_committed_grid() {
         "3v3__m2ac__seed1__",
         "4v4__maql-ds__seed1__",
         "3v3__maql-native__seed1__",
+        "3v3__mmd__seed1__",
     ] {
         let id = ids
             .lines()
@@ -181,5 +183,17 @@ fn one_cell_of_every_committed_grid() {
             .unwrap_or_else(|| panic!("results/table4 has no run {prefix}…"))
             .to_string();
         reproduce("experiments/table4.toml", "results/table4", &id);
+    }
+    // The scaling grid: a cell of M2DQN with the factored L and of MMD.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("results/scaling");
+    if let Ok(ids) = std::fs::read_to_string(dir.join("run_ids.txt")) {
+        for prefix in ["line-3v3__m2dqn-native-factored__seed1__", "line-3v3__mmd__seed1__"] {
+            let id = ids
+                .lines()
+                .find(|l| l.starts_with(prefix))
+                .unwrap_or_else(|| panic!("results/scaling has no run {prefix}…"))
+                .to_string();
+            reproduce("experiments/scaling.toml", "results/scaling", &id);
+        }
     }
 }
