@@ -450,6 +450,19 @@ pub fn expected_step_rewards(
 ) -> Result<Vec<f64>> {
     check_width(red, game.num_actions(), "Red")?;
     check_width(blue, game.blue_count(), "Blue")?;
+    Ok(push_forward_rewards(game, blue, |s| {
+        red_mix(red.at(s), &game.reward_matrix(s.t, s.head))
+    }))
+}
+
+/// The expected reward at each step from s_0 when Blue plays `blue` and
+/// `stage(s)` gives Red's expected reward against every b at s: the head
+/// distribution is pushed forward exactly (joint and product policies).
+pub fn push_forward_rewards(
+    game: &Game,
+    blue: &PolicyTable,
+    mut stage: impl FnMut(State) -> Vec<f64>,
+) -> Vec<f64> {
     let n = game.blue_count();
     let s0 = game.initial_state();
     let mut dist = vec![0.0; n];
@@ -463,7 +476,7 @@ pub fn expected_step_rewards(
                 continue;
             }
             let s = State { t, head: h };
-            let mix = red_mix(red.at(s), &game.reward_matrix(t, h));
+            let mix = stage(s);
             for (b, (&y, v)) in blue.at(s).iter().zip(&mix).enumerate() {
                 expected += p * y * v;
                 next[b] += p * y;
@@ -472,5 +485,5 @@ pub fn expected_step_rewards(
         out.push(expected);
         dist = next;
     }
-    Ok(out)
+    out
 }

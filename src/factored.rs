@@ -753,29 +753,13 @@ pub fn expected_step_rewards(
 ) -> Result<Vec<f64>> {
     check_game(game, red)?;
     let n = game.blue_count();
-    let s0 = game.initial_state();
-    let mut dist = vec![0.0; n];
-    dist[s0.head] = 1.0;
     let mut jam = vec![0.0; n];
-    let mut out = Vec::with_capacity(game.steps());
-    for t in 0..game.steps() {
-        let mut next = vec![0.0; n];
-        let mut expected = 0.0;
-        for (h, &p) in dist.iter().enumerate() {
-            if p == 0.0 {
-                continue;
-            }
-            let s = State { t, head: h };
-            expected_jam(game, t, red.at(s), &mut jam);
-            for (b, &y) in blue.at(s).iter().enumerate() {
-                expected += p * y * (jam[b] + game.switch_term(h, b));
-                next[b] += p * y;
-            }
-        }
-        out.push(expected);
-        dist = next;
-    }
-    Ok(out)
+    Ok(crate::exact::push_forward_rewards(game, blue, |s| {
+        expected_jam(game, s.t, red.at(s), &mut jam);
+        (0..n)
+            .map(|b| jam[b] + game.switch_term(s.head, b))
+            .collect()
+    }))
 }
 
 #[cfg(test)]

@@ -187,7 +187,10 @@ fn one_cell_of_every_committed_grid() {
     // The scaling grid: a cell of M2DQN with the factored L and of MMD.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("results/scaling");
     if let Ok(ids) = std::fs::read_to_string(dir.join("run_ids.txt")) {
-        for prefix in ["line-3v3__m2dqn-native-factored__seed1__", "line-3v3__mmd__seed1__"] {
+        for prefix in [
+            "line-3v3__m2dqn-native-factored__seed1__",
+            "line-3v3__mmd__seed1__",
+        ] {
             let id = ids
                 .lines()
                 .find(|l| l.starts_with(prefix))

@@ -475,12 +475,17 @@ impl Game {
     /// of any size (no joint index).
     pub fn step_targets(&self, s: State, targets: &[usize], b: usize) -> Step {
         debug_assert!(s.t < self.steps && targets.len() == self.m && b < self.n);
+        self.transition(s, b, self.reward_targets(s.t, s.head, targets, b))
+    }
+
+    /// The step from s when Blue picks head b and Red earns `reward`.
+    fn transition(&self, s: State, b: usize, reward: f64) -> Step {
         let next = State {
             t: s.t + 1,
             head: b,
         };
         Step {
-            reward: self.reward_targets(s.t, s.head, targets, b),
+            reward,
             next,
             done: next.t == self.steps,
         }
@@ -489,15 +494,7 @@ impl Game {
     /// One deterministic transition from a non-terminal state.
     pub fn step(&self, s: State, a: usize, b: usize) -> Step {
         debug_assert!(s.t < self.steps && a < self.actions && b < self.n);
-        let next = State {
-            t: s.t + 1,
-            head: b,
-        };
-        Step {
-            reward: self.reward(s.t, s.head, a, b),
-            next,
-            done: next.t == self.steps,
-        }
+        self.transition(s, b, self.reward(s.t, s.head, a, b))
     }
 
     /// Length of the observation vector: 2(M+N) + N² + M² + 1.

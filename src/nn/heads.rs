@@ -491,21 +491,29 @@ impl FactorisedPolicy {
             ));
         }
         for (i, target) in targets.iter_mut().enumerate() {
-            let z = self.group(&logits, i);
-            let lse = log_sum_exp(z).as_f64();
-            let u: f64 = rng.random();
-            let mut cum = 0.0;
-            let mut pick = self.n - 1; // if rounding leaves cum < u
-            for k in 0..self.n {
-                cum += (z[k].as_f64() - lse).exp();
-                if u < cum {
-                    pick = k;
-                    break;
-                }
-            }
-            *target = pick;
+            *target = self.draw(&logits, i, rng);
         }
         Ok(())
+    }
+
+    /// Jammer i's target drawn from its softmax with one `f64` uniform.
+    fn draw<T: Scalar, R: Rng + ?Sized>(
+        &self,
+        logits: &ArrayView1<T>,
+        i: usize,
+        rng: &mut R,
+    ) -> usize {
+        let z = self.group(logits, i);
+        let lse = log_sum_exp(z).as_f64();
+        let u: f64 = rng.random();
+        let mut cum = 0.0;
+        for k in 0..self.n {
+            cum += (z[k].as_f64() - lse).exp();
+            if u < cum {
+                return k;
+            }
+        }
+        self.n - 1 // rounding left cum < u
     }
 
     /// [`sample_behaviour`](Self::sample_behaviour) into per-jammer targets;
@@ -764,19 +772,7 @@ impl FactorisedPolicy {
         let mut a = 0;
         let mut place = 1;
         for i in 0..self.m {
-            let z = self.group(&logits, i);
-            let lse = log_sum_exp(z).as_f64();
-            let u: f64 = rng.random();
-            let mut cum = 0.0;
-            let mut pick = self.n - 1; // if rounding leaves cum < u
-            for k in 0..self.n {
-                cum += (z[k].as_f64() - lse).exp();
-                if u < cum {
-                    pick = k;
-                    break;
-                }
-            }
-            a += pick * place;
+            a += self.draw(&logits, i, rng) * place;
             place *= self.n;
         }
         Ok(a)

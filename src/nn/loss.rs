@@ -93,22 +93,22 @@ pub fn squared_error_additive<T: Scalar>(
     target: &[T],
     d_out: &mut Array2<T>,
 ) -> Result<T> {
-    check_batch(
-        "additive squared-error loss",
-        &out,
-        d_out,
-        &[a.len(), b.len(), target.len()],
-    )?;
-    let inv_b = T::one() / T::cast_from(out.nrows() as f64);
-    let half = T::cast_from(0.5);
-    d_out.fill(T::zero());
-    let mut loss = T::zero();
-    for k in 0..out.nrows() {
-        let e = head.entry(out.row(k), a[k], b[k])? - target[k];
-        loss += half * e * e;
-        head.add_entry_grad(a[k], b[k], e * inv_b, d_out.row_mut(k))?;
+    // The joint actions as their per-jammer targets (the same sums).
+    let mut targets = Vec::with_capacity(a.len() * head.jammers());
+    for &ak in a {
+        if ak >= head.red_actions() {
+            return Err(model_err(
+                "additive squared-error loss",
+                format!("joint action {ak} of {}", head.red_actions()),
+            ));
+        }
+        let mut rest = ak;
+        for _ in 0..head.jammers() {
+            targets.push(rest % head.blue_actions());
+            rest /= head.blue_actions();
+        }
     }
-    Ok(loss * inv_b)
+    squared_error_additive_targets(head, out, &targets, b, target, d_out)
 }
 
 /// [`squared_error_additive`] for per-jammer targets: `a` holds each

@@ -385,6 +385,9 @@ pub fn fig9_decision_time(
     render(out, name, SIZE, &plot)
 }
 
+/// Why a scale figure is skipped.
+const NOT_SCALING: &str = "not a scaling study (fewer than 3 sizes, none beyond 5v5)";
+
 /// The symmetric sizes (M = N) of a scaling study, ascending.
 fn symmetric_sizes(results: &Results) -> Vec<(String, usize)> {
     scale::sizes(results)
@@ -437,10 +440,7 @@ pub fn fig11_scale_exact(
     name: &str,
 ) -> Result<FigureNote> {
     if !scale::applies(results) {
-        return skipped(
-            name,
-            "not a scaling study (fewer than 3 sizes, none beyond 5v5)",
-        );
+        return skipped(name, NOT_SCALING);
     }
     let sizes = symmetric_sizes(results);
     let bands: Vec<Band> = [("factored", 0), ("joint", 1)]
@@ -488,10 +488,7 @@ pub fn fig12_scale_cost(
     name: &str,
 ) -> Result<FigureNote> {
     if !scale::applies(results) {
-        return skipped(
-            name,
-            "not a scaling study (fewer than 3 sizes, none beyond 5v5)",
-        );
+        return skipped(name, NOT_SCALING);
     }
     let train = variant_bands(results, &|runs| {
         log10_all(runs.iter().map(|r| r.train_seconds).collect())
@@ -530,10 +527,7 @@ pub fn fig13_scale_quality(
     name: &str,
 ) -> Result<FigureNote> {
     if !scale::applies(results) {
-        return skipped(
-            name,
-            "not a scaling study (fewer than 3 sizes, none beyond 5v5)",
-        );
+        return skipped(name, NOT_SCALING);
     }
     let mut bands = variant_bands(results, &|runs| scale::exploitability_pct(runs));
     if bands.is_empty() {
