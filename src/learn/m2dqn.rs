@@ -61,9 +61,11 @@
 //! decision then need no joint action space, so M2DQN trains at any swarm
 //! size: Red explores each jammer uniformly (the joint uniform), samples
 //! each jammer from its marginal otherwise, and the replay keeps per-jammer
-//! targets. Every solve starts cold (no rows carried over), so a solution
-//! depends only on the network's outputs: checkpoints, which solve every
-//! state, cannot change what training does next.
+//! targets. Acting and the targets start each state's solve from the joint
+//! rows of the last training solve at that state (a warm start: a few
+//! rounds instead of tens at 20v20); the checkpoints' and decisions' solves
+//! start cold and keep their own cache, so judging never changes what
+//! training does next.
 //!
 //! [`QLayout`]: crate::nn::QLayout
 //! [`AdditiveQ`]: crate::nn::AdditiveQ
@@ -444,20 +446,24 @@ enum LpWork {
     Factored(FactoredLp),
 }
 
-/// Buffers of the factored L: the separable game.
+/// Buffers of the factored L: the separable game, and (for the training
+/// paths) each state's last joint rows.
 struct FactoredLp {
     c: Vec<f64>,
     d: Vec<f64>,
+    warm: Option<Vec<Vec<Vec<usize>>>>,
 }
 
 impl LpWork {
-    fn new(form: LpForm, head: &QHead, game: &Game) -> LpWork {
+    /// `warm`: start each state's factored solve from its last one.
+    fn new(form: LpForm, head: &QHead, game: &Game, warm: bool) -> LpWork {
         match (form, head) {
             (LpForm::Factored, QHead::Additive(_)) => {
                 let (m, n) = (game.red_count(), game.blue_count());
                 LpWork::Factored(FactoredLp {
                     c: vec![0.0; m * n * n],
                     d: vec![0.0; n],
+                    warm: warm.then(|| vec![Vec::new(); game.steps() * n]),
                 })
             }
             _ => LpWork::Joint(Array2::zeros(head.shape())),
@@ -489,7 +495,11 @@ impl LpWork {
                 };
                 let where_ = || format!("M2DQN's factored L at state slot {slot}");
                 let backend = crate::factored::restricted_backend(game.n, backend);
-                let sol = solve_separable(game, game.c_spread(), backend, &[], &where_)?;
+                let rows = f.warm.as_ref().map_or(&[][..], |w| &w[slot][..]);
+                let sol = solve_separable(game, game.c_spread(), backend, rows, &where_)?;
+                if let Some(w) = &mut f.warm {
+                    w[slot] = sol.support.iter().map(|(r, _)| r.clone()).collect();
+                }
                 Ok(GameSolution {
                     value: sol.value,
                     x: sol.marginals,
@@ -593,10 +603,13 @@ pub struct M2dqn {
     ws1: Workspace<f32>,
     /// The 1 × obs_dim input row.
     obs1: Array2<f32>,
-    /// L's buffers (the online network's).
+    /// L's buffers (the online network's) for judging and deciding, cold.
     lp: LpWork,
     /// L(Q_θ(s)) per state t·N + h, valid while θ is unchanged (evaluation).
     cache: Vec<Option<GameSolution>>,
+    /// The same for acting in training (warm-started in the factored form).
+    act_lp: LpWork,
+    act_cache: Vec<Option<GameSolution>>,
 }
 
 impl M2dqn {
@@ -609,8 +622,10 @@ impl M2dqn {
         Ok(M2dqn {
             ws1: online.workspace(1),
             obs1: Array2::zeros((1, game.obs_dim())),
-            lp: LpWork::new(cfg.lp_form, &head, game),
+            lp: LpWork::new(cfg.lp_form, &head, game, false),
             cache: vec![None; game.steps() * game.blue_count()],
+            act_lp: LpWork::new(cfg.lp_form, &head, game, true),
+            act_cache: vec![None; game.steps() * game.blue_count()],
             game: game.clone(),
             backend,
             head,
@@ -622,10 +637,12 @@ impl M2dqn {
     /// The network changed: forget every cached solution.
     fn invalidate(&mut self) {
         self.cache.iter_mut().for_each(|c| *c = None);
+        self.act_cache.iter_mut().for_each(|c| *c = None);
     }
 
-    /// L(Q_θ(s)): one forward pass and one LP, no cache.
-    fn solve_fresh(&mut self, s: State) -> Result<GameSolution> {
+    /// L(Q_θ(s)): one forward pass and one LP, no cache (`acting`: the
+    /// training path's buffers, else the judging path's).
+    fn solve_with(&mut self, s: State, acting: bool) -> Result<GameSolution> {
         self.check_state(s)?;
         let obs = self
             .obs1
@@ -634,8 +651,25 @@ impl M2dqn {
         self.game.observe_into(s, obs);
         let out = self.online.forward(self.obs1.view(), &mut self.ws1)?;
         let slot = s.t * self.game.blue_count() + s.head;
-        self.lp
-            .solve(&self.head, out.row(0), self.value_scale, self.backend, slot)
+        let lp = if acting { &mut self.act_lp } else { &mut self.lp };
+        lp.solve(&self.head, out.row(0), self.value_scale, self.backend, slot)
+    }
+
+    /// L(Q_θ(s)) for judging and deciding, no cache.
+    fn solve_fresh(&mut self, s: State) -> Result<GameSolution> {
+        self.solve_with(s, false)
+    }
+
+    /// L(Q_θ(s)) for acting in training, cached until the next update.
+    fn solve_acting(&mut self, s: State) -> Result<&GameSolution> {
+        self.check_state(s)?;
+        let i = s.t * self.game.blue_count() + s.head;
+        if self.act_cache[i].is_none() {
+            self.act_cache[i] = Some(self.solve_with(s, true)?);
+        }
+        self.act_cache[i]
+            .as_ref()
+            .ok_or_else(|| model_err("cache slot empty after a solve"))
     }
 
     /// L(Q_θ(s)), cached until the next update.
@@ -746,8 +780,8 @@ impl Trainer {
             ws_online: learner.online.workspace(bsz),
             ws_target: learner.online.workspace(bsz),
             ws_next: learner.online.workspace(bsz),
-            lp_next: LpWork::new(cfg.lp_form, &learner.head, &learner.game),
-            lp_eval: LpWork::new(cfg.lp_form, &learner.head, &learner.game),
+            lp_next: LpWork::new(cfg.lp_form, &learner.head, &learner.game, true),
+            lp_eval: LpWork::new(cfg.lp_form, &learner.head, &learner.game, false),
             grads: learner.online.zero_grads(),
             d_out: Array2::zeros((bsz, learner.head.n_outputs())),
             x: Array2::zeros((bsz, d)),
@@ -898,7 +932,7 @@ pub fn train(cfg: &M2dqnConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learne
                         }
                         act_rng.random_range(0..n_blue)
                     } else {
-                        let sol = learner.solve_cached(s)?;
+                        let sol = learner.solve_acting(s)?;
                         for (t, x) in targets.iter_mut().zip(sol.x.chunks(n_blue)) {
                             *t = if explore_red {
                                 act_rng.random_range(0..n_blue)
@@ -938,7 +972,7 @@ pub fn train(cfg: &M2dqnConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learne
                             act_rng.random_range(0..n_blue),
                         )
                     } else {
-                        let sol = learner.solve_cached(s)?;
+                        let sol = learner.solve_acting(s)?;
                         let a = if explore_red {
                             act_rng.random_range(0..n_red)
                         } else {
