@@ -61,11 +61,11 @@
 //! decision then need no joint action space, so M2DQN trains at any swarm
 //! size: Red explores each jammer uniformly (the joint uniform), samples
 //! each jammer from its marginal otherwise, and the replay keeps per-jammer
-//! targets. Acting and the targets start each state's solve from the joint
-//! rows of the last training solve at that state (a warm start: a few
-//! rounds instead of tens at 20v20); the checkpoints' and decisions' solves
-//! start cold and keep their own cache, so judging never changes what
-//! training does next.
+//! targets. Each state's solve starts from the joint rows of the last
+//! acting solve at that state (a warm start: a few rounds instead of tens
+//! at 20v20; the targets keep their own rows). The checkpoints' and
+//! decisions' solves read those rows but never write them, and keep their
+//! own cache, so judging never changes what training does next.
 //!
 //! [`QLayout`]: crate::nn::QLayout
 //! [`AdditiveQ`]: crate::nn::AdditiveQ
@@ -480,6 +480,20 @@ impl LpWork {
         backend: Backend,
         slot: usize,
     ) -> Result<GameSolution> {
+        self.solve_from(head, row, value_scale, backend, slot, None)
+    }
+
+    /// [`solve`](Self::solve), starting from `rows` where given (read only)
+    /// instead of this buffer's own warm rows.
+    fn solve_from(
+        &mut self,
+        head: &QHead,
+        row: ndarray::ArrayView1<f32>,
+        value_scale: f64,
+        backend: Backend,
+        slot: usize,
+        rows: Option<&[Vec<usize>]>,
+    ) -> Result<GameSolution> {
         match (self, head) {
             (LpWork::Joint(g), _) => {
                 head.fill_game(row, value_scale, g)?;
@@ -495,7 +509,8 @@ impl LpWork {
                 };
                 let where_ = || format!("M2DQN's factored L at state slot {slot}");
                 let backend = crate::factored::restricted_backend(game.n, backend);
-                let rows = f.warm.as_ref().map_or(&[][..], |w| &w[slot][..]);
+                let rows =
+                    rows.unwrap_or_else(|| f.warm.as_ref().map_or(&[][..], |w| &w[slot][..]));
                 let sol = solve_separable(game, game.c_spread(), backend, rows, &where_)?;
                 if let Some(w) = &mut f.warm {
                     w[slot] = sol.support.iter().map(|(r, _)| r.clone()).collect();
@@ -603,7 +618,7 @@ pub struct M2dqn {
     ws1: Workspace<f32>,
     /// The 1 × obs_dim input row.
     obs1: Array2<f32>,
-    /// L's buffers (the online network's) for judging and deciding, cold.
+    /// L's buffers (the online network's) for judging and deciding.
     lp: LpWork,
     /// L(Q_θ(s)) per state t·N + h, valid while θ is unchanged (evaluation).
     cache: Vec<Option<GameSolution>>,
@@ -651,8 +666,18 @@ impl M2dqn {
         self.game.observe_into(s, obs);
         let out = self.online.forward(self.obs1.view(), &mut self.ws1)?;
         let slot = s.t * self.game.blue_count() + s.head;
-        let lp = if acting { &mut self.act_lp } else { &mut self.lp };
-        lp.solve(&self.head, out.row(0), self.value_scale, self.backend, slot)
+        if acting {
+            return self
+                .act_lp
+                .solve(&self.head, out.row(0), self.value_scale, self.backend, slot);
+        }
+        // Judging starts from the acting path's rows without moving them.
+        let rows = match &self.act_lp {
+            LpWork::Factored(FactoredLp { warm: Some(w), .. }) => Some(&w[slot][..]),
+            _ => None,
+        };
+        self.lp
+            .solve_from(&self.head, out.row(0), self.value_scale, self.backend, slot, rows)
     }
 
     /// L(Q_θ(s)) for judging and deciding, no cache.
