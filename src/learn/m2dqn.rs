@@ -78,7 +78,7 @@ use serde::{Deserialize, Serialize};
 
 use super::replay::Replay;
 use super::{
-    Decision, Learner, LearnerConfig, LpForm, RedMix, TrainContext, ViewAt, check_unit,
+    Decision, Learner, LearnerConfig, LpForm, RedMix, TrainContext, ViewAt,
     section_toml,
 };
 use crate::factored::{Separable, solve_separable};
@@ -236,11 +236,12 @@ impl LearnerConfig for M2dqnConfig {
                 "must be a finite number ≥ 0",
             ));
         }
-        check_unit(origin, "epsilon_start", self.epsilon_start)?;
-        check_unit(origin, "epsilon_end", self.epsilon_end)?;
-        check_unit(origin, "blue_epsilon_start", self.blue_epsilon_start)?;
-        check_unit(origin, "blue_epsilon_end", self.blue_epsilon_end)?;
-        check_unit(origin, "epsilon_decay_fraction", self.epsilon_decay_fraction)?;
+        super::check_epsilon_keys(
+            origin,
+            (self.epsilon_start, self.epsilon_end),
+            (self.blue_epsilon_start, self.blue_epsilon_end),
+            self.epsilon_decay_fraction,
+        )?;
         if self.target_cache && self.double {
             return Err(Error::input(
                 at("target_cache"),

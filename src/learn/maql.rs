@@ -140,11 +140,12 @@ impl LearnerConfig for MaqlConfig {
                 format!("must be a finite number, got {}", self.q_init),
             ));
         }
-        check_unit(origin, "epsilon_start", self.epsilon_start)?;
-        check_unit(origin, "epsilon_end", self.epsilon_end)?;
-        check_unit(origin, "blue_epsilon_start", self.blue_epsilon_start)?;
-        check_unit(origin, "blue_epsilon_end", self.blue_epsilon_end)?;
-        check_unit(origin, "epsilon_decay_fraction", self.epsilon_decay_fraction)
+        super::check_epsilon_keys(
+            origin,
+            (self.epsilon_start, self.epsilon_end),
+            (self.blue_epsilon_start, self.blue_epsilon_end),
+            self.epsilon_decay_fraction,
+        )
     }
 
     fn episodes(&self) -> usize {

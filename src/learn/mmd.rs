@@ -240,11 +240,12 @@ impl LearnerConfig for MmdConfig {
         if self.policy_steps == 0 {
             return Err(err("policy_steps", "must be at least 1"));
         }
-        check_unit(origin, "epsilon_start", self.epsilon_start)?;
-        check_unit(origin, "epsilon_end", self.epsilon_end)?;
-        check_unit(origin, "blue_epsilon_start", self.blue_epsilon_start)?;
-        check_unit(origin, "blue_epsilon_end", self.blue_epsilon_end)?;
-        check_unit(origin, "epsilon_decay_fraction", self.epsilon_decay_fraction)
+        super::check_epsilon_keys(
+            origin,
+            (self.epsilon_start, self.epsilon_end),
+            (self.blue_epsilon_start, self.blue_epsilon_end),
+            self.epsilon_decay_fraction,
+        )
     }
 
     fn episodes(&self) -> usize {

@@ -236,6 +236,22 @@ pub fn check_unit(origin: &str, key: &str, value: f64) -> Result<()> {
     }
 }
 
+/// Checks the exploration keys of a self-play learner (`epsilon_start`,
+/// `epsilon_end`, `blue_epsilon_start`, `blue_epsilon_end`,
+/// `epsilon_decay_fraction`): each a number in [0, 1].
+pub fn check_epsilon_keys(
+    origin: &str,
+    red: (f64, f64),
+    blue: (f64, f64),
+    decay_fraction: f64,
+) -> Result<()> {
+    check_unit(origin, "epsilon_start", red.0)?;
+    check_unit(origin, "epsilon_end", red.1)?;
+    check_unit(origin, "blue_epsilon_start", blue.0)?;
+    check_unit(origin, "blue_epsilon_end", blue.1)?;
+    check_unit(origin, "epsilon_decay_fraction", decay_fraction)
+}
+
 // ---------------------------------------------------------------------------
 // Observer and training context
 // ---------------------------------------------------------------------------
