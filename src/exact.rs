@@ -201,7 +201,7 @@ pub fn solve_equilibrium_with(
     backend: Backend,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Equilibrium> {
-    game.check_joint("the joint exact solve (`--form joint`, and every run's referee)")?;
+    game.check_joint("the joint exact solve (`--form joint`, `lp_form = \"joint\"`)")?;
     check_size(game)?;
     let (steps, n, actions) = (game.steps(), game.blue_count(), game.num_actions());
     let mut values = Array2::zeros((steps + 1, n));

@@ -9,6 +9,8 @@
 //! Thread n owns an actor π_θn (M·N logits, one softmax per jammer, so
 //! π(a|s) = Π_i π_i(a_i|s)), a critic V_φn, a target critic V_φ'n, a replay
 //! buffer D_n and its own random streams `m2ac/thread{n}/{init,act,replay,start,refit}`.
+//! Actions are per-jammer targets throughout (sampled per jammer, replayed
+//! as targets), so no joint index is formed and M2AC runs at any swarm size.
 //! Per environment step, with ε the current exploration rate:
 //!
 //! ```text

@@ -123,7 +123,8 @@ pub struct RunConfig {
     pub lp: LpMethod,
     /// The LP backend MAQL and M2DQN train and decide with, by name
     /// (`microlp`, `clarabel`, `highs-ds`, `highs-ipm`, `native`); unset:
-    /// the default of `lp`. The exact referee always uses `native`.
+    /// the default of `lp`. The exact referee uses `native` (and the dense
+    /// tableau for restricted games wider than native's, SPEC §1.8).
     pub lp_solver: Option<SolverName>,
     /// The form of the exact referee's LPs (SPEC §1.8): `factored` (default:
     /// per-jammer marginals, any swarm size) or `joint` (the paper's LP over
