@@ -584,21 +584,26 @@ impl ProductPolicy {
         &self.probs[k..k + self.m * self.n]
     }
 
+    /// The joint distribution Π_i x_i(a_i|s) over the N^M joint actions at
+    /// s (empty where the joint form does not fit).
+    pub fn joint_at(&self, game: &Game, s: State) -> Vec<f64> {
+        let x = self.at(s);
+        (0..game.num_actions())
+            .map(|a| {
+                let (mut rest, mut p) = (a, 1.0);
+                for i in 0..self.m {
+                    p *= x[i * self.n + rest % self.n];
+                    rest /= self.n;
+                }
+                p
+            })
+            .collect()
+    }
+
     /// The joint policy it stands for (where the joint form fits).
     pub fn to_joint(&self, game: &Game) -> Result<crate::exact::PolicyTable> {
         game.check_joint("expanding a product policy")?;
-        crate::exact::PolicyTable::red_from_fn(game, |s| {
-            let x = self.at(s);
-            (0..game.num_actions())
-                .map(|a| {
-                    game.decode(a)
-                        .iter()
-                        .enumerate()
-                        .map(|(i, &k)| x[i * self.n + k])
-                        .product()
-                })
-                .collect()
-        })
+        crate::exact::PolicyTable::red_from_fn(game, |s| self.joint_at(game, s))
     }
 }
 

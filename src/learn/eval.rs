@@ -89,8 +89,7 @@ impl RedTable {
         match self {
             RedTable::Joint(t) => game.decode_into(sample_index(t.at(s), rng), targets),
             RedTable::Product(p) if game.num_actions() > 0 => {
-                let joint = expand(p.at(s), game);
-                game.decode_into(sample_index(&joint, rng), targets)
+                game.decode_into(sample_index(&p.joint_at(game, s), rng), targets)
             }
             RedTable::Product(p) => {
                 for (target, x) in targets.iter_mut().zip(p.at(s).chunks(n)) {
@@ -103,22 +102,6 @@ impl RedTable {
 
 fn states(game: &Game) -> impl Iterator<Item = State> + '_ {
     (0..game.steps()).flat_map(move |t| (0..game.blue_count()).map(move |head| State { t, head }))
-}
-
-/// The joint distribution Π_i x_i(a_i) over the N^M joint actions.
-fn expand(x: &[f64], game: &Game) -> Vec<f64> {
-    let n = game.blue_count();
-    (0..game.num_actions())
-        .map(|a| {
-            let mut rest = a;
-            let mut p = 1.0;
-            for i in 0..game.red_count() {
-                p *= x[i * n + rest % n];
-                rest /= n;
-            }
-            p
-        })
-        .collect()
 }
 
 /// The exact equilibrium a run is judged against, in its LP form.

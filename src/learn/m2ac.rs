@@ -62,7 +62,7 @@ use rand::Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::replay::Replay;
+use super::replay::{Replay, SlotTargets};
 use super::{
     Decision, Learner, LearnerConfig, LinearSchedule, Observer, RedMix, TrainContext, ViewAt,
     check_unit, section_toml,
@@ -315,7 +315,7 @@ struct Thread {
     /// The batch's targets, M per sample.
     actions: Vec<usize>,
     /// Targets of every replayed transition, M per slot.
-    replay_targets: Vec<u16>,
+    replay_targets: SlotTargets,
     /// The acting step's targets (M).
     act_targets: Vec<usize>,
     targets: Vec<f32>,
@@ -390,7 +390,7 @@ impl Thread {
             d_v: Array2::zeros((b, 1)),
             idx: Vec::with_capacity(b),
             actions: vec![0; b * game.red_count()],
-            replay_targets: Vec::new(),
+            replay_targets: SlotTargets::new(game.red_count()),
             act_targets: vec![0; game.red_count()],
             targets: vec![0.0; b],
             rho: vec![0.0; b],
@@ -425,16 +425,7 @@ impl Thread {
                     done: step.done,
                     beta: beta as f32,
                 });
-                let m = self.act_targets.len();
-                if self.replay_targets.len() < (slot + 1) * m {
-                    self.replay_targets.resize((slot + 1) * m, 0);
-                }
-                for (dst, &a) in self.replay_targets[slot * m..(slot + 1) * m]
-                    .iter_mut()
-                    .zip(&self.act_targets)
-                {
-                    *dst = a as u16;
-                }
+                self.replay_targets.set(slot, &self.act_targets);
                 self.env_steps += 1;
                 if self.replay.len() >= learning_starts
                     && self.env_steps.is_multiple_of(cfg.train_every as u64)
@@ -462,10 +453,8 @@ impl Thread {
             game.observe_into(tr.s, row_mut(&mut self.xs, k)?);
             game.observe_into(tr.next, row_mut(&mut self.xs_next, k)?);
             let m = self.act_targets.len();
-            let (i, dst) = (self.idx[k] * m, &mut self.actions[k * m..(k + 1) * m]);
-            for (d, &a) in dst.iter_mut().zip(&self.replay_targets[i..i + m]) {
-                *d = usize::from(a);
-            }
+            self.replay_targets
+                .read_into(self.idx[k], &mut self.actions[k * m..(k + 1) * m]);
         }
         // Targets in network units: y/scale = r/scale + γ·V'(s')·(1 − done).
         let v_next = self

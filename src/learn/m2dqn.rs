@@ -76,7 +76,7 @@ use ndarray::Array2;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::replay::Replay;
+use super::replay::{Replay, SlotTargets};
 use super::{
     Decision, Learner, LearnerConfig, LpForm, RedMix, TrainContext, ViewAt,
     section_toml,
@@ -447,9 +447,10 @@ enum LpWork {
     Factored(FactoredLp),
 }
 
-/// Buffers of the factored L: the separable game, and (for the training
-/// paths) each state's last joint rows.
+/// Buffers of the factored L: the additive head, its separable game, and
+/// (for the training paths) each state's last joint rows.
 struct FactoredLp {
+    head: AdditiveQ,
     c: Vec<f64>,
     d: Vec<f64>,
     warm: Option<Vec<Vec<Vec<usize>>>>,
@@ -459,9 +460,10 @@ impl LpWork {
     /// `warm`: start each state's factored solve from its last one.
     fn new(form: LpForm, head: &QHead, game: &Game, warm: bool) -> LpWork {
         match (form, head) {
-            (LpForm::Factored, QHead::Additive(_)) => {
+            (LpForm::Factored, QHead::Additive(h)) => {
                 let (m, n) = (game.red_count(), game.blue_count());
                 LpWork::Factored(FactoredLp {
+                    head: *h,
                     c: vec![0.0; m * n * n],
                     d: vec![0.0; n],
                     warm: warm.then(|| vec![Vec::new(); game.steps() * n]),
@@ -495,16 +497,16 @@ impl LpWork {
         slot: usize,
         rows: Option<&[Vec<usize>]>,
     ) -> Result<GameSolution> {
-        match (self, head) {
-            (LpWork::Joint(g), _) => {
+        match self {
+            LpWork::Joint(g) => {
                 head.fill_game(row, value_scale, g)?;
                 backend.solve(g.view())
             }
-            (LpWork::Factored(f), QHead::Additive(h)) => {
-                h.separable_into(row, value_scale, &mut f.c, &mut f.d)?;
+            LpWork::Factored(f) => {
+                f.head.separable_into(row, value_scale, &mut f.c, &mut f.d)?;
                 let game = Separable {
-                    m: h.jammers(),
-                    n: h.blue_actions(),
+                    m: f.head.jammers(),
+                    n: f.head.blue_actions(),
                     c: &f.c,
                     d: &f.d,
                 };
@@ -514,16 +516,13 @@ impl LpWork {
                     rows.unwrap_or_else(|| f.warm.as_ref().map_or(&[][..], |w| &w[slot][..]));
                 let sol = solve_separable(game, game.c_spread(), backend, rows, &where_)?;
                 if let Some(w) = &mut f.warm {
-                    w[slot] = sol.support.iter().map(|(r, _)| r.clone()).collect();
+                    w[slot] = sol.support.into_iter().map(|(r, _)| r).collect();
                 }
                 Ok(GameSolution {
                     value: sol.value,
                     x: sol.marginals,
                     y: sol.y,
                 })
-            }
-            (LpWork::Factored(_), QHead::Dense(_)) => {
-                Err(model_err("the factored L needs the additive head"))
             }
         }
     }
@@ -554,17 +553,17 @@ impl LpWork {
         value_scale: f64,
         sol: &GameSolution,
     ) -> Result<f64> {
-        match (self, head) {
-            (LpWork::Joint(g), _) => {
+        match self {
+            LpWork::Joint(g) => {
                 head.fill_game(row, value_scale, g)?;
                 // (The committed m2dqn-variants runs were made with this
                 // summation order.)
-                let xg = ndarray::Array1::from(sol.x.clone()).dot(&*g);
+                let xg = ndarray::ArrayView1::from(&sol.x[..]).dot(&*g);
                 Ok(xg.iter().zip(&sol.y).map(|(v, y)| v * y).sum())
             }
-            (LpWork::Factored(f), QHead::Additive(h)) => {
-                h.separable_into(row, value_scale, &mut f.c, &mut f.d)?;
-                let n = h.blue_actions();
+            LpWork::Factored(f) => {
+                f.head.separable_into(row, value_scale, &mut f.c, &mut f.d)?;
+                let n = f.head.blue_actions();
                 let mut total = 0.0;
                 for (b, &yb) in sol.y.iter().enumerate() {
                     let mut g = f.d[b];
@@ -574,9 +573,6 @@ impl LpWork {
                     total += yb * g;
                 }
                 Ok(total)
-            }
-            (LpWork::Factored(_), QHead::Dense(_)) => {
-                Err(model_err("the factored L needs the additive head"))
             }
         }
     }
@@ -784,7 +780,7 @@ struct Trainer {
     /// Factored L: the batch's per-jammer targets (M per sample), every
     /// replayed transition's (M per slot), and the acting step's.
     a_targets: Vec<usize>,
-    replay_targets: Vec<u16>,
+    replay_targets: SlotTargets,
     act_targets: Vec<usize>,
     b: Vec<usize>,
     sel: Vec<usize>,
@@ -815,7 +811,7 @@ impl Trainer {
             idx: Vec::with_capacity(bsz),
             a: vec![0; bsz],
             a_targets: vec![0; bsz * learner.game.red_count()],
-            replay_targets: Vec::new(),
+            replay_targets: SlotTargets::new(learner.game.red_count()),
             act_targets: vec![0; learner.game.red_count()],
             b: vec![0; bsz],
             sel: vec![0; bsz],
@@ -843,12 +839,8 @@ impl Trainer {
             self.a[k] = tr.a;
             self.b[k] = tr.b;
             if learner.lp.is_factored() {
-                for (d, &a) in self.a_targets[k * m..(k + 1) * m]
-                    .iter_mut()
-                    .zip(&self.replay_targets[i * m..(i + 1) * m])
-                {
-                    *d = usize::from(a);
-                }
+                self.replay_targets
+                    .read_into(i, &mut self.a_targets[k * m..(k + 1) * m]);
             }
         }
         let q_next = self
@@ -980,16 +972,7 @@ pub fn train(cfg: &M2dqnConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learne
                         r: st.reward,
                         next: st.next,
                     });
-                    let m = targets.len();
-                    if trainer.replay_targets.len() < (slot + 1) * m {
-                        trainer.replay_targets.resize((slot + 1) * m, 0);
-                    }
-                    for (d, &t) in trainer.replay_targets[slot * m..(slot + 1) * m]
-                        .iter_mut()
-                        .zip(targets.iter())
-                    {
-                        *d = t as u16;
-                    }
+                    trainer.replay_targets.set(slot, targets);
                     st
                 } else {
                     let (a, b) = if explore_red && explore_blue {

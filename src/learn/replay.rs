@@ -64,6 +64,45 @@ impl<T> Replay<T> {
     }
 }
 
+/// Per-jammer targets kept beside a [`Replay`]'s transitions, M per slot
+/// (the slot [`Replay::push`] returned), so a learner that acts per jammer
+/// never forms a joint index. Stored as u16: a game has at most 11 585 Blue
+/// nodes (T·M·N² ≤ 2^27).
+#[derive(Debug, Clone)]
+pub struct SlotTargets {
+    m: usize,
+    data: Vec<u16>,
+}
+
+impl SlotTargets {
+    /// An empty store for M jammers.
+    pub fn new(m: usize) -> Self {
+        SlotTargets {
+            m,
+            data: Vec::new(),
+        }
+    }
+
+    /// Stores `targets` (M long) at `slot`.
+    pub fn set(&mut self, slot: usize, targets: &[usize]) {
+        let m = self.m;
+        if self.data.len() < (slot + 1) * m {
+            self.data.resize((slot + 1) * m, 0);
+        }
+        for (d, &t) in self.data[slot * m..(slot + 1) * m].iter_mut().zip(targets) {
+            *d = t as u16;
+        }
+    }
+
+    /// Copies the targets at `slot` into `out` (M long).
+    pub fn read_into(&self, slot: usize, out: &mut [usize]) {
+        let m = self.m;
+        for (o, &t) in out.iter_mut().zip(&self.data[slot * m..(slot + 1) * m]) {
+            *o = usize::from(t);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
