@@ -56,6 +56,7 @@ fn variants() -> Vec<Variant> {
     let mut v = vec![
         (Algorithm::M2ac, LpMethod::Ds, None, "m2ac".to_string()),
         (Algorithm::Mmd, LpMethod::Ds, None, "mmd".to_string()),
+        (Algorithm::Lsvi, LpMethod::Ds, None, "lsvi".to_string()),
     ];
     for alg in [Algorithm::M2dqn, Algorithm::Maql] {
         for m in methods() {
@@ -104,7 +105,7 @@ fn resolved(size: &str, variant: &Variant, episodes: usize) -> ResolvedRun {
                 keys.push("m2dqn.lp_form=factored".to_string());
             }
         }
-        Algorithm::Maql | Algorithm::Mmd | Algorithm::Uniform | Algorithm::Mpe => {}
+        Algorithm::Maql | Algorithm::Mmd | Algorithm::Lsvi | Algorithm::Uniform | Algorithm::Mpe => {}
     }
     config
         .with_overrides(&keys)

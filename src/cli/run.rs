@@ -19,8 +19,8 @@ fn parse_algorithm(s: &str) -> std::result::Result<Algorithm, String> {
 const RUN_HELP: &str = "\
 Config keys for --set (dotted; bare game parameters such as w_member mean params.w_member):
   seed, exploring_starts, replicate, eval.checkpoints, eval.latency_episodes, eval.forecast_episodes,
-  params.<game parameter>, maql.<key>, m2dqn.<key>, m2ac.<key>, mmd.<key>
-The learner tables and their defaults are documented in src/learn/{maql,m2dqn,m2ac,mmd}.rs
+  params.<game parameter>, maql.<key>, m2dqn.<key>, m2ac.<key>, mmd.<key>, lsvi.<key>
+The learner tables and their defaults are documented in src/learn/{maql,m2dqn,m2ac,mmd,lsvi}.rs
 (`uavcj run --print-config` shows every key with its default).";
 
 #[derive(Debug, Args)]
@@ -31,12 +31,13 @@ pub struct RunArgs {
     pub scenario: Option<String>,
 
     /// The learner to train: m2ac (minimax actor–critic, no LP), m2dqn
-    /// (minimax DQN, an LP per target), maql (tabular minimax-Q) or mmd
-    /// (magnetic mirror descent self-play, no LP).
+    /// (minimax DQN, an LP per target), maql (tabular minimax-Q), mmd
+    /// (magnetic mirror descent self-play, no LP) or lsvi (least-squares
+    /// value iteration with regret-matching stage solves, no LP).
     #[arg(long, value_parser = parse_algorithm)]
     pub algorithm: Option<Algorithm>,
 
-    /// LP method of MAQL and M2DQN (M2AC and MMD use no LP).
+    /// LP method of MAQL and M2DQN (M2AC, MMD and LSVI use no LP).
     #[arg(long, value_enum)]
     pub lp: Option<LpArg>,
 

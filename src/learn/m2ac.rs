@@ -212,7 +212,7 @@ impl LearnerConfig for M2acConfig {
         Ok(())
     }
 
-    fn episodes(&self) -> usize {
+    fn episodes(&self, _game: &Game) -> usize {
         self.episodes
     }
 

@@ -268,7 +268,7 @@ impl LearnerConfig for M2dqnConfig {
         }
     }
 
-    fn episodes(&self) -> usize {
+    fn episodes(&self, _game: &Game) -> usize {
         self.episodes
     }
 

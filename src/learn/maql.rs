@@ -148,7 +148,7 @@ impl LearnerConfig for MaqlConfig {
         )
     }
 
-    fn episodes(&self) -> usize {
+    fn episodes(&self, _game: &Game) -> usize {
         self.episodes
     }
 

@@ -96,10 +96,10 @@
 //!
 //! [`AdditiveQ`]: crate::nn::AdditiveQ
 
-use ndarray::Array2;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+pub use super::env::{Env, MatrixGame};
 use super::{
     Decision, Learner, LearnerConfig, LinearSchedule, RedMix, TrainContext, ViewAt, check_unit,
     section_toml,
@@ -107,7 +107,7 @@ use super::{
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
 use crate::lp::Backend;
-use crate::rng::{Rng64, rng_stream};
+use crate::rng::{Rng64, rng_stream, sample_index};
 use crate::store::metric;
 
 /// No key was ever renamed.
@@ -248,7 +248,7 @@ impl LearnerConfig for MmdConfig {
         )
     }
 
-    fn episodes(&self) -> usize {
+    fn episodes(&self, _game: &Game) -> usize {
         self.episodes
     }
 
@@ -334,89 +334,6 @@ impl MmdConfig {
             spread_floor: self.spread_floor,
             backward: self.backward_updates,
         }
-    }
-}
-
-// ---------------------------------------------------------------------------
-// The environment the core learns on
-// ---------------------------------------------------------------------------
-
-/// A finite-horizon zero-sum Markov game with states (t, h): Red is M agents
-/// ("jammers") choosing one of K options each, Blue chooses one of N
-/// actions, h ∈ [0, N). The learner sees only what [`step`](Env::step)
-/// returns.
-pub trait Env {
-    /// M.
-    fn jammers(&self) -> usize;
-    /// K, each jammer's options.
-    fn options(&self) -> usize;
-    /// N, Blue's actions (and the number of heads h).
-    fn blue_actions(&self) -> usize;
-    /// T: decisions at t = 0..T−1.
-    fn steps(&self) -> usize;
-    fn gamma(&self) -> f64;
-    /// One transition from a non-terminal state: Red's reward and the next
-    /// state (terminal when its t is T).
-    fn step(&self, s: State, choices: &[usize], b: usize) -> (f64, State);
-}
-
-impl Env for Game {
-    fn jammers(&self) -> usize {
-        self.red_count()
-    }
-    fn options(&self) -> usize {
-        self.blue_count()
-    }
-    fn blue_actions(&self) -> usize {
-        self.blue_count()
-    }
-    fn steps(&self) -> usize {
-        Game::steps(self)
-    }
-    fn gamma(&self) -> f64 {
-        Game::gamma(self)
-    }
-    fn step(&self, s: State, choices: &[usize], b: usize) -> (f64, State) {
-        let st = Game::step_targets(self, s, choices, b);
-        (st.reward, st.next)
-    }
-}
-
-/// A one-step zero-sum matrix game as an [`Env`]: one jammer choosing row
-/// k, Blue choosing column b, reward `payoff[[k, b]]` to Red, T = 1.
-#[derive(Debug, Clone)]
-pub struct MatrixGame {
-    payoff: Array2<f64>,
-}
-
-impl MatrixGame {
-    /// A game of the payoff matrix (rows Red, columns Blue).
-    pub fn new(payoff: Array2<f64>) -> Result<Self> {
-        if payoff.is_empty() || payoff.iter().any(|v| !v.is_finite()) {
-            return Err(core_err("a matrix game needs a non-empty finite payoff"));
-        }
-        Ok(MatrixGame { payoff })
-    }
-}
-
-impl Env for MatrixGame {
-    fn jammers(&self) -> usize {
-        1
-    }
-    fn options(&self) -> usize {
-        self.payoff.nrows()
-    }
-    fn blue_actions(&self) -> usize {
-        self.payoff.ncols()
-    }
-    fn steps(&self) -> usize {
-        1
-    }
-    fn gamma(&self) -> f64 {
-        1.0
-    }
-    fn step(&self, s: State, choices: &[usize], b: usize) -> (f64, State) {
-        (self.payoff[[choices[0], b]], State { t: s.t + 1, head: b })
     }
 }
 
@@ -508,19 +425,6 @@ fn normalise_log(logp: &mut [f64]) {
     let mx = logp.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(v));
     let lse = mx + logp.iter().map(|&v| (v - mx).exp()).sum::<f64>().ln();
     logp.iter_mut().for_each(|l| *l -= lse);
-}
-
-/// An index drawn from `p` (the last absorbs rounding).
-fn draw(p: &[f64], rng: &mut Rng64) -> usize {
-    let u: f64 = rng.random();
-    let mut acc = 0.0;
-    for (i, &pi) in p.iter().enumerate() {
-        acc += pi;
-        if u < acc {
-            return i;
-        }
-    }
-    p.len() - 1
 }
 
 impl MmdCore {
@@ -781,14 +685,14 @@ impl MmdCore {
                     rng.random_range(0..k)
                 } else {
                     let o = (si * m + i) * k;
-                    draw(&self.red[o..o + k], rng)
+                    sample_index(&self.red[o..o + k], rng)
                 };
                 self.choices.push(c);
             }
             let b = if rng.random::<f64>() < set.eps_blue {
                 rng.random_range(0..n)
             } else {
-                draw(&self.blue[si * n..(si + 1) * n], rng)
+                sample_index(&self.blue[si * n..(si + 1) * n], rng)
             };
             let at = self.choices.len() - m;
             let (r, next) = env.step(s, &self.choices[at..], b);
@@ -903,7 +807,7 @@ impl Learner for MmdLearner {
         let x = self.core.marginals(s)?;
         let n = self.game.blue_count();
         for (i, t) in targets.iter_mut().enumerate() {
-            *t = draw(&x[i * n..(i + 1) * n], rng);
+            *t = sample_index(&x[i * n..(i + 1) * n], rng);
         }
         Ok(())
     }

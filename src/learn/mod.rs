@@ -6,6 +6,10 @@
 //!   paper Alg. 2);
 //! - [`mmd`]: magnetic mirror descent actor–critic, LP-free self-play of a
 //!   factorised Red and a Blue actor on an additive critic (SPEC §3.4);
+//! - [`lsvi`]: least-squares value iteration on an additive critic shared
+//!   across heads, regret-matching stage solves: LP-free, for swarms
+//!   (SPEC §3.5);
+//! - [`env`]: the environment interface the LP-free learners learn on;
 //! - [`eval`]: judging a learner exactly (its views and decision policy as
 //!   tables, exploitability);
 //! - [`replay`], [`schedule`]: the replay buffer and the linear schedule the
@@ -32,6 +36,7 @@
 //! type implementing [`LearnerConfig`], its [`Learner`]) and one line in the
 //! `learners!` registration below.
 
+pub mod env;
 pub mod eval;
 pub mod oracle;
 pub mod replay;
@@ -60,8 +65,9 @@ pub use schedule::LinearSchedule;
 pub trait LearnerConfig: fmt::Debug + Send + Sync {
     /// Checks every key; errors name `origin` (file and table) and the key.
     fn validate(&self, origin: &str) -> Result<()>;
-    /// Training episodes of each thread (the config key `episodes`).
-    fn episodes(&self) -> usize;
+    /// Training episodes of each thread on `game` (the config key
+    /// `episodes`, or a budget formula of the game's size).
+    fn episodes(&self, game: &Game) -> usize;
     /// Threads that each train [`episodes`](Self::episodes) episodes (M2AC:
     /// one per Blue action).
     fn threads(&self, _game: &Game) -> usize {
@@ -176,6 +182,7 @@ learners! {
     m2dqn => M2dqn(M2dqnConfig), lp: true, "Minimax DQN, LP in the loop.";
     maql => Maql(MaqlConfig), lp: true, "Tabular minimax-Q, LP in the loop.";
     mmd => Mmd(MmdConfig), lp: false, "Magnetic mirror descent actor–critic (LP-free self-play).";
+    lsvi => Lsvi(LsviConfig), lp: false, "Least-squares value iteration on an additive critic, regret-matching stage solves (LP-free, for swarms).";
     uniform => Uniform(UniformConfig), lp: false, "Reference: uniform-random play on both sides.";
     mpe => Mpe(MpeConfig), lp: false, "Reference: the exact equilibrium (no training).";
 }

@@ -23,7 +23,7 @@ impl LearnerConfig for MpeConfig {
     fn validate(&self, _origin: &str) -> Result<()> {
         Ok(())
     }
-    fn episodes(&self) -> usize {
+    fn episodes(&self, _game: &Game) -> usize {
         0
     }
     fn train(&self, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {

@@ -33,13 +33,14 @@ pub use published::Published;
 use crate::{Error, Result};
 
 /// Every algorithm column of the report, in display order: the reference
-/// rows, the learners without LP (M2AC, MMD), then the LP learners per LP
+/// rows, the learners without LP (M2AC, MMD, LSVI), then the LP learners per LP
 /// method with the paper's generic solvers, then with the native solver.
-pub const ALGORITHM_KEYS: [&str; 11] = [
+pub const ALGORITHM_KEYS: [&str; 12] = [
     "uniform",
     "mpe",
     "m2ac",
     "mmd",
+    "lsvi",
     "m2dqn-ds",
     "m2dqn-ipm",
     "maql-ds",

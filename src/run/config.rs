@@ -561,7 +561,7 @@ impl ResolvedRun {
     /// Training episodes over all threads (M2AC trains N threads).
     pub fn total_episodes(&self) -> usize {
         let learner = self.config.learner();
-        learner.episodes() * learner.threads(&self.game)
+        learner.episodes(&self.game) * learner.threads(&self.game)
     }
 
     /// The fully resolved configuration as a table: the scenario's data and

@@ -257,7 +257,7 @@ pub fn run_with(
         lp_form: eq.form().as_str().into(),
         exact_seconds,
         seed: c.seed,
-        episodes: c.learner().episodes(),
+        episodes: c.learner().episodes(game),
         env_steps,
         train_seconds: train_time.as_secs_f64(),
         value_estimate_s0: judged.value_estimate_s0,

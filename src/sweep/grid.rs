@@ -107,7 +107,7 @@ pub struct GridRun {
 impl GridRun {
     /// Training episodes of the run's learner (M2AC: per thread).
     pub fn episodes(&self) -> usize {
-        self.resolved.config.learner().episodes()
+        self.resolved.config.learner().episodes(&self.resolved.game)
     }
 
     /// Training episodes over all threads (M2AC trains N threads).
