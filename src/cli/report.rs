@@ -26,7 +26,7 @@ pub struct ReportArgs {
     /// Quality levels of the time-to-quality tables: `uniform` (the
     /// uniform-random Red's exploitability at each size) and percentages
     /// of V*_0, comma-separated.
-    #[arg(long, value_name = "LIST", default_value = "uniform,10,5,1")]
+    #[arg(long, value_name = "LIST", default_value = "uniform,10,5,3,1")]
     pub levels: String,
 }
 

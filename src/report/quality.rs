@@ -27,11 +27,12 @@ pub struct QualityLevels {
 }
 
 impl Default for QualityLevels {
-    /// uniform, 10 %, 5 %, 1 % (SPEC §4).
+    /// uniform, 10 %, 5 %, 3 %, 1 % (SPEC §4; 3 % and 5 % are SPEC §3.5's
+    /// targets at swarm scale).
     fn default() -> Self {
         QualityLevels {
             uniform: true,
-            fixed: vec![0.10, 0.05, 0.01],
+            fixed: vec![0.10, 0.05, 0.03, 0.01],
         }
     }
 }
@@ -391,7 +392,7 @@ mod tests {
     #[test]
     fn quality_levels_parse_and_refuse() {
         assert_eq!(
-            QualityLevels::parse("uniform,10,5,1", "--levels").unwrap(),
+            QualityLevels::parse("uniform,10,5,3,1", "--levels").unwrap(),
             QualityLevels::default()
         );
         let l = QualityLevels::parse(" 2.5 %, 50", "--levels").unwrap();
