@@ -161,25 +161,61 @@ pub fn run(args: &SolveArgs) -> crate::Result<()> {
         (None, Some(name)) => Backend::choose(crate::lp::LpMethod::Ds, Some(name))?,
         (None, None) => Backend::referee(game.blue_count()),
     };
-    let started = Instant::now();
-    let solved = match args.form {
-        Form::Joint => solved_joint(
-            &game,
-            &crate::exact::solve_equilibrium_reporting(&game, backend)?,
-        ),
-        Form::Factored => solved_factored(
-            &game,
-            &crate::factored::solve_equilibrium(&game, backend)?,
-            backend,
-        ),
-    };
-    let seconds = started.elapsed().as_secs_f64();
+    let solution = solve(&game, args.form, backend)?;
     if args.json {
-        println!("{}", to_json(&game, &solved, seconds));
+        println!("{}", solution.to_json(&game));
     } else {
-        print!("{}", to_text(&game, &solved, seconds));
+        print!("{}", to_text(&game, &solution.solved, solution.seconds));
     }
     Ok(())
+}
+
+/// An exact solve as `solve` reports it: the summary printed at s_0 and
+/// both sides' strategies at every state (the Python binding returns them).
+pub struct Solution {
+    solved: Solved,
+    seconds: f64,
+    /// Red's per-jammer marginals at every state, index ((t·N + h)·M + i)·N + k.
+    pub red_marginals: Vec<f64>,
+    /// Blue's strategy at every state, index (t·N + h)·N + b.
+    pub blue: Vec<f64>,
+}
+
+impl Solution {
+    /// The object `solve --json` prints.
+    pub fn to_json(&self, game: &Game) -> serde_json::Value {
+        to_json(game, &self.solved, self.seconds)
+    }
+}
+
+/// Solves `game` exactly in `form` with `backend`.
+pub fn solve(game: &Game, form: Form, backend: Backend) -> crate::Result<Solution> {
+    let started = Instant::now();
+    let (solved, red_marginals, blue) = match form {
+        Form::Joint => {
+            let eq = crate::exact::solve_equilibrium_reporting(game, backend)?;
+            let states = (0..game.steps()).flat_map(|t| {
+                (0..game.blue_count()).map(move |head| crate::game::State { t, head })
+            });
+            let (mut red, mut blue) = (Vec::new(), Vec::new());
+            for s in states {
+                red.extend(game.jammer_marginals(eq.red.at(s)));
+                blue.extend_from_slice(eq.blue.at(s));
+            }
+            (solved_joint(game, &eq), red, blue)
+        }
+        Form::Factored => {
+            let eq = crate::factored::solve_equilibrium(game, backend)?;
+            let solved = solved_factored(game, &eq, backend);
+            (solved, eq.red, eq.blue)
+        }
+    };
+    Ok(Solution {
+        solved,
+        seconds: started.elapsed().as_secs_f64(),
+        red_marginals,
+        blue,
+    })
 }
 
 fn to_json(game: &Game, eq: &Solved, seconds: f64) -> serde_json::Value {
