@@ -77,16 +77,18 @@ merge_step() {
     echo "merge of grid $name ($dir): checking the runs of $shards shards of array $array"
     for ((k = 1; k <= shards; k++)); do
         task=$((k - 1))
-        if ! plan=$("$uavcj" sweep "$grid" "$@" --shard "$k/$shards" --dry-run); then
+        if ! plan=$("$uavcj" sweep "$grid" "$@" --shard "$k/$shards" --list-runs); then
             echo "FAILED: cannot list the runs of shard $k/$shards (above)"
             failed=$((failed + 1))
             continue
         fi
         n=0 incomplete=0
-        while read -r id _; do
+        # --list-runs: a header, then grid_name, grid_dir, runs_in_grid,
+        # run_id, complete (tab-separated) per run of the shard.
+        while IFS=$'\t' read -r _ _ _ id done; do
             n=$((n + 1))
-            [[ -f $dir/runs/$id/COMPLETE ]] || incomplete=$((incomplete + 1))
-        done < <(sed '1d;/^total /d;/^[[:space:]]*$/d' <<<"$plan")
+            [[ $done == 1 ]] || incomplete=$((incomplete + 1))
+        done < <(tail -n +2 <<<"$plan")
         ((incomplete > 0)) || continue
         failed=$((failed + 1))
         state=$(sacct -n -X -P -j "${array}_$task" -o State,ExitCode 2>/dev/null | head -n 1) || state=""
@@ -180,17 +182,18 @@ fi
 shard_args+=(--no-report)
 
 # Validate the exact command line of the shards (grid, args, binary) before
-# submitting anything: its dry run's first line is
-# "grid <name> (<n> runs, shard 1/<N>: <m> runs) -> <grid dir>".
-plan=$("$uavcj" sweep "$grid" "${shard_args[@]}" --shard "1/$SHARDS" --dry-run) ||
+# submitting anything, and read the grid's name, dir and size from its
+# machine-readable run list (a header, then tab-separated grid_name,
+# grid_dir, runs_in_grid, run_id, complete per run of shard 1).
+plan=$("$uavcj" sweep "$grid" "${shard_args[@]}" --shard "1/$SHARDS" --list-runs) ||
     die "the shards' command line failed its dry run (above); nothing submitted"
-first=${plan%%$'\n'*}
-re='^grid ([^ ]+) \(([0-9]+) runs.*\) -> (.+)$'
-[[ $first =~ $re ]] ||
-    die "unexpected dry-run output from $uavcj: $first"
-name=${BASH_REMATCH[1]}
-nruns=${BASH_REMATCH[2]}
-dir=$(abspath "${BASH_REMATCH[3]}")
+header=${plan%%$'\n'*}
+[[ $header == $'grid_name\tgrid_dir\truns_in_grid\trun_id\tcomplete' ]] ||
+    die "unexpected --list-runs header from $uavcj: $header"
+IFS=$'\t' read -r name dir nruns _ < <(tail -n +2 <<<"$plan")
+[[ -n ${name:-} && ${nruns:-} =~ ^[0-9]+$ ]] ||
+    die "the grid $grid has no runs to submit; nothing submitted"
+dir=$(abspath "$dir")
 logdir=$(abspath "${LOG_DIR:-$(dirname -- "$(dirname -- "$dir")")/slurm-logs}")
 
 for tool in sbatch squeue scancel; do

@@ -179,8 +179,10 @@ njobs() { squeue -h -o %i | wc -l; }
 
 unset UAVCJ SBATCH_ARGS MERGE_SBATCH_ARGS LOG_DIR SHARDS
 cd "$T/work" # not the repository: the script finds the binary itself
+# A description and a per-algorithm axis, as in every committed grid.
 cat >tiny.toml <<'EOF'
 name = "tiny"
+description = "Slurm path: two learners, both LP methods, two seeds (run ids are never read from this line)"
 [base]
 eval.checkpoints = 2
 eval.latency_episodes = 1

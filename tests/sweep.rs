@@ -123,11 +123,41 @@ fn sweep_resume_shards_merge_and_read_back() {
     assert!(listing.contains("2v2-toy__m2ac__seed1__"), "{listing}");
     assert!(listing.contains("2v2-toy__maql-ipm__seed2__"), "{listing}");
 
+    // The machine-readable list: a header and one line per run, the
+    // description nowhere in it; shards partition the runs.
+    let list_of = |shard: &str| -> Vec<Vec<String>> {
+        let o = uavcj(&["sweep", grid_s, "--out", "a", "--list-runs", "--shard", shard], tmp.path());
+        assert!(o.status.success(), "{}", text(&o));
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        let mut lines = out.lines();
+        assert_eq!(lines.next(), Some("grid_name\tgrid_dir\truns_in_grid\trun_id\tcomplete"));
+        lines.map(|l| l.split('\t').map(str::to_string).collect()).collect()
+    };
+    let all = list_of("1/1");
+    assert_eq!(all.len(), 6, "{all:?}");
+    for row in &all {
+        assert_eq!(row.len(), 5, "{row:?}");
+        assert_eq!((row[0].as_str(), row[1].as_str(), row[2].as_str()), ("tiny", "a/tiny", "6"));
+        assert_eq!(row[4], "0");
+    }
+    let mut ids: Vec<String> = all.iter().map(|r| r[3].clone()).collect();
+    assert!(ids.iter().any(|i| i.starts_with("2v2-toy__maql-ipm__seed2__")));
+    let mut sharded: Vec<String> = (1..=4)
+        .flat_map(|k| list_of(&format!("{k}/4")))
+        .map(|r| r[3].clone())
+        .collect();
+    ids.sort();
+    sharded.sort();
+    assert_eq!(ids, sharded);
+    assert!(!tmp.path().join("a").exists(), "--list-runs wrote files");
+
     // Full sweep.
     let full = uavcj(&["sweep", grid_s, "--out", "a", "--jobs", "2"], tmp.path());
     assert!(full.status.success(), "{}", text(&full));
     let a = tmp.path().join("a/tiny");
     assert_eq!(run_dirs(&a).len(), 6);
+    let done = list_of("1/1");
+    assert!(done.iter().all(|r| r[4] == "1"), "{done:?}");
     for d in run_dirs(&a) {
         assert!(store::is_complete(&d), "{}", d.display());
         assert!(d.join("config.toml").is_file());

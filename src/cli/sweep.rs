@@ -42,6 +42,12 @@ pub struct SweepArgs {
     #[arg(long)]
     pub dry_run: bool,
 
+    /// For scripts: print the shard's runs as tab-separated lines under a
+    /// header, `grid_name  grid_dir  runs_in_grid  run_id  complete` (1 or
+    /// 0); run nothing.
+    #[arg(long, conflicts_with = "dry_run")]
+    pub list_runs: bool,
+
     /// Rerun runs that are already complete.
     #[arg(long)]
     pub force: bool,
@@ -101,6 +107,30 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let (k, n) = shard.unwrap_or((1, 1));
     let runs = grid.shard(k, n);
     let grid_dir = args.out.join(&grid.name);
+
+    if args.list_runs {
+        let dir = grid_dir.display().to_string();
+        for (what, text) in [("grid name", grid.name.as_str()), ("grid dir", dir.as_str())] {
+            if text.contains(['\t', '\n', '\r']) {
+                return Err(Error::input(
+                    args.grid.display().to_string(),
+                    format!("--list-runs: the {what} {text:?} holds a tab or a line break"),
+                ));
+            }
+        }
+        println!("grid_name\tgrid_dir\truns_in_grid\trun_id\tcomplete");
+        for r in &runs {
+            let done = crate::store::is_complete(&runner::runs_dir(&grid_dir).join(&r.ids.run_id));
+            println!(
+                "{}\t{dir}\t{}\t{}\t{}",
+                grid.name,
+                grid.runs.len(),
+                r.ids.run_id,
+                u8::from(done)
+            );
+        }
+        return Ok(());
+    }
 
     if args.dry_run {
         println!(
