@@ -9,13 +9,17 @@ import csv
 import os
 import pathlib
 import statistics
+import sys
 import time
 
 import numpy as np
 
-import uavcj
+# The installed package, not the sources beside this script (no _core there).
+HERE = pathlib.Path(__file__).resolve().parent
+sys.path = [p for p in sys.path if pathlib.Path(p or ".").resolve() != HERE]
+import uavcj  # noqa: E402
 
-REPO = pathlib.Path(__file__).resolve().parents[1]
+REPO = HERE.parent
 
 
 def policies(scenario, form, rng):

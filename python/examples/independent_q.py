@@ -10,15 +10,17 @@ receives, over the (t, h) state in the env's ``infos`` (Leslie & Collins,
                V_B(s') = sum_b mu(b | s') Q_B(s', b),    mu = softmax(-Q_B / tau)
 
 with V = 0 at t = T, alpha = 1 / n(s, action)^0.6, and the temperature tau
-annealed from ``--tau0`` to ``--tau1``. Episodes start at a uniformly random
-(t, h) (``reset(options=...)``). The judged policies are the averages of
+annealed from ``--tau0`` to ``--tau1``. Episodes start at a random (t, h)
+(``reset(options=...)``), t drawn from the last steps first: over the
+first half of training the earliest start sweeps from T - 1 back to 0. The judged policies are the averages of
 pi and mu over the second half of training, weighted by visits; both sides
 are then judged exactly by ``uavcj.judge``.
 
-    python python/examples/independent_q.py --scenario 3v3 --episodes 20000
+    python python/examples/independent_q.py --scenario 3v3 --episodes 25000
 """
 
 import argparse
+import math
 import time
 
 import numpy as np
@@ -34,7 +36,7 @@ def softmax(z):
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--scenario", default="3v3")
-    p.add_argument("--episodes", type=int, default=20000)
+    p.add_argument("--episodes", type=int, default=25000)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--tau0", type=float, default=2.0)
     p.add_argument("--tau1", type=float, default=0.05)
@@ -46,46 +48,70 @@ def main():
     rng = np.random.default_rng(args.seed)
     reds = env.possible_agents[:-1]
 
+    # Tables as nested lists (pure Python is faster than numpy on rows of N).
     # Row T is the terminal step: its values stay 0.
-    q_red = np.zeros((T + 1, N, M, N))
-    q_blue = np.zeros((T + 1, N, N))
-    n_red = np.zeros((T, N, M, N))
-    n_blue = np.zeros((T, N, N))
+    q_red = [[[[0.0] * N for _ in range(M)] for _ in range(N)] for _ in range(T + 1)]
+    q_blue = [[[0.0] * N for _ in range(N)] for _ in range(T + 1)]
+    n_red = [[[[0] * N for _ in range(M)] for _ in range(N)] for _ in range(T)]
+    n_blue = [[[0] * N for _ in range(N)] for _ in range(T)]
     avg_red = np.zeros((T, N, M, N))
     avg_blue = np.zeros((T, N, N))
+
+    def boltzmann(q, scale):
+        top = max(q) if scale > 0 else min(q)
+        e = [math.exp((v - top) * scale) for v in q]
+        z = sum(e)
+        return [v / z for v in e]
+
+    def draw(p, u):
+        acc = 0.0
+        for k, pk in enumerate(p):
+            acc += pk
+            if u < acc:
+                return k
+        return len(p) - 1
 
     started = time.perf_counter()
     steps = 0
     for episode in range(args.episodes):
         frac = episode / max(args.episodes - 1, 1)
-        tau = args.tau0 * (args.tau1 / args.tau0) ** frac
+        inv_tau = 1.0 / (args.tau0 * (args.tau1 / args.tau0) ** frac)
         averaging = frac >= 0.5
-        _, infos = env.reset(options={"t": int(rng.integers(T)), "head": int(rng.integers(N))})
+        # Starts sweep back from the last step to the first over the first
+        # half (values are learnt from the end), then cover every step.
+        first = int((T - 1) * max(0.0, 1.0 - 2.0 * frac))
+        start = int(rng.integers(first, T))
+        _, infos = env.reset(options={"t": start, "head": int(rng.integers(N))})
         t, h = infos["blue"]["t"], infos["blue"]["head"]
-        pi, mu = softmax(q_red[t, h] / tau), softmax(-q_blue[t, h] / tau)
+        pis = [boltzmann(q, inv_tau) for q in q_red[t][h]]
+        mu = boltzmann(q_blue[t][h], -inv_tau)
         while env.agents:
-            targets = (rng.random((M, 1)) > pi.cumsum(axis=1)).sum(axis=1).clip(max=N - 1)
-            b = min(int((rng.random() > mu.cumsum()).sum()), N - 1)
-            actions = dict(zip(reds, targets.tolist()))
+            u = rng.random(M + 1).tolist()
+            targets = [draw(pi, u[i]) for i, pi in enumerate(pis)]
+            b = draw(mu, u[M])
+            actions = dict(zip(reds, targets))
             actions["blue"] = b
-            _, rewards, terms, _, infos = env.step(actions)
+            _, rewards, _, _, infos = env.step(actions)
             r = rewards["red_0"]
             t2, h2 = infos["blue"]["t"], infos["blue"]["head"]
-            pi2, mu2 = softmax(q_red[t2, h2] / tau), softmax(-q_blue[t2, h2] / tau)
-            v_red = (pi2 * q_red[t2, h2]).sum(axis=1)  # one per jammer; 0 at T
-            v_blue = mu2 @ q_blue[t2, h2]
-            jam = np.arange(M)
-            n_red[t, h, jam, targets] += 1
-            n_blue[t, h, b] += 1
-            a_red = n_red[t, h, jam, targets] ** -0.6
-            q_red[t, h, jam, targets] += a_red * (r + gamma * v_red - q_red[t, h, jam, targets])
-            q_blue[t, h, b] += n_blue[t, h, b] ** -0.6 * (r + gamma * v_blue - q_blue[t, h, b])
+            pis2 = [boltzmann(q, inv_tau) for q in q_red[t2][h2]]
+            mu2 = boltzmann(q_blue[t2][h2], -inv_tau)
+            for i, k in enumerate(targets):
+                v_next = sum(p * q for p, q in zip(pis2[i], q_red[t2][h2][i]))  # 0 at T
+                n_red[t][h][i][k] += 1
+                q = q_red[t][h][i]
+                q[k] += n_red[t][h][i][k] ** -0.6 * (r + gamma * v_next - q[k])
+            v_next = sum(p * q for p, q in zip(mu2, q_blue[t2][h2]))
+            n_blue[t][h][b] += 1
+            q = q_blue[t][h]
+            q[b] += n_blue[t][h][b] ** -0.6 * (r + gamma * v_next - q[b])
             if averaging:
-                avg_red[t, h] += pi
+                avg_red[t, h] += pis
                 avg_blue[t, h] += mu
-            t, h, pi, mu = t2, h2, pi2, mu2
+            t, h, pis, mu = t2, h2, pis2, mu2
             steps += 1
     seconds = time.perf_counter() - started
+    q_red, q_blue = np.array(q_red), np.array(q_blue)
 
     # States never visited while averaging keep the final softmax.
     final_red = softmax(q_red[:T] / args.tau1)

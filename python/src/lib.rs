@@ -10,12 +10,13 @@
 //! Red arrays are per-jammer marginals (T, N, M, N) [t, h, jammer, target]
 //! or joint policies (T, N, N^M) (a = Σ_i a_i·N^i); Blue arrays (T, N, N).
 //! Every entry point catches Rust panics (RuntimeError) and releases the GIL
-//! while it solves or judges. Referees are cached per scenario and
-//! parameters, so judging many policies of one game solves it once.
+//! while it solves or judges. Games and their referees are cached per
+//! scenario data and parameters: judging many policies of one game solves
+//! it once.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use numpy::{
     PyArray1, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray,
@@ -35,7 +36,7 @@ use uavcj::lp::Backend;
 /// Tolerance on a row's sum when a policy array is checked.
 const ROW_TOL: f64 = 1e-9;
 
-/// How many (game, referee) pairs are kept.
+/// How many games (with their referees) are kept.
 const CACHE_SIZE: usize = 16;
 
 fn to_py(err: uavcj::Error) -> PyErr {
@@ -134,22 +135,28 @@ fn origin(spec: &str) -> String {
     }
 }
 
-fn build_game(py: Python<'_>, spec: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<uavcj::game::Game> {
-    let scenario = load_scenario(spec, params)?;
-    let origin = origin(spec);
-    detached(py, move || uavcj::game::Game::with_origin(scenario, &origin))
-}
-
-/// A game and its factored referee.
-struct Judged {
+/// A game and, once asked for, its factored referee.
+struct Cached {
     game: uavcj::game::Game,
-    referee: Referee,
+    referee: OnceLock<Referee>,
 }
 
-static CACHE: Mutex<Vec<(String, Arc<Judged>)>> = Mutex::new(Vec::new());
+impl Cached {
+    /// The referee, solved on first use with the GIL released.
+    fn referee(&self, py: Python<'_>) -> PyResult<&Referee> {
+        if let Some(r) = self.referee.get() {
+            return Ok(r);
+        }
+        let solved = detached(py, || Referee::solve(&self.game, LpForm::Factored))?;
+        Ok(self.referee.get_or_init(|| solved))
+    }
+}
 
-/// The game of (spec, params) and its referee, solved once per scenario data.
-fn judged(py: Python<'_>, spec: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Arc<Judged>> {
+static CACHE: Mutex<Vec<(String, Arc<Cached>)>> = Mutex::new(Vec::new());
+
+/// The game of (spec, params), built once per scenario data (tracks and
+/// parameters), so judging many policies of one game solves it once.
+fn cached(py: Python<'_>, spec: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Arc<Cached>> {
     let scenario = load_scenario(spec, params)?;
     let key = serde_json::to_string(&scenario)
         .map_err(|e| PyRuntimeError::new_err(format!("scenario key: {e}")))?;
@@ -157,21 +164,20 @@ fn judged(py: Python<'_>, spec: &str, params: Option<&Bound<'_, PyDict>>) -> PyR
         return Ok(hit.1.clone());
     }
     let origin = origin(spec);
-    let judged = detached(py, move || {
-        let game = uavcj::game::Game::with_origin(scenario, &origin)?;
-        let referee = Referee::solve(&game, LpForm::Factored)?;
-        Ok(Judged { game, referee })
-    })?;
-    let judged = Arc::new(judged);
+    let game = detached(py, move || uavcj::game::Game::with_origin(scenario, &origin))?;
+    let entry = Arc::new(Cached {
+        game,
+        referee: OnceLock::new(),
+    });
     let mut cache = lock_cache();
     if cache.len() >= CACHE_SIZE {
         cache.remove(0);
     }
-    cache.push((key, judged.clone()));
-    Ok(judged)
+    cache.push((key, entry.clone()));
+    Ok(entry)
 }
 
-fn lock_cache() -> std::sync::MutexGuard<'static, Vec<(String, Arc<Judged>)>> {
+fn lock_cache() -> std::sync::MutexGuard<'static, Vec<(String, Arc<Cached>)>> {
     // A panic while the lock was held leaves the list itself intact.
     CACHE.lock().unwrap_or_else(|p| p.into_inner())
 }
@@ -349,12 +355,12 @@ fn solve<'py>(
             )));
         }
     };
-    let game = build_game(py, scenario, params)?;
+    let cached = cached(py, scenario, params)?;
+    let game = &cached.game;
     let (solution, json) = detached(py, || {
         let backend = Backend::referee(game.blue_count());
-        let solution = uavcj::cli::solve::solve(&game, form, backend)?;
-        let json = solution.to_json(&game);
-        // `values` prints T rows (the terminal row is dropped).
+        let solution = uavcj::cli::solve::solve(game, form, backend)?;
+        let json = solution.to_json(game);
         Ok((solution, json))
     })?;
     let out = json_to_py(py, &json)?.cast_into::<PyDict>()?;
@@ -377,11 +383,11 @@ fn judge<'py>(
     blue: Option<&Bound<'py, PyAny>>,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let judged = judged(py, scenario, params)?;
-    let game = &judged.game;
+    let cached = cached(py, scenario, params)?;
+    let game = &cached.game;
     let red = red_table(game, red)?;
     let blue = blue.map(|b| blue_table(game, b)).transpose()?;
-    let referee = &judged.referee;
+    let referee = cached.referee(py)?;
     let (exploitability, j_vs_mpe, blue_side) = detached(py, || {
         let s0 = game.initial_state();
         let exploitability = eval::red_exploitability(game, referee, &red)?;
@@ -422,24 +428,29 @@ fn evaluate<'py>(
     blue: &Bound<'py, PyAny>,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<f64> {
-    let game = build_game(py, scenario, params)?;
-    let red = red_table(&game, red)?;
-    let blue = blue_table(&game, blue)?;
+    let cached = cached(py, scenario, params)?;
+    let game = &cached.game;
+    let red = red_table(game, red)?;
+    let blue = blue_table(game, blue)?;
     detached(py, || {
         let s0 = game.initial_state();
-        Ok(eval::evaluate(&game, &red, &blue)?[[s0.t, s0.head]])
+        Ok(eval::evaluate(game, &red, &blue)?[[s0.t, s0.head]])
     })
 }
 
 /// One game: transitions, rewards and observations (SPEC §1.3–1.4).
 #[pyclass(frozen, module = "uavcj._core", name = "Game")]
 struct PyGame {
-    game: uavcj::game::Game,
+    cached: Arc<Cached>,
 }
 
 impl PyGame {
+    fn game(&self) -> &uavcj::game::Game {
+        &self.cached.game
+    }
+
     fn state(&self, t: i64, head: i64) -> PyResult<State> {
-        let (steps, n) = (self.game.steps() as i64, self.game.blue_count() as i64);
+        let (steps, n) = (self.game().steps() as i64, self.game().blue_count() as i64);
         if !(0..=steps).contains(&t) {
             return Err(PyValueError::new_err(format!("t = {t}: expected 0 ≤ t ≤ T = {steps}")));
         }
@@ -455,46 +466,48 @@ impl PyGame {
     #[new]
     #[pyo3(signature = (scenario, **params))]
     fn new(py: Python<'_>, scenario: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        Ok(PyGame { game: build_game(py, scenario, params)? })
+        Ok(PyGame {
+            cached: cached(py, scenario, params)?,
+        })
     }
 
     /// The scenario's name.
     #[getter]
     fn name(&self) -> String {
-        self.game.name().to_string()
+        self.game().name().to_string()
     }
     /// M, the number of jammers.
     #[getter]
     fn red_count(&self) -> usize {
-        self.game.red_count()
+        self.game().red_count()
     }
     /// N, the number of Blue nodes.
     #[getter]
     fn blue_count(&self) -> usize {
-        self.game.blue_count()
+        self.game().blue_count()
     }
     /// The horizon T.
     #[getter]
     fn steps(&self) -> usize {
-        self.game.steps()
+        self.game().steps()
     }
     #[getter]
     fn gamma(&self) -> f64 {
-        self.game.gamma()
+        self.game().gamma()
     }
     #[getter]
     fn initial_head(&self) -> usize {
-        self.game.initial_state().head
+        self.game().initial_state().head
     }
     /// Length of an observation.
     #[getter]
     fn obs_dim(&self) -> usize {
-        self.game.obs_dim()
+        self.game().obs_dim()
     }
     /// The game parameters as a dict.
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let json = serde_json::to_value(self.game.params())
+        let json = serde_json::to_value(self.game().params())
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         json_to_py(py, &json)
     }
@@ -502,9 +515,9 @@ impl PyGame {
     /// The §1.3 features of state (t, head), t ≤ T, as float32.
     fn observe<'py>(&self, py: Python<'py>, t: i64, head: i64) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let s = self.state(t, head)?;
-        let mut out = vec![0.0f32; self.game.obs_dim()];
+        let mut out = vec![0.0f32; self.game().obs_dim()];
         guarded(|| {
-            self.game.observe_into(s, &mut out);
+            self.game().observe_into(s, &mut out);
             Ok(())
         })?;
         Ok(PyArray1::from_vec(py, out))
@@ -514,8 +527,8 @@ impl PyGame {
     /// and Blue's new head b → (reward, next t, next head, done).
     fn step(&self, t: i64, head: i64, targets: Vec<i64>, b: i64) -> PyResult<(f64, usize, usize, bool)> {
         let s = self.state(t, head)?;
-        let (m, n) = (self.game.red_count(), self.game.blue_count());
-        if s.t == self.game.steps() {
+        let (m, n) = (self.game().red_count(), self.game().blue_count());
+        if s.t == self.game().steps() {
             return Err(PyValueError::new_err("the episode has ended: t = T is terminal"));
         }
         if targets.len() != m {
@@ -536,17 +549,17 @@ impl PyGame {
         if !(0..n as i64).contains(&b) {
             return Err(PyValueError::new_err(format!("blue's head {b}: expected 0 ≤ b < N = {n}")));
         }
-        let step = guarded(|| Ok(self.game.step_targets(s, &picked, b as usize)))?;
+        let step = guarded(|| Ok(self.game().step_targets(s, &picked, b as usize)))?;
         Ok((step.reward, step.next.t, step.next.head, step.done))
     }
 
     fn __repr__(&self) -> String {
         format!(
             "Game('{}', M={}, N={}, T={})",
-            self.game.name(),
-            self.game.red_count(),
-            self.game.blue_count(),
-            self.game.steps()
+            self.game().name(),
+            self.game().red_count(),
+            self.game().blue_count(),
+            self.game().steps()
         )
     }
 }
