@@ -50,15 +50,17 @@
 //! the jammers' regrets):
 //!
 //! ```text
-//! q_i(k) = Σ_b y_b w_t(i, k, b)            R_i ← [R_i + q_i − ⟨q_i, x_i⟩]⁺,  P_i ← q_i − ⟨q_i, x_i⟩
-//! x_i    ∝ [R_i + P_i]⁺                      (then Blue, against the new x)
-//! g_b    = G-row mean Σ_ik x_ik w_t(i,k,b) + u_t(h,b) + γ·V̂(s')
-//! R_B    ← [R_B + ⟨g, y⟩ − g]⁺,  P_B ← ⟨g, y⟩ − g,   y ∝ [R_B + P_B]⁺
-//! x̄, ȳ  = Σ_τ τ·x^τ / Σ_τ τ, likewise y
+//! Red, against Blue's current y, for every jammer i:
+//!   q_i(k) = Σ_b y_b w_t(i, k, b)
+//!   R_i ← [R_i + q_i − ⟨q_i, x_i⟩]⁺,   P_i ← q_i − ⟨q_i, x_i⟩,   x_i ∝ [R_i + P_i]⁺
+//! Blue, against the new x (c_b = u_t(h, b) + γ·V̂(s'(t, h, b))):
+//!   g_b = c_b + Σ_ik x_ik w_t(i, k, b)
+//!   R_B ← [R_B + ⟨g, y⟩ − g]⁺,   P_B ← ⟨g, y⟩ − g,   y ∝ [R_B + P_B]⁺
+//! x̄ = Σ_τ τ·x^τ / Σ_τ τ, likewise ȳ      (linear averaging)
 //! ```
 //!
 //! until the Nash gap of (x̄, ȳ) in the stage game, [Σ_b ȳ_b c_b + Σ_i max_k
-//! q_i(k)] − min_b g_b(x̄) (c_b the head terms), is at most `stage_tol` times
+//! q_i(k)] − min_b g_b(x̄), is at most `stage_tol` times
 //! the stage game's payoff range, or after `stage_iters` iterations.
 //! V̂(t, h) = Σ_b ȳ_b g_b(x̄). The policies are x̄ (one marginal per jammer;
 //! Red is judged as their product) and ȳ.
