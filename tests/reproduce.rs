@@ -147,7 +147,7 @@ fn reproduce(grid_file: &str, results_dir: &str, run_id: &str) {
 }
 
 #[test]
-#[ignore = "trains ten runs (about two minutes); run with --ignored"]
+#[ignore = "trains thirteen runs (about three minutes); run with --ignored"]
 fn one_cell_of_every_committed_grid() {
     for (grid, dir) in [
         ("experiments/sensitivity.toml", "results/sensitivity"),
@@ -184,19 +184,30 @@ fn one_cell_of_every_committed_grid() {
             .to_string();
         reproduce("experiments/table4.toml", "results/table4", &id);
     }
-    // The scaling grid: a cell of M2DQN with the factored L and of MMD.
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("results/scaling");
-    if let Ok(ids) = std::fs::read_to_string(dir.join("run_ids.txt")) {
-        for prefix in [
-            "line-3v3__m2dqn-native-factored__seed1__",
-            "line-3v3__mmd__seed1__",
-        ] {
+    // The scaling grid: a cell of M2DQN with the factored L and of MMD; the
+    // swarm grid: LSVI on a line and on a held-out geometry.
+    for (grid, dir, prefixes) in [
+        (
+            "experiments/scaling.toml",
+            "results/scaling",
+            &["line-3v3__m2dqn-native-factored__seed1__", "line-3v3__mmd__seed1__"][..],
+        ),
+        (
+            "experiments/swarm.toml",
+            "results/swarm",
+            &["line-6v6__lsvi__seed1__", "arc-12v16__lsvi__seed2__"][..],
+        ),
+    ] {
+        let list = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir).join("run_ids.txt");
+        let ids = std::fs::read_to_string(&list)
+            .unwrap_or_else(|e| panic!("{}: {e}", list.display()));
+        for prefix in prefixes {
             let id = ids
                 .lines()
                 .find(|l| l.starts_with(prefix))
-                .unwrap_or_else(|| panic!("results/scaling has no run {prefix}…"))
+                .unwrap_or_else(|| panic!("{dir} has no run {prefix}…"))
                 .to_string();
-            reproduce("experiments/scaling.toml", "results/scaling", &id);
+            reproduce(grid, dir, &id);
         }
     }
 }
