@@ -5,8 +5,10 @@
 
 use ndarray::Array2;
 
+use super::{Decision, Learner, RedMix, ViewAt};
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
+use crate::rng::{Rng64, sample_index};
 
 /// A finite-horizon zero-sum Markov game with states (t, h): Red is M agents
 /// ("jammers") choosing one of K options each, Blue chooses one of N
@@ -90,3 +92,60 @@ impl Env for MatrixGame {
     }
 }
 
+
+/// Policies kept as tables over the states (t, h): per-jammer marginals for
+/// Red (entry i·N + k), a distribution over heads for Blue, and a value.
+pub trait PolicyTables: Send {
+    /// Red's per-jammer marginals at s.
+    fn marginals(&self, s: State) -> Result<&[f64]>;
+    /// Blue's distribution at s.
+    fn blue(&self, s: State) -> Result<&[f64]>;
+    /// The value the tables give s.
+    fn value(&mut self, s: State) -> Result<f64>;
+}
+
+/// A learner whose policies are [`PolicyTables`] on a game with N Blue
+/// nodes: one view, Red judged as the product of its marginals, a decision
+/// a lookup and one draw per jammer.
+pub struct TableLearner<C> {
+    pub n: usize,
+    pub core: C,
+}
+
+impl<C: PolicyTables> Learner for TableLearner<C> {
+    fn views(&self) -> usize {
+        1
+    }
+    fn view_thread(&self, _k: usize) -> Option<usize> {
+        None
+    }
+    fn view(&mut self, _k: usize, s: State) -> Result<ViewAt> {
+        Ok(ViewAt {
+            red: RedMix::Product(self.core.marginals(s)?.to_vec()),
+            blue: self.core.blue(s)?.to_vec(),
+            value: self.core.value(s)?,
+        })
+    }
+    fn decision(&mut self, s: State) -> Result<Decision> {
+        Ok(Decision {
+            red: RedMix::Product(self.core.marginals(s)?.to_vec()),
+            value: self.core.value(s)?,
+            view: 0,
+        })
+    }
+    /// One lookup of the state's marginals, one draw per jammer.
+    fn decide(&mut self, s: State, rng: &mut Rng64, targets: &mut [usize]) -> Result<()> {
+        let x = self.core.marginals(s)?;
+        let n = self.n;
+        for (i, t) in targets.iter_mut().enumerate() {
+            *t = sample_index(&x[i * n..(i + 1) * n], rng);
+        }
+        Ok(())
+    }
+    fn value_estimate(&mut self, s: State) -> Result<f64> {
+        self.core.value(s)
+    }
+    fn blue_decision(&mut self, s: State) -> Result<Option<Vec<f64>>> {
+        Ok(Some(self.core.blue(s)?.to_vec()))
+    }
+}

@@ -77,14 +77,13 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 pub use super::env::{Env, MatrixGame};
-use super::{
-    Decision, Learner, LearnerConfig, RedMix, TrainContext, ViewAt, section_toml,
-};
+use super::env::{PolicyTables, TableLearner};
+use super::{Learner, LearnerConfig, TrainContext, section_toml};
 use crate::clock::CpuMeter;
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
 use crate::lp::Backend;
-use crate::rng::{Rng64, rng_stream, sample_index};
+use crate::rng::{Rng64, rng_stream};
 use crate::store::metric;
 
 /// No key was ever renamed.
@@ -694,56 +693,20 @@ impl LsviCore {
     }
 }
 
+impl PolicyTables for LsviCore {
+    fn marginals(&self, s: State) -> Result<&[f64]> {
+        LsviCore::marginals(self, s)
+    }
+    fn blue(&self, s: State) -> Result<&[f64]> {
+        LsviCore::blue(self, s)
+    }
+    fn value(&mut self, s: State) -> Result<f64> {
+        LsviCore::value(self, s)
+    }
+}
+
 /// The trained (or training) LSVI learner on the UAV game.
-pub struct LsviLearner {
-    n: usize,
-    core: LsviCore,
-}
-
-impl LsviLearner {
-    /// The underlying tables.
-    pub fn core(&self) -> &LsviCore {
-        &self.core
-    }
-}
-
-impl Learner for LsviLearner {
-    fn views(&self) -> usize {
-        1
-    }
-    fn view_thread(&self, _k: usize) -> Option<usize> {
-        None
-    }
-    fn view(&mut self, _k: usize, s: State) -> Result<ViewAt> {
-        Ok(ViewAt {
-            red: RedMix::Product(self.core.marginals(s)?.to_vec()),
-            blue: self.core.blue(s)?.to_vec(),
-            value: self.core.value(s)?,
-        })
-    }
-    fn decision(&mut self, s: State) -> Result<Decision> {
-        Ok(Decision {
-            red: RedMix::Product(self.core.marginals(s)?.to_vec()),
-            value: self.core.value(s)?,
-            view: 0,
-        })
-    }
-    /// One lookup of the state's marginals, one draw per jammer.
-    fn decide(&mut self, s: State, rng: &mut Rng64, targets: &mut [usize]) -> Result<()> {
-        let x = self.core.marginals(s)?;
-        let n = self.n;
-        for (i, t) in targets.iter_mut().enumerate() {
-            *t = sample_index(&x[i * n..(i + 1) * n], rng);
-        }
-        Ok(())
-    }
-    fn value_estimate(&mut self, s: State) -> Result<f64> {
-        self.core.value(s)
-    }
-    fn blue_decision(&mut self, s: State) -> Result<Option<Vec<f64>>> {
-        Ok(Some(self.core.blue(s)?.to_vec()))
-    }
-}
+pub type LsviLearner = TableLearner<LsviCore>;
 
 /// Samples `episodes` more episodes on `env`, each from `start()`, then
 /// refits (the loop of [`train`], for any environment); returns the

@@ -82,7 +82,7 @@
 //!
 //! **Decision.** a_i ~ x_i(·|s) for every jammer; value estimate V(s)
 //! (above); Blue's policy y(·|s). The referee judges Red's policy as the
-//! product of the marginals ([`MmdLearner::marginals`]) in the factored form,
+//! product of the marginals ([`MmdCore::marginals`]) in the factored form,
 //! so no joint action space is formed at any swarm size.
 //!
 //! **The core runs on any [`Env`].** The UAV game is one ([`Game`]); a
@@ -100,9 +100,9 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 pub use super::env::{Env, MatrixGame};
+use super::env::{PolicyTables, TableLearner};
 use super::{
-    Decision, Learner, LearnerConfig, LinearSchedule, RedMix, TrainContext, ViewAt, check_unit,
-    section_toml,
+    Learner, LearnerConfig, LinearSchedule, TrainContext, check_unit, section_toml,
 };
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
@@ -763,68 +763,27 @@ impl MmdCore {
 // The learner on the UAV game
 // ---------------------------------------------------------------------------
 
+impl PolicyTables for MmdCore {
+    fn marginals(&self, s: State) -> Result<&[f64]> {
+        MmdCore::marginals(self, s)
+    }
+    fn blue(&self, s: State) -> Result<&[f64]> {
+        MmdCore::blue(self, s)
+    }
+    fn value(&mut self, s: State) -> Result<f64> {
+        MmdCore::value(self, s)
+    }
+}
+
 /// The trained (or training) MMD learner on the UAV game.
-pub struct MmdLearner {
-    game: Game,
-    core: MmdCore,
-}
-
-impl MmdLearner {
-    /// Red's per-jammer marginals at s, entry i·N + k = P(jammer i targets k).
-    pub fn marginals(&mut self, s: State) -> Result<Vec<f64>> {
-        Ok(self.core.marginals(s)?.to_vec())
-    }
-
-    /// The underlying tables (critic values, tests).
-    pub fn core(&self) -> &MmdCore {
-        &self.core
-    }
-}
-
-impl Learner for MmdLearner {
-    fn views(&self) -> usize {
-        1
-    }
-    fn view_thread(&self, _k: usize) -> Option<usize> {
-        None
-    }
-    fn view(&mut self, _k: usize, s: State) -> Result<ViewAt> {
-        Ok(ViewAt {
-            red: RedMix::Product(self.marginals(s)?),
-            blue: self.core.blue(s)?.to_vec(),
-            value: self.core.value(s)?,
-        })
-    }
-    fn decision(&mut self, s: State) -> Result<Decision> {
-        Ok(Decision {
-            red: RedMix::Product(self.marginals(s)?),
-            value: self.core.value(s)?,
-            view: 0,
-        })
-    }
-    /// One lookup of the state's marginals, one draw per jammer.
-    fn decide(&mut self, s: State, rng: &mut Rng64, targets: &mut [usize]) -> Result<()> {
-        let x = self.core.marginals(s)?;
-        let n = self.game.blue_count();
-        for (i, t) in targets.iter_mut().enumerate() {
-            *t = sample_index(&x[i * n..(i + 1) * n], rng);
-        }
-        Ok(())
-    }
-    fn value_estimate(&mut self, s: State) -> Result<f64> {
-        self.core.value(s)
-    }
-    fn blue_decision(&mut self, s: State) -> Result<Option<Vec<f64>>> {
-        Ok(Some(self.core.blue(s)?.to_vec()))
-    }
-}
+pub type MmdLearner = TableLearner<MmdCore>;
 
 /// Trains MMD for `cfg.episodes` episodes (module doc), checkpointing at
 /// every count of `ctx.checkpoint_episodes`.
 pub fn train(cfg: &MmdConfig, ctx: &mut TrainContext) -> Result<Box<dyn Learner>> {
     let game = ctx.game;
     let mut learner = MmdLearner {
-        game: game.clone(),
+        n: game.blue_count(),
         core: MmdCore::new(game)?,
     };
     let mut start_rng = rng_stream(ctx.seed, "mmd/start");
