@@ -653,11 +653,21 @@ fn a_scaling_study_gets_its_section_and_figures() {
         r.lp_form = if joint { "joint" } else { "factored" }.into();
         r.exact_seconds = Some(if joint { 0.02 } else { 0.001 });
         r.env_steps = 1000;
+        // A Blue policy at line-10v10 only: 2·seed, mean 4.0 of V*_0 = 100.
+        if r.scenario == "line-10v10" && r.algorithm == "m2ac" {
+            r.blue_exploitability = Some(2.0 * r.seed as f64);
+        }
     }
     write(&dir, &t);
     ok(&uavcj(&["report", s(&dir)]));
     let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
     assert!(md.contains("## Scale"), "{md}");
+    let blue = md
+        .split("Blue's exploitability, % of V*_0")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no Blue table: {md}"));
+    assert!(blue.contains("| line-10v10 | 4.00 ["), "{blue}");
+    assert!(blue.contains("| line-6v6 | n/a |"), "{blue}");
     // 3v3: factored 1.0 ms, joint 20.0 ms; line-10v10: no joint solve.
     assert!(
         md.contains("| 3v3 | 27 | 51.8846 | 1.0 ms | 20.0 ms |"),

@@ -257,6 +257,24 @@ pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Resu
         "Exploitability of the decision policy, % of V*_0",
         &|runs, name| mean_ci(&exploitability_pct(runs), 2, name),
     );
+    cell_table(
+        md,
+        "Blue's exploitability, % of V*_0 (`n/a`: the learner has no Blue policy)",
+        &|runs, name| {
+            let v: Vec<f64> = runs
+                .iter()
+                .filter_map(|r| {
+                    r.blue_exploitability
+                        .map(|b| 100.0 * b / r.exact_value_s0.abs().max(f64::MIN_POSITIVE))
+                })
+                .collect();
+            if v.is_empty() {
+                "n/a".into()
+            } else {
+                mean_ci(&v, 2, &format!("{name}/blue"))
+            }
+        },
+    );
     csvs.push((
         "scale.csv".into(),
         csv(
