@@ -390,11 +390,28 @@ const NOT_SCALING: &str = "not a scaling study (fewer than 3 sizes, none beyond 
 
 /// The symmetric sizes (M = N) of a scaling study, ascending.
 fn symmetric_sizes(results: &Results) -> Vec<(String, usize)> {
-    scale::sizes(results)
-        .into_iter()
-        .filter(|(_, (m, n))| m == n)
-        .map(|(s, (m, _))| (s, m))
-        .collect()
+    one_per_size(scale::sizes(results))
+}
+
+/// One scenario per symmetric size, from scenarios in size order: the
+/// generated `line-MvN` where there is one (a line through two layouts of
+/// one size, the paper's 4v4 and line-4v4, would zigzag at that size).
+fn one_per_size(sizes: Vec<(String, (usize, usize))>) -> Vec<(String, usize)> {
+    let mut out: Vec<(String, usize)> = Vec::new();
+    for (s, (m, n)) in sizes {
+        if m != n {
+            continue;
+        }
+        match out.last_mut() {
+            Some(last) if last.1 == m => {
+                if s.starts_with("line-") && !last.0.starts_with("line-") {
+                    *last = (s, m);
+                }
+            }
+            _ => out.push((s, m)),
+        }
+    }
+    out
 }
 
 /// One line per learner variant over the symmetric sizes: `f` maps a
@@ -566,4 +583,29 @@ pub fn fig13_scale_quality(
         }],
     };
     render(out, name, SIZE, &plot)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::one_per_size;
+
+    #[test]
+    fn one_scenario_per_symmetric_size_the_line_one_first() {
+        let sizes = |v: &[(&str, usize, usize)]| {
+            v.iter().map(|&(s, m, n)| (s.to_string(), (m, n))).collect::<Vec<_>>()
+        };
+        let got = one_per_size(sizes(&[
+            ("3v3", 3, 3),
+            ("line-3v3", 3, 3),
+            ("line-4v4", 4, 4),
+            ("4v4", 4, 4),
+            ("line-10v6", 10, 6),
+            ("arc-12v12", 12, 12),
+        ]));
+        let want: Vec<(String, usize)> = [("line-3v3", 3), ("line-4v4", 4), ("arc-12v12", 12)]
+            .iter()
+            .map(|&(s, m)| (s.to_string(), m))
+            .collect();
+        assert_eq!(got, want);
+    }
 }
