@@ -24,10 +24,11 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use ndarray::Array2;
-use uavcj::exact::{solve_equilibrium, stage_matrix};
-use uavcj::factored;
 use uavcj::game::{Game, State};
+use uavcj::lp::separable;
 use uavcj::lp::{Backend, NativeSolver};
+use uavcj::referee::joint::{solve_equilibrium, stage_matrix};
+use uavcj::referee::{factored, product};
 
 /// The stage game at s_0 of each benchmarked scenario.
 fn games() -> Vec<(String, Array2<f64>)> {
@@ -175,13 +176,13 @@ fn m2dqn_update_5v5(c: &mut Criterion) {
             separable
                 .iter()
                 .map(|(t, d)| {
-                    let sep = factored::Separable {
+                    let sep = separable::Separable {
                         m: game.red_count(),
                         n,
                         c: game.jam_step(*t),
                         d,
                     };
-                    factored::solve_separable(sep, sep.c_spread(), Backend::Native, &[], &|| {
+                    separable::solve_separable(sep, sep.c_spread(), Backend::Native, &[], &|| {
                         String::new()
                     })
                     .expect("solve")
@@ -218,7 +219,7 @@ fn exact_factored(c: &mut Criterion) {
     // Blue's best response in O(T·N·M·N²), given V*_0.
     let game = Game::from_spec("line-20v20", &[]).expect("scenario");
     let (m, n) = (game.red_count(), game.blue_count());
-    let red = factored::ProductPolicy::from_fn(&game, |s| {
+    let red = product::ProductPolicy::from_fn(&game, |s| {
         let w: Vec<f64> = (0..m * n)
             .map(|ik| 1.0 + ((s.t * 31 + s.head * 17 + ik * 3) % 5) as f64)
             .collect();
@@ -231,7 +232,7 @@ fn exact_factored(c: &mut Criterion) {
     })
     .expect("a product policy");
     group.bench_function("line-20v20/red-exploitability", |bench| {
-        bench.iter(|| factored::red_exploitability(&game, 183.7, &red).expect("exploitability"))
+        bench.iter(|| product::red_exploitability(&game, 183.7, &red).expect("exploitability"))
     });
     group.finish();
 }

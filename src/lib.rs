@@ -3,8 +3,9 @@
 //!
 //! - [`game`]: the game itself (SPEC §1), scenarios as data;
 //! - [`lp`]: the matrix-game LP with interchangeable backends (SPEC §2);
-//! - [`exact`]: backward-induction equilibrium, exact evaluation, best
-//!   response and exploitability (SPEC §1.5–1.6);
+//! - [`referee`]: exact ground truth: the equilibrium in the joint and the
+//!   factored form, exact evaluation, best responses and exploitability of
+//!   any policy (SPEC §1.5–1.8);
 //! - [`nn`]: hand-written ndarray networks for the learners;
 //! - [`learn`]: the learner interface and one module per learner (SPEC §3);
 //! - [`run`]: one run end to end: config, training, exact judgement (SPEC §4);
@@ -19,13 +20,12 @@ pub mod cli;
 pub mod clock;
 pub mod config;
 pub mod error;
-pub mod exact;
-pub mod factored;
 pub mod fsio;
 pub mod game;
 pub mod learn;
 pub mod lp;
 pub mod nn;
+pub mod referee;
 pub mod report;
 pub mod rng;
 pub mod run;

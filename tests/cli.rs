@@ -140,14 +140,14 @@ fn solve_text_from_a_file_with_overrides() {
     scenario.params.initial_head = 2;
     let game = uavcj::game::Game::new(scenario).unwrap();
     let backend = uavcj::lp::Backend::for_method(uavcj::lp::LpMethod::Ipm);
-    let eq = uavcj::exact::solve_equilibrium(&game, backend).unwrap();
+    let eq = uavcj::referee::joint::solve_equilibrium(&game, backend).unwrap();
     let expected = eq.value(game.initial_state());
     let got = v["value_s0"].as_f64().unwrap();
     assert!(
         (got - expected).abs() <= 1e-9 * expected.abs(),
         "{got} vs {expected}"
     );
-    let eq_default = uavcj::exact::solve_equilibrium(&default_game, backend).unwrap();
+    let eq_default = uavcj::referee::joint::solve_equilibrium(&default_game, backend).unwrap();
     assert!((eq_default.value(default_game.initial_state()) - got).abs() > 1e-3);
 }
 

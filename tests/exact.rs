@@ -5,12 +5,12 @@
 
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use uavcj::exact::{
+use uavcj::game::{Game, Scenario, State};
+use uavcj::lp::{Backend, LpMethod};
+use uavcj::referee::joint::{
     PolicyTable, blue_best_response, blue_exploitability, evaluate, red_best_response,
     red_exploitability, solve_equilibrium,
 };
-use uavcj::game::{Game, Scenario, State};
-use uavcj::lp::{Backend, LpMethod};
 
 fn game(name: &str) -> Game {
     Game::from_spec(name, &[]).unwrap()

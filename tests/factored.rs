@@ -4,11 +4,11 @@
 //! `line-3v3`, and size refusals that return before allocating.
 
 use ndarray::Array2;
-use uavcj::exact::{self, stage_matrix};
-use uavcj::factored;
 use uavcj::game::scenario::Scenario;
 use uavcj::game::{Game, State};
 use uavcj::lp::Backend;
+use uavcj::referee::joint::{self, stage_matrix};
+use uavcj::referee::{factored, product};
 
 fn game(name: &str) -> Game {
     Game::from_spec(name, &[]).unwrap()
@@ -22,7 +22,7 @@ fn factored_equals_joint_and_its_strategies_are_minimax_in_the_joint_game() {
     for name in ["2v2-toy", "3v3", "4v4", "5v5", "line-6v6"] {
         let g = game(name);
         let (m, n) = (g.red_count(), g.blue_count());
-        let joint = exact::solve_equilibrium(&g, Backend::referee(n)).unwrap();
+        let joint = joint::solve_equilibrium(&g, Backend::referee(n)).unwrap();
         let fact = factored::solve_equilibrium(&g, factored::default_backend(&g)).unwrap();
         let scale = joint.values[[0, g.initial_state().head]].abs();
         for t in 0..g.steps() {
@@ -141,7 +141,7 @@ fn the_factored_solve_does_not_depend_on_the_thread_count() {
 #[test]
 fn impossible_sizes_are_refused_before_allocating() {
     let big = game("line-8v8"); // 8^8 = 16.7 M joint actions
-    let err = exact::solve_equilibrium(&big, Backend::Native).unwrap_err();
+    let err = joint::solve_equilibrium(&big, Backend::Native).unwrap_err();
     assert!(err.is_input(), "{err}");
     assert!(err.to_string().contains("8^8"), "{err}");
     // The factored form solves it.
@@ -156,9 +156,9 @@ fn impossible_sizes_are_refused_before_allocating() {
 }
 
 /// A mixed product policy and a mixed Blue policy that vary by state.
-fn mixed_policies(g: &Game) -> (factored::ProductPolicy, exact::PolicyTable) {
+fn mixed_policies(g: &Game) -> (product::ProductPolicy, joint::PolicyTable) {
     let (m, n) = (g.red_count(), g.blue_count());
-    let red = factored::ProductPolicy::from_fn(g, |s| {
+    let red = product::ProductPolicy::from_fn(g, |s| {
         let mut x = Vec::with_capacity(m * n);
         for i in 0..m {
             let w: Vec<f64> = (0..n)
@@ -170,7 +170,7 @@ fn mixed_policies(g: &Game) -> (factored::ProductPolicy, exact::PolicyTable) {
         x
     })
     .unwrap();
-    let blue = exact::PolicyTable::blue_from_fn(g, |s| {
+    let blue = joint::PolicyTable::blue_from_fn(g, |s| {
         let w: Vec<f64> = (0..n)
             .map(|b| 1.0 + ((s.t * 13 + s.head * 5 + b * 11) % 7) as f64)
             .collect();
@@ -196,24 +196,24 @@ fn product_policies_are_judged_as_their_joint_expansion() {
             }
         };
         close(
-            &factored::evaluate(&g, &red, &blue).unwrap(),
-            &exact::evaluate(&g, &joint, &blue).unwrap(),
+            &product::evaluate(&g, &red, &blue).unwrap(),
+            &joint::evaluate(&g, &joint, &blue).unwrap(),
             "J(π, μ)",
         );
-        let (bf, bpol) = factored::blue_best_response(&g, &red).unwrap();
-        let (bj, _) = exact::blue_best_response(&g, &joint).unwrap();
+        let (bf, bpol) = product::blue_best_response(&g, &red).unwrap();
+        let (bj, _) = joint::blue_best_response(&g, &joint).unwrap();
         close(&bf, &bj, "Blue's best response");
         // Blue's best-response policy earns its value against π.
         close(
-            &factored::evaluate(&g, &red, &bpol).unwrap(),
+            &product::evaluate(&g, &red, &bpol).unwrap(),
             &bj,
             "J(π, BR)",
         );
-        let (rf, rpol) = factored::red_best_response(&g, &blue).unwrap();
-        let (rj, _) = exact::red_best_response(&g, &blue).unwrap();
+        let (rf, rpol) = product::red_best_response(&g, &blue).unwrap();
+        let (rj, _) = joint::red_best_response(&g, &blue).unwrap();
         close(&rf, &rj, "Red's best response");
         close(
-            &factored::evaluate(&g, &rpol, &blue).unwrap(),
+            &product::evaluate(&g, &rpol, &blue).unwrap(),
             &rj,
             "J(BR, μ)",
         );
@@ -233,21 +233,21 @@ fn both_best_responses_match_brute_force_on_the_toy() {
     let joint_red = red.to_joint(&g).unwrap();
     let mut blue_best = f64::INFINITY;
     for code in 0..(1usize << states) {
-        let pol = exact::PolicyTable::blue_pure(&g, |s| (code >> (s.t * 2 + s.head)) & 1).unwrap();
-        let j = exact::evaluate(&g, &joint_red, &pol).unwrap()[[s0.t, s0.head]];
+        let pol = joint::PolicyTable::blue_pure(&g, |s| (code >> (s.t * 2 + s.head)) & 1).unwrap();
+        let j = joint::evaluate(&g, &joint_red, &pol).unwrap()[[s0.t, s0.head]];
         blue_best = blue_best.min(j);
     }
-    let (bf, _) = factored::blue_best_response(&g, &red).unwrap();
+    let (bf, _) = product::blue_best_response(&g, &red).unwrap();
     assert!((bf[[s0.t, s0.head]] - blue_best).abs() <= 1e-10 * blue_best.abs());
 
     let mut red_best = f64::NEG_INFINITY;
     for code in 0..(1usize << (2 * states)) {
         let pol =
-            exact::PolicyTable::red_pure(&g, |s| (code >> (2 * (s.t * 2 + s.head))) & 3).unwrap();
-        let j = exact::evaluate(&g, &pol, &blue).unwrap()[[s0.t, s0.head]];
+            joint::PolicyTable::red_pure(&g, |s| (code >> (2 * (s.t * 2 + s.head))) & 3).unwrap();
+        let j = joint::evaluate(&g, &pol, &blue).unwrap()[[s0.t, s0.head]];
         red_best = red_best.max(j);
     }
-    let (rf, _) = factored::red_best_response(&g, &blue).unwrap();
+    let (rf, _) = product::red_best_response(&g, &blue).unwrap();
     assert!((rf[[s0.t, s0.head]] - red_best).abs() <= 1e-10 * red_best.abs());
 }
 
@@ -260,10 +260,10 @@ fn the_factored_equilibrium_is_unexploitable_at_any_size() {
         let eq = factored::solve_equilibrium(&g, factored::default_backend(&g)).unwrap();
         let s0 = g.initial_state();
         let v = eq.value(s0);
-        let red = factored::ProductPolicy::from_equilibrium(&g, &eq).unwrap();
-        let blue = exact::PolicyTable::blue_from_fn(&g, |s| eq.blue_at(&g, s).to_vec()).unwrap();
-        let er = factored::red_exploitability(&g, v, &red).unwrap();
-        let eb = factored::blue_exploitability(&g, v, &blue).unwrap();
+        let red = product::ProductPolicy::from_equilibrium(&g, &eq).unwrap();
+        let blue = joint::PolicyTable::blue_from_fn(&g, |s| eq.blue_at(&g, s).to_vec()).unwrap();
+        let er = product::red_exploitability(&g, v, &red).unwrap();
+        let eb = product::blue_exploitability(&g, v, &blue).unwrap();
         assert!(
             er.abs() <= 1e-7 * v && eb.abs() <= 1e-7 * v,
             "{name}: {er} {eb}"
@@ -271,8 +271,8 @@ fn the_factored_equilibrium_is_unexploitable_at_any_size() {
         // A uniform Red is exploitable.
         let n = g.blue_count();
         let uniform =
-            factored::ProductPolicy::from_fn(&g, |_| vec![1.0 / n as f64; g.red_count() * n])
+            product::ProductPolicy::from_fn(&g, |_| vec![1.0 / n as f64; g.red_count() * n])
                 .unwrap();
-        assert!(factored::red_exploitability(&g, v, &uniform).unwrap() > 1e-3 * v);
+        assert!(product::red_exploitability(&g, v, &uniform).unwrap() > 1e-3 * v);
     }
 }

@@ -2,11 +2,11 @@
 //! equilibrium of SPEC §1.5 (the ground truth, computed independently by
 //! backward induction).
 
-use uavcj::exact::{self, PolicyTable};
 use uavcj::game::Game;
 use uavcj::learn::{Algorithm, NullObserver};
 use uavcj::lp::{Backend, LpMethod};
 use uavcj::nn::AdditiveQ;
+use uavcj::referee::joint::{self, PolicyTable};
 use uavcj::run::{self, RunConfig, RunOutput};
 use uavcj::store::metric;
 
@@ -65,9 +65,9 @@ fn learns_the_toy_value_with(variant: &str) {
     let config = toy_config(&[]);
     let resolved = config.resolve("test").unwrap();
     let game = &resolved.game;
-    let eq = exact::solve_equilibrium(game, Backend::for_method(config.lp)).unwrap();
+    let eq = joint::solve_equilibrium(game, Backend::for_method(config.lp)).unwrap();
     let uniform = PolicyTable::uniform(game, game.num_actions());
-    let uniform_expl = exact::red_exploitability(game, &eq, &uniform).unwrap();
+    let uniform_expl = joint::red_exploitability(game, &eq, &uniform).unwrap();
     let s = &trained.summary;
     assert!((s.exact_value_s0 - TOY_VALUE).abs() < 1e-5);
     let rel = (s.value_estimate_s0 - TOY_VALUE).abs() / TOY_VALUE;
@@ -115,7 +115,7 @@ fn learns_the_toy_value_with(variant: &str) {
 fn the_games_q_star_is_additive_over_jammers() {
     for name in ["2v2-toy", "3v3", "4v4"] {
         let game = Game::from_spec(name, &[]).unwrap();
-        let eq = exact::solve_equilibrium(&game, Backend::for_method(LpMethod::Ds)).unwrap();
+        let eq = joint::solve_equilibrium(&game, Backend::for_method(LpMethod::Ds)).unwrap();
         let (m, n, na) = (game.red_count(), game.blue_count(), game.num_actions());
         let head = AdditiveQ::new(m, n).unwrap();
         let mut row = ndarray::Array1::<f64>::zeros(head.n_outputs());

@@ -5,9 +5,9 @@
 //! uniform random Red policy is checked to fail every quality threshold, so
 //! passing means something was learnt.
 
-use uavcj::exact::{self, PolicyTable, solve_equilibrium};
 use uavcj::learn::{Algorithm, NullObserver};
 use uavcj::lp::{Backend, LpMethod};
+use uavcj::referee::joint::{self, PolicyTable, solve_equilibrium};
 use uavcj::run::{self, RunConfig, RunOutput};
 use uavcj::store::metric;
 
@@ -41,7 +41,7 @@ fn assert_learns(c: &RunConfig, rel_tol: f64) -> RunOutput {
     let v = eq.value(game.initial_state());
     let tol = rel_tol * v;
     let uniform = PolicyTable::uniform(game, game.num_actions());
-    let uniform_expl = exact::red_exploitability(game, &eq, &uniform).expect("uniform");
+    let uniform_expl = joint::red_exploitability(game, &eq, &uniform).expect("uniform");
     assert!(
         uniform_expl > tol,
         "the threshold {tol} would pass the uniform policy ({uniform_expl})"

@@ -1,10 +1,10 @@
 //! The run pipeline driven by a learner that plays the exact equilibrium:
 //! every judged quantity then has a known answer.
 
-use uavcj::exact::{Equilibrium, solve_equilibrium};
 use uavcj::game::Game;
 use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, Referee, TrainContext};
 use uavcj::lp::Backend;
+use uavcj::referee::joint::{Equilibrium, solve_equilibrium};
 use uavcj::run::{self, RunConfig, RunOutput};
 use uavcj::store::{Series, metric};
 

@@ -8,9 +8,9 @@
 use ndarray::{Array2, ArrayView2};
 use rand::Rng;
 use uavcj::Error;
-use uavcj::exact::{solve_equilibrium, stage_matrix};
 use uavcj::game::{Game, State};
 use uavcj::lp::{Backend, GameSolution, NATIVE_MAX_COLS, NativeSolver};
+use uavcj::referee::joint::{solve_equilibrium, stage_matrix};
 use uavcj::rng::{Rng64, rng_stream};
 
 /// max G − min G (1 for a constant game).

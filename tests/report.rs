@@ -564,11 +564,11 @@ mod pipeline {
     //! plays the exact equilibrium, so its report row has known answers
     //! (J = V*₀ = 51.884614 at 3v3, exploitability 0).
 
-    use uavcj::exact::solve_equilibrium;
     use uavcj::learn::{
         Algorithm, EquilibriumPlayer, Learner, NullObserver, Referee, TrainContext,
     };
     use uavcj::lp::Backend;
+    use uavcj::referee::joint::solve_equilibrium;
     use uavcj::run::{self, RunConfig};
     use uavcj::store;
 

@@ -6,8 +6,8 @@
 
 use ndarray::{Array1, Array2};
 use rand::{Rng, SeedableRng};
-use uavcj::factored::{Separable, solve_separable};
 use uavcj::learn::{Algorithm, NullObserver};
+use uavcj::lp::separable::{Separable, solve_separable};
 use uavcj::lp::{Backend, CERTIFICATE_TOL};
 use uavcj::nn::{AdditiveQ, FactorisedPolicy};
 use uavcj::run::{self, RunConfig};

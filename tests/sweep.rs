@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use polars::prelude::{DataType, ParquetReader, SerReader};
-use uavcj::exact::solve_equilibrium;
 use uavcj::learn::{Algorithm, EquilibriumPlayer, Learner, NullObserver, Referee, TrainContext};
 use uavcj::lp::Backend;
+use uavcj::referee::joint::solve_equilibrium;
 use uavcj::run::{self, RunConfig};
 use uavcj::store::{self, Record, Results, RunRecord, Table};
 
@@ -126,22 +126,44 @@ fn sweep_resume_shards_merge_and_read_back() {
     // The machine-readable list: a header and one line per run, the
     // description nowhere in it; shards partition the runs.
     let list_of = |shard: &str| -> Vec<Vec<String>> {
-        let o = uavcj(&["sweep", grid_s, "--out", "a", "--list-runs", "--shard", shard], tmp.path());
+        let o = uavcj(
+            &[
+                "sweep",
+                grid_s,
+                "--out",
+                "a",
+                "--list-runs",
+                "--shard",
+                shard,
+            ],
+            tmp.path(),
+        );
         assert!(o.status.success(), "{}", text(&o));
         let out = String::from_utf8_lossy(&o.stdout).into_owned();
         let mut lines = out.lines();
-        assert_eq!(lines.next(), Some("grid_name\tgrid_dir\truns_in_grid\trun_id\tcomplete"));
-        lines.map(|l| l.split('\t').map(str::to_string).collect()).collect()
+        assert_eq!(
+            lines.next(),
+            Some("grid_name\tgrid_dir\truns_in_grid\trun_id\tcomplete")
+        );
+        lines
+            .map(|l| l.split('\t').map(str::to_string).collect())
+            .collect()
     };
     let all = list_of("1/1");
     assert_eq!(all.len(), 6, "{all:?}");
     for row in &all {
         assert_eq!(row.len(), 5, "{row:?}");
-        assert_eq!((row[0].as_str(), row[1].as_str(), row[2].as_str()), ("tiny", "a/tiny", "6"));
+        assert_eq!(
+            (row[0].as_str(), row[1].as_str(), row[2].as_str()),
+            ("tiny", "a/tiny", "6")
+        );
         assert_eq!(row[4], "0");
     }
     let mut ids: Vec<String> = all.iter().map(|r| r[3].clone()).collect();
-    assert!(ids.iter().any(|i| i.starts_with("2v2-toy__maql-ipm__seed2__")));
+    assert!(
+        ids.iter()
+            .any(|i| i.starts_with("2v2-toy__maql-ipm__seed2__"))
+    );
     let mut sharded: Vec<String> = (1..=4)
         .flat_map(|k| list_of(&format!("{k}/4")))
         .map(|r| r[3].clone())

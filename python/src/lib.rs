@@ -27,11 +27,11 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
 use uavcj::cli::solve::Form;
-use uavcj::exact::PolicyTable;
-use uavcj::factored::ProductPolicy;
 use uavcj::game::{Scenario, State, scenario::is_builtin_name};
-use uavcj::learn::eval::{self, LpForm, RedTable, Referee};
 use uavcj::lp::Backend;
+use uavcj::referee::joint::PolicyTable;
+use uavcj::referee::product::ProductPolicy;
+use uavcj::referee::{self, LpForm, RedTable, Referee};
 
 /// Tolerance on a row's sum when a policy array is checked.
 const ROW_TOL: f64 = 1e-9;
@@ -58,7 +58,9 @@ fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            Err(PyRuntimeError::new_err(format!("internal error in uavcj: {what}")))
+            Err(PyRuntimeError::new_err(format!(
+                "internal error in uavcj: {what}"
+            )))
         }
     }
 }
@@ -115,10 +117,7 @@ fn load_scenario(spec: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Sce
                 .map_err(|m| PyValueError::new_err(format!("parameter {key}: {m}")))?;
         }
         let n = scenario.blue_count();
-        scenario
-            .params
-            .validate(n, "parameters")
-            .map_err(to_py)?;
+        scenario.params.validate(n, "parameters").map_err(to_py)?;
     }
     Ok(scenario)
 }
@@ -164,7 +163,9 @@ fn cached(py: Python<'_>, spec: &str, params: Option<&Bound<'_, PyDict>>) -> PyR
         return Ok(hit.1.clone());
     }
     let origin = origin(spec);
-    let game = detached(py, move || uavcj::game::Game::with_origin(scenario, &origin))?;
+    let game = detached(py, move || {
+        uavcj::game::Game::with_origin(scenario, &origin)
+    })?;
     let entry = Arc::new(Cached {
         game,
         referee: OnceLock::new(),
@@ -187,7 +188,10 @@ fn float_array(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, Vec<
     let untyped = obj.cast::<PyUntypedArray>().map_err(|_| {
         PyTypeError::new_err(format!(
             "`{name}` must be a numpy float64 array, got {}",
-            obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            obj.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_default()
         ))
     })?;
     let want = numpy::dtype::<f64>(obj.py());
@@ -269,7 +273,7 @@ fn red_table(game: &uavcj::game::Game, obj: &Bound<'_, PyAny>) -> PyResult<RedTa
     }
     if shape.len() == 3 && shape[..2] == [t, n] && Some(shape[2]) == joint_width {
         game.check_joint("a joint Red policy (T, N, N^M)")
-            .and_then(|()| uavcj::exact::check_size(game))
+            .and_then(|()| uavcj::referee::joint::check_size(game))
             .map_err(|e| PyValueError::new_err(format!("`red`: {e}")))?;
         check_rows("red", &shape, &data)?;
         let a = shape[2];
@@ -390,12 +394,12 @@ fn judge<'py>(
     let referee = cached.referee(py)?;
     let (exploitability, j_vs_mpe, blue_side) = detached(py, || {
         let s0 = game.initial_state();
-        let exploitability = eval::red_exploitability(game, referee, &red)?;
-        let j_vs_mpe = eval::evaluate(game, &red, &referee.blue)?[[s0.t, s0.head]];
+        let exploitability = referee::red_exploitability(game, referee, &red)?;
+        let j_vs_mpe = referee::evaluate(game, &red, &referee.blue)?[[s0.t, s0.head]];
         let blue_side = match &blue {
             Some(b) => Some((
-                eval::blue_exploitability(game, referee, b)?,
-                eval::evaluate(game, &red, b)?[[s0.t, s0.head]],
+                referee::blue_exploitability(game, referee, b)?,
+                referee::evaluate(game, &red, b)?[[s0.t, s0.head]],
             )),
             None => None,
         };
@@ -411,10 +415,13 @@ fn judge<'py>(
         out.set_item("nash_conv", exploitability + blue_exploitability)?;
         out.set_item("j", j)?;
     }
-    out.set_item("form", match red {
-        RedTable::Product(_) => "product",
-        RedTable::Joint(_) => "joint",
-    })?;
+    out.set_item(
+        "form",
+        match red {
+            RedTable::Product(_) => "product",
+            RedTable::Joint(_) => "joint",
+        },
+    )?;
     Ok(out)
 }
 
@@ -434,7 +441,7 @@ fn evaluate<'py>(
     let blue = blue_table(game, blue)?;
     detached(py, || {
         let s0 = game.initial_state();
-        Ok(eval::evaluate(game, &red, &blue)?[[s0.t, s0.head]])
+        Ok(referee::evaluate(game, &red, &blue)?[[s0.t, s0.head]])
     })
 }
 
@@ -452,12 +459,19 @@ impl PyGame {
     fn state(&self, t: i64, head: i64) -> PyResult<State> {
         let (steps, n) = (self.game().steps() as i64, self.game().blue_count() as i64);
         if !(0..=steps).contains(&t) {
-            return Err(PyValueError::new_err(format!("t = {t}: expected 0 ≤ t ≤ T = {steps}")));
+            return Err(PyValueError::new_err(format!(
+                "t = {t}: expected 0 ≤ t ≤ T = {steps}"
+            )));
         }
         if !(0..n).contains(&head) {
-            return Err(PyValueError::new_err(format!("head = {head}: expected 0 ≤ head < N = {n}")));
+            return Err(PyValueError::new_err(format!(
+                "head = {head}: expected 0 ≤ head < N = {n}"
+            )));
         }
-        Ok(State { t: t as usize, head: head as usize })
+        Ok(State {
+            t: t as usize,
+            head: head as usize,
+        })
     }
 }
 
@@ -513,7 +527,12 @@ impl PyGame {
     }
 
     /// The §1.3 features of state (t, head), t ≤ T, as float32.
-    fn observe<'py>(&self, py: Python<'py>, t: i64, head: i64) -> PyResult<Bound<'py, PyArray1<f32>>> {
+    fn observe<'py>(
+        &self,
+        py: Python<'py>,
+        t: i64,
+        head: i64,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let s = self.state(t, head)?;
         let mut out = vec![0.0f32; self.game().obs_dim()];
         guarded(|| {
@@ -525,11 +544,19 @@ impl PyGame {
 
     /// One transition from (t, head), t < T: Red's targets (one per jammer)
     /// and Blue's new head b → (reward, next t, next head, done).
-    fn step(&self, t: i64, head: i64, targets: Vec<i64>, b: i64) -> PyResult<(f64, usize, usize, bool)> {
+    fn step(
+        &self,
+        t: i64,
+        head: i64,
+        targets: Vec<i64>,
+        b: i64,
+    ) -> PyResult<(f64, usize, usize, bool)> {
         let s = self.state(t, head)?;
         let (m, n) = (self.game().red_count(), self.game().blue_count());
         if s.t == self.game().steps() {
-            return Err(PyValueError::new_err("the episode has ended: t = T is terminal"));
+            return Err(PyValueError::new_err(
+                "the episode has ended: t = T is terminal",
+            ));
         }
         if targets.len() != m {
             return Err(PyValueError::new_err(format!(
@@ -547,7 +574,9 @@ impl PyGame {
             picked.push(k as usize);
         }
         if !(0..n as i64).contains(&b) {
-            return Err(PyValueError::new_err(format!("blue's head {b}: expected 0 ≤ b < N = {n}")));
+            return Err(PyValueError::new_err(format!(
+                "blue's head {b}: expected 0 ≤ b < N = {n}"
+            )));
         }
         let step = guarded(|| Ok(self.game().step_targets(s, &picked, b as usize)))?;
         Ok((step.reward, step.next.t, step.next.head, step.done))

@@ -8,9 +8,9 @@ use serde_json::json;
 
 use crate::cli::{LpArg, parse_solver};
 use crate::config::GAME_PARAM_KEYS;
-use crate::exact::Equilibrium;
 use crate::game::Game;
 use crate::lp::{Backend, SolverName};
+use crate::referee::joint::Equilibrium;
 
 /// How many of Red's most likely joint actions to list.
 const TOP_ACTIONS: usize = 5;
@@ -112,7 +112,7 @@ fn solved_joint(game: &Game, eq: &Equilibrium) -> Solved {
 
 fn solved_factored(
     game: &Game,
-    eq: &crate::factored::FactoredEquilibrium,
+    eq: &crate::referee::factored::FactoredEquilibrium,
     backend: Backend,
 ) -> Solved {
     let s0 = game.initial_state();
@@ -193,7 +193,7 @@ pub fn solve(game: &Game, form: Form, backend: Backend) -> crate::Result<Solutio
     let started = Instant::now();
     let (solved, red_marginals, blue) = match form {
         Form::Joint => {
-            let eq = crate::exact::solve_equilibrium_reporting(game, backend)?;
+            let eq = crate::referee::joint::solve_equilibrium_reporting(game, backend)?;
             let states = (0..game.steps()).flat_map(|t| {
                 (0..game.blue_count()).map(move |head| crate::game::State { t, head })
             });
@@ -205,7 +205,7 @@ pub fn solve(game: &Game, form: Form, backend: Backend) -> crate::Result<Solutio
             (solved_joint(game, &eq), red, blue)
         }
         Form::Factored => {
-            let eq = crate::factored::solve_equilibrium(game, backend)?;
+            let eq = crate::referee::factored::solve_equilibrium(game, backend)?;
             let solved = solved_factored(game, &eq, backend);
             (solved, eq.red, eq.blue)
         }

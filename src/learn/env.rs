@@ -88,10 +88,15 @@ impl Env for MatrixGame {
         1.0
     }
     fn step(&self, s: State, choices: &[usize], b: usize) -> (f64, State) {
-        (self.payoff[[choices[0], b]], State { t: s.t + 1, head: b })
+        (
+            self.payoff[[choices[0], b]],
+            State {
+                t: s.t + 1,
+                head: b,
+            },
+        )
     }
 }
-
 
 /// Policies kept as tables over the states (t, h): per-jammer marginals for
 /// Red (entry i·N + k), a distribution over heads for Blue, and a value.

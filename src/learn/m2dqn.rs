@@ -54,7 +54,7 @@
 //! **The factored LP** (`lp_form = "factored"`, additive head only; SPEC
 //! §1.8). The additive head's game Q_θ(s, a, b) = u_b + Σ_i w_{i,a_i,b} is
 //! separable, so L is solved on Red's M·N marginals by row generation
-//! ([`crate::factored::solve_separable`]) instead of over the N^M joint
+//! ([`crate::lp::separable::solve_separable`]) instead of over the N^M joint
 //! rows: the same value val Q(s) (to the certificate's tolerance), x(s) the
 //! per-jammer marginals (their product is a maximin strategy of the joint
 //! game), y(s) the same kind of minimax strategy. Acting, targets and the
@@ -77,18 +77,15 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::replay::{Replay, SlotTargets};
-use super::{
-    Decision, Learner, LearnerConfig, LpForm, RedMix, TrainContext, ViewAt,
-    section_toml,
-};
-use crate::factored::{Separable, solve_separable};
 use super::schedule::epsilon_pair;
+use super::{Decision, Learner, LearnerConfig, LpForm, RedMix, TrainContext, ViewAt, section_toml};
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
+use crate::lp::separable::{Separable, solve_separable};
 use crate::lp::{Backend, GameSolution, lp_cost_us};
+use crate::nn::{Adam, AdditiveQ, Mlp, NetConfig, Params, QLayout, Workspace, loss};
 use crate::rng::{Rng64, rng_stream, sample_index};
 use crate::store::metric;
-use crate::nn::{Adam, AdditiveQ, Mlp, NetConfig, Params, QLayout, Workspace, loss};
 
 /// The old spellings of M2DQN's keys, (old, current); both are accepted.
 pub const KEY_ALIASES: &[(&str, &str)] = &[
@@ -228,7 +225,10 @@ impl LearnerConfig for M2dqnConfig {
             return Err(Error::input(at("lr_end"), "must be a finite number > 0"));
         }
         if !(self.value_scale.is_finite() && self.value_scale > 0.0) {
-            return Err(Error::input(at("value_scale"), "must be a finite number > 0"));
+            return Err(Error::input(
+                at("value_scale"),
+                "must be a finite number > 0",
+            ));
         }
         if !(self.out_init_scale.is_finite() && self.out_init_scale >= 0.0) {
             return Err(Error::input(
@@ -503,7 +503,8 @@ impl LpWork {
                 backend.solve(g.view())
             }
             LpWork::Factored(f) => {
-                f.head.separable_into(row, value_scale, &mut f.c, &mut f.d)?;
+                f.head
+                    .separable_into(row, value_scale, &mut f.c, &mut f.d)?;
                 let game = Separable {
                     m: f.head.jammers(),
                     n: f.head.blue_actions(),
@@ -511,7 +512,7 @@ impl LpWork {
                     d: &f.d,
                 };
                 let where_ = || format!("M2DQN's factored L at state slot {slot}");
-                let backend = crate::factored::restricted_backend(game.n, backend);
+                let backend = crate::lp::separable::restricted_backend(game.n, backend);
                 let rows =
                     rows.unwrap_or_else(|| f.warm.as_ref().map_or(&[][..], |w| &w[slot][..]));
                 let sol = solve_separable(game, game.c_spread(), backend, rows, &where_)?;
@@ -562,7 +563,8 @@ impl LpWork {
                 Ok(xg.iter().zip(&sol.y).map(|(v, y)| v * y).sum())
             }
             LpWork::Factored(f) => {
-                f.head.separable_into(row, value_scale, &mut f.c, &mut f.d)?;
+                f.head
+                    .separable_into(row, value_scale, &mut f.c, &mut f.d)?;
                 let n = f.head.blue_actions();
                 let mut total = 0.0;
                 for (b, &yb) in sol.y.iter().enumerate() {
@@ -673,8 +675,14 @@ impl M2dqn {
             LpWork::Factored(FactoredLp { warm: Some(w), .. }) => Some(&w[slot][..]),
             _ => None,
         };
-        self.lp
-            .solve_from(&self.head, out.row(0), self.value_scale, self.backend, slot, rows)
+        self.lp.solve_from(
+            &self.head,
+            out.row(0),
+            self.value_scale,
+            self.backend,
+            slot,
+            rows,
+        )
     }
 
     /// L(Q_θ(s)) for judging and deciding, no cache.
@@ -868,7 +876,9 @@ impl Trainer {
                 match self.target_values[slot].filter(|_| cfg.target_cache) {
                     Some(v) => v,
                     None => {
-                        let v = self.lp_next.value(head, q_next.row(k), scale, backend, slot)?;
+                        let v = self
+                            .lp_next
+                            .value(head, q_next.row(k), scale, backend, slot)?;
                         if cfg.target_cache {
                             self.target_values[slot] = Some(v);
                         }

@@ -37,7 +37,7 @@
 //! `learners!` registration below.
 
 pub mod env;
-pub mod eval;
+pub mod judge;
 pub mod oracle;
 pub mod replay;
 pub mod schedule;
@@ -55,8 +55,8 @@ use crate::game::{Game, State};
 use crate::lp::Backend;
 use crate::store::metric;
 
+pub use crate::referee::{LpForm, RedMix, RedTable, Referee};
 pub use crate::rng::Rng64;
-pub use eval::{LpForm, RedTable, Referee};
 pub use oracle::EquilibriumPlayer;
 pub use schedule::LinearSchedule;
 
@@ -300,7 +300,7 @@ pub fn start_state<R: Rng + ?Sized>(game: &Game, exploring_starts: bool, rng: &m
 pub struct TrainContext<'a> {
     pub game: &'a Game,
     /// Ground truth, for the checkpoints only — learners never look at it.
-    referee: &'a eval::Referee,
+    referee: &'a Referee,
     /// Backend of the run's LP method (what MAQL/M2DQN must use).
     pub backend: Backend,
     pub seed: u64,
@@ -317,7 +317,7 @@ impl<'a> TrainContext<'a> {
     /// [`checkpoint`](Self::checkpoint), `checkpoints` is how many there are.
     pub fn new(
         game: &'a Game,
-        referee: &'a eval::Referee,
+        referee: &'a Referee,
         backend: Backend,
         seed: u64,
         exploring_starts: bool,
@@ -349,7 +349,7 @@ impl<'a> TrainContext<'a> {
     }
 
     /// The LP form of the run's referee (the `mpe` reference row plays it).
-    pub fn lp_form(&self) -> eval::LpForm {
+    pub fn lp_form(&self) -> LpForm {
         self.referee.form()
     }
 
@@ -411,16 +411,16 @@ impl<'a> TrainContext<'a> {
         let s0 = game.initial_state();
         for k in 0..learner.views() {
             let thread = learner.view_thread(k);
-            let (red, blue) = eval::view_tables(game, learner, k)?;
-            let greedy = eval::greedy_red(game, &red)?;
-            let j = eval::evaluate(game, &greedy, &blue)?;
+            let (red, blue) = judge::view_tables(game, learner, k)?;
+            let greedy = crate::referee::greedy_red(game, &red)?;
+            let j = crate::referee::evaluate(game, &greedy, &blue)?;
             self.observer
                 .record(episode, thread, metric::EVAL_RETURN, j[[s0.t, s0.head]]);
             let v = learner.view(k, s0)?.value;
             self.observer
                 .record(episode, thread, metric::VIEW_VALUE_S0, v);
         }
-        let judged = eval::judge(game, self.referee, learner)?;
+        let judged = judge::judge(game, self.referee, learner)?;
         let record = |m: &str, v: f64| self.observer.record(episode, None, m, v);
         record(metric::VALUE_ESTIMATE_S0, judged.value_estimate_s0);
         record(metric::EXPLOITABILITY, judged.exploitability);
@@ -440,26 +440,6 @@ impl<'a> TrainContext<'a> {
 // ---------------------------------------------------------------------------
 // The learner interface
 // ---------------------------------------------------------------------------
-
-/// Red's mixed strategy at one state: a distribution over the N^M joint
-/// actions (the LP learners' tables and networks), or one distribution over
-/// targets per jammer (factorised actors, π(a) = Π_i x_i(a_i); entry
-/// i·N + k), which needs no joint action space at any swarm size.
-#[derive(Debug, Clone, PartialEq)]
-pub enum RedMix {
-    Joint(Vec<f64>),
-    Product(Vec<f64>),
-}
-
-impl RedMix {
-    /// Each jammer's target marginals, entry i·N + k.
-    pub fn marginals(&self, game: &Game) -> Vec<f64> {
-        match self {
-            RedMix::Joint(x) => game.jammer_marginals(x),
-            RedMix::Product(p) => p.clone(),
-        }
-    }
-}
 
 /// A view's strategies and prediction at one state.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,11 +7,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Decision, Learner, LearnerConfig, RedMix, RedTable, TrainContext, ViewAt, eval, section_toml};
+use super::{
+    Decision, Learner, LearnerConfig, RedMix, RedTable, TrainContext, ViewAt, section_toml,
+};
 use crate::error::Result;
-use crate::exact::PolicyTable;
 use crate::game::{Game, State};
 use crate::lp::Backend;
+use crate::referee::joint::PolicyTable;
 use crate::rng::Rng64;
 
 /// No keys were ever renamed or added.
@@ -62,7 +64,7 @@ impl UniformPlayer {
             RedMix::Product(vec![1.0 / n as f64; m * n])
         };
         let table = RedTable::from_fn(game, |_| red.clone())?;
-        let values = eval::evaluate(game, &table, &PolicyTable::uniform(game, n))?;
+        let values = crate::referee::evaluate(game, &table, &PolicyTable::uniform(game, n))?;
         Ok(UniformPlayer {
             red,
             blue: vec![1.0 / n as f64; n],

@@ -77,6 +77,8 @@ mod highs;
 mod microlp;
 mod native;
 mod native_solver;
+pub mod separable;
+pub mod tableau;
 
 pub use native_solver::NativeSolver;
 

@@ -7,7 +7,8 @@ use std::time::Instant;
 
 use crate::error::Result;
 use crate::game::Game;
-use crate::learn::{Learner, RedTable, Referee, eval};
+use crate::learn::{Learner, RedTable, Referee};
+use crate::referee;
 use crate::rng::{rng_stream, sample_index};
 use crate::store::Series;
 
@@ -105,8 +106,8 @@ pub fn forecast(game: &Game, learner: &mut dyn Learner, c: &RunConfig) -> Result
     let mut rows = Vec::new();
     for k in 0..learner.views() {
         let thread = learner.view_thread(k);
-        let (red, blue) = eval::view_tables(game, learner, k)?;
-        let exact_j = eval::evaluate(game, &red, &blue)?;
+        let (red, blue) = crate::learn::judge::view_tables(game, learner, k)?;
+        let exact_j = referee::evaluate(game, &red, &blue)?;
         let mut targets = vec![0; game.red_count()];
         let mut rng = rng_stream(c.seed, &format!("forecast/{k}"));
         // [episode][step] → (prediction, reward, exact)
@@ -180,22 +181,22 @@ pub fn decision_rewards(
     };
     for k in 0..learner.views() {
         let thread = learner.view_thread(k);
-        let (red, blue) = eval::view_tables(game, learner, k)?;
+        let (red, blue) = crate::learn::judge::view_tables(game, learner, k)?;
         push(
             super::view_series(thread),
             thread,
-            eval::expected_step_rewards(game, &red, &blue)?,
+            referee::expected_step_rewards(game, &red, &blue)?,
         );
     }
     push(
         Series::DecisionVsMpe,
         None,
-        eval::expected_step_rewards(game, decision, &eq.blue)?,
+        referee::expected_step_rewards(game, decision, &eq.blue)?,
     );
     push(
         Series::Mpe,
         None,
-        eval::expected_step_rewards(game, &eq.red, &eq.blue)?,
+        referee::expected_step_rewards(game, &eq.red, &eq.blue)?,
     );
     Ok(out)
 }

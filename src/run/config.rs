@@ -265,7 +265,7 @@ pub const MAX_RUN_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
 /// a joint learner's judged policy tables (a view's and its greedy or
 /// decision table at once), and the learner's own.
 fn run_bytes(game: &Game, learner: &dyn crate::learn::LearnerConfig, form: LpForm) -> f64 {
-    let (table, _) = crate::exact::estimate(game, crate::lp::Backend::Native);
+    let (table, _) = crate::referee::joint::estimate(game, crate::lp::Backend::Native);
     let referee = if form == LpForm::Joint { table } else { 0.0 };
     let judged = if learner.joint_form().is_some() {
         2.0 * table

@@ -22,8 +22,9 @@ use std::sync::Mutex;
 use serde::Serialize;
 
 use crate::error::Result;
-use crate::exact::PolicyTable;
-use crate::learn::{Algorithm, Learner, Observer, Referee, TrainContext, eval};
+use crate::learn::{Algorithm, Learner, Observer, Referee, TrainContext};
+use crate::referee;
+use crate::referee::joint::PolicyTable;
 use crate::stats;
 use crate::store::Series;
 
@@ -212,7 +213,7 @@ pub fn run_with(
     let learner = learner.as_mut();
     let s0 = game.initial_state();
 
-    let judged = eval::judge(game, &eq, learner)?;
+    let judged = crate::learn::judge::judge(game, &eq, learner)?;
     let mut latencies_us = artifacts::measure_latency(game, &eq, learner, c)?;
     latencies_us.sort_by(f64::total_cmp);
     let latency = stats::Summary::of_sorted(&latencies_us);
@@ -226,7 +227,7 @@ pub fn run_with(
             thread_values_s0.push(learner.view(k, s0)?.value);
             let n = learner.view_thread(k).unwrap_or(k);
             let blue = PolicyTable::blue_pure(game, |_| n)?;
-            let br = eval::red_best_response_values(game, eq.form(), &blue)?;
+            let br = referee::red_best_response_values(game, eq.form(), &blue)?;
             thread_br_values_s0.push(br[[s0.t, s0.head]]);
         }
         decided_thread_s0 = learner.decision(s0)?.view.into();
@@ -246,7 +247,7 @@ pub fn run_with(
             // The learner's LPs in the factored form (M2DQN's additive head).
             format!(
                 "{}+factored",
-                crate::factored::restricted_solver(game, backend)
+                crate::referee::factored::restricted_solver(game, backend)
             )
         } else if c.algorithm.uses_lp() {
             backend.name().into()

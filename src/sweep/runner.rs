@@ -294,8 +294,9 @@ pub fn estimated_seconds(run: &GridRun) -> f64 {
 /// checkpoint and at the end.
 pub fn estimated_exact_seconds(run: &GridRun) -> f64 {
     let game = &run.resolved.game;
-    let joint = crate::exact::estimate(game, crate::lp::Backend::referee(game.blue_count())).1;
-    let factored = crate::factored::estimate_seconds(game);
+    let joint =
+        crate::referee::joint::estimate(game, crate::lp::Backend::referee(game.blue_count())).1;
+    let factored = crate::referee::factored::estimate_seconds(game);
     let solve = match run.resolved.config.lp_form {
         crate::learn::LpForm::Joint => joint,
         crate::learn::LpForm::Factored => factored,

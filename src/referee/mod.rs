@@ -1,23 +1,47 @@
-//! Judging a learner exactly (SPEC §1.6, §1.8): its views and its decision
-//! policy as policy tables over every state, and the exploitability of the
-//! decision policy against the exact referee. Pure functions of the
-//! learner's answers; nothing here trains.
+//! The exact referee (SPEC §1.5–1.8): ground truth for every run. It owns
+//! the equilibrium in both forms — [`joint`] (one LP over the N^M joint
+//! actions per state, the paper's form) and [`factored`] (one separable LP
+//! on Red's M·N marginals per state, any swarm size) — and the exact
+//! judging of policy tables: evaluation, best responses, exploitability.
 //!
-//! Red's tables come in the learner's own form ([`RedTable`]): joint tables
-//! (over the N^M joint actions) for the LP learners, product tables (per-
-//! jammer marginals) for factorised actors, which are judged in O(T·N·M·N²)
-//! at any swarm size. The referee ([`Referee`]) is the exact equilibrium in
-//! the run's `lp_form`: factored by default, joint as the paper's form.
+//! Red's tables come in a policy's own form ([`RedTable`]): joint tables for
+//! the LP learners, product tables (per-jammer marginals, [`product`]) for
+//! factorised actors, judged in O(T·N·M·N²) at any size. Which form judges
+//! what is decided here, in one place, and nowhere else.
+
+pub mod factored;
+pub mod joint;
+pub mod product;
 
 use serde::{Deserialize, Serialize};
 
-use super::{Learner, RedMix};
 use crate::error::{Error, Result};
-use crate::exact::{self, Equilibrium, PolicyTable};
-use crate::factored::{self, FactoredEquilibrium, ProductPolicy};
 use crate::game::{Game, State};
 use crate::lp::Backend;
 use crate::rng::{Rng64, argmax, sample_index};
+use factored::FactoredEquilibrium;
+use joint::{Equilibrium, PolicyTable};
+use product::ProductPolicy;
+
+/// Red's mixed strategy at one state: a distribution over the N^M joint
+/// actions (the LP learners' tables and networks), or one distribution over
+/// targets per jammer (factorised actors, π(a) = Π_i x_i(a_i); entry
+/// i·N + k), which needs no joint action space at any swarm size.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RedMix {
+    Joint(Vec<f64>),
+    Product(Vec<f64>),
+}
+
+impl RedMix {
+    /// Each jammer's target marginals, entry i·N + k.
+    pub fn marginals(&self, game: &Game) -> Vec<f64> {
+        match self {
+            RedMix::Joint(x) => game.jammer_marginals(x),
+            RedMix::Product(p) => p.clone(),
+        }
+    }
+}
 
 /// The form of the exact referee's LPs (SPEC §1.8; config key `lp_form`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -100,7 +124,7 @@ impl RedTable {
     }
 }
 
-fn states(game: &Game) -> impl Iterator<Item = State> + '_ {
+pub fn states(game: &Game) -> impl Iterator<Item = State> + '_ {
     (0..game.steps()).flat_map(move |t| (0..game.blue_count()).map(move |head| State { t, head }))
 }
 
@@ -123,7 +147,7 @@ impl Referee {
     /// joint form with progress lines for long solves).
     pub fn solve(game: &Game, form: LpForm) -> Result<Referee> {
         match form {
-            LpForm::Joint => Ok(Referee::from_joint(exact::solve_equilibrium_reporting(
+            LpForm::Joint => Ok(Referee::from_joint(joint::solve_equilibrium_reporting(
                 game,
                 Backend::referee(game.blue_count()),
             )?)),
@@ -169,16 +193,16 @@ impl Referee {
 /// Exact J_t(h) of (π, μ), shape (T+1)×N.
 pub fn evaluate(game: &Game, red: &RedTable, blue: &PolicyTable) -> Result<ndarray::Array2<f64>> {
     match red {
-        RedTable::Joint(t) => exact::evaluate(game, t, blue),
-        RedTable::Product(p) => factored::evaluate(game, p, blue),
+        RedTable::Joint(t) => joint::evaluate(game, t, blue),
+        RedTable::Product(p) => product::evaluate(game, p, blue),
     }
 }
 
 /// min_μ J(π, μ) at every state: the values of Blue's best response to π.
 pub fn blue_best_response_values(game: &Game, red: &RedTable) -> Result<ndarray::Array2<f64>> {
     Ok(match red {
-        RedTable::Joint(t) => exact::blue_best_response(game, t)?.0,
-        RedTable::Product(p) => factored::blue_best_response(game, p)?.0,
+        RedTable::Joint(t) => joint::blue_best_response(game, t)?.0,
+        RedTable::Product(p) => product::blue_best_response(game, p)?.0,
     })
 }
 
@@ -190,48 +214,17 @@ pub fn red_best_response_values(
     blue: &PolicyTable,
 ) -> Result<ndarray::Array2<f64>> {
     Ok(match form {
-        LpForm::Joint => exact::red_best_response(game, blue)?.0,
-        LpForm::Factored => factored::red_best_response(game, blue)?.0,
+        LpForm::Joint => joint::red_best_response(game, blue)?.0,
+        LpForm::Factored => product::red_best_response(game, blue)?.0,
     })
 }
 
 /// Expected reward at each step from s_0 under (π, μ), pushed forward exactly.
 pub fn expected_step_rewards(game: &Game, red: &RedTable, blue: &PolicyTable) -> Result<Vec<f64>> {
     match red {
-        RedTable::Joint(t) => exact::expected_step_rewards(game, t, blue),
-        RedTable::Product(p) => factored::expected_step_rewards(game, p, blue),
+        RedTable::Joint(t) => joint::expected_step_rewards(game, t, blue),
+        RedTable::Product(p) => product::expected_step_rewards(game, p, blue),
     }
-}
-
-/// Red's and Blue's policy tables of view k.
-pub fn view_tables(
-    game: &Game,
-    learner: &mut dyn Learner,
-    k: usize,
-) -> Result<(RedTable, PolicyTable)> {
-    let mut red = Vec::with_capacity(game.steps() * game.blue_count());
-    let mut blue = Vec::with_capacity(red.capacity());
-    for s in states(game) {
-        let v = learner.view(k, s)?;
-        red.push(v.red);
-        blue.push(v.blue);
-    }
-    let n = game.blue_count();
-    let at = |s: State| s.t * n + s.head;
-    Ok((
-        RedTable::from_fn(game, |s| red[at(s)].clone())?,
-        PolicyTable::blue_from_fn(game, |s| blue[at(s)].clone())?,
-    ))
-}
-
-/// The table of Red's decision policy.
-pub fn decision_table(game: &Game, learner: &mut dyn Learner) -> Result<RedTable> {
-    let mut red = Vec::with_capacity(game.steps() * game.blue_count());
-    for s in states(game) {
-        red.push(learner.decision(s)?.red);
-    }
-    let n = game.blue_count();
-    RedTable::from_fn(game, |s| red[s.t * n + s.head].clone())
 }
 
 /// The deterministic Red policy playing the most probable action of
@@ -260,19 +253,6 @@ pub fn greedy_blue(game: &Game, table: &PolicyTable) -> Result<PolicyTable> {
     PolicyTable::blue_pure(game, |s| argmax(table.at(s)))
 }
 
-/// The table of Blue's decision policy, for learners that have one.
-pub fn blue_decision_table(game: &Game, learner: &mut dyn Learner) -> Result<Option<PolicyTable>> {
-    let mut blue = Vec::with_capacity(game.steps() * game.blue_count());
-    for s in states(game) {
-        match learner.blue_decision(s)? {
-            Some(y) => blue.push(y),
-            None => return Ok(None),
-        }
-    }
-    let n = game.blue_count();
-    PolicyTable::blue_from_fn(game, |s| blue[s.t * n + s.head].clone()).map(Some)
-}
-
 /// Exploitability of a Red policy π (SPEC §1.6): V*_0 − min_μ J(π, μ).
 pub fn red_exploitability(game: &Game, referee: &Referee, red: &RedTable) -> Result<f64> {
     let s0 = game.initial_state();
@@ -285,35 +265,4 @@ pub fn blue_exploitability(game: &Game, referee: &Referee, blue: &PolicyTable) -
     let s0 = game.initial_state();
     let br = red_best_response_values(game, referee.form(), blue)?;
     Ok(br[[s0.t, s0.head]] - referee.value(s0))
-}
-
-/// The exact judgement of a learner's decision policy.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Judgement {
-    pub value_estimate_s0: f64,
-    pub exploitability: f64,
-    pub j_vs_mpe_blue: f64,
-    /// Exploitability of the learner's Blue policy (None without one).
-    pub blue_exploitability: Option<f64>,
-    pub decision_table: RedTable,
-}
-
-/// Judges the decision policy against the referee (SPEC §1.6), and the
-/// learner's Blue policy where it has one.
-pub fn judge(game: &Game, referee: &Referee, learner: &mut dyn Learner) -> Result<Judgement> {
-    let s0 = game.initial_state();
-    let table = decision_table(game, learner)?;
-    let exploitability = red_exploitability(game, referee, &table)?;
-    let j = evaluate(game, &table, &referee.blue)?;
-    let blue_exploitability = match blue_decision_table(game, learner)? {
-        Some(blue) => Some(blue_exploitability(game, referee, &blue)?),
-        None => None,
-    };
-    Ok(Judgement {
-        value_estimate_s0: learner.value_estimate(s0)?,
-        exploitability,
-        j_vs_mpe_blue: j[[s0.t, s0.head]],
-        blue_exploitability,
-        decision_table: table,
-    })
 }

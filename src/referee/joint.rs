@@ -1,6 +1,6 @@
-//! Exact ground truth (SPEC §1.5–1.6): the Markov perfect equilibrium by
-//! backward induction, exact evaluation of any stationary policy pair, best
-//! responses and exploitability.
+//! The referee's joint form (SPEC §1.5–1.6): the Markov perfect equilibrium
+//! by backward induction over the N^M joint Red actions, exact evaluation of
+//! any stationary policy pair, best responses and exploitability.
 //!
 //! The state space is the finite set {(t, h)}, and time only moves forward,
 //! so everything is one backward sweep over t:
