@@ -1,7 +1,7 @@
 //! Configuration types with their defaults, `--set key=value` overrides, and
 //! validation into checked values before any work starts.
 //!
-//! Every physical parameter of the game (SPEC §1.2–1.4) is a key of
+//! Every physical parameter of the game (SPEC §1.2–1.4, §1.10) is a key of
 //! [`GameParams`]; the defaults are the SPEC's. A scenario file may set any of
 //! them in a `[params]` table, and the command line may override them with
 //! `--set key=value` (applied after the file, so the command line wins).
@@ -10,7 +10,59 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-/// The physical and game parameters of SPEC §1.2–1.5.
+/// How jamming turns into Red's reward (SPEC §1.10, key `physics`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Physics {
+    /// r = Σ_j ω_j JSR_j: additive over jammers (SPEC §1.4).
+    #[default]
+    Jsr,
+    /// r = Σ_j ω_j [JSR_j ≥ jsr_threshold]: a node is cut off or not.
+    Outage,
+    /// r = Σ_j ω_j (log2(1 + SNR_j) − log2(1 + SINR_j)): the rate denied.
+    Rate,
+}
+
+impl Physics {
+    pub const ALL: [Physics; 3] = [Physics::Jsr, Physics::Outage, Physics::Rate];
+
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Physics::Jsr => "jsr",
+            Physics::Outage => "outage",
+            Physics::Rate => "rate",
+        }
+    }
+
+    /// Whether the reward is a sum over jammers (SPEC §1.8): only then do
+    /// the factored referee, product-policy best responses and additive
+    /// heads or critics apply.
+    pub fn is_additive(&self) -> bool {
+        *self == Physics::Jsr
+    }
+}
+
+impl std::str::FromStr for Physics {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Physics, String> {
+        Physics::ALL
+            .into_iter()
+            .find(|p| p.as_str() == s)
+            .ok_or_else(|| format!("key `physics` expects one of jsr, outage, rate, got `{s}`"))
+    }
+}
+
+impl std::fmt::Display for Physics {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The game parameters added after runs were first stored: a run id's hash
+/// leaves them out while they hold their default, so older ids stay valid.
+pub const ADDED_PARAM_KEYS: &[&str] = &["physics", "jsr_threshold", "snr_1km"];
+
+/// The physical and game parameters of SPEC §1.2–1.5 and §1.10.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GameParams {
@@ -32,6 +84,12 @@ pub struct GameParams {
     pub gamma: f64,
     /// Blue's cluster head in the initial state s_0 = (0, initial_head).
     pub initial_head: usize,
+    /// How jamming turns into reward (SPEC §1.10).
+    pub physics: Physics,
+    /// `outage`: the JSR at which a node is cut off.
+    pub jsr_threshold: f64,
+    /// `rate`: a link's signal-to-noise ratio at 1 km, unjammed.
+    pub snr_1km: f64,
 }
 
 impl Default for GameParams {
@@ -46,6 +104,9 @@ impl Default for GameParams {
             switch_cost: 0.5,
             gamma: 0.99,
             initial_head: 0,
+            physics: Physics::Jsr,
+            jsr_threshold: 1.0,
+            snr_1km: 100.0,
         }
     }
 }
@@ -75,6 +136,18 @@ pub const GAME_PARAM_KEYS: &[(&str, &str)] = &[
     (
         "initial_head",
         "Blue's head in s_0 (integer in [0, N); default 0)",
+    ),
+    (
+        "physics",
+        "reward model: jsr (additive JSR), outage (threshold) or rate (Shannon rate); default jsr",
+    ),
+    (
+        "jsr_threshold",
+        "outage: JSR at which a node is cut off (> 0; default 1.0, i.e. 0 dB)",
+    ),
+    (
+        "snr_1km",
+        "rate: unjammed SNR of a 1 km link (> 0; default 100, i.e. 20 dB)",
     ),
 ];
 
@@ -165,6 +238,20 @@ impl GameParams {
             "w_member" => &mut self.w_member,
             "switch_cost" => &mut self.switch_cost,
             "gamma" => &mut self.gamma,
+            "jsr_threshold" => &mut self.jsr_threshold,
+            "snr_1km" => &mut self.snr_1km,
+            "physics" => {
+                return match value {
+                    toml::Value::String(text) => {
+                        self.physics = text.parse()?;
+                        Ok(())
+                    }
+                    other => Err(format!(
+                        "key `physics` expects one of jsr, outage, rate, got `{}`",
+                        value_text(other)
+                    )),
+                };
+            }
             "initial_head" => {
                 return match value {
                     toml::Value::Integer(i) if *i >= 0 => {
@@ -204,6 +291,8 @@ impl GameParams {
             ("step_s", self.step_s),
             ("power_ratio", self.power_ratio),
             ("alpha", self.alpha),
+            ("jsr_threshold", self.jsr_threshold),
+            ("snr_1km", self.snr_1km),
         ];
         for (key, v) in positive {
             if !(v.is_finite() && v > 0.0) {

@@ -28,8 +28,9 @@ use crate::{Error, Result};
 /// `train_cpu_seconds` (read as NaN), `blue_exploitability` and `nash_conv`
 /// (read as null) in `runs`; versions 1–3 had no `worker_threads` and
 /// `concurrent_runs` (read as null); versions 1–4 had no `lp_form` (read as
-/// "joint", the only form then) and `exact_seconds` (read as null).
-pub const SCHEMA_VERSION: i64 = 5;
+/// "joint", the only form then) and `exact_seconds` (read as null); versions
+/// 1–5 had no `physics` (read as "jsr", the only physics then).
+pub const SCHEMA_VERSION: i64 = 6;
 
 /// The metric names of the `curves` table (column `metric`).
 pub mod metric {
@@ -451,6 +452,11 @@ record! {
         pub switch_cost: f64,
         pub gamma: f64,
         pub initial_head: i64,
+        /// The reward model, "jsr" | "outage" | "rate" (SPEC §1.10; "jsr"
+        /// in version ≤ 5, with the defaults of the two keys below).
+        pub physics: String,
+        pub jsr_threshold: f64,
+        pub snr_1km: f64,
         /// JSON object of the run's grid coordinates beyond
         /// scenario/algorithm/lp/seed, e.g. `{"w_member":0.1}`; `{}` if none.
         pub axes: String,
@@ -579,6 +585,15 @@ fn upgrade_runs(mut df: DataFrame) -> polars::prelude::PolarsResult<DataFrame> {
         df.with_column(Column::new("schema_version".into(), vec![1i64; h]))?;
     }
     let version = schema_version_of(&df);
+    if version.is_some_and(|v| v < 6) && df.column("physics").is_err() {
+        let defaults = crate::config::GameParams::default();
+        df.with_column(Column::new("physics".into(), vec!["jsr"; h]))?;
+        df.with_column(Column::new(
+            "jsr_threshold".into(),
+            vec![defaults.jsr_threshold; h],
+        ))?;
+        df.with_column(Column::new("snr_1km".into(), vec![defaults.snr_1km; h]))?;
+    }
     if version.is_some_and(|v| v < 5) {
         if df.column("lp_form").is_err() {
             df.with_column(Column::new("lp_form".into(), vec!["joint"; h]))?;

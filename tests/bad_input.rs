@@ -251,6 +251,70 @@ fn cases() -> Vec<Case> {
             "solve --scenario 3v3 --set initial_head=3",
             &["initial_head"],
         ),
+        // The physics keys (SPEC §1.10).
+        case(
+            &[],
+            "solve --scenario 3v3 --set physics=linear",
+            &["physics", "jsr, outage, rate"],
+        ),
+        case(&[], "solve --scenario 3v3 --set physics=3", &["physics"]),
+        case(
+            &[],
+            "solve --scenario 3v3 --set physics=outage --set jsr_threshold=0",
+            &["jsr_threshold", "> 0"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set physics=outage --set jsr_threshold=-1",
+            &["jsr_threshold"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set physics=rate --set snr_1km=nan",
+            &["snr_1km"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set physics=rate --set snr_1km=inf",
+            &["snr_1km"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set snr_1km=0",
+            &["snr_1km", "> 0"],
+        ),
+        // Beyond the joint form no exact solve applies to another physics.
+        case(
+            &[],
+            "solve --scenario line-8v8 --set physics=outage",
+            &["physics", "8^8"],
+        ),
+        case(
+            &[],
+            "solve --scenario 3v3 --set physics=rate --form factored",
+            &["physics", "factored", "joint"],
+        ),
+        // The parts that assume a sum over jammers refuse, naming `physics`.
+        case(
+            &[],
+            "run --scenario 2v2-toy --algorithm m2ac --set physics=outage",
+            &["physics", "factored", "lp_form = \"joint\""],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --algorithm mmd --set physics=outage --set lp_form=joint",
+            &["physics", "MMD", "additive"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --algorithm lsvi --set physics=rate --set lp_form=joint",
+            &["physics", "LSVI"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --algorithm m2dqn --set physics=rate --set lp_form=joint",
+            &["physics", "additive Q head", "m2dqn.head = \"dense\""],
+        ),
         case(
             &[],
             "solve --scenario 3v3 --set switch_cost=1e308",

@@ -3,7 +3,8 @@
 //! - `solve(scenario, form=None, **params)`: the `uavcj solve --json` object,
 //!   plus both sides' equilibrium strategies at every state as arrays;
 //! - `judge(scenario, red, blue=None, **params)`: exploitability of Red's
-//!   policy (and Blue's), by the referee a run uses ([`Referee`], factored);
+//!   policy (and Blue's), by the referee a run uses ([`Referee`]: factored,
+//!   joint under a physics that is not a sum over jammers);
 //! - `evaluate(scenario, red, blue, **params)`: the exact J(π, μ) from s_0;
 //! - `Game`: one transition and one observation, for the PettingZoo env.
 //!
@@ -134,7 +135,8 @@ fn origin(spec: &str) -> String {
     }
 }
 
-/// A game and, once asked for, its factored referee.
+/// A game and, once asked for, its referee (factored, or joint under a
+/// physics that is not a sum over jammers).
 struct Cached {
     game: uavcj::game::Game,
     referee: OnceLock<Referee>,
@@ -146,7 +148,8 @@ impl Cached {
         if let Some(r) = self.referee.get() {
             return Ok(r);
         }
-        let solved = detached(py, || Referee::solve(&self.game, LpForm::Factored))?;
+        let form = LpForm::for_game(&self.game);
+        let solved = detached(py, || Referee::solve(&self.game, form))?;
         Ok(self.referee.get_or_init(|| solved))
     }
 }
@@ -343,24 +346,25 @@ fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py
 /// `values` T×N, `steps`, …) plus `red_marginals` (T, N, M, N) and
 /// `blue_strategy` (T, N, N), the equilibrium at every state.
 #[pyfunction]
-#[pyo3(signature = (scenario, form = "factored", **params))]
+#[pyo3(signature = (scenario, form = None, **params))]
 fn solve<'py>(
     py: Python<'py>,
     scenario: &str,
-    form: &str,
+    form: Option<&str>,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let cached = cached(py, scenario, params)?;
+    let game = &cached.game;
     let form = match form {
-        "factored" => Form::Factored,
-        "joint" => Form::Joint,
-        other => {
+        None if LpForm::for_game(game) == LpForm::Joint => Form::Joint,
+        None | Some("factored") => Form::Factored,
+        Some("joint") => Form::Joint,
+        Some(other) => {
             return Err(PyValueError::new_err(format!(
                 "form `{other}`: expected `factored` or `joint`"
             )));
         }
     };
-    let cached = cached(py, scenario, params)?;
-    let game = &cached.game;
     let (solution, json) = detached(py, || {
         let backend = Backend::referee(game.blue_count());
         let solution = uavcj::cli::solve::solve(game, form, backend)?;

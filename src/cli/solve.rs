@@ -51,10 +51,12 @@ pub struct SolveArgs {
     pub set: Vec<String>,
 
     /// The LP form (SPEC §1.8): `factored` solves each stage game on Red's
-    /// per-jammer marginals by row generation (any swarm size); `joint`
-    /// solves the paper's LP over all N^M joint actions (at most 2^20).
-    #[arg(long, value_enum, default_value_t = Form::Factored)]
-    pub form: Form,
+    /// per-jammer marginals by row generation (any swarm size, additive
+    /// physics only); `joint` solves the paper's LP over all N^M joint
+    /// actions (at most 2^20). Default: factored under `physics = "jsr"`,
+    /// joint under the other physics.
+    #[arg(long, value_enum)]
+    pub form: Option<Form>,
 
     /// Print one JSON object instead of tables.
     #[arg(long)]
@@ -161,7 +163,12 @@ pub fn run(args: &SolveArgs) -> crate::Result<()> {
         (None, Some(name)) => Backend::choose(crate::lp::LpMethod::Ds, Some(name))?,
         (None, None) => Backend::referee(game.blue_count()),
     };
-    let solution = solve(&game, args.form, backend)?;
+    let form = args.form.unwrap_or(if game.physics().is_additive() {
+        Form::Factored
+    } else {
+        Form::Joint
+    });
+    let solution = solve(&game, form, backend)?;
     if args.json {
         println!("{}", solution.to_json(&game));
     } else {
@@ -239,6 +246,7 @@ fn to_json(game: &Game, eq: &Solved, seconds: f64) -> serde_json::Value {
         "steps": game.steps(),
         "actions": joint.then(|| game.num_actions()),
         "initial_head": s0.head,
+        "physics": game.physics().as_str(),
         "value_s0": eq.values[[s0.t, s0.head]],
         "values": values,
         "blue_strategy_s0": eq.blue_s0,

@@ -19,9 +19,14 @@
 //!   ω_j = w_head if j = b else w_member,
 //!   r(t, h, a, b) = Σ_j ω_j·JSR_j + switch_cost·[b ≠ h].
 //!
-//! The reward is a sum over jammers, r = Σ_i c_t(i, a_i, b) + switch term with
+//! Under `physics = "jsr"` (the default) the reward is a sum over jammers,
+//! r = Σ_i c_t(i, a_i, b) + switch term with
 //! c_t(i, j, b) = ω_j(b)·power_ratio·(d^sig_j(b)/d_ij)^alpha, so the game
 //! precomputes the T·M·N·N table c and builds any stage matrix from it.
+//! Under `outage` and `rate` (SPEC §1.10) r = Σ_j ω_j f(JSR_j) for a
+//! threshold or a concave f, not a sum over jammers: the table then holds
+//! the unweighted terms e_t(i, j, b) = power_ratio·(d^sig_j(b)/d_ij)^alpha,
+//! summed per node before f, and the separable accessors refuse.
 //!
 //! The game knows nothing of the algorithms that play it.
 
@@ -29,7 +34,7 @@ pub mod scenario;
 
 use ndarray::Array2;
 
-use crate::config::GameParams;
+use crate::config::{GameParams, Physics};
 use crate::error::{Error, Result};
 pub use scenario::{Point, Scenario};
 
@@ -63,8 +68,12 @@ pub struct Game {
     /// Positions at t = 0..=T: `red_pos[t][i]`, `blue_pos[t][j]`.
     red_pos: Vec<Vec<Point>>,
     blue_pos: Vec<Vec<Point>>,
-    /// c_t(i, j, b) at index ((t·M + i)·N + j)·N + b.
+    /// c_t(i, j, b) (`jsr`) or e_t(i, j, b) (other physics) at index
+    /// ((t·M + i)·N + j)·N + b.
     jam: Vec<f64>,
+    /// `rate`: SNR_t(j, b) of node j's link when b is the head, index
+    /// (t·N + j)·N + b (empty for other physics).
+    snr: Vec<f64>,
 }
 
 /// The closest two UAVs of different kinds (a jammer and a Blue node), or
@@ -95,6 +104,23 @@ fn position(start: Point, end: Point, ell: f64, t: usize) -> Point {
         start[0] + (end[0] - start[0]) * f,
         start[1] + (end[1] - start[1]) * f,
     ]
+}
+
+/// max over (t, b) of Σ_i max_j c_t(i, j, b): the largest jamming part of a
+/// stage payoff under `jsr`.
+fn jsr_bound(jam: &[f64], steps: usize, m: usize, n: usize) -> f64 {
+    (0..steps * n)
+        .map(|tb| {
+            let (t, b) = (tb / n, tb % n);
+            (0..m)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| jam[((t * m + i) * n + j) * n + b])
+                        .fold(0.0, f64::max)
+                })
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
 }
 
 impl Game {
@@ -163,6 +189,11 @@ impl Game {
             ));
         }
         let mut jam = vec![0.0; steps * m * n * n];
+        let mut snr = if p.physics == Physics::Rate {
+            vec![0.0; steps * n * n]
+        } else {
+            Vec::new()
+        };
         for t in 0..steps {
             let (red, blue) = (&red_pos[t], &blue_pos[t]);
             for b in 0..n {
@@ -198,33 +229,36 @@ impl Game {
                                 ),
                             ));
                         }
-                        jam[((t * m + i) * n + j) * n + b] =
-                            weight * p.power_ratio * (sig / d).powf(p.alpha);
+                        jam[((t * m + i) * n + j) * n + b] = if p.physics == Physics::Jsr {
+                            weight * p.power_ratio * (sig / d).powf(p.alpha)
+                        } else {
+                            p.power_ratio * (sig / d).powf(p.alpha)
+                        };
+                    }
+                    if p.physics == Physics::Rate {
+                        snr[(t * n + j) * n + b] = p.snr_1km * (1.0 / sig).powf(p.alpha);
                     }
                 }
             }
         }
-        // Every stage payoff is at most Σ_i max c_t(i, ·, b) + |switch_cost|:
+        // Every stage payoff is at most Σ_i max c_t(i, ·, b) + |switch_cost|
+        // (`jsr`), Σ_j ω_j (`outage`) or Σ_j ω_j log2(1 + SNR_j) (`rate`):
         // bounded so that values, squares and gradients stay finite.
-        let jam_max = (0..steps * n)
-            .map(|tb| {
-                let (t, b) = (tb / n, tb % n);
-                (0..m)
-                    .map(|i| {
-                        (0..n)
-                            .map(|j| jam[((t * m + i) * n + j) * n + b])
-                            .fold(0.0, f64::max)
-                    })
-                    .sum::<f64>()
-            })
-            .fold(0.0, f64::max);
+        let jam_max = match p.physics {
+            Physics::Jsr => jsr_bound(&jam, steps, m, n),
+            Physics::Outage => p.w_head + (n - 1) as f64 * p.w_member,
+            Physics::Rate => {
+                snr.iter().map(|&v| (1.0 + v).log2()).fold(0.0, f64::max)
+                    * (p.w_head + (n - 1) as f64 * p.w_member)
+            }
+        };
         if jam_max.is_nan() || jam_max > MAX_STAGE_PAYOFF {
             return Err(Error::input(
                 origin,
                 format!(
                     "the jamming term of a stage payoff reaches {jam_max:.3e}; it must be finite and \
-                     at most {MAX_STAGE_PAYOFF:e} (lower `w_head`, `w_member`, `power_ratio` or \
-                     `alpha`, or move the UAVs apart)"
+                     at most {MAX_STAGE_PAYOFF:e} (lower `w_head`, `w_member`, `power_ratio`, \
+                     `snr_1km` or `alpha`, or move the UAVs apart)"
                 ),
             ));
         }
@@ -253,6 +287,7 @@ impl Game {
             red_pos,
             blue_pos,
             jam,
+            snr,
         })
     }
 
@@ -304,12 +339,21 @@ impl Game {
             return Ok(());
         }
         let (m, n) = (self.m, self.n);
+        let instead = if self.physics().is_additive() {
+            "the exact solve's factored form (`solve --form factored`) has no such limit"
+                .to_string()
+        } else {
+            format!(
+                "key `physics` = \"{}\" is not a sum over jammers, so no other exact form \
+                 applies: a smaller swarm, or `physics = \"jsr\"` (factored, any size)",
+                self.physics()
+            )
+        };
         Err(Error::input(
             format!("scenario `{}`", self.scenario.name),
             format!(
                 "{what} needs the joint form: N^M = {n}^{m} joint Red actions, more than the \
-                 {} it supports (at {n} nodes, at most {} jammers); the exact solve's factored \
-                 form (`solve --form factored`) has no such limit",
+                 {} it supports (at {n} nodes, at most {} jammers); {instead}",
                 scenario::MAX_JOINT_ACTIONS,
                 (1..=m)
                     .take_while(|&k| n
@@ -383,25 +427,108 @@ impl Game {
         &self.blue_pos[t]
     }
 
+    /// The reward model (SPEC §1.10).
+    pub fn physics(&self) -> Physics {
+        self.scenario.params.physics
+    }
+
+    /// Refuses a physics whose reward is not a sum over jammers; `what`
+    /// names the part that needs the sum (SPEC §1.8) and `instead` what
+    /// would work.
+    pub fn check_additive(&self, what: &str, instead: &str) -> Result<()> {
+        if self.physics().is_additive() {
+            return Ok(());
+        }
+        Err(Error::input(
+            format!("scenario `{}`", self.scenario.name),
+            format!(
+                "key `physics` = \"{}\": {what} needs a reward that is a sum over jammers \
+                 (`physics = \"jsr\"`), and this one is not; {instead}",
+                self.physics()
+            ),
+        ))
+    }
+
     /// c_t(i, j, b): jammer i's contribution to the reward when it targets j
-    /// and Blue's head is b (t < T).
+    /// and Blue's head is b (t < T). Additive physics only: callers check
+    /// [`check_additive`](Self::check_additive) first.
     pub fn jam_term(&self, t: usize, i: usize, j: usize, b: usize) -> f64 {
+        assert!(
+            self.physics().is_additive(),
+            "jam_term under a non-additive physics"
+        );
         self.jam[((t * self.m + i) * self.n + j) * self.n + b]
     }
 
     /// Every c_t(i, k, b) of step t (t < T), at index (i·N + k)·N + b: the
-    /// separable part of the stage games (SPEC §1.8).
+    /// separable part of the stage games (SPEC §1.8). Additive physics only.
     pub fn jam_step(&self, t: usize) -> &[f64] {
+        assert!(
+            self.physics().is_additive(),
+            "jam_step under a non-additive physics"
+        );
         let size = self.m * self.n * self.n;
         &self.jam[t * size..(t + 1) * size]
     }
 
-    /// r(t, h, a, b) of SPEC §1.4 (t < T).
+    /// The jamming part of the reward at step t for per-jammer `targets`
+    /// when b is the head, under a non-additive physics: every node's JSR
+    /// summed over its jammers, then Σ_j ω_j f(JSR_j).
+    fn node_jam(&self, t: usize, targets: impl Iterator<Item = usize>, b: usize) -> f64 {
+        let (m, n) = (self.m, self.n);
+        let mut stack = [0.0f64; 64];
+        let mut heap = Vec::new();
+        let jsr: &mut [f64] = if n <= stack.len() {
+            &mut stack[..n]
+        } else {
+            heap.resize(n, 0.0);
+            &mut heap
+        };
+        for (i, k) in targets.enumerate() {
+            jsr[k] += self.jam[((t * m + i) * n + k) * n + b];
+        }
+        let p = &self.scenario.params;
+        let mut r = 0.0;
+        for (j, &e) in jsr.iter().enumerate() {
+            let weight = if j == b { p.w_head } else { p.w_member };
+            let f = match p.physics {
+                Physics::Outage => {
+                    if e >= p.jsr_threshold {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }
+                Physics::Rate => {
+                    if e == 0.0 {
+                        0.0
+                    } else {
+                        let snr = self.snr[(t * n + j) * n + b];
+                        (1.0 + snr).log2() - (1.0 + 1.0 / (1.0 / snr + e)).log2()
+                    }
+                }
+                Physics::Jsr => e,
+            };
+            r += weight * f;
+        }
+        r
+    }
+
+    /// r(t, h, a, b) of SPEC §1.4 / §1.10 (t < T).
     pub fn reward(&self, t: usize, h: usize, a: usize, b: usize) -> f64 {
+        if !self.physics().is_additive() {
+            let n = self.n;
+            let digits = (0..self.m).scan(a, |rest, _| {
+                let d = *rest % n;
+                *rest /= n;
+                Some(d)
+            });
+            return self.node_jam(t, digits, b) + self.switch_term(h, b);
+        }
         let mut rest = a;
         let mut r = 0.0;
         for i in 0..self.m {
-            r += self.jam_term(t, i, rest % self.n, b);
+            r += self.jam[((t * self.m + i) * self.n + rest % self.n) * self.n + b];
             rest /= self.n;
         }
         r + self.switch_term(h, b)
@@ -430,6 +557,7 @@ impl Game {
     pub fn jam_matrix_into(&self, t: usize, out: &mut Array2<f64>) {
         let (m, n) = (self.m, self.n);
         assert_eq!(out.dim(), (self.actions, n), "jam matrix shape");
+        let additive = self.physics().is_additive();
         let base = &self.jam[t * m * n * n..(t + 1) * m * n * n];
         let mut digits = vec![0usize; m];
         for (a, mut row) in out.rows_mut().into_iter().enumerate() {
@@ -444,7 +572,11 @@ impl Game {
                 }
             }
             for b in 0..n {
-                row[b] = (0..m).map(|i| base[(i * n + digits[i]) * n + b]).sum();
+                row[b] = if additive {
+                    (0..m).map(|i| base[(i * n + digits[i]) * n + b]).sum()
+                } else {
+                    self.node_jam(t, digits.iter().copied(), b)
+                };
             }
         }
     }
@@ -464,9 +596,12 @@ impl Game {
     /// r(t, h, a, b) for per-jammer targets (jammer 0 first): the same sum,
     /// in the same order, as [`reward`](Self::reward) of the joint index.
     pub fn reward_targets(&self, t: usize, h: usize, targets: &[usize], b: usize) -> f64 {
+        if !self.physics().is_additive() {
+            return self.node_jam(t, targets.iter().copied(), b) + self.switch_term(h, b);
+        }
         let mut r = 0.0;
         for (i, &k) in targets.iter().enumerate() {
-            r += self.jam_term(t, i, k, b);
+            r += self.jam[((t * self.m + i) * self.n + k) * self.n + b];
         }
         r + self.switch_term(h, b)
     }

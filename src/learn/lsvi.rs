@@ -155,6 +155,13 @@ impl LsviConfig {
 }
 
 impl LearnerConfig for LsviConfig {
+    fn additive_only(&self) -> Option<&'static str> {
+        Some(
+            "LSVI's critic, which is additive over jammers; M2AC, MAQL and M2DQN with the \
+             dense head (`m2dqn.head = \"dense\"`) learn under any physics",
+        )
+    }
+
     fn validate(&self, origin: &str) -> Result<()> {
         let err = |key: &str, what: &str| Error::input(format!("{origin}: key `{key}`"), what);
         for (key, v) in [

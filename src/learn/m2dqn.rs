@@ -268,6 +268,16 @@ impl LearnerConfig for M2dqnConfig {
         }
     }
 
+    fn additive_only(&self) -> Option<&'static str> {
+        match self.head {
+            QHeadKind::Additive => Some(
+                "M2DQN's additive Q head (`m2dqn.head = \"additive\"`); the dense head \
+                 (`m2dqn.head = \"dense\"`, |A|·N outputs) represents any physics",
+            ),
+            QHeadKind::Dense => None,
+        }
+    }
+
     fn episodes(&self, _game: &Game) -> usize {
         self.episodes
     }

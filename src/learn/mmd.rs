@@ -212,6 +212,13 @@ impl Default for MmdConfig {
 }
 
 impl LearnerConfig for MmdConfig {
+    fn additive_only(&self) -> Option<&'static str> {
+        Some(
+            "MMD's critic, which is additive over jammers; M2AC, MAQL and M2DQN with the \
+             dense head (`m2dqn.head = \"dense\"`) learn under any physics",
+        )
+    }
+
     fn validate(&self, origin: &str) -> Result<()> {
         let err = |key: &str, what: &str| Error::input(format!("{origin}: key `{key}`"), what);
         if self.episodes == 0 {

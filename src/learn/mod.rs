@@ -84,6 +84,12 @@ pub trait LearnerConfig: fmt::Debug + Send + Sync {
     fn joint_form(&self) -> Option<&'static str> {
         None
     }
+    /// Why the learner needs a reward that is a sum over jammers (an
+    /// additive head or critic), or None if it learns under any physics
+    /// (SPEC §1.10). A run refuses a non-additive physics for it.
+    fn additive_only(&self) -> Option<&'static str> {
+        None
+    }
     /// Further rollouts per thread after the training episodes that count as
     /// environment steps but not as episodes (M2AC's critic refit).
     fn extra_rollouts(&self) -> usize {

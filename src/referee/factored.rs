@@ -110,6 +110,11 @@ pub fn restricted_solver(game: &Game, backend: Backend) -> &'static str {
 /// of each step run in parallel (the result does not depend on the thread
 /// count), each warm-started from its own support one step later.
 pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquilibrium> {
+    game.check_additive(
+        "the factored exact solve (`--form factored`, `lp_form = \"factored\"`)",
+        "the joint form (`--form joint`, `lp_form = \"joint\"`) solves it exactly where \
+         N^M ≤ 2^20",
+    )?;
     let (steps, m, n) = (game.steps(), game.red_count(), game.blue_count());
     let backend = restricted_backend(n, backend);
     let mut values = Array2::zeros((steps + 1, n));

@@ -6,7 +6,9 @@
 //!
 //! Red's tables come in a policy's own form ([`RedTable`]): joint tables for
 //! the LP learners, product tables (per-jammer marginals, [`product`]) for
-//! factorised actors, judged in O(T·N·M·N²) at any size. Which form judges
+//! factorised actors, judged in O(T·N·M·N²) at any size where the reward is
+//! additive over jammers; under another physics (SPEC §1.10) they are
+//! expanded to joint tables and judged in the joint form. Which form judges
 //! what is decided here, in one place, and nowhere else.
 
 pub mod factored;
@@ -55,6 +57,16 @@ pub enum LpForm {
 }
 
 impl LpForm {
+    /// The form that judges `game` at any size it allows: factored where the
+    /// reward is a sum over jammers, joint otherwise (SPEC §1.10).
+    pub fn for_game(game: &Game) -> LpForm {
+        if game.physics().is_additive() {
+            LpForm::Factored
+        } else {
+            LpForm::Joint
+        }
+    }
+
     pub fn as_str(&self) -> &'static str {
         match self {
             LpForm::Factored => "factored",
@@ -194,7 +206,8 @@ impl Referee {
 pub fn evaluate(game: &Game, red: &RedTable, blue: &PolicyTable) -> Result<ndarray::Array2<f64>> {
     match red {
         RedTable::Joint(t) => joint::evaluate(game, t, blue),
-        RedTable::Product(p) => product::evaluate(game, p, blue),
+        RedTable::Product(p) if game.physics().is_additive() => product::evaluate(game, p, blue),
+        RedTable::Product(p) => joint::evaluate(game, &p.to_joint(game)?, blue),
     }
 }
 
@@ -202,7 +215,10 @@ pub fn evaluate(game: &Game, red: &RedTable, blue: &PolicyTable) -> Result<ndarr
 pub fn blue_best_response_values(game: &Game, red: &RedTable) -> Result<ndarray::Array2<f64>> {
     Ok(match red {
         RedTable::Joint(t) => joint::blue_best_response(game, t)?.0,
-        RedTable::Product(p) => product::blue_best_response(game, p)?.0,
+        RedTable::Product(p) if game.physics().is_additive() => {
+            product::blue_best_response(game, p)?.0
+        }
+        RedTable::Product(p) => joint::blue_best_response(game, &p.to_joint(game)?)?.0,
     })
 }
 
@@ -223,7 +239,10 @@ pub fn red_best_response_values(
 pub fn expected_step_rewards(game: &Game, red: &RedTable, blue: &PolicyTable) -> Result<Vec<f64>> {
     match red {
         RedTable::Joint(t) => joint::expected_step_rewards(game, t, blue),
-        RedTable::Product(p) => product::expected_step_rewards(game, p, blue),
+        RedTable::Product(p) if game.physics().is_additive() => {
+            product::expected_step_rewards(game, p, blue)
+        }
+        RedTable::Product(p) => joint::expected_step_rewards(game, &p.to_joint(game)?, blue),
     }
 }
 

@@ -105,7 +105,17 @@ fn expected_jam(game: &Game, t: usize, x: &[f64], out: &mut [f64]) {
     }
 }
 
+/// Refuses a non-additive physics: the per-jammer shortcuts below need a
+/// reward that is a sum over jammers.
+fn check_additive(game: &Game) -> Result<()> {
+    game.check_additive(
+        "judging per jammer (product policies, Red's per-jammer best response)",
+        "the joint form judges any physics where N^M ≤ 2^20",
+    )
+}
+
 fn check_game(game: &Game, red: &ProductPolicy) -> Result<()> {
+    check_additive(game)?;
     let expected = game.steps() * game.blue_count() * game.red_count() * game.blue_count();
     if red.m != game.red_count() || red.n != game.blue_count() || red.probs.len() != expected {
         return Err(Error::Model {
@@ -179,6 +189,7 @@ pub fn blue_best_response(game: &Game, red: &ProductPolicy) -> Result<(Array2<f6
 /// Red's best response to a mixed Blue policy, each jammer on its own:
 /// its values (T+1)×N and the pure product policy (ties to the lowest target).
 pub fn red_best_response(game: &Game, blue: &PolicyTable) -> Result<(Array2<f64>, ProductPolicy)> {
+    check_additive(game)?;
     let (m, n) = (game.red_count(), game.blue_count());
     let mut values = Array2::zeros((game.steps() + 1, n));
     let mut targets = vec![0usize; game.steps() * n * m];

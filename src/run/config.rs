@@ -524,6 +524,18 @@ impl RunConfig {
         if let Some(why) = self.learner().joint_form() {
             game.check_joint(&format!("a run of {why}"))?;
         }
+        // A non-additive physics (SPEC §1.10) needs the joint referee and a
+        // learner that does not assume a sum over jammers.
+        if self.lp_form == LpForm::Factored {
+            game.check_additive(
+                "the factored referee (`lp_form = \"factored\"`, the default)",
+                "`lp_form = \"joint\"` judges it exactly where the joint form fits \
+                 (3v3, 4v4, 5v5, line-6v6)",
+            )?;
+        }
+        if let Some(why) = self.learner().additive_only() {
+            game.check_additive(why, "choose another learner or `physics = \"jsr\"`")?;
+        }
         check_run_memory(&game, self.learner(), self.algorithm, self.lp_form)?;
         Ok(ResolvedRun {
             config: self.clone(),
@@ -622,6 +634,14 @@ impl ResolvedRun {
             for (old, new) in a.key_aliases() {
                 if let Some(v) = learner.remove(*new) {
                     learner.insert((*old).to_string(), v);
+                }
+            }
+        }
+        if let Some(toml::Value::Table(params)) = t.get_mut("params") {
+            let defaults = section_toml(&GameParams::default());
+            for key in crate::config::ADDED_PARAM_KEYS {
+                if params.get(*key) == defaults.get(key) {
+                    params.remove(*key);
                 }
             }
         }

@@ -409,6 +409,13 @@ fn expand(
         }
         let config = RunConfig::from_table(table, &origin)?;
         let resolved = config.resolve(&origin)?;
+        // Another physics is a different game: its rows always say so, so
+        // that no table pools them with `jsr` rows (SPEC §1.10).
+        let physics = resolved.game.physics();
+        if physics != crate::config::Physics::Jsr && !axes_json.contains_key("physics") {
+            readable.push(format!("physics{physics}"));
+            axes_json.insert("physics".into(), physics.as_str().into());
+        }
         let (run_id, config_hash) = record::run_id(&resolved, &readable);
         let config_toml = resolved.resolved_toml();
         runs.entry(run_id.clone()).or_insert(GridRun {
