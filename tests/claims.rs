@@ -16,7 +16,8 @@
 //!   hold: `col=v`, `col!=v`, `col<v`, `col<=v`, `col>v`, `col>=v`, and
 //!   `col~v` (the text contains v). A value that parses as a number is
 //!   compared as a number where the cell is one, otherwise as text;
-//!   `col=null` / `col!=null` test for a null cell; `'…'` quotes a value
+//!   `col=null` / `col!=null` test for a null cell, `col=@other` /
+//!   `col!=@other` compare with another column of the row; `'…'` quotes a value
 //!   holding `,` `;` or spaces.
 //! - EXPR: arithmetic (`+ - * /`, parentheses, numbers such as `100` or
 //!   `1e6`) over aggregates `AGG(ROWEXPR)` or `AGG(ROWEXPR where FILTER)`.
@@ -499,9 +500,18 @@ fn parse_claim(body: &str) -> Result<Claim, String> {
 
 // ---------------------------------------------------------------- evaluation
 
-fn matches(row: &[Cell], conds: &[(usize, &Cond)]) -> bool {
-    conds.iter().all(|(i, c)| {
+fn matches(row: &[Cell], conds: &[Resolved]) -> bool {
+    conds.iter().all(|(i, other, c)| {
         let cell = &row[*i];
+        if let Some(j) = other {
+            let o = &row[*j];
+            let equal = !cell.null && !o.null && cell.text == o.text;
+            return match c.op {
+                Op::Eq => equal,
+                Op::Ne => !equal,
+                _ => false,
+            };
+        }
         let want: Option<f64> = c.value.parse().ok();
         if c.value == "null" && matches!(c.op, Op::Eq | Op::Ne) {
             return cell.null == (c.op == Op::Eq);
@@ -528,8 +538,21 @@ fn matches(row: &[Cell], conds: &[(usize, &Cond)]) -> bool {
     })
 }
 
-fn resolve<'a>(table: &Table, conds: &'a [Cond], file: &str) -> Result<Vec<(usize, &'a Cond)>, String> {
-    conds.iter().map(|c| Ok((table.column(&c.column, file)?, c))).collect()
+/// Each condition with the index of its column and, for `col=@other`, of
+/// the column it is compared with.
+type Resolved<'a> = (usize, Option<usize>, &'a Cond);
+
+fn resolve<'a>(table: &Table, conds: &'a [Cond], file: &str) -> Result<Vec<Resolved<'a>>, String> {
+    conds
+        .iter()
+        .map(|c| {
+            let other = match c.value.strip_prefix('@') {
+                Some(name) => Some(table.column(name, file)?),
+                None => None,
+            };
+            Ok((table.column(&c.column, file)?, other, c))
+        })
+        .collect()
 }
 
 fn eval_row(e: &Expr, table: &Table, row: &[Cell], file: &str) -> Result<f64, String> {
@@ -841,6 +864,8 @@ fn malformed_or_unsourced_claims_fail() {
     let ok = "5 runs<!-- claim: results/table4/runs.parquet; scenario=3v3, algorithm=m2ac; count(seed) -->, \
               ratio 1.0<!-- claim: results/table4/runs.parquet; scenario=3v3; mean(seed where algorithm=m2ac) / mean(seed where algorithm=mmd) -->\n";
     assert_eq!(check_snippet(ok), (2, vec![]));
+    let ok = "1 row<!-- claim: results/table4/quality.csv; size=3v3, algorithm=@algorithm, algorithm!=@size, lp_solver=none, algorithm=m2ac; count(runs) -->\n";
+    assert_eq!(check_snippet(ok), (1, vec![]));
     let ok = "3 seeds<!-- claim: results/table4/curves.parquet; run_id~3v3__m2ac__seed3__, metric=exploitability, thread=null; \
               count(value where episode=2700) + one(seed from results/table4/runs.parquet where scenario=3v3, algorithm=m2ac, seed=3) \
               - abs(0 - 1) -->\n";
