@@ -3,13 +3,42 @@
 
 use std::collections::BTreeMap;
 
-use plotters::prelude::*;
-
 use crate::report::algorithm_key;
 use crate::stats::{mean, std};
 use crate::store::{Results, RunRecord, Series};
 
 use super::draw::*;
+use super::palette;
+
+/// The results with Blue nodes and M2AC's threads numbered from 1, as the
+/// paper names them (B1 … BN); the tables number threads from 0.
+pub(crate) fn numbered_from_one(results: &Results) -> std::borrow::Cow<'_, Results> {
+    let zero = results.curves.iter().any(|c| c.thread == Some(0))
+        || results.threads.iter().any(|t| t.thread == 0)
+        || results.policy.iter().any(|p| p.thread == Some(0))
+        || results.forecast.iter().any(|f| f.thread == Some(0))
+        || results.decision_rewards.iter().any(|d| d.series == "thread-0");
+    if !zero {
+        return std::borrow::Cow::Borrowed(results);
+    }
+    let mut r = results.clone();
+    let up = |t: &mut Option<i64>| {
+        if let Some(t) = t.as_mut() {
+            *t += 1;
+        }
+    };
+    r.curves.iter_mut().for_each(|c| up(&mut c.thread));
+    r.policy.iter_mut().for_each(|c| up(&mut c.thread));
+    r.forecast.iter_mut().for_each(|c| up(&mut c.thread));
+    r.threads.iter_mut().for_each(|c| c.thread += 1);
+    for d in &mut r.decision_rewards {
+        if let Ok(Series::Thread(n)) = d.series.parse() {
+            d.series = Series::Thread(n + 1).to_string();
+            up(&mut d.thread);
+        }
+    }
+    std::borrow::Cow::Owned(r)
+}
 
 /// Default-parameter runs (no sensitivity coordinates) of one scenario and
 /// report key, sorted by seed.
@@ -48,23 +77,22 @@ pub(crate) fn representative<'a>(runs: &[&'a RunRecord]) -> Option<&'a RunRecord
         .copied()
 }
 
-/// One band per M2AC thread of `metric_name`, coloured by position and
-/// labelled `{prefix}B{n}`.
+/// One series per M2AC thread of `metric_name`, in the thread's palette
+/// style, labelled `M2AC-B{n}`, mean over seeds with a min–max band.
 pub(crate) fn thread_bands(
     results: &Results,
     runs: &[&RunRecord],
     threads: &[i64],
     metric_name: &str,
-    prefix: &str,
-) -> Vec<Band> {
+) -> Vec<Line> {
     threads
         .iter()
-        .enumerate()
-        .map(|(i, &t)| Band {
-            label: format!("{prefix}B{t}"),
-            color: color(i),
-            points: curve_band(results, runs, metric_name, Some(t)),
-            dashed: false,
+        .map(|&t| {
+            Line::band(
+                format!("M2AC-B{t}"),
+                palette::thread(t),
+                curve_band(results, runs, metric_name, Some(t)),
+            )
         })
         .collect()
 }
@@ -124,8 +152,15 @@ pub(crate) fn m2ac_or<'a>(m2ac: &[&'a RunRecord], other: &[&'a RunRecord]) -> Ve
     }
 }
 
-/// Per-step return series of one decision figure panel.
-pub(crate) fn decision_panel(results: &Results, scenario: &str) -> Option<LinePanel> {
+/// The two panels of a decision figure for one size: the per-step return
+/// of each series (one seed), and the values at s₀ the argument needs
+/// (mean over the seeds, whisker min–max): V*_0, M2AC's own estimate
+/// min_n V_n(s₀), and its decision against the equilibrium Blue and
+/// against a best-responding Blue (V*_0 minus its exploitability). The
+/// per-step return against a best-responding Blue is not stored
+/// (`decision_rewards` holds thread-n, lp-policy, decision-vs-mpe and mpe
+/// only), so that one is a value at s₀.
+pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(LinePanel, DotPanel)> {
     let m2ac = runs_of(results, scenario, "m2ac");
     let m2dqn = runs_of(results, scenario, "m2dqn-ds");
     let has = |r: &&RunRecord| {
@@ -153,12 +188,6 @@ pub(crate) fn decision_panel(results: &Results, scenario: &str) -> Option<LinePa
         v.sort_by(|a, b| a.0.total_cmp(&b.0));
         v
     };
-    let line = |label: String, color: RGBColor, points: Vec<(f64, f64)>, dashed| Band {
-        label,
-        color,
-        points: points.into_iter().map(|(x, y)| (x, y, y, y)).collect(),
-        dashed,
-    };
     let mut threads: Vec<i64> = results
         .decision_rewards
         .iter()
@@ -170,56 +199,31 @@ pub(crate) fn decision_panel(results: &Results, scenario: &str) -> Option<LinePa
         .collect();
     threads.sort_unstable();
     threads.dedup();
-    let mut bands = Vec::new();
+    let m2ac_style = palette::learner("m2ac");
+    let vs_mpe_style = m2ac_style
+        .dashed(palette::Dash::Dashed)
+        .marked(palette::Marker::Square);
+    let mut lines = Vec::new();
+    // The equilibrium first: a wide grey band the curves that meet it lie on.
+    let mpe = series(m2ac_run.or(m2dqn_run), Series::Mpe);
+    lines.push(Line::line("exact equilibrium (MPE)", palette::mpe(), mpe));
     let mut per_step_min: BTreeMap<i64, f64> = BTreeMap::new();
-    for (i, t) in threads.iter().enumerate() {
+    for t in &threads {
         let pts = series(m2ac_run, Series::Thread(*t as usize));
         for &(x, y) in &pts {
             let e = per_step_min.entry(x as i64).or_insert(f64::INFINITY);
             *e = e.min(y);
         }
-        bands.push(line(format!("M2AC-B{t}"), color(i), pts, false));
+        lines.push(Line::line(format!("M2AC-B{t}"), palette::thread(*t), pts));
     }
-    if !per_step_min.is_empty() {
-        bands.push(line(
-            "M2AC decision (per-step min over threads)".into(),
-            BLACK,
-            per_step_min
-                .into_iter()
-                .map(|(x, y)| (x as f64, y))
-                .collect(),
-            false,
-        ));
-    }
+    let min: Vec<(f64, f64)> = per_step_min.into_iter().map(|(x, y)| (x as f64, y)).collect();
+    lines.push(Line::line("M2AC decision (per-step min over threads)", m2ac_style, min));
     let lp = series(m2dqn_run, Series::LpPolicy);
-    if !lp.is_empty() {
-        bands.push(line(
-            "M2DQN-ds MPE policy".into(),
-            RGBColor(227, 119, 194),
-            lp,
-            true,
-        ));
-    }
-    let mpe = series(m2ac_run.or(m2dqn_run), Series::Mpe);
-    if !mpe.is_empty() {
-        bands.push(line(
-            "exact equilibrium (MPE)".into(),
-            RGBColor(23, 190, 207),
-            mpe,
-            true,
-        ));
-    }
+    lines.push(Line::line("M2DQN-ds MPE policy", palette::learner("m2dqn-ds"), lp));
     let dvm = series(m2ac_run, Series::DecisionVsMpe);
-    if !dvm.is_empty() {
-        bands.push(line(
-            "M2AC decision vs equilibrium Blue".into(),
-            RGBColor(127, 127, 127),
-            dvm,
-            true,
-        ));
-    }
-    bands.retain(|b| !b.points.is_empty());
-    if bands.is_empty() {
+    lines.push(Line::line("M2AC decision vs equilibrium Blue", vs_mpe_style, dvm));
+    lines.retain(|b| !b.points.is_empty());
+    if lines.is_empty() {
         return None;
     }
     let seeds = match (m2ac_run, m2dqn_run) {
@@ -228,15 +232,64 @@ pub(crate) fn decision_panel(results: &Results, scenario: &str) -> Option<LinePa
         (Some(a), None) | (None, Some(a)) => format!("seed {}", a.seed),
         (None, None) => String::new(),
     };
-    Some(LinePanel {
-        title: format!("{scenario} ({seeds})"),
-        x_desc: "decision step t".into(),
-        y_desc: "expected reward at step t (weighted JSR)".into(),
-        bands,
-        hlines: vec![],
-        legend_room: 0.75,
-        log_x: false,
-    })
+    let mut panel = LinePanel::new(
+        format!("{scenario}: reward at each step ({seeds})"),
+        Axis::new("decision step t", Unit::Integer),
+        Axis::new("expected reward at step t (weighted JSR)", Unit::Plain),
+    );
+    panel.series = lines;
+    // Values at s₀ over every seed.
+    let row = |label: &str, style: palette::Style, v: Vec<f64>| {
+        (!v.is_empty()).then(|| DotRow {
+            label: label.to_string(),
+            style,
+            mean: crate::stats::mean(&v),
+            lo: v.iter().copied().fold(f64::INFINITY, f64::min),
+            hi: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        })
+    };
+    let br = |runs: &[&RunRecord]| -> Vec<f64> {
+        runs.iter().map(|r| r.exact_value_s0 - r.exploitability).collect()
+    };
+    let all: Vec<&RunRecord> = m2ac.iter().chain(&m2dqn).copied().collect();
+    let uniform = runs_of(results, scenario, "uniform");
+    let rows: Vec<DotRow> = [
+        row(
+            "V*₀, the exact value",
+            palette::vstar().marked(palette::Marker::Diamond),
+            all.iter().map(|r| r.exact_value_s0).collect(),
+        ),
+        row(
+            "M2AC estimate min_n V_n(s₀)",
+            m2ac_style.marked(palette::Marker::Plus),
+            m2ac.iter().map(|r| r.value_estimate_s0).collect(),
+        ),
+        row(
+            "M2AC decision vs equilibrium Blue",
+            vs_mpe_style,
+            m2ac.iter().map(|r| r.j_vs_mpe_blue).collect(),
+        ),
+        row("M2AC decision vs best-responding Blue", m2ac_style, br(&m2ac)),
+        row(
+            "M2DQN-ds vs best-responding Blue",
+            palette::learner("m2dqn-ds"),
+            br(&m2dqn),
+        ),
+        row(
+            "uniform Red vs best-responding Blue",
+            palette::uniform().marked(palette::Marker::Circle),
+            br(&uniform),
+        ),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let values = DotPanel {
+        title: format!("{scenario}: value at s₀ ({}, whisker min–max)", seeds_text(&m2ac).replace(", band min–max", "")),
+        x: Axis::new("discounted return from s₀ (weighted JSR)", Unit::Plain),
+        rows,
+    };
+    Some((panel, values))
 }
 
 /// Every stored decision-latency sample of `runs`, in seconds.
@@ -279,83 +332,94 @@ pub fn decision_time_s(results: &Results, runs: &[&RunRecord]) -> Option<(f64, f
     Some((mean(&m), (within + between).sqrt()))
 }
 
-/// The exploitability-vs-training-time panel of one size: per learner (the
-/// report's keys, reference rows aside) the IQM over seeds at each
-/// checkpoint of exploitability in % of V*_0 against the IQM of training
-/// wall seconds, with the bootstrap interval of the IQM as a band (min–max
-/// below three seeds); the uniform-random Red as a horizontal line. None
-/// when no run of the size has training-time checkpoints.
+/// The exploitability-vs-training-time panel of one size, with the
+/// statistic and clock of the report's tables: per learner (reference rows
+/// aside) the mean over seeds at each checkpoint of exploitability in % of
+/// V*_0 against the mean training CPU seconds (wall seconds where a run has
+/// no CPU clock); a diamond on the 1 % line where every seed reached 1 %
+/// for good, at the IQM of their CPU seconds (the time-to-quality table's
+/// cell); the uniform-random Red and the 1 % level as lines. None when no
+/// run of the size has training-time checkpoints.
 pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<LinePanel> {
     use crate::report::ALGORITHM_KEYS;
-    use crate::report::quality::checkpoints;
-    use crate::stats::{bootstrap_ci_of, iqm};
-    let mut bands = Vec::new();
-    let learners = ALGORITHM_KEYS
+    use crate::report::quality::{Cell, Checkpoint, cell, checkpoints};
+    use crate::stats::iqm;
+    let learners: Vec<&str> = ALGORITHM_KEYS
         .iter()
-        .filter(|k| !matches!(**k, "uniform" | "mpe"));
-    for (i, key) in learners.enumerate() {
-        let runs = runs_of(results, scenario, key);
-        let curves: Vec<Vec<crate::report::quality::Checkpoint>> = runs
+        .copied()
+        .filter(|k| !matches!(*k, "uniform" | "mpe"))
+        .collect();
+    let curves_of = |key: &str| -> Vec<Vec<Checkpoint>> {
+        runs_of(results, scenario, key)
             .iter()
             .map(|r| checkpoints(results, r))
             .filter(|c| !c.is_empty() && c.iter().all(|p| p.train_seconds.is_finite()))
-            .collect();
+            .collect()
+    };
+    let cpu = learners
+        .iter()
+        .flat_map(|k| curves_of(k))
+        .flatten()
+        .all(|c| c.train_cpu_seconds.is_finite());
+    let clock = |c: &Checkpoint| if cpu { c.train_cpu_seconds } else { c.train_seconds };
+    let mut panel = LinePanel::new(
+        scenario.to_string(),
+        Axis::log(
+            if cpu { "training CPU seconds (log scale)" } else { "training wall seconds (log scale)" },
+            Unit::Seconds,
+        ),
+        Axis::log("exploitability, % of V*₀ (log; < 0.1 % at 0.1 %)", Unit::Percent).with_floor(0.1),
+    );
+    for key in learners {
+        let curves = curves_of(key);
         let Some(len) = curves.iter().map(Vec::len).min() else {
             continue;
         };
+        let style = palette::learner(key);
         let mut points = Vec::new();
         for k in 0..len {
-            let x: Vec<f64> = curves.iter().map(|c| c[k].train_seconds).collect();
+            let x: Vec<f64> = curves.iter().map(|c| clock(&c[k])).collect();
             let y: Vec<f64> = curves.iter().map(|c| 100.0 * c[k].exploitability).collect();
-            let xm = iqm(&x);
-            if xm <= 0.0 {
-                continue;
+            let xm = mean(&x);
+            if xm > 0.0 {
+                points.push((xm, mean(&y)));
             }
-            let name = format!("fig-quality/{scenario}/{key}/{k}");
-            let (lo, hi) = bootstrap_ci_of(&[&y], &name, iqm).unwrap_or_else(|| {
-                let lo = y.iter().copied().fold(f64::INFINITY, f64::min);
-                let hi = y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                (lo, hi)
-            });
-            points.push((xm, iqm(&y), lo, hi));
         }
         if points.is_empty() {
             continue;
         }
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        bands.push(Band {
-            label: format!(
-                "{} ({} seed{})",
-                crate::report::algorithm_label(key),
-                curves.len(),
-                if curves.len() == 1 { "" } else { "s" }
-            ),
-            color: color(i),
-            points,
-            dashed: false,
-        });
+        let mut s = Line::line(crate::report::algorithm_label(key), style, points);
+        s.mark_last = true;
+        panel.series.push(s);
+        let runs = runs_of(results, scenario, key);
+        if let Cell::Reached(cps) = cell(results, &runs, 0.01) {
+            let t: Vec<f64> = cps.iter().map(clock).collect();
+            if t.iter().all(|v| v.is_finite() && *v > 0.0) {
+                panel.dots.push(Dot {
+                    label: "1 % for good, every seed (IQM CPU s, as in the tables)".into(),
+                    style: style.dashed(palette::Dash::Solid).marked(palette::Marker::Diamond),
+                    at: (iqm(&t), 1.0),
+                });
+            }
+        }
     }
-    if bands.is_empty() {
+    if panel.series.is_empty() {
         return None;
     }
-    let hlines = runs_of(results, scenario, "uniform")
-        .first()
-        .map(|u| HLine {
+    if let Some(u) = runs_of(results, scenario, "uniform").first() {
+        panel.hlines.push(HLine {
             label: "uniform-random Red".into(),
-            color: BLACK,
+            style: palette::uniform(),
             y: 100.0 * u.exploitability / u.exact_value_s0.abs().max(f64::MIN_POSITIVE),
-        })
-        .into_iter()
-        .collect();
-    Some(LinePanel {
-        title: scenario.to_string(),
-        x_desc: "training wall seconds (log scale)".into(),
-        y_desc: "exploitability, % of V*₀".into(),
-        bands,
-        hlines,
-        legend_room: 0.35,
-        log_x: true,
-    })
+        });
+    }
+    panel.hlines.push(HLine {
+        label: "1 % of V*₀".into(),
+        style: palette::bound(),
+        y: 1.0,
+    });
+    Some(panel)
 }
 
 #[cfg(test)]

@@ -3,18 +3,19 @@
 //! (no 4v4 runs, no M2DQN run) is skipped with a note, not an error.
 //!
 //! - `data`: selecting the runs and series a figure shows;
-//! - `draw`: the drawing helpers and panel types (plotters).
+//! - `draw`: the drawing helpers and panel types (plotters);
+//! - `palette`: one style per learner, M2AC thread and reference line.
 
 mod data;
 mod draw;
+pub mod palette;
 
 use data::*;
+use palette::{Dash, Marker};
 pub use data::{decision_samples_s, decision_time_s, is_default_axes};
 use draw::*;
 use std::collections::BTreeMap;
 use std::path::Path;
-
-use plotters::prelude::*;
 
 use crate::report::{ALGORITHM_KEYS, Published, algorithm_label, scale};
 use crate::stats::mean;
@@ -68,6 +69,7 @@ pub fn write_all(
         ("fig12_scale_cost", fig12_scale_cost),
         ("fig13_scale_exploitability", fig13_scale_quality),
     ];
+    let results = &*numbered_from_one(results);
     figs.iter()
         .map(|(name, f)| f(results, published, out_dir, name))
         .collect()
@@ -80,8 +82,30 @@ fn skipped(name: &str, reason: impl Into<String>) -> Result<FigureNote> {
     })
 }
 
+/// The scenarios of the runs in swarm-size order (M + N, then M), those
+/// without a size last.
+fn scenarios_by_size<'a>(results: &Results, runs: impl Iterator<Item = &'a RunRecord>) -> Vec<String> {
+    let mut names: Vec<String> = runs.map(|r| r.scenario.clone()).collect();
+    names.sort();
+    names.dedup();
+    let order: Vec<String> = scale::sizes(results).into_iter().map(|(s, _)| s).collect();
+    names.sort_by_key(|s| order.iter().position(|o| o == s).unwrap_or(usize::MAX));
+    names
+}
+
+/// V*_0 of a set of runs (the mean; one value per scenario).
+fn vstar_line(runs: &[&RunRecord]) -> Option<HLine> {
+    let v: Vec<f64> = runs.iter().map(|r| r.exact_value_s0).filter(|v| v.is_finite()).collect();
+    (!v.is_empty()).then(|| HLine {
+        label: "V*₀, the exact value at s₀".into(),
+        style: palette::vstar(),
+        y: mean(&v),
+    })
+}
+
 /// Fig. 3: exact evaluation return vs episode per M2AC thread and for
-/// M2DQN (ds, and ipm if present), 3v3, mean over seeds with a min–max band.
+/// M2DQN (ds, and ipm if present), 3v3, mean over seeds with a min–max
+/// band, with V*_0.
 pub fn fig3_training(
     results: &Results,
     _published: &Published,
@@ -90,39 +114,33 @@ pub fn fig3_training(
 ) -> Result<FigureNote> {
     let m2ac = runs_of(results, "3v3", "m2ac");
     let threads = threads_in(results, &m2ac, metric::EVAL_RETURN);
-    let mut bands = thread_bands(results, &m2ac, &threads, metric::EVAL_RETURN, "M2AC-");
-    let n_threads = bands.len();
-    for (j, key) in ["m2dqn-ds", "m2dqn-ipm"].iter().enumerate() {
+    let mut lines = thread_bands(results, &m2ac, &threads, metric::EVAL_RETURN);
+    for key in ["m2dqn-ds", "m2dqn-ipm"] {
         let runs = runs_of(results, "3v3", key);
         let points = curve_band(results, &runs, metric::EVAL_RETURN, None);
-        if !points.is_empty() {
-            bands.push(Band {
-                label: algorithm_label(key),
-                color: if j == 0 { BLACK } else { color(n_threads + 3) },
-                points,
-                dashed: j == 1,
-            });
-        }
+        lines.push(Line::band(algorithm_label(key), palette::learner(key), points));
     }
-    bands.retain(|b| !b.points.is_empty());
-    if bands.is_empty() {
+    lines.retain(|b| !b.points.is_empty());
+    if lines.is_empty() {
         return skipped(name, "no 3v3 eval_return curves of M2AC or M2DQN");
     }
     let mut seeds = m2ac.clone();
     seeds.extend(runs_of(results, "3v3", "m2dqn-ds"));
-    let panel = LinePanel {
-        title: format!(
+    let mut panel = LinePanel::new(
+        "",
+        Axis::new("training episode (per thread for M2AC)", Unit::Integer),
+        Axis::new("exact evaluation return J(s₀) (weighted JSR, discounted)", Unit::Plain),
+    );
+    panel.series = lines;
+    panel.hlines.extend(vstar_line(&seeds));
+    let fig = Figure::new(
+        format!(
             "Fig. 3: training of 3v3 UAVs-CJ, exact evaluation return ({})",
             seeds_text(&m2ac_or(&m2ac, &seeds))
         ),
-        x_desc: "training episode (per thread for M2AC)".into(),
-        y_desc: "exact evaluation return J(s₀) (weighted JSR, discounted)".into(),
-        bands,
-        hlines: vec![],
-        legend_room: 0.3,
-        log_x: false,
-    };
-    render(out, name, SIZE, &Panels(vec![panel]))
+        vec![Panel::Line(panel)],
+    );
+    render(out, name, &Figure { panel_size: (1300, 800), ..fig })
 }
 
 /// Fig. 4: M2AC's jamming policy at s₀ per Blue action (thread), Red
@@ -163,20 +181,21 @@ pub fn fig4_policy(
         }
         m[j][k] = mean(v);
     }
-    let width = (maps.len() as u32 * 560 + 170).max(WIDE.0);
+    let width = (maps.len() as u32 * 560 + 170).max(1800);
     let plot = Heatmaps {
+        size: (width, 720),
         title: format!(
             "Fig. 4: M2AC jamming policy at s₀, 3v3 (P(Red jammer → Blue target), {})",
             seeds_text(&runs).replace(", band min–max", "")
         ),
         maps: maps.into_iter().collect(),
     };
-    render(out, name, (width, 720), &plot)
+    render(out, name, &plot)
 }
 
-/// Fig. 5: (a) critic loss per thread, (b) critic output V_n(s₀) per thread
-/// with the exact best-response values as dashed lines; 3v3, mean over
-/// seeds with a min–max band.
+/// Fig. 5: (a) critic loss per thread (log scale), (b) critic output
+/// V_n(s₀) per thread with each thread's exact best-response value and
+/// V*_0 as dashed lines; 3v3, mean over seeds with a min–max band.
 pub fn fig5_critic(
     results: &Results,
     _published: &Published,
@@ -189,19 +208,21 @@ pub fn fig5_critic(
     if threads.is_empty() && vthreads.is_empty() {
         return skipped(name, "no 3v3 M2AC critic_loss / view_value_s0 curves");
     }
-    let loss = LinePanel {
-        title: "(a) critic loss".into(),
-        x_desc: "training episode (per thread)".into(),
-        y_desc: "critic loss (mean squared TD error)".into(),
-        bands: thread_bands(results, &runs, &threads, metric::CRITIC_LOSS, "M2AC-"),
-        hlines: vec![],
-        legend_room: 0.25,
-        log_x: false,
-    };
-    let hlines = vthreads
+    let mut loss = LinePanel::new(
+        "(a) critic loss",
+        Axis::new("training episode (per thread)", Unit::Integer),
+        Axis::log("critic loss, mean squared TD error (log scale)", Unit::Plain),
+    );
+    loss.series = thread_bands(results, &runs, &threads, metric::CRITIC_LOSS);
+    let mut value = LinePanel::new(
+        "(b) critic output Vₙ(s₀)",
+        Axis::new("training episode (per thread)", Unit::Integer),
+        Axis::new("critic value at s₀", Unit::Plain),
+    );
+    value.series = thread_bands(results, &runs, &vthreads, metric::VIEW_VALUE_S0);
+    value.hlines = vthreads
         .iter()
-        .enumerate()
-        .filter_map(|(i, &t)| {
+        .filter_map(|&t| {
             let v: Vec<f64> = results
                 .threads
                 .iter()
@@ -209,30 +230,23 @@ pub fn fig5_critic(
                 .map(|r| r.br_value_s0)
                 .collect();
             (!v.is_empty()).then(|| HLine {
-                label: format!("B{t} exact best-response value"),
-                color: color(i),
+                label: format!("B{t}: exact best-response value"),
+                style: palette::thread(t).dashed(Dash::Dashed).marked(Marker::None),
                 y: mean(&v),
             })
         })
         .collect();
-    let value = LinePanel {
-        title: "(b) critic output V_n(s₀)".into(),
-        x_desc: "training episode (per thread)".into(),
-        y_desc: "critic value at s₀".into(),
-        bands: thread_bands(results, &runs, &vthreads, metric::VIEW_VALUE_S0, "V M2AC-"),
-        hlines,
-        legend_room: 0.6,
-        log_x: false,
-    };
-    let plot = TitledPanels {
-        title: format!("Fig. 5: M2AC critic training, 3v3 ({})", seeds_text(&runs)),
-        panels: vec![loss, value],
-    };
-    render(out, name, WIDE, &plot)
+    value.hlines.extend(vstar_line(&runs));
+    let fig = Figure::new(
+        format!("Fig. 5: M2AC critic training, 3v3 ({})", seeds_text(&runs)),
+        vec![Panel::Line(loss), Panel::Line(value)],
+    );
+    render(out, name, &fig)
 }
 
 /// Fig. 6: per thread, the actual discounted return-to-go (error bars: std
-/// over the sampled episodes) vs the critic's forecast at each step, 3v3.
+/// over the sampled episodes) vs the critic's forecast at each step and the
+/// policy's exact value, 3v3.
 pub fn fig6_forecast(
     results: &Results,
     _published: &Published,
@@ -257,93 +271,141 @@ pub fn fig6_forecast(
     if per.is_empty() {
         return skipped(name, "no 3v3 M2AC forecast rows with a thread");
     }
-    for rows in per.values_mut() {
-        rows.sort_by_key(|r| r.step);
-    }
-    let episodes = per
-        .values()
-        .flatten()
-        .map(|r| r.episodes)
-        .max()
-        .unwrap_or(0);
-    let plot = Forecasts {
-        title: format!(
+    let episodes = per.values().flatten().map(|r| r.episodes).max().unwrap_or(0);
+    let panels = per
+        .into_iter()
+        .map(|(t, mut rows)| {
+            rows.sort_by_key(|r| r.step);
+            let style = palette::thread(t);
+            let mut p = LinePanel::new(
+                format!("thread B{t}"),
+                Axis::new("decision step t", Unit::Integer),
+                Axis::new("discounted return-to-go from s_t", Unit::Plain),
+            );
+            p.series.push(Line {
+                spread: Spread::Bars,
+                ..Line::band(
+                    format!("B{t} actual (mean ± std)"),
+                    style,
+                    rows.iter()
+                        .map(|r| {
+                            let x = r.step as f64;
+                            (x, r.actual_mean, r.actual_mean - r.actual_std, r.actual_mean + r.actual_std)
+                        })
+                        .collect(),
+                )
+            });
+            p.series.push(Line::line(
+                "exact value of the policy",
+                palette::vstar(),
+                rows.iter().map(|r| (r.step as f64, r.exact)).collect(),
+            ));
+            p.series.push(Line::line(
+                format!("B{t} critic forecast V(s_t)"),
+                style.dashed(Dash::None).marked(Marker::Circle),
+                rows.iter().map(|r| (r.step as f64, r.forecast)).collect(),
+            ));
+            Panel::Line(p)
+        })
+        .collect();
+    let fig = Figure::new(
+        format!(
             "Fig. 6: critic forecast vs actual return, 3v3 (seed {}, {episodes} sampled episodes)",
             run.seed
         ),
-        per_thread: per.into_iter().collect(),
-    };
-    let width = (plot.per_thread.len() as u32 * 600).max(WIDE.0);
-    render(out, name, (width, WIDE.1), &plot)
+        panels,
+    );
+    render(out, name, &Figure { panel_size: (760, 620), ..fig })
+}
+
+/// Figs. 7–8 for some sizes: per size a row of two panels, the per-step
+/// return (one seed) and the values at s₀ (every seed).
+fn decision_figure(results: &Results, sizes: &[&str], title: &str) -> Option<Figure> {
+    let panels: Vec<Panel> = sizes
+        .iter()
+        .filter_map(|s| decision_panels(results, s))
+        .flat_map(|(l, d)| [Panel::Line(l), Panel::Dots(d)])
+        .collect();
+    if panels.is_empty() {
+        return None;
+    }
+    let mut fig = Figure::new(title, panels);
+    fig.cols = 2;
+    fig.panel_size = (1000, 640);
+    Some(fig)
 }
 
 /// Fig. 7: per-step return of each thread's policy, their minimum (M2AC's
 /// decision), M2DQN's MPE policy, the exact equilibrium and M2AC's decision
-/// against the equilibrium Blue; 3v3, one seed (seed 1 if present).
+/// against the equilibrium Blue (3v3, one seed), beside the values at s₀:
+/// V*_0, M2AC's estimate, its decision against the equilibrium and against
+/// a best-responding Blue.
 pub fn fig7_decision(
     results: &Results,
     _published: &Published,
     out: &Path,
     name: &str,
 ) -> Result<FigureNote> {
-    let Some(mut panel) = decision_panel(results, "3v3") else {
-        return skipped(name, "no 3v3 decision-reward rows");
-    };
-    panel.title = format!("Fig. 7: decision result of {}", panel.title);
-    render(out, name, SIZE, &Panels(vec![panel]))
+    match decision_figure(results, &["3v3"], "Fig. 7: decision result of 3v3 UAVs-CJ") {
+        Some(fig) => render(out, name, &fig),
+        None => skipped(name, "no 3v3 decision-reward rows"),
+    }
 }
 
-/// Fig. 8: as Fig. 7 for 4v4 and 5v5, one panel each (whichever exist).
+/// Fig. 8: as Fig. 7 for 4v4 and 5v5, one row each (whichever exist).
 pub fn fig8_decision(
     results: &Results,
     _published: &Published,
     out: &Path,
     name: &str,
 ) -> Result<FigureNote> {
-    let panels: Vec<LinePanel> = ["4v4", "5v5"]
-        .iter()
-        .filter_map(|s| decision_panel(results, s))
-        .collect();
-    if panels.is_empty() {
-        return skipped(name, "no 4v4 or 5v5 decision-reward rows");
+    match decision_figure(results, &["4v4", "5v5"], "Fig. 8: decision results of 4v4 and 5v5 UAVs-CJ") {
+        Some(fig) => render(out, name, &fig),
+        None => skipped(name, "no 4v4 or 5v5 decision-reward rows"),
     }
-    let plot = TitledPanels {
-        title: "Fig. 8: decision results of 4v4 and 5v5 UAVs-CJ".into(),
-        panels,
-    };
-    render(out, name, WIDE, &plot)
 }
 
-/// Beyond the paper: exploitability (% of V*_0) against training wall
-/// seconds, one panel per size, one line per learner (IQM over seeds, band
-/// = its 95 % bootstrap interval), the uniform-random Red as a dashed line.
+/// Beyond the paper: exploitability (% of V*_0) against training CPU
+/// seconds, one panel per size in size order, one line per learner (mean
+/// over seeds, as the text and tables quote), the uniform-random Red and
+/// the 1 % level as lines, and where each learner reached 1 % for good.
 pub fn fig10_quality_time(
     results: &Results,
     _published: &Published,
     out: &Path,
     name: &str,
 ) -> Result<FigureNote> {
-    let mut sizes: Vec<String> = results.runs.iter().map(|r| r.scenario.clone()).collect();
-    sizes.sort();
-    sizes.dedup();
-    let panels: Vec<LinePanel> = sizes
+    let sizes = scenarios_by_size(results, results.runs.iter());
+    let panels: Vec<Panel> = sizes
         .iter()
         .filter_map(|s| quality_time_panel(results, s))
+        .map(Panel::Line)
         .collect();
     if panels.is_empty() {
         return skipped(name, "no runs with training-time checkpoints");
     }
-    let width = (panels.len() as u32 * 700).max(WIDE.0);
-    let plot = TitledPanels {
-        title: "Exploitability against training time".into(),
+    let fig = Figure::new(
+        "Exploitability against training time (mean over seeds; ● end of training)",
         panels,
-    };
-    render(out, name, (width, WIDE.1), &plot)
+    );
+    render(out, name, &Figure { panel_size: (820, 600), ..fig })
 }
 
-/// Fig. 9: mean decision time per algorithm and size (grouped bars, std
-/// error bars, log scale) with the paper's decision bound (0.05 s, from
-/// the published numbers).
+/// The style of a reference row's bar: grey, hatched.
+fn reference_bar(key: &str) -> palette::Style {
+    match key {
+        "mpe" => palette::Style {
+            rgb: (60, 60, 60),
+            ..palette::uniform()
+        },
+        _ => palette::uniform(),
+    }
+}
+
+/// Fig. 9: decision time per algorithm and size (grouped bars: median,
+/// whiskers p5–p99, a diamond at the mean; log scale) with the paper's
+/// decision bound (0.05 s, from the published numbers). Reference rows are
+/// hatched grey.
 pub fn fig9_decision_time(
     results: &Results,
     published: &Published,
@@ -351,24 +413,17 @@ pub fn fig9_decision_time(
     name: &str,
 ) -> Result<FigureNote> {
     let bound_s = published.decision_bound_s;
-    let mut sizes: Vec<String> = results
-        .runs
+    let sizes = scenarios_by_size(results, results.runs.iter().filter(|r| is_default_axes(&r.axes)));
+    let keys: Vec<&str> = ALGORITHM_KEYS
         .iter()
-        .filter(|r| is_default_axes(&r.axes))
-        .map(|r| r.scenario.clone())
-        .collect();
-    sizes.sort();
-    sizes.dedup();
-    let keys: Vec<String> = ALGORITHM_KEYS
-        .iter()
+        .copied()
         .filter(|k| sizes.iter().any(|s| !runs_of(results, s, k).is_empty()))
-        .map(|k| k.to_string())
         .collect();
-    let values: Vec<Vec<Option<(f64, f64)>>> = sizes
+    let values: Vec<Vec<Option<BarStat>>> = sizes
         .iter()
         .map(|s| {
             keys.iter()
-                .map(|k| decision_time_s(results, &runs_of(results, s, k)))
+                .map(|k| decision_stat(results, &runs_of(results, s, k)))
                 .collect()
         })
         .collect();
@@ -376,13 +431,48 @@ pub fn fig9_decision_time(
         return skipped(name, "no runs with decision times");
     }
     let plot = Bars {
-        title: "Fig. 9: decision time per call (mean ± std over every sample and seed)".into(),
+        title: "Fig. 9: decision time per call (median, whisker p5–p99, ◇ mean; every sample of every seed)"
+            .into(),
         sizes,
-        keys,
+        keys: keys
+            .iter()
+            .map(|k| match *k {
+                "uniform" => ("uniform-random Red (reference)".to_string(), reference_bar(k)),
+                "mpe" => ("MPE lookup (reference)".to_string(), reference_bar(k)),
+                _ => (algorithm_label(k), palette::learner(k)),
+            })
+            .collect(),
         values,
         bound_s,
     };
-    render(out, name, SIZE, &plot)
+    render(out, name, &plot)
+}
+
+/// Median, p5, p99 and mean decision seconds of `runs`: from every stored
+/// sample, else from the runs' own p50 / p99 / mean (no p5: the whisker
+/// starts at the median).
+fn decision_stat(results: &Results, runs: &[&RunRecord]) -> Option<BarStat> {
+    use crate::stats::quantile;
+    let samples = decision_samples_s(results, runs);
+    if !samples.is_empty() {
+        return Some(BarStat {
+            p5: quantile(&samples, 0.05),
+            median: quantile(&samples, 0.5),
+            p99: quantile(&samples, 0.99),
+            mean: mean(&samples),
+        });
+    }
+    if runs.is_empty() {
+        return None;
+    }
+    let of = |f: &dyn Fn(&RunRecord) -> f64| mean(&runs.iter().map(|r| f(r) * 1e-6).collect::<Vec<_>>());
+    let median = of(&|r| r.decision_latency_p50_us);
+    Some(BarStat {
+        p5: median,
+        median,
+        p99: of(&|r| r.decision_latency_p99_us),
+        mean: of(&|r| r.decision_latency_mean_us),
+    })
 }
 
 /// Why a scale figure is skipped.
@@ -414,14 +504,27 @@ fn one_per_size(sizes: Vec<(String, (usize, usize))>) -> Vec<(String, usize)> {
     out
 }
 
+/// The style of a scale variant label (`M2DQN-native`, `M2DQN-native
+/// (m2dqn.head=dense)`): its learner's, dotted when it has grid axes.
+fn variant_style(label: &str) -> palette::Style {
+    let (base, axes) = match label.split_once(" (") {
+        Some((b, _)) => (b, true),
+        None => (label, false),
+    };
+    let key = ALGORITHM_KEYS
+        .iter()
+        .find(|k| algorithm_label(k) == base)
+        .map_or_else(|| base.to_lowercase(), |k| k.to_string());
+    palette::variant(&key, axes)
+}
+
 /// One line per learner variant over the symmetric sizes: `f` maps a
 /// cell's runs to per-run values; the band is their min–max.
-fn variant_bands(results: &Results, f: &dyn Fn(&[&RunRecord]) -> Vec<f64>) -> Vec<Band> {
+fn variant_bands(results: &Results, f: &dyn Fn(&[&RunRecord]) -> Vec<f64>) -> Vec<Line> {
     let sizes = symmetric_sizes(results);
     scale::variants(results)
         .iter()
-        .enumerate()
-        .filter_map(|(i, label)| {
+        .filter_map(|label| {
             let points: Vec<(f64, f64, f64, f64)> = sizes
                 .iter()
                 .filter_map(|(s, m)| {
@@ -433,18 +536,16 @@ fn variant_bands(results: &Results, f: &dyn Fn(&[&RunRecord]) -> Vec<f64>) -> Ve
                     })
                 })
                 .collect();
-            (!points.is_empty()).then(|| Band {
-                label: label.clone(),
-                color: color(i),
-                points,
-                dashed: false,
-            })
+            (!points.is_empty()).then(|| Line::band(label.clone(), variant_style(label), points))
         })
         .collect()
 }
 
-fn log10_all(v: Vec<f64>) -> Vec<f64> {
-    v.into_iter().filter(|x| *x > 0.0).map(f64::log10).collect()
+/// The x axis of the scale figures: M = N on a log scale, a tick at each
+/// measured size.
+fn size_axis(results: &Results) -> Axis {
+    Axis::log("jammers = Blue nodes, M = N (log scale)", Unit::Integer)
+        .with_marks(symmetric_sizes(results).iter().map(|(_, m)| *m as f64).collect())
 }
 
 /// Beyond the paper: the exact solve's wall time against the swarm size
@@ -460,40 +561,34 @@ pub fn fig11_scale_exact(
         return skipped(name, NOT_SCALING);
     }
     let sizes = symmetric_sizes(results);
-    let bands: Vec<Band> = [("factored", 0), ("joint", 1)]
+    let styles = [
+        ("factored", palette::vstar().dashed(Dash::Solid).marked(Marker::Circle)),
+        ("joint", palette::uniform().marked(Marker::Square)),
+    ];
+    let lines: Vec<Line> = styles
         .iter()
-        .filter_map(|(form, i)| {
-            let points: Vec<(f64, f64, f64, f64)> = sizes
+        .filter_map(|(form, style)| {
+            let points: Vec<(f64, f64)> = sizes
                 .iter()
                 .filter_map(|(s, m)| {
                     let t = scale::exact_seconds(results, s, form)?;
-                    (t > 0.0).then(|| (*m as f64, t.log10(), t.log10(), t.log10()))
+                    (t > 0.0).then_some((*m as f64, t))
                 })
                 .collect();
-            (!points.is_empty()).then(|| Band {
-                label: format!("{form} form"),
-                color: color(*i),
-                points,
-                dashed: *form == "joint",
-            })
+            (!points.is_empty()).then(|| Line::line(format!("{form} form"), *style, points))
         })
         .collect();
-    if bands.is_empty() {
+    if lines.is_empty() {
         return skipped(name, "no runs with exact solve times");
     }
-    let plot = TitledPanels {
-        title: "Exact equilibrium solve time by swarm size".into(),
-        panels: vec![LinePanel {
-            title: "median over the runs' referee solves".into(),
-            x_desc: "jammers = Blue nodes, M = N (log scale)".into(),
-            y_desc: "log₁₀ wall seconds".into(),
-            bands,
-            hlines: vec![],
-            legend_room: 0.3,
-            log_x: true,
-        }],
-    };
-    render(out, name, SIZE, &plot)
+    let mut panel = LinePanel::new(
+        "median over the runs' referee solves",
+        size_axis(results),
+        Axis::log("exact solve, wall time (log scale)", Unit::Seconds),
+    );
+    panel.series = lines;
+    let fig = Figure::new("Exact equilibrium solve time by swarm size", vec![Panel::Line(panel)]);
+    render(out, name, &Figure { panel_size: (1200, 780), ..fig })
 }
 
 /// Beyond the paper: training wall seconds per run and decision time per
@@ -508,31 +603,30 @@ pub fn fig12_scale_cost(
         return skipped(name, NOT_SCALING);
     }
     let train = variant_bands(results, &|runs| {
-        log10_all(runs.iter().map(|r| r.train_seconds).collect())
+        runs.iter().map(|r| r.train_seconds).filter(|v| *v > 0.0).collect()
     });
     let decide = variant_bands(results, &|runs| {
-        log10_all(runs.iter().map(|r| r.decision_latency_mean_us).collect())
+        runs.iter()
+            .map(|r| r.decision_latency_mean_us * 1e-6)
+            .filter(|v| *v > 0.0)
+            .collect()
     });
     if train.is_empty() {
         return skipped(name, "no learner runs");
     }
-    let panel = |title: &str, y: &str, bands: Vec<Band>| LinePanel {
-        title: title.into(),
-        x_desc: "jammers = Blue nodes, M = N (log scale)".into(),
-        y_desc: y.into(),
-        bands,
-        hlines: vec![],
-        legend_room: 0.45,
-        log_x: true,
+    let panel = |title: &str, y: &str, lines: Vec<Line>| {
+        let mut p = LinePanel::new(title, size_axis(results), Axis::log(y, Unit::Seconds));
+        p.series = lines;
+        Panel::Line(p)
     };
-    let plot = TitledPanels {
-        title: "Training and decision cost by swarm size (band: min–max over seeds)".into(),
-        panels: vec![
-            panel("training", "log₁₀ training wall seconds per run", train),
-            panel("decision", "log₁₀ µs per decision", decide),
+    let fig = Figure::new(
+        "Training and decision cost by swarm size (mean over seeds, band min–max)",
+        vec![
+            panel("training", "training wall time per run (log scale)", train),
+            panel("decision", "mean decision time per call (log scale)", decide),
         ],
-    };
-    render(out, name, WIDE, &plot)
+    );
+    render(out, name, &fig)
 }
 
 /// Beyond the paper: exploitability of each learner's decision policy (% of
@@ -546,11 +640,11 @@ pub fn fig13_scale_quality(
     if !scale::applies(results) {
         return skipped(name, NOT_SCALING);
     }
-    let mut bands = variant_bands(results, &|runs| scale::exploitability_pct(runs));
-    if bands.is_empty() {
+    let mut lines = variant_bands(results, &|runs| scale::exploitability_pct(runs));
+    if lines.is_empty() {
         return skipped(name, "no learner runs");
     }
-    let uniform: Vec<(f64, f64, f64, f64)> = symmetric_sizes(results)
+    let uniform: Vec<(f64, f64)> = symmetric_sizes(results)
         .iter()
         .filter_map(|(s, m)| {
             let u: Vec<&RunRecord> = results
@@ -559,30 +653,27 @@ pub fn fig13_scale_quality(
                 .filter(|r| &r.scenario == s && r.algorithm == "uniform")
                 .collect();
             let v = scale::exploitability_pct(&u);
-            (!v.is_empty()).then(|| (*m as f64, mean(&v), mean(&v), mean(&v)))
+            (!v.is_empty()).then(|| (*m as f64, mean(&v)))
         })
         .collect();
     if !uniform.is_empty() {
-        bands.push(Band {
-            label: "uniform-random Red".into(),
-            color: BLACK,
-            points: uniform,
-            dashed: true,
-        });
+        lines.push(Line::line(
+            "uniform-random Red",
+            palette::uniform().marked(Marker::Circle),
+            uniform,
+        ));
     }
-    let plot = TitledPanels {
-        title: "Exploitability by swarm size (exact; band: min–max over seeds)".into(),
-        panels: vec![LinePanel {
-            title: "decision policy against Blue's best response".into(),
-            x_desc: "jammers = Blue nodes, M = N (log scale)".into(),
-            y_desc: "exploitability, % of V*₀".into(),
-            bands,
-            hlines: vec![],
-            legend_room: 0.4,
-            log_x: true,
-        }],
-    };
-    render(out, name, SIZE, &plot)
+    let mut panel = LinePanel::new(
+        "decision policy against Blue's best response",
+        size_axis(results),
+        Axis::new("exploitability, % of V*₀", Unit::Percent),
+    );
+    panel.series = lines;
+    let fig = Figure::new(
+        "Exploitability by swarm size (exact; mean over seeds, band min–max)",
+        vec![Panel::Line(panel)],
+    );
+    render(out, name, &Figure { panel_size: (1200, 780), ..fig })
 }
 
 #[cfg(test)]

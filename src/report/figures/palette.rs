@@ -1,0 +1,157 @@
+//! One style per learner, per M2AC thread and per reference line, the same
+//! in every figure of every grid. Learners get colours (no greys); reference
+//! rows and lines (uniform-random Red, exact equilibrium, V*_0, bounds,
+//! quality levels) are grey or black, drawn dashed or dotted, and bars of
+//! reference rows are hatched.
+
+/// How a line is stroked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dash {
+    Solid,
+    Dashed,
+    Dotted,
+    /// Markers only, no line.
+    None,
+}
+
+/// The marker drawn at a series' points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    None,
+    Circle,
+    Square,
+    Triangle,
+    InvTriangle,
+    Diamond,
+    Cross,
+    Plus,
+    Star,
+}
+
+/// The look of one series: colour, dash, marker, line width, and whether it
+/// is a reference (grey or black, hatched when drawn as a bar).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Style {
+    pub rgb: (u8, u8, u8),
+    pub dash: Dash,
+    pub marker: Marker,
+    pub width: u32,
+    pub reference: bool,
+}
+
+impl Style {
+    /// The colour as the SVG files spell it (`#1F77B4`).
+    pub fn hex(&self) -> String {
+        let (r, g, b) = self.rgb;
+        format!("#{r:02X}{g:02X}{b:02X}")
+    }
+
+    /// The same style with another dash.
+    pub fn dashed(self, dash: Dash) -> Style {
+        Style { dash, ..self }
+    }
+
+    /// The same style with another marker.
+    pub fn marked(self, marker: Marker) -> Style {
+        Style { marker, ..self }
+    }
+}
+
+const fn line(rgb: (u8, u8, u8), dash: Dash, marker: Marker) -> Style {
+    Style {
+        rgb,
+        dash,
+        marker,
+        width: 3,
+        reference: false,
+    }
+}
+
+const fn reference(rgb: (u8, u8, u8), dash: Dash) -> Style {
+    Style {
+        rgb,
+        dash,
+        marker: Marker::None,
+        width: 2,
+        reference: true,
+    }
+}
+
+/// The learners of the report (its keys, `report::ALGORITHM_KEYS`), each
+/// with its colour and marker; interior-point rows are dashed. M2DQN rows
+/// carry triangles, MAQL rows diamonds and crosses.
+pub const LEARNERS: [(&str, Style); 10] = [
+    ("m2ac", line((31, 119, 180), Dash::Solid, Marker::Circle)),
+    ("mmd", line((255, 127, 14), Dash::Solid, Marker::Square)),
+    ("lsvi", line((188, 189, 34), Dash::Solid, Marker::Plus)),
+    ("m2dqn-ds", line((44, 160, 44), Dash::Solid, Marker::Triangle)),
+    ("m2dqn-ipm", line((214, 39, 40), Dash::Dashed, Marker::Triangle)),
+    ("maql-ds", line((148, 103, 189), Dash::Solid, Marker::Diamond)),
+    ("maql-ipm", line((140, 86, 75), Dash::Dashed, Marker::Diamond)),
+    ("m2dqn-native", line((227, 119, 194), Dash::Solid, Marker::InvTriangle)),
+    ("maql-native", line((23, 190, 207), Dash::Solid, Marker::Cross)),
+    ("m2dqn-factored", line((0, 95, 95), Dash::Solid, Marker::Star)),
+];
+
+/// Colours for learners beyond [`LEARNERS`], picked by the key's name.
+const EXTRA: [(u8, u8, u8); 4] = [(123, 0, 123), (181, 137, 0), (31, 31, 120), (90, 140, 0)];
+
+/// The style of a learner by its report key (`m2ac`, `maql-native`).
+pub fn learner(key: &str) -> Style {
+    if let Some((_, s)) = LEARNERS.iter().find(|(k, _)| *k == key) {
+        return *s;
+    }
+    let h = key
+        .bytes()
+        .fold(0usize, |h, b| h.wrapping_mul(31).wrapping_add(b as usize));
+    line(EXTRA[h % EXTRA.len()], Dash::Solid, Marker::Circle)
+}
+
+/// The style of a learner variant of a scaling grid: the learner's colour
+/// and marker, dotted when it has non-default axes (`M2DQN-native
+/// (m2dqn.head=dense)`).
+pub fn variant(key: &str, has_axes: bool) -> Style {
+    let s = learner(key);
+    if has_axes { s.dashed(Dash::Dotted) } else { s }
+}
+
+/// M2AC's thread n (Blue action Bn): colours none of the learners of the
+/// thread figures (M2AC, M2DQN-ds, M2DQN-ipm) use, one marker each.
+pub fn thread(n: i64) -> Style {
+    const T: [((u8, u8, u8), Marker); 5] = [
+        ((230, 159, 0), Marker::Circle),
+        ((204, 121, 167), Marker::Square),
+        ((86, 180, 233), Marker::Triangle),
+        ((153, 79, 0), Marker::Diamond),
+        ((213, 94, 0), Marker::InvTriangle),
+    ];
+    let i = usize::try_from(n - 1).unwrap_or(0) % T.len();
+    let (rgb, marker) = T[i];
+    Style {
+        width: 2,
+        ..line(rgb, Dash::Solid, marker)
+    }
+}
+
+/// The uniform-random Red (reference row `uniform`).
+pub fn uniform() -> Style {
+    reference((127, 127, 127), Dash::Dashed)
+}
+
+/// The exact equilibrium (reference row `mpe`, the MPE curve).
+pub fn mpe() -> Style {
+    Style {
+        width: 7,
+        ..reference((190, 190, 190), Dash::Solid)
+    }
+}
+
+/// V*_0, the exact value at s₀.
+pub fn vstar() -> Style {
+    reference((0, 0, 0), Dash::Dashed)
+}
+
+/// A bound or threshold (the paper's 0.05 s, the 1 % level).
+pub fn bound() -> Style {
+    reference((0, 0, 0), Dash::Dotted)
+}
