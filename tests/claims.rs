@@ -51,7 +51,7 @@ use polars::prelude::{DataType, ParquetReader, SerReader};
 const DOCUMENTS: &[&str] = &["paper.md", "README.md"];
 
 /// Fewer checked numbers than this means sources were lost, not fixed.
-const MIN_CLAIMS: usize = 300;
+const MIN_CLAIMS: usize = 1200;
 
 // ---------------------------------------------------------------- tables
 
