@@ -1,0 +1,544 @@
+//! The figures as a reader sees them, checked on the SVG files `uavcj
+//! figures` writes for every committed grid that has figures (each drawn
+//! into a temp dir): one colour per learner from the palette, legends that
+//! cover no data and show each series' dash and marker, coinciding curves
+//! named, integer axes without ".0", labelled log axes with a tick at each
+//! measured size, panels in size order, and the statistics the text quotes.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use uavcj::report::figures::palette::{self, Dash, Marker, Style};
+use uavcj::report::{ALGORITHM_KEYS, algorithm_label};
+
+// ------------------------------------------------------------ SVG reading
+
+/// One drawn element of a plotters SVG: its tag, attributes and text.
+#[derive(Debug, Clone)]
+struct El {
+    tag: String,
+    attrs: BTreeMap<String, String>,
+    text: String,
+}
+
+impl El {
+    fn num(&self, k: &str) -> f64 {
+        self.attrs.get(k).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN)
+    }
+    fn color(&self) -> Option<&str> {
+        let c = self
+            .attrs
+            .get("stroke")
+            .filter(|s| s.as_str() != "none")
+            .or_else(|| self.attrs.get("fill").filter(|s| s.as_str() != "none"));
+        c.map(String::as_str)
+    }
+    /// The points of a polyline, polygon or line (empty otherwise).
+    fn points(&self) -> Vec<(f64, f64)> {
+        match self.tag.as_str() {
+            "polyline" | "polygon" => self
+                .attrs
+                .get("points")
+                .map(|p| {
+                    p.split_whitespace()
+                        .filter_map(|xy| {
+                            let (x, y) = xy.split_once(',')?;
+                            Some((x.parse().ok()?, y.parse().ok()?))
+                        })
+                        .collect()
+                })
+                .unwrap_or_default(),
+            "line" => vec![(self.num("x1"), self.num("y1")), (self.num("x2"), self.num("y2"))],
+            "circle" => vec![(self.num("cx"), self.num("cy"))],
+            "rect" => vec![
+                (self.num("x"), self.num("y")),
+                (self.num("x") + self.num("width"), self.num("y") + self.num("height")),
+            ],
+            _ => vec![],
+        }
+    }
+}
+
+fn parse_svg(svg: &str) -> Vec<El> {
+    let mut out = Vec::new();
+    let mut rest = svg;
+    while let Some(i) = rest.find('<') {
+        rest = &rest[i + 1..];
+        if rest.starts_with('/') || rest.starts_with('?') || rest.starts_with('!') {
+            continue;
+        }
+        let Some(end) = rest.find('>') else { break };
+        let head = &rest[..end];
+        let tag: String = head.chars().take_while(|c| c.is_alphanumeric()).collect();
+        let mut attrs = BTreeMap::new();
+        let mut a = &head[tag.len()..];
+        while let Some(eq) = a.find("=\"") {
+            let key = a[..eq].trim().to_string();
+            let v = &a[eq + 2..];
+            let Some(close) = v.find('"') else { break };
+            attrs.insert(key, v[..close].to_string());
+            a = &v[close + 1..];
+        }
+        rest = &rest[end + 1..];
+        let mut text = String::new();
+        if tag == "text" {
+            let close = rest.find("</text>").unwrap_or(rest.len());
+            text = rest[..close].trim().to_string();
+            rest = &rest[close..];
+        }
+        out.push(El { tag, attrs, text });
+    }
+    out
+}
+
+/// A figure's SVG elements, by file stem, for one grid.
+struct Grid {
+    dir: PathBuf,
+    figures: BTreeMap<String, Vec<El>>,
+}
+
+/// Every committed grid with a figures/ folder, drawn afresh into temp dirs.
+fn grids() -> &'static [Grid] {
+    static GRIDS: OnceLock<Vec<Grid>> = OnceLock::new();
+    GRIDS.get_or_init(|| {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("results");
+        let mut dirs: Vec<PathBuf> = std::fs::read_dir(&root)
+            .expect("results/")
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.join("figures").is_dir() && p.join("runs.parquet").exists())
+            .collect();
+        dirs.sort();
+        assert!(!dirs.is_empty(), "no committed grid with figures under results/");
+        let tmp = std::env::temp_dir().join(format!("uavcj-figures-test-{}", std::process::id()));
+        dirs.into_iter()
+            .map(|dir| {
+                let name = dir.file_name().expect("dir name").to_string_lossy().to_string();
+                let out = tmp.join(&name);
+                let run = std::process::Command::new(env!("CARGO_BIN_EXE_uavcj"))
+                    .args(["figures", dir.to_str().expect("utf-8"), "--out", out.to_str().expect("utf-8")])
+                    .output()
+                    .expect("run uavcj figures");
+                assert!(
+                    run.status.success(),
+                    "uavcj figures {name}: {}",
+                    String::from_utf8_lossy(&run.stderr)
+                );
+                let mut figures = BTreeMap::new();
+                for e in std::fs::read_dir(&out).expect("figures out").flatten() {
+                    let p = e.path();
+                    if p.extension().is_some_and(|x| x == "svg") {
+                        let stem = p.file_stem().expect("stem").to_string_lossy().to_string();
+                        let svg = std::fs::read_to_string(&p).expect("svg");
+                        figures.insert(stem, parse_svg(&svg));
+                    }
+                }
+                Grid { dir, figures }
+            })
+            .collect()
+    })
+}
+
+fn each_figure(mut f: impl FnMut(&str, &str, &[El])) {
+    for g in grids() {
+        let grid = g.dir.file_name().expect("name").to_string_lossy().to_string();
+        for (name, els) in &g.figures {
+            f(&grid, name, els);
+        }
+    }
+}
+
+fn texts<'a>(els: &'a [El]) -> impl Iterator<Item = &'a El> {
+    els.iter().filter(|e| e.tag == "text")
+}
+
+// ------------------------------------------------------------ legends
+
+/// The legend texts of a figure: left-anchored texts inside a legend box
+/// (the rect drawn with opacity 0.6 and no fill).
+fn legend_boxes(els: &[El]) -> Vec<(f64, f64, f64, f64)> {
+    els.iter()
+        .filter(|e| {
+            e.tag == "rect"
+                && e.attrs.get("opacity").map(String::as_str) == Some("0.6")
+                && e.attrs.get("fill").map(String::as_str) == Some("none")
+        })
+        .map(|e| {
+            let p = e.points();
+            (p[0].0, p[0].1, p[1].0, p[1].1)
+        })
+        .collect()
+}
+
+fn inside(b: &(f64, f64, f64, f64), (x, y): (f64, f64)) -> bool {
+    x >= b.0 && x <= b.2 && y >= b.1 && y <= b.3
+}
+
+/// The legend entry labelled `label`: the elements of its sample (left of
+/// the text, on its line).
+fn legend_sample<'a>(els: &'a [El], label: &str) -> Option<Vec<&'a El>> {
+    let boxes = legend_boxes(els);
+    let t = texts(els).find(|t| {
+        t.text == label
+            && t.attrs.get("text-anchor").map(String::as_str) == Some("start")
+            && boxes.iter().any(|b| inside(b, (t.num("x"), t.num("y"))))
+    })?;
+    let (tx, ty) = (t.num("x"), t.num("y"));
+    Some(
+        els.iter()
+            .filter(|e| e.tag != "text")
+            .filter(|e| {
+                let p = e.points();
+                !p.is_empty()
+                    && p.iter()
+                        .all(|&(x, y)| x >= tx - 62.0 && x <= tx - 4.0 && (y - ty).abs() <= 14.0)
+            })
+            .collect(),
+    )
+}
+
+/// Every label the palette styles, with its style: learners, M2AC threads
+/// B1–B5, the uniform-random Red.
+fn styled_labels() -> Vec<(String, Style)> {
+    let mut v: Vec<(String, Style)> = palette::LEARNERS
+        .iter()
+        .map(|(k, s)| (algorithm_label(k), *s))
+        .collect();
+    v.extend((1..=5).map(|n| (format!("M2AC-B{n}"), palette::thread(n))));
+    v.push(("uniform-random Red".into(), palette::uniform()));
+    v
+}
+
+#[test]
+fn each_learner_has_one_colour_and_references_are_grey() {
+    let mut seen = std::collections::BTreeSet::new();
+    for (k, s) in palette::LEARNERS {
+        assert!(ALGORITHM_KEYS.contains(&k), "{k} is not a report key");
+        let (r, g, b) = s.rgb;
+        assert!(!(r == g && g == b), "{k} is grey, the colour of reference rows");
+        assert!(seen.insert(s.rgb), "{k} shares its colour");
+        assert!(!s.reference);
+    }
+    for n in 1..=5 {
+        let t = palette::thread(n);
+        assert!(seen.insert(t.rgb), "thread B{n} shares a learner's or thread's colour");
+    }
+    for s in [palette::uniform(), palette::mpe(), palette::vstar(), palette::bound()] {
+        let (r, g, b) = s.rgb;
+        assert!(r == g && g == b && s.reference, "reference {s:?} is not grey or black");
+    }
+}
+
+#[test]
+fn legend_samples_have_the_palette_colour_dash_and_marker() {
+    let mut checked = 0;
+    each_figure(|grid, name, els| {
+        for (label, style) in styled_labels() {
+            let Some(sample) = legend_sample(els, &label) else {
+                continue;
+            };
+            checked += 1;
+            let want = style.hex();
+            let colours: Vec<&str> = sample.iter().filter_map(|e| e.color()).collect();
+            assert!(
+                !colours.is_empty() && colours.iter().all(|c| *c == want),
+                "{grid}/{name}: legend sample of {label} is {colours:?}, the palette says {want}"
+            );
+            let is_patch = sample.iter().any(|e| e.tag == "rect" && e.num("width") >= 30.0);
+            if is_patch {
+                continue;
+            }
+            // The stroke: one segment when solid, several when dashed or dotted.
+            let strokes: Vec<&&El> = sample
+                .iter()
+                .filter(|e| {
+                    let p = e.points();
+                    e.tag != "polygon" && p.len() == 2 && (p[0].1 - p[1].1).abs() < 0.5 && (p[0].0 - p[1].0).abs() > 0.5
+                })
+                .collect();
+            let long = strokes.iter().any(|e| {
+                let p = e.points();
+                (p[1].0 - p[0].0).abs() >= 40.0
+            });
+            match style.dash {
+                Dash::Solid => assert!(long, "{grid}/{name}: {label}'s sample is not a solid line"),
+                Dash::Dashed | Dash::Dotted => assert!(
+                    strokes.len() >= 3 && !long,
+                    "{grid}/{name}: {label}'s sample is not dashed ({} segments)",
+                    strokes.len()
+                ),
+                Dash::None => {}
+            }
+            if style.marker != Marker::None {
+                let marker = sample.iter().any(|e| {
+                    matches!(e.tag.as_str(), "circle" | "polygon")
+                        || e.points().iter().any(|p| (p.1 - e.points()[0].1).abs() > 0.5)
+                        || (e.tag == "rect")
+                });
+                assert!(marker, "{grid}/{name}: {label}'s sample has no marker");
+            }
+        }
+    });
+    assert!(checked > 50, "only {checked} legend samples found");
+}
+
+#[test]
+fn legends_cover_no_data() {
+    each_figure(|grid, name, els| {
+        let boxes = legend_boxes(els);
+        if name.starts_with("fig4") {
+            return;
+        }
+        assert!(!boxes.is_empty(), "{grid}/{name}: no legend box");
+        let samples: Vec<Vec<&El>> = texts(els)
+            .filter(|t| boxes.iter().any(|b| inside(b, (t.num("x"), t.num("y")))))
+            .filter_map(|t| legend_sample(els, &t.text))
+            .collect();
+        for e in els.iter().filter(|e| matches!(e.tag.as_str(), "polyline" | "line" | "circle" | "polygon")) {
+            let pts = e.points();
+            let Some(last) = pts.last() else { continue };
+            for b in &boxes {
+                if !inside(b, *last) {
+                    continue;
+                }
+                let in_sample = samples.iter().flatten().any(|s| std::ptr::eq(*s, e));
+                assert!(
+                    in_sample,
+                    "{grid}/{name}: a {} ending at {last:?} lies under the legend box {b:?}",
+                    e.tag
+                );
+            }
+        }
+    });
+}
+
+// ------------------------------------------------------------ axes
+
+#[test]
+fn integer_axes_print_integers() {
+    each_figure(|grid, name, els| {
+        if name.starts_with("fig4") {
+            return; // its cells print probabilities with two decimals
+        }
+        for t in texts(els) {
+            let s = t.text.trim_end_matches(|c: char| c == '%' || c == ' ' || c.is_alphabetic() || c == 'µ');
+            let numeric = !s.is_empty() && s.chars().all(|c| c.is_ascii_digit() || c == '.' || c == '-');
+            if numeric && s.contains('.') {
+                assert!(
+                    !s.ends_with('0') && !s.ends_with('.'),
+                    "{grid}/{name}: the tick label {:?} has a trailing zero",
+                    t.text
+                );
+            }
+        }
+        // The whole-number axes (episodes, steps, sizes): each x tick label
+        // belongs to the nearest axis description below it.
+        let integer_axis = |desc: &str| desc.contains("episode") || desc.contains("step t") || desc.contains("M = N");
+        let dy = |t: &El, v: &str| t.attrs.get("dy").map(String::as_str) == Some(v);
+        let middle = |t: &El| t.attrs.get("text-anchor").map(String::as_str) == Some("middle");
+        let descs: Vec<&El> = texts(els)
+            .filter(|t| middle(t) && dy(t, "-0.5ex") && !t.attrs.contains_key("transform"))
+            .collect();
+        for t in texts(els).filter(|t| middle(t) && dy(t, "0.76em") && t.text.parse::<f64>().is_ok()) {
+            let (x, y) = (t.num("x"), t.num("y"));
+            let desc = descs
+                .iter()
+                .filter(|d| d.num("y") > y)
+                .min_by(|a, b| {
+                    let da = (a.num("x") - x).hypot(a.num("y") - y);
+                    let db = (b.num("x") - x).hypot(b.num("y") - y);
+                    da.total_cmp(&db)
+                });
+            if let Some(d) = desc
+                && integer_axis(&d.text)
+            {
+                assert!(
+                    !t.text.contains('.'),
+                    "{grid}/{name}: x tick {:?} on the whole-number axis {:?}",
+                    t.text,
+                    d.text
+                );
+            }
+        }
+    });
+}
+
+fn has_unit(s: &str) -> bool {
+    [" s", " ms", " µs", " ns"].iter().any(|u| s.ends_with(u))
+        && s.split(' ').next().is_some_and(|n| n.parse::<f64>().is_ok())
+}
+
+#[test]
+fn log_axes_have_labelled_ticks_and_one_at_each_measured_size() {
+    let mut scale_figs = 0;
+    each_figure(|grid, name, els| {
+        let units = texts(els).filter(|t| has_unit(&t.text)).count();
+        if name.starts_with("fig9") || name.starts_with("fig10") || name.starts_with("fig11") || name.starts_with("fig12") {
+            assert!(units >= 3, "{grid}/{name}: {units} tick labels with a unit on its log axis");
+        }
+        if name.starts_with("fig11") || name.starts_with("fig12") || name.starts_with("fig13") {
+            scale_figs += 1;
+            let dir = grids().iter().find(|g| g.dir.ends_with(grid)).expect("grid").dir.clone();
+            let results = uavcj::report::load(&dir).expect("load");
+            let sizes: std::collections::BTreeSet<usize> = uavcj::report::scale::sizes(&results)
+                .into_iter()
+                .filter(|(_, (m, n))| m == n)
+                .map(|(_, (m, _))| m)
+                .collect();
+            for m in sizes {
+                assert!(
+                    texts(els).any(|t| t.text == m.to_string()),
+                    "{grid}/{name}: no tick at the measured size {m}"
+                );
+            }
+            assert!(
+                !texts(els).any(|t| t.text.starts_with("log₁₀") || t.text.starts_with("-3.0")),
+                "{grid}/{name}: log₁₀ numbers instead of a labelled log axis"
+            );
+        }
+    });
+    assert!(scale_figs >= 3, "no scaling grid's figures were checked");
+}
+
+fn size_key(s: &str) -> (usize, usize) {
+    uavcj::report::scale::size_of(s).map_or((usize::MAX, 0), |(m, n)| (m + n, m))
+}
+
+#[test]
+fn panels_are_in_size_order_and_a_grid_beyond_four() {
+    let mut multi = 0;
+    each_figure(|grid, name, els| {
+        if !name.starts_with("fig10") {
+            return;
+        }
+        let dir = grids().iter().find(|g| g.dir.ends_with(grid)).expect("grid").dir.clone();
+        let results = uavcj::report::load(&dir).expect("load");
+        let scenarios: std::collections::BTreeSet<String> =
+            results.runs.iter().map(|r| r.scenario.clone()).collect();
+        let mut titles: Vec<(i64, i64, String)> = texts(els)
+            .filter(|t| scenarios.contains(&t.text))
+            .map(|t| (t.num("y") as i64, t.num("x") as i64, t.text.clone()))
+            .collect();
+        titles.sort();
+        let keys: Vec<(usize, usize)> = titles.iter().map(|t| size_key(&t.2)).collect();
+        assert!(
+            keys.windows(2).all(|w| w[0] <= w[1]),
+            "{grid}/{name}: panels not in size order: {:?}",
+            titles.iter().map(|t| &t.2).collect::<Vec<_>>()
+        );
+        let rows: std::collections::BTreeSet<i64> = titles.iter().map(|t| t.0).collect();
+        if titles.len() > 4 {
+            multi += 1;
+            assert!(rows.len() > 1, "{grid}/{name}: {} panels in one row", titles.len());
+        }
+    });
+    assert!(multi > 0, "no figure with more than four panels checked");
+}
+
+// ------------------------------------------------------------ content
+
+fn figure<'a>(grid: &str, name: &str) -> Option<&'a [El]> {
+    grids()
+        .iter()
+        .find(|g| g.dir.ends_with(grid))
+        .and_then(|g| g.figures.get(name))
+        .map(Vec::as_slice)
+}
+
+/// Whether the figure says `needle`, in one text or across wrapped lines.
+fn has_text(els: &[El], needle: &str) -> bool {
+    let all: Vec<&str> = texts(els).map(|t| t.text.as_str()).collect();
+    all.join(" ").contains(needle)
+}
+
+#[test]
+fn coinciding_curves_are_named() {
+    let fig7 = figure("table4", "fig7_decision_3v3").expect("table4 fig7");
+    assert!(has_text(fig7, "Coinciding curves"));
+    assert!(has_text(fig7, "M2AC-B1 = M2AC-B3 by symmetry"), "B1 = B3 not named in Fig. 7");
+    assert!(has_text(fig7, "exact equilibrium (MPE) = M2AC decision vs equilibrium"));
+    let fig3 = figure("table4", "fig3_training_3v3").expect("table4 fig3");
+    assert!(has_text(fig3, "M2AC-B1 = M2AC-B3"), "B1 = B3 not named in Fig. 3");
+    // Anywhere: two data lines drawn on the same pixels in different
+    // colours are named as coinciding.
+    each_figure(|grid, name, els| {
+        let boxes = legend_boxes(els);
+        let lines: Vec<(&str, Vec<(f64, f64)>)> = els
+            .iter()
+            .filter(|e| e.tag == "polyline" && e.num("stroke-width") >= 2.0)
+            .filter(|e| e.points().len() > 5 && !boxes.iter().any(|b| inside(b, e.points()[0])))
+            .map(|e| (e.color().unwrap_or(""), e.points()))
+            .collect();
+        for (i, a) in lines.iter().enumerate() {
+            for b in &lines[i + 1..] {
+                if a.0 != b.0 && a.1 == b.1 {
+                    assert!(
+                        has_text(els, "Coinciding curves"),
+                        "{grid}/{name}: {} and {} lines coincide unnamed",
+                        a.0,
+                        b.0
+                    );
+                }
+            }
+        }
+    });
+}
+
+#[test]
+fn fig9_shows_the_median_with_p5_p99_whiskers_and_hatched_references() {
+    let mut n = 0;
+    each_figure(|grid, name, els| {
+        if !name.starts_with("fig9") {
+            return;
+        }
+        n += 1;
+        assert!(has_text(els, "median, whisker p5–p99"), "{grid}/{name}: statistic not said");
+        for label in ["uniform-random Red (reference)", "MPE lookup (reference)"] {
+            if let Some(s) = legend_sample(els, label) {
+                // Hatched: a white patch, its outline and the hatch strokes.
+                assert!(s.len() >= 4, "{grid}/{name}: {label} is not hatched");
+                assert!(s.iter().filter_map(|e| e.color()).all(|c| {
+                    let v = u32::from_str_radix(c.trim_start_matches('#'), 16).unwrap_or(1);
+                    let (r, g, b) = (v >> 16, (v >> 8) & 255, v & 255);
+                    r == g && g == b
+                }), "{grid}/{name}: {label} is not grey");
+            }
+        }
+    });
+    assert!(n > 0);
+}
+
+#[test]
+fn fig10_has_the_texts_statistic_clock_and_levels() {
+    let mut n = 0;
+    each_figure(|grid, name, els| {
+        if !name.starts_with("fig10") {
+            return;
+        }
+        n += 1;
+        assert!(has_text(els, "mean over seeds"), "{grid}/{name}: statistic not said");
+        assert!(has_text(els, "training CPU seconds"), "{grid}/{name}: not CPU seconds");
+        assert!(legend_sample(els, "1 % of V*₀").is_some(), "{grid}/{name}: no 1 % line");
+        let dir = grids().iter().find(|g| g.dir.ends_with(grid)).expect("grid").dir.clone();
+        let results = uavcj::report::load(&dir).expect("load");
+        if results.runs.iter().any(|r| r.algorithm == "uniform") {
+            assert!(
+                legend_sample(els, "uniform-random Red").is_some(),
+                "{grid}/{name}: no uniform-random Red line"
+            );
+        }
+    });
+    assert!(n > 0);
+}
+
+#[test]
+fn figs_3_7_8_show_vstar_and_the_decision_against_a_best_responding_blue() {
+    let fig3 = figure("table4", "fig3_training_3v3").expect("fig3");
+    assert!(legend_sample(fig3, "V*₀, the exact value at s₀").is_some(), "Fig. 3 has no V*₀");
+    for name in ["fig7_decision_3v3", "fig8_decision_4v4_5v5"] {
+        let f = figure("table4", name).expect(name);
+        assert!(has_text(f, "V*₀, the exact value"), "{name}: no V*₀");
+        assert!(has_text(f, "M2AC decision vs best-responding Blue"), "{name}: no best-responding Blue");
+        assert!(has_text(f, "M2AC decision vs equilibrium Blue"), "{name}");
+    }
+}
