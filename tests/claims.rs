@@ -11,7 +11,14 @@
 //!
 //! `<!-- claim: FILE; FILTER; EXPR -->`, three fields separated by `;`:
 //!
-//! - FILE: a `.csv` or `.parquet` file, relative to the repository root.
+//! - FILE: a `.csv` or `.parquet` file, relative to the repository root; or
+//!   `GRID/curves.parquet#reach`, the per-run table the sustained rule
+//!   derives from a grid's committed tables (`uavcj::report::quality`, as
+//!   `uavcj report` does): one row per run and quality level, with columns
+//!   run_id, scenario, key (the report's algorithm key, e.g. `maql-native`),
+//!   seed, axes, q_label (`uniform`, `10 %`, `5 %`, `3 %`, `1 %`), q,
+//!   reached (1 or 0), and where reached episode, env_steps, wall_seconds,
+//!   cpu_seconds at the first checkpoint of the sustained stretch.
 //! - FILTER: `*` (every row) or conditions joined by `,`, all of which must
 //!   hold: `col=v`, `col!=v`, `col<v`, `col<=v`, `col>v`, `col>=v`, and
 //!   `col~v` (the text contains v). A value that parses as a number is
@@ -29,7 +36,11 @@
 //!   `mean`, `median` (linear interpolation between order statistics),
 //!   `iqm` (`uavcj::stats::iqm`: the mean after dropping ⌊n/4⌋ values at
 //!   each end, so the middle 3 of 5 seeds), `min`, `max`, `sum`, `count`
-//!   and `std` (sample, n − 1).
+//!   and `std` (sample, n − 1). `iqm_lo`/`iqm_hi` (and `mean_lo`/`mean_hi`)
+//!   are the ends of the report's 95 % bootstrap interval of that
+//!   statistic, `AGG(ROWEXPR … named 'NAME')`, NAME the report's seed for
+//!   that cell (e.g. `ttq/3v3/maql-native/1 %/cpu`); rows in the report's
+//!   order (seed, then run id).
 //!
 //! The printed number is the last number before the comment on its line
 //! (after the previous comment, if any): digits with an optional sign (`−`
@@ -162,6 +173,62 @@ fn read_parquet(path: &Path) -> Result<Table, String> {
     Ok(Table { columns, rows })
 }
 
+/// The per-run time-to-quality table of a grid (see the module doc), from
+/// its committed Parquet tables by the report's own sustained rule.
+fn reach_table(grid: &Path) -> Result<Table, String> {
+    use uavcj::report::quality::{checkpoints, time_to_quality};
+    let results = uavcj::store::Results::load(grid).map_err(|e| e.to_string())?;
+    let columns: Vec<String> = [
+        "run_id", "scenario", "key", "seed", "axes", "q_label", "q", "reached", "episode", "env_steps",
+        "wall_seconds", "cpu_seconds",
+    ]
+    .iter()
+    .map(|c| c.to_string())
+    .collect();
+    let mut runs: Vec<_> = results.runs.iter().collect();
+    let key = |r: &uavcj::store::RunRecord| uavcj::report::algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver);
+    runs.sort_by(|a, b| (&a.scenario, key(a), a.seed, &a.run_id).cmp(&(&b.scenario, key(b), b.seed, &b.run_id)));
+    let num = |x: f64| Cell { text: format!("{x}"), num: Some(x), null: false };
+    let null = || Cell { text: String::new(), num: None, null: true };
+    let mut rows = Vec::new();
+    for r in &runs {
+        let cps = checkpoints(&results, r);
+        if cps.is_empty() {
+            continue;
+        }
+        let mut levels: Vec<(String, f64)> = Vec::new();
+        if let Some(u) = results
+            .runs
+            .iter()
+            .find(|u| u.scenario == r.scenario && u.algorithm == "uniform" && u.axes == r.axes)
+        {
+            levels.push(("uniform".into(), u.exploitability / u.exact_value_s0.abs().max(f64::MIN_POSITIVE)));
+        }
+        for (label, q) in [("10 %", 0.10), ("5 %", 0.05), ("3 %", 0.03), ("1 %", 0.01)] {
+            levels.push((label.into(), q));
+        }
+        for (label, q) in levels {
+            let hit = time_to_quality(&cps, q);
+            let mut row = vec![
+                text_cell(&r.run_id),
+                text_cell(&r.scenario),
+                text_cell(&key(r)),
+                num(r.seed as f64),
+                text_cell(&r.axes),
+                text_cell(&label),
+                num(q),
+                num(if hit.is_some() { 1.0 } else { 0.0 }),
+            ];
+            match hit {
+                Some(c) => row.extend([num(c.episode), num(c.env_steps), num(c.train_seconds), num(c.train_cpu_seconds)]),
+                None => row.extend([null(), null(), null(), null()]),
+            }
+            rows.push(row);
+        }
+    }
+    Ok(Table { columns, rows })
+}
+
 /// Tables by path, each read once per check.
 struct Tables {
     root: PathBuf,
@@ -176,10 +243,12 @@ impl Tables {
     fn get(&mut self, file: &str) -> Result<&Table, String> {
         if !self.cache.contains_key(file) {
             let path = self.root.join(file);
-            if !path.is_file() {
+            if !file.ends_with("#reach") && !path.is_file() {
                 return Err(format!("no file {file}"));
             }
-            let table = if file.ends_with(".csv") {
+            let table = if let Some(grid) = file.strip_suffix("/curves.parquet#reach") {
+                reach_table(&self.root.join(grid)).map_err(|e| format!("{file}: {e}"))?
+            } else if file.ends_with(".csv") {
                 let text = std::fs::read_to_string(&path).map_err(|e| format!("{file}: {e}"))?;
                 parse_csv(&text).map_err(|e| format!("{file}: {e}"))?
             } else if file.ends_with(".parquet") {
@@ -225,6 +294,10 @@ enum Agg {
     Sum,
     Count,
     Std,
+    IqmLo,
+    IqmHi,
+    MeanLo,
+    MeanHi,
 }
 
 impl Agg {
@@ -240,6 +313,10 @@ impl Agg {
             "sum" => Agg::Sum,
             "count" => Agg::Count,
             "std" => Agg::Std,
+            "iqm_lo" => Agg::IqmLo,
+            "iqm_hi" => Agg::IqmHi,
+            "mean_lo" => Agg::MeanLo,
+            "mean_hi" => Agg::MeanHi,
             _ => return None,
         })
     }
@@ -253,7 +330,7 @@ enum Expr {
     Bin(char, Box<Expr>, Box<Expr>),
     /// An aggregate over the claim's rows, narrowed by its own `where`; with
     /// `from FILE` over that file's rows and its own `where` only.
-    Agg(Agg, Box<Expr>, Option<String>, Vec<Cond>),
+    Agg(Agg, Box<Expr>, Option<String>, Vec<Cond>, Option<String>),
     Abs(Box<Expr>),
 }
 
@@ -428,6 +505,19 @@ impl Parser<'_> {
                     self.pos += 1;
                     let close = self.matching_paren()?;
                     let inner = std::str::from_utf8(&self.s[self.pos..close]).unwrap_or("");
+                    let (inner, named) = match inner.find(" named '") {
+                        Some(n) => {
+                            let rest = &inner[n + 8..];
+                            match rest.strip_suffix('\'') {
+                                Some(name) if !name.contains('\'') => (&inner[..n], Some(name.to_string())),
+                                _ => return Err(format!("`named` needs one quoted name at the end of `{inner}`")),
+                            }
+                        }
+                        None => (inner, None),
+                    };
+                    if matches!(agg, Agg::IqmLo | Agg::IqmHi | Agg::MeanLo | Agg::MeanHi) != named.is_some() {
+                        return Err(format!("`{name}`: `named '…'` goes with the interval aggregates (iqm_lo, iqm_hi, mean_lo, mean_hi) only"));
+                    }
                     let (inner, filter) = match inner.find(" where ") {
                         Some(w) => (&inner[..w], parse_filter(&inner[w + 7..])?),
                         None => (inner, Vec::new()),
@@ -448,7 +538,7 @@ impl Parser<'_> {
                         return Err(format!("unexpected text in `{row}`"));
                     }
                     self.pos = close + 1;
-                    Ok(Expr::Agg(agg, Box::new(e), from, filter))
+                    Ok(Expr::Agg(agg, Box::new(e), from, filter, named))
                 } else if self.in_agg {
                     Ok(Expr::Col(name))
                 } else {
@@ -589,7 +679,7 @@ fn eval(e: &Expr, claim: &Claim, tables: &mut Tables) -> Result<f64, String> {
         Expr::Neg(a) => -eval(a, claim, tables)?,
         Expr::Abs(a) => eval(a, claim, tables)?.abs(),
         Expr::Bin(op, a, b) => arith(*op, eval(a, claim, tables)?, eval(b, claim, tables)?),
-        Expr::Agg(agg, inner, from, extra) => {
+        Expr::Agg(agg, inner, from, extra, named) => {
             let file = from.as_deref().unwrap_or(&claim.file);
             let table = tables.get(file)?;
             let mut conds = if from.is_some() { Vec::new() } else { resolve(table, &claim.filter, file)? };
@@ -622,6 +712,14 @@ fn eval(e: &Expr, claim: &Claim, tables: &mut Tables) -> Result<f64, String> {
                 Agg::Max => sorted()[v.len() - 1],
                 Agg::Sum => v.iter().sum(),
                 Agg::Std => uavcj::stats::std(&v),
+                Agg::IqmLo | Agg::IqmHi | Agg::MeanLo | Agg::MeanHi => {
+                    let stat: fn(&[f64]) -> f64 =
+                        if matches!(agg, Agg::IqmLo | Agg::IqmHi) { uavcj::stats::iqm } else { uavcj::stats::mean };
+                    let name = named.as_deref().unwrap_or("");
+                    let (lo, hi) = uavcj::stats::bootstrap_ci_of(&[&v], name, stat)
+                        .ok_or_else(|| format!("no bootstrap interval from {} rows of {file}", v.len()))?;
+                    if matches!(agg, Agg::IqmLo | Agg::MeanLo) { lo } else { hi }
+                }
                 Agg::Count => unreachable!(),
             }
         }
@@ -866,6 +964,14 @@ fn malformed_or_unsourced_claims_fail() {
     assert_eq!(check_snippet(ok), (2, vec![]));
     let ok = "1 row<!-- claim: results/table4/quality.csv; size=3v3, algorithm=@algorithm, algorithm!=@size, lp_solver=none, algorithm=m2ac; count(runs) -->\n";
     assert_eq!(check_snippet(ok), (1, vec![]));
+    // the report's interval of a time to quality, from the derived table
+    let ok = "12.99 s [10.91, 14.49]<!-- claim: results/table4/curves.parquet#reach; scenario=3v3, key=maql-ds, q_label='1 %'; \
+              iqm_hi(cpu_seconds named 'ttq/3v3/maql-ds/1 %/cpu') -->\n";
+    assert_eq!(check_snippet(ok), (1, vec![]));
+    let ok = "12.99<!-- claim: results/table4/curves.parquet#reach; scenario=3v3, key=maql-ds, q_label='1 %'; iqm(cpu_seconds) -->\n";
+    assert_eq!(check_snippet(ok), (1, vec![]));
+    let (_, f) = check_snippet("1.0<!-- claim: results/table4/quality.csv; size=3v3; iqm_lo(runs) -->\n");
+    assert_eq!(f.len(), 1, "an interval without its name is refused");
     let ok = "3 seeds<!-- claim: results/table4/curves.parquet; run_id~3v3__m2ac__seed3__, metric=exploitability, thread=null; \
               count(value where episode=2700) + one(seed from results/table4/runs.parquet where scenario=3v3, algorithm=m2ac, seed=3) \
               - abs(0 - 1) -->\n";
