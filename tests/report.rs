@@ -709,3 +709,85 @@ fn a_scaling_study_gets_its_section_and_figures() {
     let md = std::fs::read_to_string(t4.join("report.md")).expect("report.md");
     assert!(!md.contains("## Scale"));
 }
+
+/// A physics comparison gets its section: the four findings per physics
+/// and scenario from the stored rows, and `physics_learners.csv`; results
+/// of one physics do not.
+#[test]
+fn a_physics_comparison_gets_its_section() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = tmp.path().join("physics");
+    let mut t = Tables::default();
+    for physics in ["jsr", "outage"] {
+        let axes = format!(r#"{{"physics":"{physics}"}}"#);
+        for sc in ["3v3", "4v4"] {
+            for seed in 1..=5 {
+                add_run(&mut t, sc, "m2ac", "none", seed, 10.0, &axes);
+                add_run(&mut t, sc, "maql", "ds", seed, 10.0, &axes);
+            }
+            add_run(&mut t, sc, "uniform", "none", 1, 0.0, &axes);
+            add_run(&mut t, sc, "mpe", "none", 1, 0.0, &axes);
+        }
+    }
+    for r in &mut t.runs {
+        r.physics = if r.axes.contains("outage") {
+            "outage"
+        } else {
+            "jsr"
+        }
+        .into();
+        r.alpha = 2.0;
+    }
+    // Under outage MAQL's CPU seconds are halved: it reaches 1 % (at the
+    // last checkpoint, 40 CPU s for everyone else) at 20 s.
+    for c in &mut t.curves {
+        if c.run_id.contains("maql") && c.run_id.ends_with("-20") && c.metric == "train_cpu_seconds"
+        {
+            c.value *= 0.5;
+        }
+    }
+    write(&dir, &t);
+    ok(&uavcj(&["report", s(&dir)]));
+    let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
+    let section = md
+        .split("## Other physics")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no physics section: {md}"));
+    // M2AC's exploitability 0.5 + 0.1·seed, mean 0.8 of V*_0 = 51.884614;
+    // uniform's 1.6.
+    let m2ac = 100.0 * 0.8 / 51.884614;
+    let uniform = 100.0 * 1.6 / 51.884614;
+    let row = format!("| jsr | {m2ac:.2} [");
+    assert!(section.contains(&row), "{row} in {section}");
+    assert!(
+        section.contains(&format!("] / {uniform:.2} |")),
+        "{section}"
+    );
+    assert!(
+        section
+            .contains("| outage | MAQL-ds 20.00 [20.00, 20.00] | MAQL-ds 20.00 [20.00, 20.00] |"),
+        "{section}"
+    );
+    assert!(
+        section.contains("| jsr | M2AC 40.00 [40.00, 40.00] |"),
+        "{section}"
+    );
+    assert!(
+        section.contains("M2AC 39.0 [39.0, 39.0]; MAQL-ds 880.0 [880.0, 880.0]"),
+        "{section}"
+    );
+    let csv = std::fs::read_to_string(dir.join("physics_learners.csv")).expect("csv");
+    let row = csv
+        .lines()
+        .find(|l| l.starts_with("outage,2,3v3,M2AC,5,"))
+        .unwrap_or_else(|| panic!("{csv}"));
+    let got: f64 = row.split(',').nth(5).unwrap().parse().unwrap();
+    assert!((got - m2ac).abs() < 1e-9, "{got} vs {m2ac}");
+    // One physics only: no section.
+    t.runs.retain(|r| r.physics == "jsr");
+    let one = tmp.path().join("one");
+    write(&one, &t);
+    ok(&uavcj(&["report", s(&one)]));
+    let md = std::fs::read_to_string(one.join("report.md")).expect("report.md");
+    assert!(!md.contains("## Other physics"), "{md}");
+}

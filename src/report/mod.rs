@@ -8,6 +8,8 @@
 //! - [`quality`]: time to quality (SPEC §4), a section of the same report;
 //! - [`scale`]: the referee and the learners by swarm size, a section of
 //!   the report for scaling studies;
+//! - [`physics`]: the findings under each physics model, a section of the
+//!   report for physics comparisons;
 //! - [`published`]: the paper's numbers, read from
 //!   `experiments/published.toml`.
 //!
@@ -19,6 +21,7 @@
 //! been read, so a missing or corrupt table leaves nothing behind.
 
 pub mod figures;
+pub mod physics;
 pub mod published;
 pub mod quality;
 pub mod scale;

@@ -165,6 +165,7 @@ pub fn build(
     super::quality::section(&mut md, &mut csvs, results, &order, levels);
     sensitivity_section(&mut md, &mut csvs, results);
     super::scale::section(&mut md, &mut csvs, results);
+    super::physics::section(&mut md, &mut csvs, results);
     if let Some(notes) = figures {
         let _ = writeln!(md, "## Figures\n\nIn `figures/` (PNG and SVG):\n");
         for n in notes {
