@@ -82,14 +82,63 @@ impl CpuMeter {
 mod tests {
     use super::*;
 
+    fn ns(meter: &CpuMeter) -> u64 {
+        meter.ns.load(Ordering::Relaxed)
+    }
+
+    /// `f` measured three ways on this thread's CPU clock: (inside the
+    /// meter's window, the meter's own delta, around the meter's window).
+    fn bracketed(meter: &CpuMeter, f: impl FnOnce()) -> (u64, u64, u64) {
+        let before = ns(meter);
+        let outer_start = thread_cpu_ns().expect("thread CPU clock");
+        let inner = meter.measure(|| {
+            let a = thread_cpu_ns().expect("thread CPU clock");
+            f();
+            thread_cpu_ns().expect("thread CPU clock") - a
+        });
+        let outer = thread_cpu_ns().expect("thread CPU clock") - outer_start;
+        (inner, ns(meter) - before, outer)
+    }
+
+    /// The meter adds exactly the thread CPU time of its window: busy work
+    /// counts, and a sleep counts no more than the thread's CPU clock says
+    /// (a wall-clock meter would add the whole sleep and fail).
     #[test]
-    fn busy_work_costs_cpu_and_sleep_does_not() {
+    fn the_meter_adds_the_threads_cpu_time_of_its_window() {
         let meter = CpuMeter::new();
-        let x = meter.measure(|| (0..20_000_000u64).fold(0u64, |a, b| a.wrapping_add(b * b)));
-        std::hint::black_box(x);
-        let busy = meter.seconds();
-        assert!(busy > 0.0, "{busy}");
-        meter.measure(|| std::thread::sleep(std::time::Duration::from_millis(50)));
-        assert!(meter.seconds() - busy < 0.02, "sleeping used CPU");
+        let busy = || {
+            let x = (0..20_000_000u64).fold(0u64, |a, b| a.wrapping_add(b * b));
+            std::hint::black_box(x);
+        };
+        let (inner, got, outer) = bracketed(&meter, busy);
+        assert!(
+            inner > 0 && inner <= got && got <= outer,
+            "{inner} {got} {outer}"
+        );
+        let (inner, got, outer) = bracketed(&meter, || {
+            std::thread::sleep(std::time::Duration::from_millis(50))
+        });
+        assert!(inner <= got && got <= outer, "{inner} {got} {outer}");
+    }
+
+    /// Clones sum the CPU time of every thread they measure on.
+    #[test]
+    fn clones_sum_over_threads() {
+        let meter = CpuMeter::new();
+        let work = |m: CpuMeter| {
+            bracketed(&m, || {
+                let x = (0..5_000_000u64).fold(0u64, |a, b| a ^ b.rotate_left(7));
+                std::hint::black_box(x);
+            })
+        };
+        let other = meter.clone();
+        let (i1, _, o1) = std::thread::spawn(move || work(other)).join().unwrap();
+        let (i2, _, o2) = work(meter.clone());
+        let total = ns(&meter);
+        assert!(
+            i1 + i2 <= total && total <= o1 + o2,
+            "{i1}+{i2} ≤ {total} ≤ {o1}+{o2}"
+        );
+        assert!((meter.seconds() - total as f64 * 1e-9).abs() < 1e-12);
     }
 }

@@ -35,7 +35,8 @@ fn equilibrium_player_is_judged_exact() {
     let s = &out.summary;
     let v = eq.value(game.initial_state());
     assert!((s.exact_value_s0 - 72.714689).abs() < 1e-5);
-    assert!((s.value_estimate_s0 - v).abs() < 1e-9);
+    // Its value estimate is the SPEC §1.7 value, not just the referee's own.
+    assert!((s.value_estimate_s0 - 72.714689).abs() < 1e-5);
     assert!((s.j_vs_mpe_blue - v).abs() < 1e-9);
     assert!(s.exploitability.abs() < 1e-6 * v);
     assert_eq!(out.latencies_us.len(), 20 * game.steps());
@@ -68,8 +69,15 @@ fn equilibrium_player_is_judged_exact() {
 
     // The forecast of an exact value function is the exact return-to-go,
     // and the discounted sum of the exact per-step rewards is V*_0.
+    // The sampled returns-to-go agree with the exact ones within four
+    // standard errors (an independent, Monte Carlo estimate).
     for row in &out.forecast {
         assert!((row.forecast - row.exact).abs() < 1e-9, "{row:?}");
+        let se = row.actual_std / (row.episodes as f64).sqrt();
+        assert!(
+            (row.actual_mean - row.exact).abs() <= 4.0 * se + 1e-9 * row.exact.abs(),
+            "{row:?}"
+        );
     }
     let mpe: Vec<f64> = out
         .decision_rewards

@@ -6,7 +6,6 @@ pub mod figures;
 pub mod merge;
 pub mod report;
 pub mod run;
-pub mod signals;
 pub mod solve;
 pub mod sweep;
 
@@ -83,10 +82,10 @@ pub fn parse_solver(s: &str) -> std::result::Result<crate::lp::SolverName, Strin
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> crate::Result<()> {
     match &cli.command {
-        Command::Sweep(_) => signals::install(
+        Command::Sweep(_) => crate::sweep::signals::install(
             "interrupted — complete runs are kept; rerun the same command to resume",
         ),
-        Command::Run(_) => signals::install("interrupted — rerun the same command"),
+        Command::Run(_) => crate::sweep::signals::install("interrupted — rerun the same command"),
         _ => {}
     }
     match cli.command {

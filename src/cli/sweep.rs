@@ -110,7 +110,10 @@ pub fn run(args: &SweepArgs) -> Result<()> {
 
     if args.list_runs {
         let dir = grid_dir.display().to_string();
-        for (what, text) in [("grid name", grid.name.as_str()), ("grid dir", dir.as_str())] {
+        for (what, text) in [
+            ("grid name", grid.name.as_str()),
+            ("grid dir", dir.as_str()),
+        ] {
             if text.contains(['\t', '\n', '\r']) {
                 return Err(Error::input(
                     args.grid.display().to_string(),

@@ -21,7 +21,7 @@ pub struct SweepLock {
 
 impl Drop for SweepLock {
     fn drop(&mut self) {
-        crate::cli::signals::set_lock(None);
+        super::signals::set_lock(None);
         let _ = std::fs::remove_file(&self.path);
     }
 }
@@ -123,7 +123,7 @@ pub fn acquire(grid_dir: &Path, k: usize, n: usize) -> Result<SweepLock> {
         file.write_all(holder().as_bytes())
             .map_err(|e| crate::fsio::io_error(&path, e))?;
     }
-    crate::cli::signals::set_lock(Some(&path));
+    super::signals::set_lock(Some(&path));
     let lock = SweepLock { path };
     // Checked after taking ours: of two sweeps racing, at least one sees
     // the other (both may refuse, never both run).

@@ -6,7 +6,8 @@
 //! - [`runner`]: resume, atomic run directories, the thread pool, estimates;
 //! - [`progress`]: progress bars on a terminal, plain lines otherwise;
 //! - [`merge`]: merged tables per grid and the summary table;
-//! - [`lock`]: one sweep per grid dir (or shard) at a time.
+//! - [`lock`]: one sweep per grid dir (or shard) at a time;
+//! - [`signals`]: SIGINT/SIGTERM remove the lock held and exit with a note.
 //!
 //! Results layout:
 //!
@@ -23,6 +24,7 @@ pub mod lock;
 pub mod merge;
 pub mod progress;
 pub mod runner;
+pub mod signals;
 
 pub use grid::{Grid, GridRun, parse_shard};
 pub use merge::{MergeReport, grid_dirs, merge_grid, summary_table};
