@@ -71,6 +71,22 @@ impl Cli {
     }
 }
 
+/// The flags that `run`, `sweep` and `solve` share, defined once.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct SharedFlags {
+    /// The LP solver by name: microlp, clarabel, highs-ds, highs-ipm or
+    /// native (run, sweep: of MAQL and M2DQN, the config key `lp_solver`;
+    /// solve: of the exact solve, default native).
+    #[arg(long, value_name = "NAME", value_parser = parse_solver)]
+    pub lp_solver: Option<crate::lp::SolverName>,
+
+    /// Override a config key, e.g. --set gamma=0.95 or --set
+    /// m2ac.episodes=200, after every file (repeatable; solve takes the
+    /// game's keys only).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
 /// Parses `--lp-solver NAME`: a known solver that this build has (else the
 /// message names the feature to enable; clap exits with code 2).
 pub fn parse_solver(s: &str) -> std::result::Result<crate::lp::SolverName, String> {

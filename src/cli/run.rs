@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::cli::{LpArg, parse_solver};
+use crate::cli::LpArg;
 use crate::learn::{Algorithm, NullObserver};
 use crate::run::{self, RunConfig, RunOutput};
 use crate::{Error, Result};
@@ -41,11 +41,6 @@ pub struct RunArgs {
     #[arg(long, value_enum)]
     pub lp: Option<LpArg>,
 
-    /// The LP solver of MAQL and M2DQN by name (microlp, clarabel, highs-ds,
-    /// highs-ipm, native); default: the generic solver of --lp.
-    #[arg(long, value_name = "NAME", value_parser = parse_solver)]
-    pub lp_solver: Option<crate::lp::SolverName>,
-
     /// The run's seed (every random stream is derived from it), 0 to
     /// 2^63 − 1 (it is stored as a signed 64-bit integer).
     #[arg(long, value_parser = clap::value_parser!(u64).range(..=i64::MAX as u64))]
@@ -55,9 +50,8 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
 
-    /// Override any config key, e.g. --set m2ac.episodes=200 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub shared: crate::cli::SharedFlags,
 
     /// Write the resolved config and the run's tables into DIR (a new or
     /// empty directory; see --force).
@@ -100,13 +94,13 @@ pub fn config_from_args(args: &RunArgs) -> Result<RunConfig> {
     if let Some(lp) = args.lp {
         config.lp = lp.into();
     }
-    if let Some(name) = args.lp_solver {
+    if let Some(name) = args.shared.lp_solver {
         config.lp_solver = Some(name);
     }
     if let Some(seed) = args.seed {
         config.seed = seed;
     }
-    config.with_overrides(&args.set)
+    config.with_overrides(&args.shared.set)
 }
 
 pub fn run(args: &RunArgs) -> Result<()> {

@@ -6,7 +6,7 @@ use std::time::Instant;
 use clap::Args;
 use serde_json::json;
 
-use crate::cli::{LpArg, parse_solver};
+use crate::cli::LpArg;
 use crate::config::GAME_PARAM_KEYS;
 use crate::game::Game;
 use crate::lp::{Backend, SolverName};
@@ -42,13 +42,8 @@ pub struct SolveArgs {
     #[arg(long, value_enum, conflicts_with = "lp_solver")]
     pub lp: Option<LpArg>,
 
-    /// The LP solver by name (list below); default: native.
-    #[arg(long, value_name = "NAME", value_parser = parse_solver)]
-    pub lp_solver: Option<SolverName>,
-
-    /// Override a game parameter, e.g. --set gamma=0.95 (repeatable; keys below).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub shared: crate::cli::SharedFlags,
 
     /// The LP form (SPEC §1.8): `factored` solves each stage game on Red's
     /// per-jammer marginals by row generation (any swarm size, additive
@@ -157,8 +152,8 @@ pub fn top_actions(x: &[f64], k: usize) -> Vec<(usize, f64)> {
 }
 
 pub fn run(args: &SolveArgs) -> crate::Result<()> {
-    let game = Game::from_spec(&args.scenario, &args.set)?;
-    let backend = match (args.lp, args.lp_solver) {
+    let game = Game::from_spec(&args.scenario, &args.shared.set)?;
+    let backend = match (args.lp, args.shared.lp_solver) {
         (Some(lp), _) => Backend::for_method(lp.into()),
         (None, Some(name)) => Backend::choose(crate::lp::LpMethod::Ds, Some(name))?,
         (None, None) => Backend::referee(game.blue_count()),

@@ -58,14 +58,8 @@ pub struct SweepArgs {
     #[arg(long)]
     pub replace_grid: bool,
 
-    /// Override a config key of every run, after the grid file (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-
-    /// The LP solver of every MAQL and M2DQN run (same as --set
-    /// lp_solver=NAME): microlp, clarabel, highs-ds, highs-ipm, native.
-    #[arg(long, value_name = "NAME", value_parser = crate::cli::parse_solver)]
-    pub lp_solver: Option<crate::lp::SolverName>,
+    #[command(flatten)]
+    pub shared: crate::cli::SharedFlags,
 
     /// Skip the figures and report after the sweep.
     #[arg(long)]
@@ -99,8 +93,8 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     }
     let shard = args.shard.as_deref().map(sweep::parse_shard).transpose()?;
     // Everything is validated here, before anything is written.
-    let mut sets = args.set.clone();
-    if let Some(name) = args.lp_solver {
+    let mut sets = args.shared.set.clone();
+    if let Some(name) = args.shared.lp_solver {
         sets.push(format!("lp_solver={name}"));
     }
     let grid = Grid::load(&args.grid, &sets)?;
