@@ -317,10 +317,10 @@ fn legends_cover_no_data() {
 #[test]
 fn integer_axes_print_integers() {
     each_figure(|grid, name, els| {
-        if name.starts_with("fig4") {
-            return; // its cells print probabilities with two decimals
-        }
-        for t in texts(els) {
+        // Fig. 4's cells print probabilities with two decimals (0.50, 1.00):
+        // those are values, not ticks.
+        let cell = |s: &str| name.starts_with("fig4") && s.len() == 4 && s.as_bytes()[1] == b'.';
+        for t in texts(els).filter(|t| !cell(&t.text)) {
             let s = t.text.trim_end_matches(|c: char| c == '%' || c == ' ' || c.is_alphabetic() || c == 'µ');
             let numeric = !s.is_empty() && s.chars().all(|c| c.is_ascii_digit() || c == '.' || c == '-');
             if numeric && s.contains('.') {

@@ -285,7 +285,10 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
     .flatten()
     .collect();
     let values = DotPanel {
-        title: format!("{scenario}: value at s₀ ({}, whisker min–max)", seeds_text(&m2ac).replace(", band min–max", "")),
+        title: match m2ac.len() {
+            1 => format!("{scenario}: value at s₀ (seed {})", m2ac[0].seed),
+            n => format!("{scenario}: value at s₀ (mean over {n} seeds, whisker min–max)"),
+        },
         x: Axis::new("discounted return from s₀ (weighted JSR)", Unit::Plain),
         rows,
     };
@@ -391,13 +394,20 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut s = Line::line(crate::report::algorithm_label(key), style, points);
         s.mark_last = true;
+        // M2AC's end point is the number the text quotes.
+        if key == "m2ac" {
+            s.label_last = Some(Unit::Percent);
+        }
         panel.series.push(s);
         let runs = runs_of(results, scenario, key);
         if let Cell::Reached(cps) = cell(results, &runs, 0.01) {
             let t: Vec<f64> = cps.iter().map(clock).collect();
             if t.iter().all(|v| v.is_finite() && *v > 0.0) {
                 panel.dots.push(Dot {
-                    label: "1 % for good, every seed (IQM CPU s, as in the tables)".into(),
+                    label: format!(
+                        "1 % for good, every seed (IQM {} s, as in the tables)",
+                        if cpu { "CPU" } else { "wall" }
+                    ),
                     style: style.dashed(palette::Dash::Solid).marked(palette::Marker::Diamond),
                     at: (iqm(&t), 1.0),
                 });

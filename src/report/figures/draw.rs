@@ -493,6 +493,8 @@ pub(crate) struct Line {
     pub(crate) spread: Spread,
     /// A larger marker on the last point (the value a text quotes).
     pub(crate) mark_last: bool,
+    /// The last point's value printed beside it.
+    pub(crate) label_last: Option<Unit>,
 }
 
 impl Line {
@@ -503,6 +505,7 @@ impl Line {
             points: pts.into_iter().map(|(x, y)| (x, y, y, y)).collect(),
             spread: Spread::None,
             mark_last: false,
+            label_last: None,
         }
     }
     pub(crate) fn band(label: impl Into<String>, style: Style, pts: Vec<(f64, f64, f64, f64)>) -> Line {
@@ -512,6 +515,7 @@ impl Line {
             points: pts,
             spread: Spread::Band,
             mark_last: false,
+            label_last: None,
         }
     }
 }
@@ -555,8 +559,12 @@ impl LinePanel {
     /// but a few), y within 0.5 % of the panel's y span. Sentences for the
     /// legend, e.g. "M2AC-B1 = M2AC-B3 (mirror-image heads)".
     pub(crate) fn coinciding(&self) -> Vec<String> {
-        let ys = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
-        let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+        // In plot space (log₁₀ on a log axis): what the reader sees.
+        let y = |v: f64| self.y.t(v).unwrap_or(f64::NAN);
+        let ys = self.series.iter().flat_map(|s| s.points.iter().map(|p| y(p.1)));
+        let (lo, hi) = ys
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
         let tol = 0.005 * (hi - lo).abs().max(1e-12);
         let threads = self.series.iter().filter(|s| thread_of(&s.label).is_some()).count() as i64;
         let mut out = Vec::new();
@@ -569,7 +577,12 @@ impl LinePanel {
                     continue;
                 }
                 let n = a.points.len();
-                let close = a.points.iter().zip(&b.points).filter(|(p, q)| (p.1 - q.1).abs() <= tol).count();
+                let close = a
+                    .points
+                    .iter()
+                    .zip(&b.points)
+                    .filter(|(p, q)| (y(p.1) - y(q.1)).abs() <= tol)
+                    .count();
                 if close * 10 < n * 9 {
                     continue;
                 }
@@ -715,6 +728,21 @@ where
             && let Some(&(x, y)) = pts.last()
         {
             mark(area, px(x, y), &s.style, 9)?;
+        }
+        if let (Some(unit), Some(q)) = (s.label_last, s.points.last()) {
+            let text = match unit {
+                Unit::Percent => format!("{:.1} %", q.1),
+                Unit::Seconds => format_seconds(q.1),
+                _ => trimmed(q.1),
+            };
+            if let (Some(x), Some(y)) = (tx(q.0), ty(q.1)) {
+                let (a, b) = px(x, y);
+                let c = rgb(&s.style);
+                let style = TextStyle::from((FONT, 18))
+                    .color(&c)
+                    .pos(Pos::new(HPos::Right, VPos::Bottom));
+                area.draw(&Text::new(text, (a - 4, b - 12), style))?;
+            }
         }
     }
     for d in &p.dots {
@@ -899,6 +927,8 @@ impl Figure {
                 }
             }
         }
+        // Learners and threads first, reference lines after them.
+        out.sort_by_key(|e| e.style.reference);
         out
     }
 
@@ -1298,6 +1328,7 @@ impl Plot for Heatmaps {
             .disable_mesh()
             .disable_x_axis()
             .y_desc("probability")
+            .y_label_formatter(&|v| trimmed(*v))
             .label_style((FONT, 18))
             .axis_desc_style((FONT, 20))
             .draw()?;
