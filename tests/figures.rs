@@ -542,3 +542,95 @@ fn figs_3_7_8_show_vstar_and_the_decision_against_a_best_responding_blue() {
         assert!(has_text(f, "M2AC decision vs equilibrium Blue"), "{name}");
     }
 }
+
+/// `2 ms` → 0.002.
+fn seconds(label: &str) -> Option<f64> {
+    let (n, unit) = label.split_once(' ')?;
+    let n: f64 = n.parse().ok()?;
+    let f = match unit {
+        "s" => 1.0,
+        "ms" => 1e-3,
+        "µs" => 1e-6,
+        "ns" => 1e-9,
+        _ => return None,
+    };
+    Some(n * f)
+}
+
+#[test]
+fn fig9_bars_are_the_median_of_every_sample() {
+    use uavcj::report::algorithm_key;
+    use uavcj::report::figures::{decision_samples_s, is_default_axes};
+    let dir = grids().iter().find(|g| g.dir.ends_with("table4")).expect("table4").dir.clone();
+    let els = figure("table4", "fig9_decision_time").expect("fig9");
+    let results = uavcj::report::load(&dir).expect("load");
+    // The log axis from its labelled ticks: log₁₀ seconds = a + b·pixel.
+    let ticks: Vec<(f64, f64)> = texts(els)
+        .filter(|t| t.attrs.get("text-anchor").map(String::as_str) == Some("end"))
+        .filter_map(|t| Some((t.num("y"), seconds(&t.text)?.log10())))
+        .collect();
+    assert!(ticks.len() >= 3, "{ticks:?}");
+    let (p0, p1) = (ticks[0], ticks[ticks.len() - 1]);
+    let b = (p1.1 - p0.1) / (p1.0 - p0.0);
+    let value = |y: f64| 10f64.powf(p0.1 + b * (y - p0.0));
+    let boxes = legend_boxes(els);
+    let order: Vec<String> = uavcj::report::scale::sizes(&results).into_iter().map(|(s, _)| s).collect();
+    let mut checked = 0;
+    for (key, style) in palette::LEARNERS {
+        let mut bars: Vec<&El> = els
+            .iter()
+            .filter(|e| e.tag == "rect" && e.color() == Some(style.hex().as_str()) && e.num("width") >= 8.0)
+            .filter(|e| !boxes.iter().any(|bx| inside(bx, e.points()[0])))
+            .collect();
+        bars.sort_by(|a, b| a.num("x").total_cmp(&b.num("x")));
+        let sizes: Vec<&String> = order
+            .iter()
+            .filter(|s| {
+                results.runs.iter().any(|r| {
+                    &r.scenario == *s
+                        && algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver) == key
+                        && is_default_axes(&r.axes)
+                })
+            })
+            .collect();
+        assert_eq!(bars.len(), sizes.len(), "{key}: bars {} for sizes {sizes:?}", bars.len());
+        for (bar, s) in bars.iter().zip(sizes) {
+            let runs: Vec<&uavcj::store::RunRecord> = results
+                .runs
+                .iter()
+                .filter(|r| {
+                    &r.scenario == s
+                        && algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver) == key
+                        && is_default_axes(&r.axes)
+                })
+                .collect();
+            let samples = decision_samples_s(&results, &runs);
+            let median = uavcj::stats::quantile(&samples, 0.5);
+            let drawn = value(bar.num("y"));
+            assert!(
+                (drawn / median).log10().abs() < 0.03,
+                "{key} {s}: bar top {drawn:.3e} s, median {median:.3e} s"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 20, "{checked} bars checked");
+}
+
+#[test]
+fn fig10_prints_m2acs_mean_end_exploitability_the_text_quotes() {
+    use uavcj::report::quality::checkpoints;
+    let dir = grids().iter().find(|g| g.dir.ends_with("table4")).expect("table4").dir.clone();
+    let els = figure("table4", "fig10_exploitability_vs_time").expect("fig10");
+    let results = uavcj::report::load(&dir).expect("load");
+    for size in ["3v3", "4v4", "5v5"] {
+        let ends: Vec<f64> = results
+            .runs
+            .iter()
+            .filter(|r| r.scenario == size && r.algorithm == "m2ac" && uavcj::report::figures::is_default_axes(&r.axes))
+            .filter_map(|r| checkpoints(&results, r).last().map(|c| 100.0 * c.exploitability))
+            .collect();
+        let want = format!("end {:.1} %", uavcj::stats::mean(&ends));
+        assert!(texts(els).any(|t| t.text == want), "{size}: no {want} at M2AC's end point");
+    }
+}

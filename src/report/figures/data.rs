@@ -260,7 +260,7 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
             all.iter().map(|r| r.exact_value_s0).collect(),
         ),
         row(
-            "M2AC estimate min_n V_n(s₀)",
+            "M2AC estimate minₙ Vₙ(s₀)",
             m2ac_style.marked(palette::Marker::Plus),
             m2ac.iter().map(|r| r.value_estimate_s0).collect(),
         ),

@@ -731,7 +731,7 @@ where
         }
         if let (Some(unit), Some(q)) = (s.label_last, s.points.last()) {
             let text = match unit {
-                Unit::Percent => format!("{:.1} %", q.1),
+                Unit::Percent => format!("end {:.1} %", q.1),
                 Unit::Seconds => format_seconds(q.1),
                 _ => trimmed(q.1),
             };

@@ -280,7 +280,7 @@ pub fn fig6_forecast(
             let mut p = LinePanel::new(
                 format!("thread B{t}"),
                 Axis::new("decision step t", Unit::Integer),
-                Axis::new("discounted return-to-go from s_t", Unit::Plain),
+                Axis::new("discounted return-to-go from sₜ", Unit::Plain),
             );
             p.series.push(Line {
                 spread: Spread::Bars,
@@ -301,7 +301,7 @@ pub fn fig6_forecast(
                 rows.iter().map(|r| (r.step as f64, r.exact)).collect(),
             ));
             p.series.push(Line::line(
-                format!("B{t} critic forecast V(s_t)"),
+                format!("B{t} critic forecast V(sₜ)"),
                 style.dashed(Dash::None).marked(Marker::Circle),
                 rows.iter().map(|r| (r.step as f64, r.forecast)).collect(),
             ));
