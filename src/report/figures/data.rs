@@ -285,9 +285,14 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
     .flatten()
     .collect();
     let values = DotPanel {
-        title: match m2ac.len() {
-            1 => format!("{scenario}: value at s₀ (seed {})", m2ac[0].seed),
-            n => format!("{scenario}: value at s₀ (mean over {n} seeds, whisker min–max)"),
+        title: {
+            let mut seeds: Vec<i64> = all.iter().map(|r| r.seed).collect();
+            seeds.sort_unstable();
+            seeds.dedup();
+            match seeds.as_slice() {
+                [one] => format!("{scenario}: value at s₀ (seed {one})"),
+                s => format!("{scenario}: value at s₀ (mean over {} seeds, whisker min–max)", s.len()),
+            }
         },
         x: Axis::new("discounted return from s₀ (weighted JSR)", Unit::Plain),
         rows,

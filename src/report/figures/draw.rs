@@ -927,8 +927,11 @@ impl Figure {
                 }
             }
         }
-        // Learners and threads first, reference lines after them.
-        out.sort_by_key(|e| e.style.reference);
+        // M2AC's threads by number, then the learners, then reference lines.
+        out.sort_by_key(|e| {
+            let t = thread_of(&e.label);
+            (e.style.reference, t.is_none(), t.unwrap_or(0))
+        });
         out
     }
 
