@@ -24,7 +24,10 @@ struct El {
 
 impl El {
     fn num(&self, k: &str) -> f64 {
-        self.attrs.get(k).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN)
+        self.attrs
+            .get(k)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(f64::NAN)
     }
     fn color(&self) -> Option<&str> {
         let c = self
@@ -49,11 +52,17 @@ impl El {
                         .collect()
                 })
                 .unwrap_or_default(),
-            "line" => vec![(self.num("x1"), self.num("y1")), (self.num("x2"), self.num("y2"))],
+            "line" => vec![
+                (self.num("x1"), self.num("y1")),
+                (self.num("x2"), self.num("y2")),
+            ],
             "circle" => vec![(self.num("cx"), self.num("cy"))],
             "rect" => vec![
                 (self.num("x"), self.num("y")),
-                (self.num("x") + self.num("width"), self.num("y") + self.num("height")),
+                (
+                    self.num("x") + self.num("width"),
+                    self.num("y") + self.num("height"),
+                ),
             ],
             _ => vec![],
         }
@@ -109,14 +118,26 @@ fn grids() -> &'static [Grid] {
             .filter(|p| p.join("figures").is_dir() && p.join("runs.parquet").exists())
             .collect();
         dirs.sort();
-        assert!(!dirs.is_empty(), "no committed grid with figures under results/");
+        assert!(
+            !dirs.is_empty(),
+            "no committed grid with figures under results/"
+        );
         let tmp = std::env::temp_dir().join(format!("uavcj-figures-test-{}", std::process::id()));
         dirs.into_iter()
             .map(|dir| {
-                let name = dir.file_name().expect("dir name").to_string_lossy().to_string();
+                let name = dir
+                    .file_name()
+                    .expect("dir name")
+                    .to_string_lossy()
+                    .to_string();
                 let out = tmp.join(&name);
                 let run = std::process::Command::new(env!("CARGO_BIN_EXE_uavcj"))
-                    .args(["figures", dir.to_str().expect("utf-8"), "--out", out.to_str().expect("utf-8")])
+                    .args([
+                        "figures",
+                        dir.to_str().expect("utf-8"),
+                        "--out",
+                        out.to_str().expect("utf-8"),
+                    ])
                     .output()
                     .expect("run uavcj figures");
                 assert!(
@@ -141,14 +162,19 @@ fn grids() -> &'static [Grid] {
 
 fn each_figure(mut f: impl FnMut(&str, &str, &[El])) {
     for g in grids() {
-        let grid = g.dir.file_name().expect("name").to_string_lossy().to_string();
+        let grid = g
+            .dir
+            .file_name()
+            .expect("name")
+            .to_string_lossy()
+            .to_string();
         for (name, els) in &g.figures {
             f(&grid, name, els);
         }
     }
 }
 
-fn texts<'a>(els: &'a [El]) -> impl Iterator<Item = &'a El> {
+fn texts(els: &[El]) -> impl Iterator<Item = &El> {
     els.iter().filter(|e| e.tag == "text")
 }
 
@@ -215,17 +241,31 @@ fn each_learner_has_one_colour_and_references_are_grey() {
     for (k, s) in palette::LEARNERS {
         assert!(ALGORITHM_KEYS.contains(&k), "{k} is not a report key");
         let (r, g, b) = s.rgb;
-        assert!(!(r == g && g == b), "{k} is grey, the colour of reference rows");
+        assert!(
+            !(r == g && g == b),
+            "{k} is grey, the colour of reference rows"
+        );
         assert!(seen.insert(s.rgb), "{k} shares its colour");
         assert!(!s.reference);
     }
     for n in 1..=5 {
         let t = palette::thread(n);
-        assert!(seen.insert(t.rgb), "thread B{n} shares a learner's or thread's colour");
+        assert!(
+            seen.insert(t.rgb),
+            "thread B{n} shares a learner's or thread's colour"
+        );
     }
-    for s in [palette::uniform(), palette::mpe(), palette::vstar(), palette::bound()] {
+    for s in [
+        palette::uniform(),
+        palette::mpe(),
+        palette::vstar(),
+        palette::bound(),
+    ] {
         let (r, g, b) = s.rgb;
-        assert!(r == g && g == b && s.reference, "reference {s:?} is not grey or black");
+        assert!(
+            r == g && g == b && s.reference,
+            "reference {s:?} is not grey or black"
+        );
     }
 }
 
@@ -244,7 +284,9 @@ fn legend_samples_have_the_palette_colour_dash_and_marker() {
                 !colours.is_empty() && colours.iter().all(|c| *c == want),
                 "{grid}/{name}: legend sample of {label} is {colours:?}, the palette says {want}"
             );
-            let is_patch = sample.iter().any(|e| e.tag == "rect" && e.num("width") >= 30.0);
+            let is_patch = sample
+                .iter()
+                .any(|e| e.tag == "rect" && e.num("width") >= 30.0);
             if is_patch {
                 continue;
             }
@@ -253,7 +295,10 @@ fn legend_samples_have_the_palette_colour_dash_and_marker() {
                 .iter()
                 .filter(|e| {
                     let p = e.points();
-                    e.tag != "polygon" && p.len() == 2 && (p[0].1 - p[1].1).abs() < 0.5 && (p[0].0 - p[1].0).abs() > 0.5
+                    e.tag != "polygon"
+                        && p.len() == 2
+                        && (p[0].1 - p[1].1).abs() < 0.5
+                        && (p[0].0 - p[1].0).abs() > 0.5
                 })
                 .collect();
             let long = strokes.iter().any(|e| {
@@ -272,7 +317,9 @@ fn legend_samples_have_the_palette_colour_dash_and_marker() {
             if style.marker != Marker::None {
                 let marker = sample.iter().any(|e| {
                     matches!(e.tag.as_str(), "circle" | "polygon")
-                        || e.points().iter().any(|p| (p.1 - e.points()[0].1).abs() > 0.5)
+                        || e.points()
+                            .iter()
+                            .any(|p| (p.1 - e.points()[0].1).abs() > 0.5)
                         || (e.tag == "rect")
                 });
                 assert!(marker, "{grid}/{name}: {label}'s sample has no marker");
@@ -294,7 +341,10 @@ fn legends_cover_no_data() {
             .filter(|t| boxes.iter().any(|b| inside(b, (t.num("x"), t.num("y")))))
             .filter_map(|t| legend_sample(els, &t.text))
             .collect();
-        for e in els.iter().filter(|e| matches!(e.tag.as_str(), "polyline" | "line" | "circle" | "polygon")) {
+        for e in els
+            .iter()
+            .filter(|e| matches!(e.tag.as_str(), "polyline" | "line" | "circle" | "polygon"))
+        {
             let pts = e.points();
             let Some(last) = pts.last() else { continue };
             for b in &boxes {
@@ -321,8 +371,12 @@ fn integer_axes_print_integers() {
         // those are values, not ticks.
         let cell = |s: &str| name.starts_with("fig4") && s.len() == 4 && s.as_bytes()[1] == b'.';
         for t in texts(els).filter(|t| !cell(&t.text)) {
-            let s = t.text.trim_end_matches(|c: char| c == '%' || c == ' ' || c.is_alphabetic() || c == 'µ');
-            let numeric = !s.is_empty() && s.chars().all(|c| c.is_ascii_digit() || c == '.' || c == '-');
+            let s = t
+                .text
+                .trim_end_matches(|c: char| c == '%' || c == ' ' || c.is_alphabetic() || c == 'µ');
+            let numeric = !s.is_empty()
+                && s.chars()
+                    .all(|c| c.is_ascii_digit() || c == '.' || c == '-');
             if numeric && s.contains('.') {
                 assert!(
                     !s.ends_with('0') && !s.ends_with('.'),
@@ -333,22 +387,23 @@ fn integer_axes_print_integers() {
         }
         // The whole-number axes (episodes, steps, sizes): each x tick label
         // belongs to the nearest axis description below it.
-        let integer_axis = |desc: &str| desc.contains("episode") || desc.contains("step t") || desc.contains("M = N");
+        let integer_axis = |desc: &str| {
+            desc.contains("episode") || desc.contains("step t") || desc.contains("M = N")
+        };
         let dy = |t: &El, v: &str| t.attrs.get("dy").map(String::as_str) == Some(v);
         let middle = |t: &El| t.attrs.get("text-anchor").map(String::as_str) == Some("middle");
         let descs: Vec<&El> = texts(els)
             .filter(|t| middle(t) && dy(t, "-0.5ex") && !t.attrs.contains_key("transform"))
             .collect();
-        for t in texts(els).filter(|t| middle(t) && dy(t, "0.76em") && t.text.parse::<f64>().is_ok()) {
+        for t in
+            texts(els).filter(|t| middle(t) && dy(t, "0.76em") && t.text.parse::<f64>().is_ok())
+        {
             let (x, y) = (t.num("x"), t.num("y"));
-            let desc = descs
-                .iter()
-                .filter(|d| d.num("y") > y)
-                .min_by(|a, b| {
-                    let da = (a.num("x") - x).hypot(a.num("y") - y);
-                    let db = (b.num("x") - x).hypot(b.num("y") - y);
-                    da.total_cmp(&db)
-                });
+            let desc = descs.iter().filter(|d| d.num("y") > y).min_by(|a, b| {
+                let da = (a.num("x") - x).hypot(a.num("y") - y);
+                let db = (b.num("x") - x).hypot(b.num("y") - y);
+                da.total_cmp(&db)
+            });
             if let Some(d) = desc
                 && integer_axis(&d.text)
             {
@@ -365,7 +420,9 @@ fn integer_axes_print_integers() {
 
 fn has_unit(s: &str) -> bool {
     [" s", " ms", " µs", " ns"].iter().any(|u| s.ends_with(u))
-        && s.split(' ').next().is_some_and(|n| n.parse::<f64>().is_ok())
+        && s.split(' ')
+            .next()
+            .is_some_and(|n| n.parse::<f64>().is_ok())
 }
 
 #[test]
@@ -373,12 +430,24 @@ fn log_axes_have_labelled_ticks_and_one_at_each_measured_size() {
     let mut scale_figs = 0;
     each_figure(|grid, name, els| {
         let units = texts(els).filter(|t| has_unit(&t.text)).count();
-        if name.starts_with("fig9") || name.starts_with("fig10") || name.starts_with("fig11") || name.starts_with("fig12") {
-            assert!(units >= 3, "{grid}/{name}: {units} tick labels with a unit on its log axis");
+        if name.starts_with("fig9")
+            || name.starts_with("fig10")
+            || name.starts_with("fig11")
+            || name.starts_with("fig12")
+        {
+            assert!(
+                units >= 3,
+                "{grid}/{name}: {units} tick labels with a unit on its log axis"
+            );
         }
         if name.starts_with("fig11") || name.starts_with("fig12") || name.starts_with("fig13") {
             scale_figs += 1;
-            let dir = grids().iter().find(|g| g.dir.ends_with(grid)).expect("grid").dir.clone();
+            let dir = grids()
+                .iter()
+                .find(|g| g.dir.ends_with(grid))
+                .expect("grid")
+                .dir
+                .clone();
             let results = uavcj::report::load(&dir).expect("load");
             let sizes: std::collections::BTreeSet<usize> = uavcj::report::scale::sizes(&results)
                 .into_iter()
@@ -411,7 +480,12 @@ fn panels_are_in_size_order_and_a_grid_beyond_four() {
         if !name.starts_with("fig10") {
             return;
         }
-        let dir = grids().iter().find(|g| g.dir.ends_with(grid)).expect("grid").dir.clone();
+        let dir = grids()
+            .iter()
+            .find(|g| g.dir.ends_with(grid))
+            .expect("grid")
+            .dir
+            .clone();
         let results = uavcj::report::load(&dir).expect("load");
         let scenarios: std::collections::BTreeSet<String> =
             results.runs.iter().map(|r| r.scenario.clone()).collect();
@@ -429,7 +503,11 @@ fn panels_are_in_size_order_and_a_grid_beyond_four() {
         let rows: std::collections::BTreeSet<i64> = titles.iter().map(|t| t.0).collect();
         if titles.len() > 4 {
             multi += 1;
-            assert!(rows.len() > 1, "{grid}/{name}: {} panels in one row", titles.len());
+            assert!(
+                rows.len() > 1,
+                "{grid}/{name}: {} panels in one row",
+                titles.len()
+            );
         }
     });
     assert!(multi > 0, "no figure with more than four panels checked");
@@ -455,10 +533,19 @@ fn has_text(els: &[El], needle: &str) -> bool {
 fn coinciding_curves_are_named() {
     let fig7 = figure("table4", "fig7_decision_3v3").expect("table4 fig7");
     assert!(has_text(fig7, "Coinciding curves"));
-    assert!(has_text(fig7, "M2AC-B1 = M2AC-B3 by symmetry"), "B1 = B3 not named in Fig. 7");
-    assert!(has_text(fig7, "exact equilibrium (MPE) = M2AC decision vs equilibrium"));
+    assert!(
+        has_text(fig7, "M2AC-B1 = M2AC-B3 by symmetry"),
+        "B1 = B3 not named in Fig. 7"
+    );
+    assert!(has_text(
+        fig7,
+        "exact equilibrium (MPE) = M2AC decision vs equilibrium"
+    ));
     let fig3 = figure("table4", "fig3_training_3v3").expect("table4 fig3");
-    assert!(has_text(fig3, "M2AC-B1 = M2AC-B3"), "B1 = B3 not named in Fig. 3");
+    assert!(
+        has_text(fig3, "M2AC-B1 = M2AC-B3"),
+        "B1 = B3 not named in Fig. 3"
+    );
     // Anywhere: two data lines drawn on the same pixels in different
     // colours are named as coinciding.
     each_figure(|grid, name, els| {
@@ -492,16 +579,22 @@ fn fig9_shows_the_median_with_p5_p99_whiskers_and_hatched_references() {
             return;
         }
         n += 1;
-        assert!(has_text(els, "median, whisker p5–p99"), "{grid}/{name}: statistic not said");
+        assert!(
+            has_text(els, "median, whisker p5–p99"),
+            "{grid}/{name}: statistic not said"
+        );
         for label in ["uniform-random Red (reference)", "MPE lookup (reference)"] {
             if let Some(s) = legend_sample(els, label) {
                 // Hatched: a white patch, its outline and the hatch strokes.
                 assert!(s.len() >= 4, "{grid}/{name}: {label} is not hatched");
-                assert!(s.iter().filter_map(|e| e.color()).all(|c| {
-                    let v = u32::from_str_radix(c.trim_start_matches('#'), 16).unwrap_or(1);
-                    let (r, g, b) = (v >> 16, (v >> 8) & 255, v & 255);
-                    r == g && g == b
-                }), "{grid}/{name}: {label} is not grey");
+                assert!(
+                    s.iter().filter_map(|e| e.color()).all(|c| {
+                        let v = u32::from_str_radix(c.trim_start_matches('#'), 16).unwrap_or(1);
+                        let (r, g, b) = (v >> 16, (v >> 8) & 255, v & 255);
+                        r == g && g == b
+                    }),
+                    "{grid}/{name}: {label} is not grey"
+                );
             }
         }
     });
@@ -516,10 +609,24 @@ fn fig10_has_the_texts_statistic_clock_and_levels() {
             return;
         }
         n += 1;
-        assert!(has_text(els, "mean over seeds"), "{grid}/{name}: statistic not said");
-        assert!(has_text(els, "training CPU seconds"), "{grid}/{name}: not CPU seconds");
-        assert!(legend_sample(els, "1 % of V*₀").is_some(), "{grid}/{name}: no 1 % line");
-        let dir = grids().iter().find(|g| g.dir.ends_with(grid)).expect("grid").dir.clone();
+        assert!(
+            has_text(els, "mean over seeds"),
+            "{grid}/{name}: statistic not said"
+        );
+        assert!(
+            has_text(els, "training CPU seconds"),
+            "{grid}/{name}: not CPU seconds"
+        );
+        assert!(
+            legend_sample(els, "1 % of V*₀").is_some(),
+            "{grid}/{name}: no 1 % line"
+        );
+        let dir = grids()
+            .iter()
+            .find(|g| g.dir.ends_with(grid))
+            .expect("grid")
+            .dir
+            .clone();
         let results = uavcj::report::load(&dir).expect("load");
         if results.runs.iter().any(|r| r.algorithm == "uniform") {
             assert!(
@@ -534,11 +641,17 @@ fn fig10_has_the_texts_statistic_clock_and_levels() {
 #[test]
 fn figs_3_7_8_show_vstar_and_the_decision_against_a_best_responding_blue() {
     let fig3 = figure("table4", "fig3_training_3v3").expect("fig3");
-    assert!(legend_sample(fig3, "V*₀, the exact value at s₀").is_some(), "Fig. 3 has no V*₀");
+    assert!(
+        legend_sample(fig3, "V*₀, the exact value at s₀").is_some(),
+        "Fig. 3 has no V*₀"
+    );
     for name in ["fig7_decision_3v3", "fig8_decision_4v4_5v5"] {
         let f = figure("table4", name).expect(name);
         assert!(has_text(f, "V*₀, the exact value"), "{name}: no V*₀");
-        assert!(has_text(f, "M2AC decision vs best-responding Blue"), "{name}: no best-responding Blue");
+        assert!(
+            has_text(f, "M2AC decision vs best-responding Blue"),
+            "{name}: no best-responding Blue"
+        );
         assert!(has_text(f, "M2AC decision vs equilibrium Blue"), "{name}");
     }
 }
@@ -561,7 +674,12 @@ fn seconds(label: &str) -> Option<f64> {
 fn fig9_bars_are_the_median_of_every_sample() {
     use uavcj::report::algorithm_key;
     use uavcj::report::figures::{decision_samples_s, is_default_axes};
-    let dir = grids().iter().find(|g| g.dir.ends_with("table4")).expect("table4").dir.clone();
+    let dir = grids()
+        .iter()
+        .find(|g| g.dir.ends_with("table4"))
+        .expect("table4")
+        .dir
+        .clone();
     let els = figure("table4", "fig9_decision_time").expect("fig9");
     let results = uavcj::report::load(&dir).expect("load");
     // The log axis from its labelled ticks: log₁₀ seconds = a + b·pixel.
@@ -574,12 +692,17 @@ fn fig9_bars_are_the_median_of_every_sample() {
     let b = (p1.1 - p0.1) / (p1.0 - p0.0);
     let value = |y: f64| 10f64.powf(p0.1 + b * (y - p0.0));
     let boxes = legend_boxes(els);
-    let order: Vec<String> = uavcj::report::scale::sizes(&results).into_iter().map(|(s, _)| s).collect();
+    let order: Vec<String> = uavcj::report::scale::sizes(&results)
+        .into_iter()
+        .map(|(s, _)| s)
+        .collect();
     let mut checked = 0;
     for (key, style) in palette::LEARNERS {
         let mut bars: Vec<&El> = els
             .iter()
-            .filter(|e| e.tag == "rect" && e.color() == Some(style.hex().as_str()) && e.num("width") >= 8.0)
+            .filter(|e| {
+                e.tag == "rect" && e.color() == Some(style.hex().as_str()) && e.num("width") >= 8.0
+            })
             .filter(|e| !boxes.iter().any(|bx| inside(bx, e.points()[0])))
             .collect();
         bars.sort_by(|a, b| a.num("x").total_cmp(&b.num("x")));
@@ -593,7 +716,12 @@ fn fig9_bars_are_the_median_of_every_sample() {
                 })
             })
             .collect();
-        assert_eq!(bars.len(), sizes.len(), "{key}: bars {} for sizes {sizes:?}", bars.len());
+        assert_eq!(
+            bars.len(),
+            sizes.len(),
+            "{key}: bars {} for sizes {sizes:?}",
+            bars.len()
+        );
         for (bar, s) in bars.iter().zip(sizes) {
             let runs: Vec<&uavcj::store::RunRecord> = results
                 .runs
@@ -620,17 +748,33 @@ fn fig9_bars_are_the_median_of_every_sample() {
 #[test]
 fn fig10_prints_m2acs_mean_end_exploitability_the_text_quotes() {
     use uavcj::report::quality::checkpoints;
-    let dir = grids().iter().find(|g| g.dir.ends_with("table4")).expect("table4").dir.clone();
+    let dir = grids()
+        .iter()
+        .find(|g| g.dir.ends_with("table4"))
+        .expect("table4")
+        .dir
+        .clone();
     let els = figure("table4", "fig10_exploitability_vs_time").expect("fig10");
     let results = uavcj::report::load(&dir).expect("load");
     for size in ["3v3", "4v4", "5v5"] {
         let ends: Vec<f64> = results
             .runs
             .iter()
-            .filter(|r| r.scenario == size && r.algorithm == "m2ac" && uavcj::report::figures::is_default_axes(&r.axes))
-            .filter_map(|r| checkpoints(&results, r).last().map(|c| 100.0 * c.exploitability))
+            .filter(|r| {
+                r.scenario == size
+                    && r.algorithm == "m2ac"
+                    && uavcj::report::figures::is_default_axes(&r.axes)
+            })
+            .filter_map(|r| {
+                checkpoints(&results, r)
+                    .last()
+                    .map(|c| 100.0 * c.exploitability)
+            })
             .collect();
         let want = format!("end {:.1} %", uavcj::stats::mean(&ends));
-        assert!(texts(els).any(|t| t.text == want), "{size}: no {want} at M2AC's end point");
+        assert!(
+            texts(els).any(|t| t.text == want),
+            "{size}: no {want} at M2AC's end point"
+        );
     }
 }

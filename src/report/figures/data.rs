@@ -17,7 +17,10 @@ pub(crate) fn numbered_from_one(results: &Results) -> std::borrow::Cow<'_, Resul
         || results.threads.iter().any(|t| t.thread == 0)
         || results.policy.iter().any(|p| p.thread == Some(0))
         || results.forecast.iter().any(|f| f.thread == Some(0))
-        || results.decision_rewards.iter().any(|d| d.series == "thread-0");
+        || results
+            .decision_rewards
+            .iter()
+            .any(|d| d.series == "thread-0");
     if !zero {
         return std::borrow::Cow::Borrowed(results);
     }
@@ -206,7 +209,7 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
     let mut lines = Vec::new();
     // The equilibrium first: a wide grey band the curves that meet it lie on.
     let mpe = series(m2ac_run.or(m2dqn_run), Series::Mpe);
-    lines.push(Line::line("exact equilibrium (MPE)", palette::mpe(), mpe));
+    lines.push(Line::plain("exact equilibrium (MPE)", palette::mpe(), mpe));
     let mut per_step_min: BTreeMap<i64, f64> = BTreeMap::new();
     for t in &threads {
         let pts = series(m2ac_run, Series::Thread(*t as usize));
@@ -214,14 +217,29 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
             let e = per_step_min.entry(x as i64).or_insert(f64::INFINITY);
             *e = e.min(y);
         }
-        lines.push(Line::line(format!("M2AC-B{t}"), palette::thread(*t), pts));
+        lines.push(Line::plain(format!("M2AC-B{t}"), palette::thread(*t), pts));
     }
-    let min: Vec<(f64, f64)> = per_step_min.into_iter().map(|(x, y)| (x as f64, y)).collect();
-    lines.push(Line::line("M2AC decision (per-step min over threads)", m2ac_style, min));
+    let min: Vec<(f64, f64)> = per_step_min
+        .into_iter()
+        .map(|(x, y)| (x as f64, y))
+        .collect();
+    lines.push(Line::plain(
+        "M2AC decision (per-step min over threads)",
+        m2ac_style,
+        min,
+    ));
     let lp = series(m2dqn_run, Series::LpPolicy);
-    lines.push(Line::line("M2DQN-ds MPE policy", palette::learner("m2dqn-ds"), lp));
+    lines.push(Line::plain(
+        "M2DQN-ds MPE policy",
+        palette::learner("m2dqn-ds"),
+        lp,
+    ));
     let dvm = series(m2ac_run, Series::DecisionVsMpe);
-    lines.push(Line::line("M2AC decision vs equilibrium Blue", vs_mpe_style, dvm));
+    lines.push(Line::plain(
+        "M2AC decision vs equilibrium Blue",
+        vs_mpe_style,
+        dvm,
+    ));
     lines.retain(|b| !b.points.is_empty());
     if lines.is_empty() {
         return None;
@@ -249,7 +267,9 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
         })
     };
     let br = |runs: &[&RunRecord]| -> Vec<f64> {
-        runs.iter().map(|r| r.exact_value_s0 - r.exploitability).collect()
+        runs.iter()
+            .map(|r| r.exact_value_s0 - r.exploitability)
+            .collect()
     };
     let all: Vec<&RunRecord> = m2ac.iter().chain(&m2dqn).copied().collect();
     let uniform = runs_of(results, scenario, "uniform");
@@ -269,7 +289,11 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
             vs_mpe_style,
             m2ac.iter().map(|r| r.j_vs_mpe_blue).collect(),
         ),
-        row("M2AC decision vs best-responding Blue", m2ac_style, br(&m2ac)),
+        row(
+            "M2AC decision vs best-responding Blue",
+            m2ac_style,
+            br(&m2ac),
+        ),
         row(
             "M2DQN-ds vs best-responding Blue",
             palette::learner("m2dqn-ds"),
@@ -291,7 +315,10 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
             seeds.dedup();
             match seeds.as_slice() {
                 [one] => format!("{scenario}: value at s₀ (seed {one})"),
-                s => format!("{scenario}: value at s₀ (mean over {} seeds, whisker min–max)", s.len()),
+                s => format!(
+                    "{scenario}: value at s₀ (mean over {} seeds, whisker min–max)",
+                    s.len()
+                ),
             }
         },
         x: Axis::new("discounted return from s₀ (weighted JSR)", Unit::Plain),
@@ -369,14 +396,28 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
         .flat_map(|k| curves_of(k))
         .flatten()
         .all(|c| c.train_cpu_seconds.is_finite());
-    let clock = |c: &Checkpoint| if cpu { c.train_cpu_seconds } else { c.train_seconds };
+    let clock = |c: &Checkpoint| {
+        if cpu {
+            c.train_cpu_seconds
+        } else {
+            c.train_seconds
+        }
+    };
     let mut panel = LinePanel::new(
         scenario.to_string(),
         Axis::log(
-            if cpu { "training CPU seconds (log scale)" } else { "training wall seconds (log scale)" },
+            if cpu {
+                "training CPU seconds (log scale)"
+            } else {
+                "training wall seconds (log scale)"
+            },
             Unit::Seconds,
         ),
-        Axis::log("exploitability, % of V*₀ (log; < 0.1 % at 0.1 %)", Unit::Percent).with_floor(0.1),
+        Axis::log(
+            "exploitability, % of V*₀ (log; < 0.1 % at 0.1 %)",
+            Unit::Percent,
+        )
+        .with_floor(0.1),
     );
     for key in learners {
         let curves = curves_of(key);
@@ -397,7 +438,7 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
             continue;
         }
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut s = Line::line(crate::report::algorithm_label(key), style, points);
+        let mut s = Line::plain(crate::report::algorithm_label(key), style, points);
         s.mark_last = true;
         // M2AC's end point is the number the text quotes.
         if key == "m2ac" {
@@ -413,7 +454,9 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
                         "1 % for good, every seed (IQM {} s, as in the tables)",
                         if cpu { "CPU" } else { "wall" }
                     ),
-                    style: style.dashed(palette::Dash::Solid).marked(palette::Marker::Diamond),
+                    style: style
+                        .dashed(palette::Dash::Solid)
+                        .marked(palette::Marker::Diamond),
                     at: (iqm(&t), 1.0),
                 });
             }

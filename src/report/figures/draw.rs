@@ -10,9 +10,9 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::SegmentValue;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::element::DashedPathElement;
-use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -145,7 +145,12 @@ where
     let line = c.stroke_width(3);
     let poly = |v: Vec<(f64, f64)>| -> Vec<(i32, i32)> {
         v.into_iter()
-            .map(|(a, b)| (x + (a * r as f64).round() as i32, y + (b * r as f64).round() as i32))
+            .map(|(a, b)| {
+                (
+                    x + (a * r as f64).round() as i32,
+                    y + (b * r as f64).round() as i32,
+                )
+            })
             .collect()
     };
     match s.marker {
@@ -156,7 +161,12 @@ where
             area.draw(&Rectangle::new([(x - q, y - q), (x + q, y + q)], fill))?
         }
         Marker::Triangle => {
-            let p = poly(vec![(0.0, -1.15), (1.05, 0.75), (-1.05, 0.75), (0.0, -1.15)]);
+            let p = poly(vec![
+                (0.0, -1.15),
+                (1.05, 0.75),
+                (-1.05, 0.75),
+                (0.0, -1.15),
+            ]);
             if s.dash == Dash::None {
                 area.draw(&PathElement::new(p, fill))?
             } else {
@@ -164,7 +174,12 @@ where
             }
         }
         Marker::InvTriangle => {
-            let p = poly(vec![(0.0, 1.15), (1.05, -0.75), (-1.05, -0.75), (0.0, 1.15)]);
+            let p = poly(vec![
+                (0.0, 1.15),
+                (1.05, -0.75),
+                (-1.05, -0.75),
+                (0.0, 1.15),
+            ]);
             if s.dash == Dash::None {
                 area.draw(&PathElement::new(p, fill))?
             } else {
@@ -172,7 +187,13 @@ where
             }
         }
         Marker::Diamond => {
-            let p = poly(vec![(0.0, -1.25), (1.0, 0.0), (0.0, 1.25), (-1.0, 0.0), (0.0, -1.25)]);
+            let p = poly(vec![
+                (0.0, -1.25),
+                (1.0, 0.0),
+                (0.0, 1.25),
+                (-1.0, 0.0),
+                (0.0, -1.25),
+            ]);
             if s.dash == Dash::None {
                 area.draw(&PathElement::new(p, fill))?
             } else {
@@ -180,8 +201,14 @@ where
             }
         }
         Marker::Cross => {
-            area.draw(&PathElement::new(poly(vec![(-1.0, -1.0), (1.0, 1.0)]), line))?;
-            area.draw(&PathElement::new(poly(vec![(-1.0, 1.0), (1.0, -1.0)]), line))?;
+            area.draw(&PathElement::new(
+                poly(vec![(-1.0, -1.0), (1.0, 1.0)]),
+                line,
+            ))?;
+            area.draw(&PathElement::new(
+                poly(vec![(-1.0, 1.0), (1.0, -1.0)]),
+                line,
+            ))?;
         }
         Marker::Plus => {
             area.draw(&PathElement::new(poly(vec![(-1.2, 0.0), (1.2, 0.0)]), line))?;
@@ -228,7 +255,10 @@ where
                 bx = x1;
             }
             if ax <= bx {
-                area.draw(&PathElement::new(vec![(ax, ay), (bx, by)], c.stroke_width(2)))?;
+                area.draw(&PathElement::new(
+                    vec![(ax, ay), (bx, by)],
+                    c.stroke_width(2),
+                ))?;
             }
             k += step;
         }
@@ -381,7 +411,11 @@ impl Axis {
         let mut step = [1.0, 2.0, 2.5, 5.0, 10.0]
             .iter()
             .map(|m| m * mag)
-            .min_by(|a, b| ((hi - lo) / a - 6.0).abs().total_cmp(&((hi - lo) / b - 6.0).abs()))
+            .min_by(|a, b| {
+                ((hi - lo) / a - 6.0)
+                    .abs()
+                    .total_cmp(&((hi - lo) / b - 6.0).abs())
+            })
             .unwrap_or(mag);
         if self.unit == Unit::Integer {
             step = step.max(1.0).round();
@@ -465,7 +499,11 @@ fn range_of(vals: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
         return (0.0, 1.0);
     }
     let span = hi - lo;
-    let pad = if log { (0.06 * span).max(0.08) } else { 0.05 * span };
+    let pad = if log {
+        (0.06 * span).max(0.08)
+    } else {
+        0.05 * span
+    };
     if span <= 1e-12 * hi.abs().max(1.0) {
         let d = if log { 0.3 } else { hi.abs().max(1.0) * 0.1 };
         return (lo - d, hi + d);
@@ -498,7 +536,7 @@ pub(crate) struct Line {
 }
 
 impl Line {
-    pub(crate) fn line(label: impl Into<String>, style: Style, pts: Vec<(f64, f64)>) -> Line {
+    pub(crate) fn plain(label: impl Into<String>, style: Style, pts: Vec<(f64, f64)>) -> Line {
         Line {
             label: label.into(),
             style,
@@ -508,7 +546,11 @@ impl Line {
             label_last: None,
         }
     }
-    pub(crate) fn band(label: impl Into<String>, style: Style, pts: Vec<(f64, f64, f64, f64)>) -> Line {
+    pub(crate) fn band(
+        label: impl Into<String>,
+        style: Style,
+        pts: Vec<(f64, f64, f64, f64)>,
+    ) -> Line {
         Line {
             label: label.into(),
             style,
@@ -561,19 +603,32 @@ impl LinePanel {
     pub(crate) fn coinciding(&self) -> Vec<String> {
         // In plot space (log₁₀ on a log axis): what the reader sees.
         let y = |v: f64| self.y.t(v).unwrap_or(f64::NAN);
-        let ys = self.series.iter().flat_map(|s| s.points.iter().map(|p| y(p.1)));
+        let ys = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| y(p.1)));
         let (lo, hi) = ys
             .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                (a.min(y), b.max(y))
+            });
         let tol = 0.005 * (hi - lo).abs().max(1e-12);
-        let threads = self.series.iter().filter(|s| thread_of(&s.label).is_some()).count() as i64;
+        let threads = self
+            .series
+            .iter()
+            .filter(|s| thread_of(&s.label).is_some())
+            .count() as i64;
         let mut out = Vec::new();
         for (i, a) in self.series.iter().enumerate() {
             for b in &self.series[i + 1..] {
                 if a.points.len() < 2 || a.points.len() != b.points.len() {
                     continue;
                 }
-                if a.points.iter().zip(&b.points).any(|(p, q)| (p.0 - q.0).abs() > 1e-9) {
+                if a.points
+                    .iter()
+                    .zip(&b.points)
+                    .any(|(p, q)| (p.0 - q.0).abs() > 1e-9)
+                {
                     continue;
                 }
                 let n = a.points.len();
@@ -587,7 +642,9 @@ impl LinePanel {
                     continue;
                 }
                 let why = match (thread_of(&a.label), thread_of(&b.label)) {
-                    (Some(x), Some(y)) if x + y == threads + 1 => " by symmetry (mirror-image heads)",
+                    (Some(x), Some(y)) if x + y == threads + 1 => {
+                        " by symmetry (mirror-image heads)"
+                    }
                     _ => "",
                 };
                 let at = if close == n {
@@ -644,9 +701,13 @@ where
         .iter()
         .flat_map(|s| {
             let spread = s.spread != Spread::None;
-            s.points
-                .iter()
-                .flat_map(move |q| if spread { vec![q.1, q.2, q.3] } else { vec![q.1] })
+            s.points.iter().flat_map(move |q| {
+                if spread {
+                    vec![q.1, q.2, q.3]
+                } else {
+                    vec![q.1]
+                }
+            })
         })
         .chain(p.hlines.iter().map(|h| h.y))
         .chain(p.dots.iter().map(|d| d.at.1))
@@ -654,7 +715,11 @@ where
     let (y0, y1) = range_of(ys, p.y.log);
     let xt = p.x.ticks(x0, x1);
     let yt = p.y.ticks(y0, y1);
-    let ylab = yt.iter().map(|t| p.y.label(*t).chars().count()).max().unwrap_or(3) as u32;
+    let ylab = yt
+        .iter()
+        .map(|t| p.y.label(*t).chars().count())
+        .max()
+        .unwrap_or(3) as u32;
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, (FONT, 24))
         .margin(12)
@@ -684,7 +749,11 @@ where
     for s in &p.series {
         if s.spread == Spread::Band && s.points.iter().any(|q| q.2 < q.3) {
             let upper = s.points.iter().filter_map(|q| Some(px(tx(q.0)?, ty(q.3)?)));
-            let lower = s.points.iter().rev().filter_map(|q| Some(px(tx(q.0)?, ty(q.2)?)));
+            let lower = s
+                .points
+                .iter()
+                .rev()
+                .filter_map(|q| Some(px(tx(q.0)?, ty(q.2)?)));
             area.draw(&Polygon::new(
                 upper.chain(lower).collect::<Vec<_>>(),
                 rgb(&s.style).mix(0.13).filled(),
@@ -790,14 +859,22 @@ where
     let span = x1 - x0;
     let (x0, x1) = (x0 - 0.05 * span, x1 + 0.05 * span);
     let xt = p.x.ticks(x0, x1);
-    let labw = p.rows.iter().map(|r| r.label.chars().count()).max().unwrap_or(10) as u32;
+    let labw = p
+        .rows
+        .iter()
+        .map(|r| r.label.chars().count())
+        .max()
+        .unwrap_or(10) as u32;
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, (FONT, 24))
         .margin(12)
         .margin_right(28)
         .x_label_area_size(62)
         .y_label_area_size(30 + 9 * labw)
-        .build_cartesian_2d(ticked(x0..x1, xt), ticked(-0.5..n as f64 - 0.5, (0..n).map(|i| i as f64).collect()))?;
+        .build_cartesian_2d(
+            ticked(x0..x1, xt),
+            ticked(-0.5..n as f64 - 0.5, (0..n).map(|i| i as f64).collect()),
+        )?;
     let xa = p.x.clone();
     let fx = move |v: &f64| xa.label(*v);
     let labels: Vec<String> = p.rows.iter().map(|r| r.label.clone()).collect();
@@ -877,7 +954,11 @@ impl Figure {
     /// Panels in a grid: one row up to four, else about square.
     pub(crate) fn new(title: impl Into<String>, panels: Vec<Panel>) -> Figure {
         let n = panels.len().max(1);
-        let cols = if n <= 4 { n } else { (n as f64).sqrt().ceil() as usize };
+        let cols = if n <= 4 {
+            n
+        } else {
+            (n as f64).sqrt().ceil() as usize
+        };
         let mut f = Figure {
             title: title.into(),
             panels,
@@ -888,8 +969,13 @@ impl Figure {
         for p in &f.panels {
             if let Panel::Line(l) = p {
                 let key = l.title.split(':').next().unwrap_or(&l.title);
-                let prefix = if n > 1 { format!("{key}: ") } else { String::new() };
-                f.notes.extend(l.coinciding().into_iter().map(|s| format!("{prefix}{s}")));
+                let prefix = if n > 1 {
+                    format!("{key}: ")
+                } else {
+                    String::new()
+                };
+                f.notes
+                    .extend(l.coinciding().into_iter().map(|s| format!("{prefix}{s}")));
             }
         }
         f
@@ -942,7 +1028,11 @@ impl Figure {
 
 /// Width in pixels of a legend column for these labels and notes.
 fn legend_width(entries: &[Entry]) -> u32 {
-    let chars = entries.iter().map(|e| e.label.chars().count()).max().unwrap_or(0) as u32;
+    let chars = entries
+        .iter()
+        .map(|e| e.label.chars().count())
+        .max()
+        .unwrap_or(0) as u32;
     (chars * 11 + 100).clamp(260, 560)
 }
 
@@ -994,9 +1084,16 @@ where
     let top = if columns > 1 { 22 } else { 40 };
     let rows = entries.len().div_ceil(columns) as i32;
     let entries_h = LEGEND_ROW * rows;
-    let notes_h = if note_lines.is_empty() { 0 } else { 34 + 22 * note_lines.len() as i32 };
+    let notes_h = if note_lines.is_empty() {
+        0
+    } else {
+        34 + 22 * note_lines.len() as i32
+    };
     let bottom = top + entries_h + notes_h + 16;
-    area.draw(&Rectangle::new([(8, top - 14), (w - 10, bottom)], BLACK.mix(0.6).stroke_width(1)))?;
+    area.draw(&Rectangle::new(
+        [(8, top - 14), (w - 10, bottom)],
+        BLACK.mix(0.6).stroke_width(1),
+    ))?;
     let text = TextStyle::from((FONT, LEGEND_FONT))
         .color(&BLACK)
         .pos(Pos::new(HPos::Left, VPos::Center));
@@ -1021,7 +1118,11 @@ where
             .color(&BLACK)
             .pos(Pos::new(HPos::Left, VPos::Center));
         for (i, l) in note_lines.iter().enumerate() {
-            area.draw(&Text::new(l.clone(), (18, y0 + 24 + 22 * i as i32), small.clone()))?;
+            area.draw(&Text::new(
+                l.clone(),
+                (18, y0 + 24 + 22 * i as i32),
+                small.clone(),
+            ))?;
         }
     }
     Ok(())
@@ -1067,7 +1168,11 @@ impl Plot for Figure {
             .color(&BLACK)
             .pos(Pos::new(HPos::Center, VPos::Center));
         let (w, _) = top.dim_in_pixel();
-        top.draw(&Text::new(self.title.clone(), (w as i32 / 2, TITLE_H as i32 / 2), t))?;
+        top.draw(&Text::new(
+            self.title.clone(),
+            (w as i32 / 2, TITLE_H as i32 / 2),
+            t,
+        ))?;
         let below = self.legend_below();
         let (grid, legend) = match below {
             Some(_) => body.split_vertically(self.rows() as u32 * self.panel_size.1),
@@ -1159,7 +1264,11 @@ impl Plot for Bars {
             .color(&BLACK)
             .pos(Pos::new(HPos::Center, VPos::Center));
         let (w, _) = top.dim_in_pixel();
-        top.draw(&Text::new(self.title.clone(), (w as i32 / 2, TITLE_H as i32 / 2), t))?;
+        top.draw(&Text::new(
+            self.title.clone(),
+            (w as i32 / 2, TITLE_H as i32 / 2),
+            t,
+        ))?;
         let entries = self.entries();
         let (bw, _) = body.dim_in_pixel();
         let (area, legend) = body.split_horizontally(bw - legend_width(&entries));
@@ -1183,7 +1292,10 @@ impl Plot for Bars {
             .x_label_area_size(60)
             .y_label_area_size(120)
             .build_cartesian_2d(
-                ticked(-0.5..ng - 0.5, (0..self.sizes.len()).map(|i| i as f64).collect()),
+                ticked(
+                    -0.5..ng - 0.5,
+                    (0..self.sizes.len()).map(|i| i as f64).collect(),
+                ),
                 ticked(y0..y1, yt),
             )?;
         let sizes = self.sizes.clone();
@@ -1227,13 +1339,23 @@ impl Plot for Bars {
                 let xm = (xa + xb) / 2.0;
                 let (l, h) = (px(xm, b.p5.max(lo).log10()), px(xm, b.p99.log10()));
                 area.draw(&PathElement::new(vec![l, h], whisker))?;
-                area.draw(&PathElement::new(vec![(l.0 - 6, l.1), (l.0 + 6, l.1)], whisker))?;
-                area.draw(&PathElement::new(vec![(h.0 - 6, h.1), (h.0 + 6, h.1)], whisker))?;
+                area.draw(&PathElement::new(
+                    vec![(l.0 - 6, l.1), (l.0 + 6, l.1)],
+                    whisker,
+                ))?;
+                area.draw(&PathElement::new(
+                    vec![(h.0 - 6, h.1), (h.0 + 6, h.1)],
+                    whisker,
+                ))?;
                 mark(&area, px(xm, b.mean.max(lo).log10()), &mean_style, 6)?;
             }
         }
         let y = self.bound_s.log10();
-        stroke(&area, vec![px(-0.5, y), px(ng - 0.5, y)], &super::palette::bound())?;
+        stroke(
+            &area,
+            vec![px(-0.5, y), px(ng - 0.5, y)],
+            &super::palette::bound(),
+        )?;
         draw_legend(&legend, &entries, &[], 1)
     }
 }
@@ -1343,7 +1465,6 @@ impl Plot for Heatmaps {
         Ok(())
     }
 }
-
 
 #[cfg(test)]
 mod tests {

@@ -11,9 +11,9 @@ mod draw;
 pub mod palette;
 
 use data::*;
-use palette::{Dash, Marker};
 pub use data::{decision_samples_s, decision_time_s, is_default_axes};
 use draw::*;
+use palette::{Dash, Marker};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -84,7 +84,10 @@ fn skipped(name: &str, reason: impl Into<String>) -> Result<FigureNote> {
 
 /// The scenarios of the runs in swarm-size order (M + N, then M), those
 /// without a size last.
-fn scenarios_by_size<'a>(results: &Results, runs: impl Iterator<Item = &'a RunRecord>) -> Vec<String> {
+fn scenarios_by_size<'a>(
+    results: &Results,
+    runs: impl Iterator<Item = &'a RunRecord>,
+) -> Vec<String> {
     let mut names: Vec<String> = runs.map(|r| r.scenario.clone()).collect();
     names.sort();
     names.dedup();
@@ -95,7 +98,11 @@ fn scenarios_by_size<'a>(results: &Results, runs: impl Iterator<Item = &'a RunRe
 
 /// V*_0 of a set of runs (the mean; one value per scenario).
 fn vstar_line(runs: &[&RunRecord]) -> Option<HLine> {
-    let v: Vec<f64> = runs.iter().map(|r| r.exact_value_s0).filter(|v| v.is_finite()).collect();
+    let v: Vec<f64> = runs
+        .iter()
+        .map(|r| r.exact_value_s0)
+        .filter(|v| v.is_finite())
+        .collect();
     (!v.is_empty()).then(|| HLine {
         label: "V*₀, the exact value at s₀".into(),
         style: palette::vstar(),
@@ -118,7 +125,11 @@ pub fn fig3_training(
     for key in ["m2dqn-ds", "m2dqn-ipm"] {
         let runs = runs_of(results, "3v3", key);
         let points = curve_band(results, &runs, metric::EVAL_RETURN, None);
-        lines.push(Line::band(algorithm_label(key), palette::learner(key), points));
+        lines.push(Line::band(
+            algorithm_label(key),
+            palette::learner(key),
+            points,
+        ));
     }
     lines.retain(|b| !b.points.is_empty());
     if lines.is_empty() {
@@ -129,7 +140,10 @@ pub fn fig3_training(
     let mut panel = LinePanel::new(
         "",
         Axis::new("training episode (per thread for M2AC)", Unit::Integer),
-        Axis::new("exact evaluation return J(s₀) (weighted JSR, discounted)", Unit::Plain),
+        Axis::new(
+            "exact evaluation return J(s₀) (weighted JSR, discounted)",
+            Unit::Plain,
+        ),
     );
     panel.series = lines;
     panel.hlines.extend(vstar_line(&seeds));
@@ -140,7 +154,14 @@ pub fn fig3_training(
         ),
         vec![Panel::Line(panel)],
     );
-    render(out, name, &Figure { panel_size: (1300, 800), ..fig })
+    render(
+        out,
+        name,
+        &Figure {
+            panel_size: (1300, 800),
+            ..fig
+        },
+    )
 }
 
 /// Fig. 4: M2AC's jamming policy at s₀ per Blue action (thread), Red
@@ -211,7 +232,10 @@ pub fn fig5_critic(
     let mut loss = LinePanel::new(
         "(a) critic loss",
         Axis::new("training episode (per thread)", Unit::Integer),
-        Axis::log("critic loss, mean squared TD error (log scale)", Unit::Plain),
+        Axis::log(
+            "critic loss, mean squared TD error (log scale)",
+            Unit::Plain,
+        ),
     );
     loss.series = thread_bands(results, &runs, &threads, metric::CRITIC_LOSS);
     let mut value = LinePanel::new(
@@ -271,7 +295,12 @@ pub fn fig6_forecast(
     if per.is_empty() {
         return skipped(name, "no 3v3 M2AC forecast rows with a thread");
     }
-    let episodes = per.values().flatten().map(|r| r.episodes).max().unwrap_or(0);
+    let episodes = per
+        .values()
+        .flatten()
+        .map(|r| r.episodes)
+        .max()
+        .unwrap_or(0);
     let panels = per
         .into_iter()
         .map(|(t, mut rows)| {
@@ -290,17 +319,22 @@ pub fn fig6_forecast(
                     rows.iter()
                         .map(|r| {
                             let x = r.step as f64;
-                            (x, r.actual_mean, r.actual_mean - r.actual_std, r.actual_mean + r.actual_std)
+                            (
+                                x,
+                                r.actual_mean,
+                                r.actual_mean - r.actual_std,
+                                r.actual_mean + r.actual_std,
+                            )
                         })
                         .collect(),
                 )
             });
-            p.series.push(Line::line(
+            p.series.push(Line::plain(
                 "exact value of the policy",
                 palette::vstar(),
                 rows.iter().map(|r| (r.step as f64, r.exact)).collect(),
             ));
-            p.series.push(Line::line(
+            p.series.push(Line::plain(
                 format!("B{t} critic forecast V(sₜ)"),
                 style.dashed(Dash::None).marked(Marker::Circle),
                 rows.iter().map(|r| (r.step as f64, r.forecast)).collect(),
@@ -315,7 +349,14 @@ pub fn fig6_forecast(
         ),
         panels,
     );
-    render(out, name, &Figure { panel_size: (760, 620), ..fig })
+    render(
+        out,
+        name,
+        &Figure {
+            panel_size: (760, 620),
+            ..fig
+        },
+    )
 }
 
 /// Figs. 7–8 for some sizes: per size a row of two panels, the per-step
@@ -359,7 +400,11 @@ pub fn fig8_decision(
     out: &Path,
     name: &str,
 ) -> Result<FigureNote> {
-    match decision_figure(results, &["4v4", "5v5"], "Fig. 8: decision results of 4v4 and 5v5 UAVs-CJ") {
+    match decision_figure(
+        results,
+        &["4v4", "5v5"],
+        "Fig. 8: decision results of 4v4 and 5v5 UAVs-CJ",
+    ) {
         Some(fig) => render(out, name, &fig),
         None => skipped(name, "no 4v4 or 5v5 decision-reward rows"),
     }
@@ -388,7 +433,14 @@ pub fn fig10_quality_time(
         "Exploitability against training time (mean over seeds; ● end of training)",
         panels,
     );
-    render(out, name, &Figure { panel_size: (820, 600), ..fig })
+    render(
+        out,
+        name,
+        &Figure {
+            panel_size: (820, 600),
+            ..fig
+        },
+    )
 }
 
 /// The style of a reference row's bar: grey, hatched.
@@ -413,7 +465,10 @@ pub fn fig9_decision_time(
     name: &str,
 ) -> Result<FigureNote> {
     let bound_s = published.decision_bound_s;
-    let sizes = scenarios_by_size(results, results.runs.iter().filter(|r| is_default_axes(&r.axes)));
+    let sizes = scenarios_by_size(
+        results,
+        results.runs.iter().filter(|r| is_default_axes(&r.axes)),
+    );
     let keys: Vec<&str> = ALGORITHM_KEYS
         .iter()
         .copied()
@@ -465,7 +520,8 @@ fn decision_stat(results: &Results, runs: &[&RunRecord]) -> Option<BarStat> {
     if runs.is_empty() {
         return None;
     }
-    let of = |f: &dyn Fn(&RunRecord) -> f64| mean(&runs.iter().map(|r| f(r) * 1e-6).collect::<Vec<_>>());
+    let of =
+        |f: &dyn Fn(&RunRecord) -> f64| mean(&runs.iter().map(|r| f(r) * 1e-6).collect::<Vec<_>>());
     let median = of(&|r| r.decision_latency_p50_us);
     Some(BarStat {
         p5: median,
@@ -544,8 +600,12 @@ fn variant_bands(results: &Results, f: &dyn Fn(&[&RunRecord]) -> Vec<f64>) -> Ve
 /// The x axis of the scale figures: M = N on a log scale, a tick at each
 /// measured size.
 fn size_axis(results: &Results) -> Axis {
-    Axis::log("jammers = Blue nodes, M = N (log scale)", Unit::Integer)
-        .with_marks(symmetric_sizes(results).iter().map(|(_, m)| *m as f64).collect())
+    Axis::log("jammers = Blue nodes, M = N (log scale)", Unit::Integer).with_marks(
+        symmetric_sizes(results)
+            .iter()
+            .map(|(_, m)| *m as f64)
+            .collect(),
+    )
 }
 
 /// Beyond the paper: the exact solve's wall time against the swarm size
@@ -562,7 +622,10 @@ pub fn fig11_scale_exact(
     }
     let sizes = symmetric_sizes(results);
     let styles = [
-        ("factored", palette::vstar().dashed(Dash::Solid).marked(Marker::Circle)),
+        (
+            "factored",
+            palette::vstar().dashed(Dash::Solid).marked(Marker::Circle),
+        ),
         ("joint", palette::uniform().marked(Marker::Square)),
     ];
     let lines: Vec<Line> = styles
@@ -575,7 +638,7 @@ pub fn fig11_scale_exact(
                     (t > 0.0).then_some((*m as f64, t))
                 })
                 .collect();
-            (!points.is_empty()).then(|| Line::line(format!("{form} form"), *style, points))
+            (!points.is_empty()).then(|| Line::plain(format!("{form} form"), *style, points))
         })
         .collect();
     if lines.is_empty() {
@@ -587,8 +650,18 @@ pub fn fig11_scale_exact(
         Axis::log("exact solve, wall time (log scale)", Unit::Seconds),
     );
     panel.series = lines;
-    let fig = Figure::new("Exact equilibrium solve time by swarm size", vec![Panel::Line(panel)]);
-    render(out, name, &Figure { panel_size: (1200, 780), ..fig })
+    let fig = Figure::new(
+        "Exact equilibrium solve time by swarm size",
+        vec![Panel::Line(panel)],
+    );
+    render(
+        out,
+        name,
+        &Figure {
+            panel_size: (1200, 780),
+            ..fig
+        },
+    )
 }
 
 /// Beyond the paper: training wall seconds per run and decision time per
@@ -603,7 +676,10 @@ pub fn fig12_scale_cost(
         return skipped(name, NOT_SCALING);
     }
     let train = variant_bands(results, &|runs| {
-        runs.iter().map(|r| r.train_seconds).filter(|v| *v > 0.0).collect()
+        runs.iter()
+            .map(|r| r.train_seconds)
+            .filter(|v| *v > 0.0)
+            .collect()
     });
     let decide = variant_bands(results, &|runs| {
         runs.iter()
@@ -623,7 +699,11 @@ pub fn fig12_scale_cost(
         "Training and decision cost by swarm size (mean over seeds, band min–max)",
         vec![
             panel("training", "training wall time per run (log scale)", train),
-            panel("decision", "mean decision time per call (log scale)", decide),
+            panel(
+                "decision",
+                "mean decision time per call (log scale)",
+                decide,
+            ),
         ],
     );
     render(out, name, &fig)
@@ -657,7 +737,7 @@ pub fn fig13_scale_quality(
         })
         .collect();
     if !uniform.is_empty() {
-        lines.push(Line::line(
+        lines.push(Line::plain(
             "uniform-random Red",
             palette::uniform().marked(Marker::Circle),
             uniform,
@@ -673,7 +753,14 @@ pub fn fig13_scale_quality(
         "Exploitability by swarm size (exact; mean over seeds, band min–max)",
         vec![Panel::Line(panel)],
     );
-    render(out, name, &Figure { panel_size: (1200, 780), ..fig })
+    render(
+        out,
+        name,
+        &Figure {
+            panel_size: (1200, 780),
+            ..fig
+        },
+    )
 }
 
 #[cfg(test)]
@@ -683,7 +770,9 @@ mod tests {
     #[test]
     fn one_scenario_per_symmetric_size_the_line_one_first() {
         let sizes = |v: &[(&str, usize, usize)]| {
-            v.iter().map(|&(s, m, n)| (s.to_string(), (m, n))).collect::<Vec<_>>()
+            v.iter()
+                .map(|&(s, m, n)| (s.to_string(), (m, n)))
+                .collect::<Vec<_>>()
         };
         let got = one_per_size(sizes(&[
             ("3v3", 3, 3),

@@ -84,13 +84,34 @@ pub const LEARNERS: [(&str, Style); 10] = [
     ("m2ac", line((31, 119, 180), Dash::Solid, Marker::Circle)),
     ("mmd", line((255, 127, 14), Dash::Solid, Marker::Square)),
     ("lsvi", line((188, 189, 34), Dash::Solid, Marker::Plus)),
-    ("m2dqn-ds", line((44, 160, 44), Dash::Solid, Marker::Triangle)),
-    ("m2dqn-ipm", line((214, 39, 40), Dash::Dashed, Marker::Triangle)),
-    ("maql-ds", line((148, 103, 189), Dash::Solid, Marker::Diamond)),
-    ("maql-ipm", line((140, 86, 75), Dash::Dashed, Marker::Diamond)),
-    ("m2dqn-native", line((227, 119, 194), Dash::Solid, Marker::InvTriangle)),
-    ("maql-native", line((23, 190, 207), Dash::Solid, Marker::Cross)),
-    ("m2dqn-factored", line((0, 95, 95), Dash::Solid, Marker::Star)),
+    (
+        "m2dqn-ds",
+        line((44, 160, 44), Dash::Solid, Marker::Triangle),
+    ),
+    (
+        "m2dqn-ipm",
+        line((214, 39, 40), Dash::Dashed, Marker::Triangle),
+    ),
+    (
+        "maql-ds",
+        line((148, 103, 189), Dash::Solid, Marker::Diamond),
+    ),
+    (
+        "maql-ipm",
+        line((140, 86, 75), Dash::Dashed, Marker::Diamond),
+    ),
+    (
+        "m2dqn-native",
+        line((227, 119, 194), Dash::Solid, Marker::InvTriangle),
+    ),
+    (
+        "maql-native",
+        line((23, 190, 207), Dash::Solid, Marker::Cross),
+    ),
+    (
+        "m2dqn-factored",
+        line((0, 95, 95), Dash::Solid, Marker::Star),
+    ),
 ];
 
 /// Colours for learners beyond [`LEARNERS`], picked by the key's name.
