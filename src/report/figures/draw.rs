@@ -1384,7 +1384,7 @@ impl Plot for Heatmaps {
     where
         DB::ErrorType: 'static,
     {
-        let root = root.titled(&self.title, (FONT, 30))?;
+        let root = root.margin(12, 0, 0, 0).titled(&self.title, (FONT, 30))?;
         let (w, _) = root.dim_in_pixel();
         let (maps_area, bar_area) = root.split_horizontally(w.saturating_sub(170));
         let panels = maps_area.split_evenly((1, self.maps.len().max(1)));
