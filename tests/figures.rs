@@ -224,13 +224,13 @@ fn legend_sample<'a>(els: &'a [El], label: &str) -> Option<Vec<&'a El>> {
 }
 
 /// Every label the palette styles, with its style: learners, M2AC threads
-/// B1–B5, the uniform-random Red.
+/// B0–B4, the uniform-random Red.
 fn styled_labels() -> Vec<(String, Style)> {
     let mut v: Vec<(String, Style)> = palette::LEARNERS
         .iter()
         .map(|(k, s)| (algorithm_label(k), *s))
         .collect();
-    v.extend((1..=5).map(|n| (format!("M2AC-B{n}"), palette::thread(n))));
+    v.extend((0..5).map(|n| (format!("M2AC-B{n}"), palette::thread(n))));
     v.push(("uniform-random Red".into(), palette::uniform()));
     v
 }
@@ -248,7 +248,7 @@ fn each_learner_has_one_colour_and_references_are_grey() {
         assert!(seen.insert(s.rgb), "{k} shares its colour");
         assert!(!s.reference);
     }
-    for n in 1..=5 {
+    for n in 0..5 {
         let t = palette::thread(n);
         assert!(
             seen.insert(t.rgb),
@@ -534,8 +534,8 @@ fn coinciding_curves_are_named() {
     let fig7 = figure("table4", "fig7_decision_3v3").expect("table4 fig7");
     assert!(has_text(fig7, "Coinciding curves"));
     assert!(
-        has_text(fig7, "M2AC-B1 = M2AC-B3 by symmetry"),
-        "B1 = B3 not named in Fig. 7"
+        has_text(fig7, "M2AC-B0 = M2AC-B2 by symmetry"),
+        "B0 = B2 not named in Fig. 7"
     );
     assert!(has_text(
         fig7,
@@ -543,8 +543,8 @@ fn coinciding_curves_are_named() {
     ));
     let fig3 = figure("table4", "fig3_training_3v3").expect("table4 fig3");
     assert!(
-        has_text(fig3, "M2AC-B1 = M2AC-B3"),
-        "B1 = B3 not named in Fig. 3"
+        has_text(fig3, "M2AC-B0 = M2AC-B2"),
+        "B0 = B2 not named in Fig. 3"
     );
     // Anywhere: two data lines drawn on the same pixels in different
     // colours are named as coinciding.
@@ -673,7 +673,7 @@ fn seconds(label: &str) -> Option<f64> {
 #[test]
 fn fig9_bars_are_the_median_of_every_sample() {
     use uavcj::report::algorithm_key;
-    use uavcj::report::figures::{decision_samples_s, is_default_axes};
+    use uavcj::report::select::{decision_samples_s, is_default_axes};
     let dir = grids()
         .iter()
         .find(|g| g.dir.ends_with("table4"))
@@ -763,7 +763,7 @@ fn fig10_prints_m2acs_mean_end_exploitability_the_text_quotes() {
             .filter(|r| {
                 r.scenario == size
                     && r.algorithm == "m2ac"
-                    && uavcj::report::figures::is_default_axes(&r.axes)
+                    && uavcj::report::select::is_default_axes(&r.axes)
             })
             .filter_map(|r| {
                 checkpoints(&results, r)

@@ -139,7 +139,7 @@ fn range(v: &[f64]) -> f64 {
 }
 
 /// min_b Σ_r x_r G_rb: what Red's mixture x over the rows of G guarantees.
-pub(crate) fn worst_column(x: &[f64], g: ArrayView2<f64>) -> f64 {
+fn worst_column(x: &[f64], g: ArrayView2<f64>) -> f64 {
     g.columns()
         .into_iter()
         .map(|col| x.iter().zip(col).map(|(p, e)| p * e).sum::<f64>())

@@ -119,7 +119,6 @@ pub fn dense_game(g: ArrayView2<f64>) -> Option<GameSolution> {
 mod tests {
     use super::*;
     use crate::lp::Backend;
-    use crate::lp::separable::worst_column;
     use ndarray::Array2;
 
     /// The dense tableau against the LP backends on games of many shapes:
@@ -152,7 +151,11 @@ mod tests {
                     (sol.value - reference.value).abs() <= 1e-9 * range,
                     "{rows}x{cols}"
                 );
-                let lower = worst_column(&sol.x, g.view());
+                let lower = g
+                    .columns()
+                    .into_iter()
+                    .map(|col| sol.x.iter().zip(col).map(|(p, e)| p * e).sum::<f64>())
+                    .fold(f64::INFINITY, f64::min);
                 let upper = (0..rows)
                     .map(|a| sol.y.iter().zip(g.row(a)).map(|(p, e)| p * e).sum::<f64>())
                     .fold(f64::NEG_INFINITY, f64::max);

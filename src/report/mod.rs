@@ -10,6 +10,8 @@
 //!   the report for scaling studies;
 //! - [`physics`]: the findings under each physics model, a section of the
 //!   report for physics comparisons;
+//! - [`select`]: which stored runs a table or figure shows, and the CSV
+//!   writer, shared by the sections and the figures;
 //! - [`published`]: the paper's numbers, read from
 //!   `experiments/published.toml`.
 //!
@@ -25,6 +27,7 @@ pub mod physics;
 pub mod published;
 pub mod quality;
 pub mod scale;
+pub mod select;
 pub mod tables;
 
 use std::path::{Path, PathBuf};

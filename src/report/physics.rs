@@ -14,7 +14,7 @@ use std::fmt::Write as _;
 
 use super::quality::{Cell, cell};
 use super::scale::{exploitability_pct, sizes};
-use super::tables::csv;
+use super::select::csv;
 use super::{ALGORITHM_KEYS, algorithm_key, algorithm_label};
 use crate::stats::{bootstrap_ci, bootstrap_ci_of, iqm, mean};
 use crate::store::{Results, RunRecord};

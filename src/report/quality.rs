@@ -351,7 +351,7 @@ pub fn section(
     md.push('\n');
     csvs.push((
         "time_to_quality.csv".into(),
-        super::tables::csv(
+        super::select::csv(
             &[
                 "size",
                 "algorithm",

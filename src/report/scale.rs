@@ -11,9 +11,9 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 
-use super::tables::csv;
+use super::select::csv;
+use super::select::is_default_axes;
 use super::{ALGORITHM_KEYS, algorithm_key, algorithm_label};
-use crate::report::figures::is_default_axes;
 use crate::stats::{bootstrap_ci, mean, quantile};
 use crate::store::{Results, RunRecord};
 

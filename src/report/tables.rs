@@ -12,9 +12,10 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::figures::{FigureNote, decision_samples_s, decision_time_s, is_default_axes};
+use super::figures::FigureNote;
 use super::published::hmm;
 use super::quality::QualityLevels;
+use super::select::{csv, decision_samples_s, decision_time_s, is_default_axes};
 use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label};
 use crate::Result;
 use crate::fsio::write_atomic;
@@ -112,24 +113,6 @@ fn pct(x: f64, of: f64) -> String {
     } else {
         "—".into()
     }
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-pub(super) fn csv(header: &[&str], rows: &[Vec<String>]) -> String {
-    let mut out = header.join(",");
-    out.push('\n');
-    for r in rows {
-        out.push_str(&r.iter().map(|f| csv_field(f)).collect::<Vec<_>>().join(","));
-        out.push('\n');
-    }
-    out
 }
 
 /// Builds the report from stored results and the published numbers.

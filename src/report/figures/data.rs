@@ -4,44 +4,12 @@
 use std::collections::BTreeMap;
 
 use crate::report::algorithm_key;
-use crate::stats::{mean, std};
+use crate::report::select::is_default_axes;
+use crate::stats::mean;
 use crate::store::{Results, RunRecord, Series};
 
 use super::draw::*;
 use super::palette;
-
-/// The results with Blue nodes and M2AC's threads numbered from 1, as the
-/// paper names them (B1 … BN); the tables number threads from 0.
-pub(crate) fn numbered_from_one(results: &Results) -> std::borrow::Cow<'_, Results> {
-    let zero = results.curves.iter().any(|c| c.thread == Some(0))
-        || results.threads.iter().any(|t| t.thread == 0)
-        || results.policy.iter().any(|p| p.thread == Some(0))
-        || results.forecast.iter().any(|f| f.thread == Some(0))
-        || results
-            .decision_rewards
-            .iter()
-            .any(|d| d.series == "thread-0");
-    if !zero {
-        return std::borrow::Cow::Borrowed(results);
-    }
-    let mut r = results.clone();
-    let up = |t: &mut Option<i64>| {
-        if let Some(t) = t.as_mut() {
-            *t += 1;
-        }
-    };
-    r.curves.iter_mut().for_each(|c| up(&mut c.thread));
-    r.policy.iter_mut().for_each(|c| up(&mut c.thread));
-    r.forecast.iter_mut().for_each(|c| up(&mut c.thread));
-    r.threads.iter_mut().for_each(|c| c.thread += 1);
-    for d in &mut r.decision_rewards {
-        if let Ok(Series::Thread(n)) = d.series.parse() {
-            d.series = Series::Thread(n + 1).to_string();
-            up(&mut d.thread);
-        }
-    }
-    std::borrow::Cow::Owned(r)
-}
 
 /// Default-parameter runs (no sensitivity coordinates) of one scenario and
 /// report key, sorted by seed.
@@ -57,18 +25,6 @@ pub(crate) fn runs_of<'a>(results: &'a Results, scenario: &str, key: &str) -> Ve
         .collect();
     v.sort_by(|a, b| (a.seed, &a.run_id).cmp(&(b.seed, &b.run_id)));
     v
-}
-
-/// True for a run at the default game parameters (empty `axes` object).
-pub fn is_default_axes(axes: &str) -> bool {
-    let t: String = axes.chars().filter(|c| !c.is_whitespace()).collect();
-    if t.is_empty() || t == "{}" {
-        return true;
-    }
-    // A replicate changes only the run id: its runs are the default
-    // setting's, repeated (the spread of their timings).
-    serde_json::from_str::<serde_json::Map<String, serde_json::Value>>(&t)
-        .is_ok_and(|m| m.keys().all(|k| k == "replicate"))
 }
 
 /// The run the single-run figures show: seed 1 if present, else the
@@ -327,46 +283,6 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
     Some((panel, values))
 }
 
-/// Every stored decision-latency sample of `runs`, in seconds.
-pub fn decision_samples_s(results: &Results, runs: &[&RunRecord]) -> Vec<f64> {
-    results
-        .decisions
-        .iter()
-        .filter(|d| runs.iter().any(|r| r.run_id == d.run_id))
-        .map(|d| d.latency_us * 1e-6)
-        .collect()
-}
-
-/// Decision time (mean, std) in seconds of the default runs of one scenario
-/// and key: pooled over every stored sample, or from the runs table's
-/// per-run moments when no samples were stored.
-pub fn decision_time_s(results: &Results, runs: &[&RunRecord]) -> Option<(f64, f64)> {
-    let samples = decision_samples_s(results, runs);
-    if !samples.is_empty() {
-        return Some((mean(&samples), std(&samples)));
-    }
-    if runs.is_empty() {
-        return None;
-    }
-    let m: Vec<f64> = runs
-        .iter()
-        .map(|r| r.decision_latency_mean_us * 1e-6)
-        .collect();
-    // Pooled std of equal-size groups: within-run variance plus the spread of the run means.
-    let within = mean(
-        &runs
-            .iter()
-            .map(|r| (r.decision_latency_std_us * 1e-6).powi(2))
-            .collect::<Vec<_>>(),
-    );
-    let between = if m.len() > 1 {
-        std(&m).powi(2) * (m.len() - 1) as f64 / m.len() as f64
-    } else {
-        0.0
-    };
-    Some((mean(&m), (within + between).sqrt()))
-}
-
 /// The exploitability-vs-training-time panel of one size, with the
 /// statistic and clock of the report's tables: per learner (reference rows
 /// aside) the mean over seeds at each checkpoint of exploitability in % of
@@ -482,7 +398,7 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
 
 #[cfg(test)]
 mod default_axes_tests {
-    use super::is_default_axes;
+    use crate::report::select::is_default_axes;
 
     #[test]
     fn a_replicate_is_the_default_setting_repeated() {

@@ -599,7 +599,7 @@ impl LinePanel {
 
     /// Pairs of series that coincide: the same x and, at every x (or all
     /// but a few), y within 0.5 % of the panel's y span. Sentences for the
-    /// legend, e.g. "M2AC-B1 = M2AC-B3 (mirror-image heads)".
+    /// legend, e.g. "M2AC-B0 = M2AC-B2 (mirror-image heads)".
     pub(crate) fn coinciding(&self) -> Vec<String> {
         // In plot space (log₁₀ on a log axis): what the reader sees.
         let y = |v: f64| self.y.t(v).unwrap_or(f64::NAN);
@@ -642,7 +642,7 @@ impl LinePanel {
                     continue;
                 }
                 let why = match (thread_of(&a.label), thread_of(&b.label)) {
-                    (Some(x), Some(y)) if x + y == threads + 1 => {
+                    (Some(x), Some(y)) if x + y == threads - 1 => {
                         " by symmetry (mirror-image heads)"
                     }
                     _ => "",
@@ -1412,11 +1412,11 @@ impl Plot for Heatmaps {
                 .label_style((FONT, 20))
                 .axis_desc_style((FONT, 22))
                 .x_label_formatter(&|v| match v {
-                    SegmentValue::CenterOf(t) => format!("B{}", t + 1),
+                    SegmentValue::CenterOf(t) => format!("B{t}"),
                     _ => String::new(),
                 })
                 .y_label_formatter(&|v| match v {
-                    SegmentValue::CenterOf(r) => format!("J{}", nj - r),
+                    SegmentValue::CenterOf(r) => format!("J{}", nj - 1 - r),
                     _ => String::new(),
                 })
                 .draw()?;

@@ -11,12 +11,12 @@ mod draw;
 pub mod palette;
 
 use data::*;
-pub use data::{decision_samples_s, decision_time_s, is_default_axes};
 use draw::*;
 use palette::{Dash, Marker};
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use crate::report::select::{decision_samples_s, is_default_axes};
 use crate::report::{ALGORITHM_KEYS, Published, algorithm_label, scale};
 use crate::stats::mean;
 use crate::store::metric;
@@ -69,7 +69,6 @@ pub fn write_all(
         ("fig12_scale_cost", fig12_scale_cost),
         ("fig13_scale_exploitability", fig13_scale_quality),
     ];
-    let results = &*numbered_from_one(results);
     figs.iter()
         .map(|(name, f)| f(results, published, out_dir, name))
         .collect()

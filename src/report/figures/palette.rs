@@ -146,7 +146,7 @@ pub fn thread(n: i64) -> Style {
         ((153, 79, 0), Marker::Diamond),
         ((213, 94, 0), Marker::InvTriangle),
     ];
-    let i = usize::try_from(n - 1).unwrap_or(0) % T.len();
+    let i = usize::try_from(n).unwrap_or(0) % T.len();
     let (rgb, marker) = T[i];
     Style {
         width: 2,
