@@ -783,6 +783,16 @@ fn a_physics_comparison_gets_its_section() {
         .unwrap_or_else(|| panic!("{csv}"));
     let got: f64 = row.split(',').nth(5).unwrap().parse().unwrap();
     assert!((got - m2ac).abs() < 1e-9, "{got} vs {m2ac}");
+    ok(&uavcj(&["figures", s(&dir)]));
+    let svg = std::fs::read_to_string(dir.join("figures/fig14_physics.svg")).expect("fig14");
+    assert!(dir.join("figures/fig14_physics.png").exists());
+    for label in [
+        "3v3 · outage: MAQL-ds",
+        "4v4 · jsr: uniform",
+        "3v3 · jsr: M2AC",
+    ] {
+        assert!(svg.contains(label), "{label} not in fig14");
+    }
     // One physics only: no section.
     t.runs.retain(|r| r.physics == "jsr");
     let one = tmp.path().join("one");
@@ -790,4 +800,6 @@ fn a_physics_comparison_gets_its_section() {
     ok(&uavcj(&["report", s(&one)]));
     let md = std::fs::read_to_string(one.join("report.md")).expect("report.md");
     assert!(!md.contains("## Other physics"), "{md}");
+    ok(&uavcj(&["figures", s(&one)]));
+    assert!(!one.join("figures/fig14_physics.png").exists());
 }

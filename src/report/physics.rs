@@ -134,6 +134,8 @@ impl Estimate {
 /// One learner at one variant and scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnerCell {
+    /// The report key (`maql-native`) and its label (`MAQL-native`).
+    pub key: String,
     pub label: String,
     pub runs: usize,
     pub uses_lp: bool,
@@ -165,6 +167,7 @@ pub fn learner_cells(results: &Results, variant: &Variant, scenario: &str) -> Ve
             let p50: Vec<f64> = runs.iter().map(|r| r.decision_latency_p50_us).collect();
             Some(LearnerCell {
                 label: algorithm_label(&key),
+                key: key.clone(),
                 runs: runs.len(),
                 uses_lp: first.lp_method != "none",
                 exploitability_pct: Estimate::mean_of(
@@ -247,21 +250,27 @@ pub fn findings(results: &Results, variant: &Variant, scenario: &str) -> Finding
     }
 }
 
+/// The scenarios of a physics comparison, in size order.
+pub fn scenarios(results: &Results) -> Vec<String> {
+    sizes(results)
+        .into_iter()
+        .map(|(s, _)| s)
+        .filter(|s| {
+            results
+                .runs
+                .iter()
+                .any(|r| in_comparison(r) && r.scenario == *s)
+        })
+        .collect()
+}
+
 /// The section and `physics.csv` (nothing unless [`applies`]).
 pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Results) {
     if !applies(results) {
         return;
     }
     let variants = variants(results);
-    let scenarios: Vec<String> = sizes(results)
-        .into_iter()
-        .map(|(s, _)| s)
-        .filter(|s| {
-            variants
-                .iter()
-                .any(|v| !runs_of(results, v, s, "mpe").is_empty())
-        })
-        .collect();
+    let scenarios = scenarios(results);
     let cells: Vec<(&Variant, &String, Findings)> = variants
         .iter()
         .flat_map(|v| scenarios.iter().map(move |s| (v, s)))

@@ -855,7 +855,12 @@ where
     DB::ErrorType: 'static,
 {
     let n = p.rows.len();
-    let (x0, x1) = range_of(p.rows.iter().flat_map(|r| [r.lo, r.hi, r.mean]), false);
+    // Plot space: log₁₀ of the values on a log axis.
+    let t = |v: f64| p.x.t(v).unwrap_or(f64::NAN);
+    let (x0, x1) = range_of(
+        p.rows.iter().flat_map(|r| [t(r.lo), t(r.hi), t(r.mean)]),
+        p.x.log,
+    );
     let span = x1 - x0;
     let (x0, x1) = (x0 - 0.05 * span, x1 + 0.05 * span);
     let xt = p.x.ticks(x0, x1);
@@ -904,7 +909,7 @@ where
     for (i, r) in p.rows.iter().enumerate() {
         let y = (n - 1 - i) as f64;
         let c = rgb(&r.style).stroke_width(2);
-        let (a, b) = (px(r.lo, y), px(r.hi, y));
+        let (a, b) = (px(t(r.lo), y), px(t(r.hi), y));
         area.draw(&PathElement::new(vec![a, b], c))?;
         area.draw(&PathElement::new(vec![(a.0, a.1 - 7), (a.0, a.1 + 7)], c))?;
         area.draw(&PathElement::new(vec![(b.0, b.1 - 7), (b.0, b.1 + 7)], c))?;
@@ -913,11 +918,11 @@ where
         } else {
             r.style
         };
-        mark(area, px(r.mean, y), &m, 8)?;
+        mark(area, px(t(r.mean), y), &m, 8)?;
         let value = TextStyle::from((FONT, 17))
             .color(&BLACK)
             .pos(Pos::new(HPos::Center, VPos::Bottom));
-        let at = px(r.mean, y);
+        let at = px(t(r.mean), y);
         area.draw(&Text::new(trimmed(r.mean), (at.0, at.1 - 12), value))?;
     }
     Ok(())

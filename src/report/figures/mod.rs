@@ -56,7 +56,7 @@ pub fn write_all(
         path: out_dir.to_path_buf(),
         source,
     })?;
-    let figs: [(&str, FigureFn); 11] = [
+    let figs: [(&str, FigureFn); 12] = [
         ("fig3_training_3v3", fig3_training),
         ("fig4_policy_3v3", fig4_policy),
         ("fig5_critic_3v3", fig5_critic),
@@ -68,6 +68,7 @@ pub fn write_all(
         ("fig11_scale_exact_solve", fig11_scale_exact),
         ("fig12_scale_cost", fig12_scale_cost),
         ("fig13_scale_exploitability", fig13_scale_quality),
+        ("fig14_physics", fig14_physics),
     ];
     figs.iter()
         .map(|(name, f)| f(results, published, out_dir, name))
@@ -787,4 +788,108 @@ mod tests {
             .collect();
         assert_eq!(got, want);
     }
+}
+
+/// Beyond the paper: the findings under each physics (SPEC §1.10), one
+/// panel per finding, one row per scenario and physics, the whisker the
+/// 95 % bootstrap interval over seeds.
+pub fn fig14_physics(
+    results: &Results,
+    _published: &Published,
+    out: &Path,
+    name: &str,
+) -> Result<FigureNote> {
+    use crate::report::physics::{self, Estimate};
+    if !physics::applies(results) {
+        return skipped(name, "not a physics comparison (fewer than two physics)");
+    }
+    let variants = physics::variants(results);
+    let scenarios = physics::scenarios(results);
+    let row = |label: String, style: palette::Style, e: &Estimate, scale: f64| DotRow {
+        label,
+        style,
+        mean: scale * e.value,
+        lo: scale * e.ci.map_or(e.value, |c| c.0),
+        hi: scale * e.ci.map_or(e.value, |c| c.1),
+    };
+    let (mut m2ac, mut fastest, mut lp_free, mut decide) = (vec![], vec![], vec![], vec![]);
+    for s in &scenarios {
+        for v in &variants {
+            let at = format!("{s} · {}", v.label());
+            let cells = physics::learner_cells(results, v, s);
+            let f = physics::findings(results, v, s);
+            let style_of = |label: &str| {
+                cells
+                    .iter()
+                    .find(|c| c.label == label)
+                    .map_or(palette::uniform(), |c| palette::learner(&c.key))
+            };
+            if let Some(e) = &f.m2ac_pct {
+                m2ac.push(row(format!("{at}: M2AC"), style_of("M2AC"), e, 1.0));
+                if let Some(u) = f.uniform_pct {
+                    let e = Estimate { value: u, ci: None };
+                    m2ac.push(row(format!("{at}: uniform"), palette::uniform(), &e, 1.0));
+                }
+            }
+            if let Some((who, e)) = &f.fastest_to_1pct {
+                fastest.push(row(format!("{at}: {who}"), style_of(who), e, 1.0));
+            }
+            if let Some((who, e)) = &f.best_lp_free {
+                lp_free.push(row(format!("{at}: {who}"), style_of(who), e, 1.0));
+            }
+            for (who, e) in &f.decision_us {
+                decide.push(row(format!("{at}: {who}"), style_of(who), e, 1e-6));
+            }
+        }
+    }
+    let panel = |title: &str, x: Axis, rows: Vec<DotRow>| {
+        (!rows.is_empty()).then(|| {
+            Panel::Dots(DotPanel {
+                title: title.into(),
+                x,
+                rows,
+            })
+        })
+    };
+    let panels: Vec<Panel> = [
+        panel(
+            "M2AC against the uniform-random Red",
+            Axis::new("exploitability, % of V*₀", Unit::Percent),
+            m2ac,
+        ),
+        panel(
+            "fastest learner to 1 % of V*₀",
+            Axis::log("training CPU time to 1 %, IQM (log scale)", Unit::Seconds),
+            fastest,
+        ),
+        panel(
+            "least exploitable LP-free learner",
+            Axis::log("exploitability, % of V*₀ (log scale)", Unit::Percent),
+            lp_free,
+        ),
+        panel(
+            "decision time: M2AC and the LP learners",
+            Axis::log("median decision time per call (log scale)", Unit::Seconds),
+            decide,
+        ),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if panels.is_empty() {
+        return skipped(name, "no learner runs");
+    }
+    let fig = Figure::new(
+        "The findings under each physics (mean over seeds; whisker: 95 % bootstrap interval)",
+        panels,
+    );
+    render(
+        out,
+        name,
+        &Figure {
+            cols: 2,
+            panel_size: (1300, 1100),
+            ..fig
+        },
+    )
 }
