@@ -145,3 +145,16 @@ def test_line_20v20_judges_product_policies():
     assert got["exploitability"] > 0 and got["blue_exploitability"] > 0
     with pytest.raises(ValueError, match="joint"):
         uavcj.judge("line-20v20", np.zeros((g.steps, 20, 2)) + 0.5)
+
+
+def test_other_physics_judge_products_in_the_joint_form():
+    # Under `outage` a product policy is judged by expanding it to its
+    # joint policy: the same numbers either way, and never below 0.
+    rng = np.random.default_rng(5)
+    s = uavcj.solve("3v3", physics="outage")
+    x = random_product(rng, s["steps"], 3, 3)
+    product = uavcj.judge("3v3", x, physics="outage")
+    joint = uavcj.judge("3v3", to_joint(x), physics="outage")
+    assert product["exploitability"] == pytest.approx(joint["exploitability"], rel=1e-12)
+    assert product["exploitability"] > 0
+    assert product["value_s0"] == pytest.approx(s["value_s0"], rel=1e-12)

@@ -62,3 +62,26 @@ def test_worked_example():
     assert abs(s["values"][0][1] - 72.726326) < 1e-6
     assert abs(s["values"][4][0] - 19.943536) < 1e-6
     assert s["steps"] == 5 and len(s["values"]) == 5
+
+
+@pytest.mark.parametrize(
+    "physics, v00, v40",
+    [("outage", 7.351493, 1.5), ("rate", 52.564184, 10.787266)],
+)
+def test_other_physics_worked_values(uavcj_bin, physics, v00, v40):
+    # SPEC §1.10: neither physics is a sum over jammers, so the joint form
+    # solves them, as `uavcj solve` does by default.
+    s = uavcj.solve("2v2-toy", physics=physics)
+    assert s["physics"] == physics and s["lp_form"] == "joint"
+    assert abs(s["values"][0][0] - v00) < 1e-6
+    assert abs(s["values"][4][0] - v40) < 1e-6
+    out = subprocess.run(
+        [str(uavcj_bin), "solve", "--scenario", "2v2-toy", "--json", "--set", f"physics={physics}"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    assert_same(s, json.loads(out))
+
+
+def test_the_factored_form_refuses_other_physics():
+    with pytest.raises(ValueError, match="physics"):
+        uavcj.solve("3v3", form="factored", physics="rate")
