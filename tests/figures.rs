@@ -333,7 +333,8 @@ fn legend_samples_have_the_palette_colour_dash_and_marker() {
 fn legends_cover_no_data() {
     each_figure(|grid, name, els| {
         let boxes = legend_boxes(els);
-        if name.starts_with("fig4") {
+        // The heatmap and fig14's dot rows label their data in place.
+        if name.starts_with("fig4") || name.starts_with("fig14") {
             return;
         }
         assert!(!boxes.is_empty(), "{grid}/{name}: no legend box");

@@ -923,7 +923,12 @@ where
             .color(&BLACK)
             .pos(Pos::new(HPos::Center, VPos::Bottom));
         let at = px(t(r.mean), y);
-        area.draw(&Text::new(trimmed(r.mean), (at.0, at.1 - 12), value))?;
+        let text = if p.x.unit == Unit::Seconds {
+            format_seconds(r.mean)
+        } else {
+            trimmed(r.mean)
+        };
+        area.draw(&Text::new(text, (at.0, at.1 - 12), value))?;
     }
     Ok(())
 }
