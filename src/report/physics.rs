@@ -216,9 +216,13 @@ fn learner_keys(results: &Results) -> Vec<String> {
     keys
 }
 
-/// The findings at one cell (module doc).
-pub fn findings(results: &Results, variant: &Variant, scenario: &str) -> Findings {
-    let cells = learner_cells(results, variant, scenario);
+/// The findings at one cell (module doc), from its [`learner_cells`].
+pub fn findings(
+    results: &Results,
+    variant: &Variant,
+    scenario: &str,
+    cells: &[LearnerCell],
+) -> Findings {
     let uniform_pct = runs_of(results, variant, scenario, "uniform")
         .first()
         .map(|r| exploitability_pct(&[r])[0]);
@@ -271,10 +275,16 @@ pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Resu
     }
     let variants = variants(results);
     let scenarios = scenarios(results);
-    let cells: Vec<(&Variant, &String, Findings)> = variants
+    // Each cell's learners are summarised (bootstrap included) once, for
+    // the tables and for the CSVs.
+    let per_cell: Vec<(&Variant, &String, Vec<LearnerCell>)> = variants
         .iter()
         .flat_map(|v| scenarios.iter().map(move |s| (v, s)))
-        .map(|(v, s)| (v, s, findings(results, v, s)))
+        .map(|(v, s)| (v, s, learner_cells(results, v, s)))
+        .collect();
+    let cells: Vec<(&Variant, &String, Findings)> = per_cell
+        .iter()
+        .map(|(v, s, lc)| (*v, *s, findings(results, v, s, lc)))
         .collect();
     let _ = writeln!(
         md,
@@ -401,25 +411,23 @@ pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Resu
         ),
     ));
     let mut rows = Vec::new();
-    for v in &variants {
-        for s in &scenarios {
-            for c in learner_cells(results, v, s) {
-                let mut row = vec![
-                    v.physics.clone(),
-                    format!("{}", v.alpha),
-                    s.clone(),
-                    c.label,
-                ];
-                row.push(c.runs.to_string());
-                for e in [c.exploitability_pct, c.cpu_to_1pct, c.decision_p50_us] {
-                    row.extend([
-                        opt(e.map(|e| e.value)),
-                        opt(e.and_then(|e| e.ci).map(|c| c.0)),
-                        opt(e.and_then(|e| e.ci).map(|c| c.1)),
-                    ]);
-                }
-                rows.push(row);
+    for (v, s, lc) in &per_cell {
+        for c in lc.iter().cloned() {
+            let mut row = vec![
+                v.physics.clone(),
+                format!("{}", v.alpha),
+                (*s).clone(),
+                c.label,
+            ];
+            row.push(c.runs.to_string());
+            for e in [c.exploitability_pct, c.cpu_to_1pct, c.decision_p50_us] {
+                row.extend([
+                    opt(e.map(|e| e.value)),
+                    opt(e.and_then(|e| e.ci).map(|c| c.0)),
+                    opt(e.and_then(|e| e.ci).map(|c| c.1)),
+                ]);
             }
+            rows.push(row);
         }
     }
     csvs.push((

@@ -817,7 +817,7 @@ pub fn fig14_physics(
         for v in &variants {
             let at = format!("{s} · {}", v.label());
             let cells = physics::learner_cells(results, v, s);
-            let f = physics::findings(results, v, s);
+            let f = physics::findings(results, v, s, &cells);
             let style_of = |label: &str| {
                 cells
                     .iter()
