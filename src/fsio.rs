@@ -61,3 +61,47 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         f.write_all(bytes).map_err(|e| io_error(path, e))
     })
 }
+
+/// Checks, before any work, that `dir` can be an output directory: it is a
+/// directory or can be created (no file on its path), and the nearest
+/// existing directory on its path takes a new file. `what` names the flag or
+/// key for the error (an input error, exit code 2). Creates nothing.
+pub fn check_output_dir(what: &str, dir: &Path) -> Result<()> {
+    let origin = format!("{what} {}", dir.display());
+    let mut existing = dir;
+    loop {
+        match std::fs::metadata(existing) {
+            Ok(m) if m.is_dir() => break,
+            Ok(_) if existing == dir => {
+                return Err(Error::input(origin, "exists and is not a directory"));
+            }
+            Ok(_) => {
+                return Err(Error::input(
+                    origin,
+                    format!(
+                        "cannot be created: {} is a file, not a directory",
+                        existing.display()
+                    ),
+                ));
+            }
+            Err(_) => match existing.parent() {
+                Some(p) if !p.as_os_str().is_empty() => existing = p,
+                _ => {
+                    existing = Path::new(".");
+                    break;
+                }
+            },
+        }
+    }
+    let probe = existing.join(format!(".uavcj-probe-{}", std::process::id()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(Error::input(
+            origin,
+            format!("cannot be written: {} does not take new files ({e})", existing.display()),
+        )),
+    }
+}

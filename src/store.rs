@@ -760,7 +760,8 @@ pub fn cpu_cores() -> i64 {
 
 /// Writes a finished run's files into `dir`: `config.toml`, the seven
 /// tables, and the [`COMPLETE`] marker last. The marker lists every file
-/// with its size in bytes, so a truncated file is found without reading it.
+/// with its size in bytes and its FNV-1a checksum, so a truncated file is
+/// found without reading it and a file changed in place by reading it.
 pub fn write_run_files(dir: &Path, config_toml: &str, tables: &Results) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
     write_text_atomic(&dir.join(CONFIG_FILE), config_toml)?;
@@ -768,10 +769,9 @@ pub fn write_run_files(dir: &Path, config_toml: &str, tables: &Results) -> Resul
     let mut manifest = String::new();
     for name in run_file_names() {
         let path = dir.join(&name);
-        let len = std::fs::metadata(&path)
-            .map_err(|e| io_error(&path, e))?
-            .len();
-        manifest.push_str(&format!("{name} {len}\n"));
+        let bytes = std::fs::read(&path).map_err(|e| io_error(&path, e))?;
+        let sum = crate::rng::fnv1a64(&bytes);
+        manifest.push_str(&format!("{name} {} {sum:016x}\n", bytes.len()));
     }
     write_text_atomic(&dir.join(COMPLETE), &manifest)
 }
@@ -796,7 +796,8 @@ pub enum RunState {
 }
 
 /// The state of run directory `dir`. Markers written before the manifest
-/// (empty) are checked by each table's Parquet magic bytes instead.
+/// (empty) are checked by each table's Parquet magic bytes instead, and
+/// markers without checksums (`name len` lines) by reading every table.
 pub fn run_state(dir: &Path) -> RunState {
     let marker = dir.join(COMPLETE);
     let Ok(text) = std::fs::read_to_string(&marker) else {
@@ -812,10 +813,15 @@ pub fn run_state(dir: &Path) -> RunState {
         }
         return RunState::Complete;
     }
+    let mut summed = true;
     for line in text.lines().filter(|l| !l.trim().is_empty()) {
-        let Some((name, len)) = line.rsplit_once(' ') else {
-            return broken(format!("{}: unreadable line {line:?}", marker.display()));
+        let fields: Vec<&str> = line.split(' ').collect();
+        let (name, len, sum) = match fields[..] {
+            [name, len] => (name, len, None),
+            [name, len, sum] => (name, len, Some(sum)),
+            _ => return broken(format!("{}: unreadable line {line:?}", marker.display())),
         };
+        summed &= sum.is_some();
         let Ok(len) = len.parse::<u64>() else {
             return broken(format!("{}: unreadable line {line:?}", marker.display()));
         };
@@ -831,11 +837,27 @@ pub fn run_state(dir: &Path) -> RunState {
             }
             Ok(_) => {}
         }
-        if name.ends_with(".parquet")
+        if let Some(sum) = sum {
+            let now = std::fs::read(&path).map(|b| format!("{:016x}", crate::rng::fnv1a64(&b)));
+            match now {
+                Ok(now) if now == sum => {}
+                Ok(_) => {
+                    return broken(format!(
+                        "{} has changed since the run completed (its checksum differs from \
+                         the marker's)",
+                        path.display()
+                    ));
+                }
+                Err(e) => return broken(format!("{} cannot be read: {e}", path.display())),
+            }
+        } else if name.ends_with(".parquet")
             && let Err(m) = parquet_magic_ok(&path)
         {
             return broken(format!("{}: {m}", path.display()));
         }
+    }
+    if !summed && let Err(e) = Results::load(dir) {
+        return broken(format!("{}: a table does not read back: {e}", dir.display()));
     }
     RunState::Complete
 }

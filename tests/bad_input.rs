@@ -586,6 +586,68 @@ fn cases() -> Vec<Case> {
             "run --scenario 2v2-toy --algorithm uniform --out out",
             &["--out out", "not a directory"],
         ),
+        // Output paths under a file or where nothing can be written are
+        // refused before any work (a run's training is not thrown away).
+        case(
+            &[("afile", "x")],
+            "run --scenario 2v2-toy --algorithm m2ac --out afile/sub",
+            &["--out afile/sub", "afile is a file"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --algorithm m2ac --out /proc/uavcj-out",
+            &["--out /proc/uavcj-out", "cannot be written"],
+        ),
+        case(
+            &[("g.toml", GRID_OK), ("afile", "x")],
+            "sweep g.toml --out afile",
+            &["--out afile", "not a directory"],
+        ),
+        case(
+            &[("g.toml", GRID_OK), ("afile", "x")],
+            "sweep g.toml --out afile/r",
+            &["--out afile/r", "afile is a file"],
+        ),
+        case(
+            &[("g.toml", GRID_OK), ("r/g", "x")],
+            "sweep g.toml --out r",
+            &["r/g", "not a directory"],
+        ),
+        case(
+            &[(
+                "g.toml",
+                &grid("figures_dir = '/proc/uavcj-figs'\n[axes]\nscenario = ['2v2-toy']\n"),
+            )],
+            "sweep g.toml",
+            &["g.toml", "figures_dir", "/proc/uavcj-figs"],
+        ),
+        case(&[], "merge nothere", &["nothere", "cannot be read"]),
+        // A custom scenario never passes as a built-in: a built-in name
+        // with other tracks, or the generated scenarios' prefix.
+        case(
+            &[("s.toml", &sc("").replace("name = 'mine'", "name = '3v3'"))],
+            "solve --scenario s.toml",
+            &["s.toml", "name", "3v3", "built-in"],
+        ),
+        case(
+            &[("s.toml", &sc("").replace("name = 'mine'", "name = 'line-2v3'"))],
+            "solve --scenario s.toml",
+            &["s.toml", "name", "line-2v3", "built-in"],
+        ),
+        case(
+            &[("s.toml", &sc("").replace("name = 'mine'", "name = 'line-x'"))],
+            "solve --scenario s.toml",
+            &["s.toml", "name", "reserved"],
+        ),
+        case(
+            &[(
+                "s.toml",
+                &sc("").replace("[[0, 0], [0, 1]]", "[[1e16, 0], [0, 1]]"),
+            )],
+            "solve --scenario s.toml",
+            &["s.toml", "red_start", "10000 km"],
+        ),
+        case(&[], "solve --scenario line-1v1", &["line-1v1", "2 ≤ N"]),
         case(&[("r/x.txt", "")], "merge r", &["r", "neither a grid dir"]),
         case(&[("r/x.txt", "")], "report r", &["r"]),
     ];

@@ -252,6 +252,24 @@ fn a_truncated_or_foreign_table_is_not_counted_and_says_how_to_repair() {
     );
     assert!(store::is_complete(&runs[0]));
 
+    // A table changed in place (same size, one byte flipped) is found by
+    // its checksum and trained again.
+    let victim = Table::Decisions.path_in(&runs[2]);
+    let mut bytes = std::fs::read(&victim).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x55;
+    std::fs::write(&victim, &bytes).unwrap();
+    assert!(!store::is_complete(&runs[2]));
+    let o = sweep(tmp.path(), &["--set", "maql.episodes=50"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("has changed since the run completed"), "{err}");
+    assert!(
+        err.contains(&format!("1 runs trained, {} already complete", RUNS - 1)),
+        "{err}"
+    );
+    assert!(store::is_complete(&runs[2]));
+
     // A table of another schema (a curves table where the runs table
     // belongs, with a marker that matches its size): merge refuses it.
     let runs_table = Table::Runs.path_in(&runs[1]);
@@ -316,4 +334,43 @@ fn a_grid_dir_belongs_to_one_grid_file_unless_replaced() {
     // The merged tables hold the new grid's runs only; the ninth run stays on disk.
     assert_eq!(Results::load(&g).unwrap().runs.len(), RUNS);
     assert_eq!(run_dirs(&g).len(), RUNS + 1);
+}
+
+/// Two scenario files with one name in two grids of one results dir: the
+/// report refuses to average the two games.
+#[test]
+fn one_scenario_name_for_two_games_is_refused_by_the_report() {
+    let tmp = tempfile::tempdir().unwrap();
+    let track = |y: f64| {
+        format!(
+            "name = 'mine'\nred_start = [[0, 0], [0, {y}]]\nred_end = [[0.5, 0], [0.5, {y}]]\n\
+             blue_start = [[3, 0], [3, 0.8]]\nblue_end = [[2.5, 0], [2.5, 0.8]]\n"
+        )
+    };
+    for (grid, y) in [("a", 1.0), ("b", 1.5)] {
+        std::fs::write(tmp.path().join(format!("s{grid}.toml")), track(y)).unwrap();
+        std::fs::write(
+            tmp.path().join(format!("{grid}.toml")),
+            format!(
+                "name = '{grid}'\n[base]\neval.checkpoints = 1\neval.latency_episodes = 1\n\
+                 eval.forecast_episodes = 1\n[axes]\nscenario = ['s{grid}.toml']\n\
+                 algorithm = ['uniform']\n"
+            ),
+        )
+        .unwrap();
+        let o = command_for(tmp.path(), &format!("{grid}.toml"), &[]).output().unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+    }
+    let o = Command::new(BIN)
+        .args(["report", "r"])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("`mine` names two different games") && err.contains("another name"),
+        "{err}"
+    );
+    assert!(!tmp.path().join("r/report.md").exists());
 }

@@ -38,6 +38,7 @@ pub fn run(args: &FiguresArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| args.results_dir.join("figures"));
+    crate::fsio::check_output_dir(if args.out.is_some() { "--out" } else { "figures dir" }, &out)?;
     for note in report::figures::write_all(&results, &published, &out)? {
         eprintln!("{note}");
     }

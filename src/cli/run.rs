@@ -133,6 +133,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
 /// `--out DIR` must be new, empty or a file-free directory unless `force`:
 /// checked before training, so nothing is overwritten or mixed silently.
 fn check_out_dir(dir: &std::path::Path, force: bool) -> Result<()> {
+    crate::fsio::check_output_dir("--out", dir)?;
     let origin = format!("--out {}", dir.display());
     match std::fs::metadata(dir) {
         Err(_) => Ok(()),

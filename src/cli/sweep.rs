@@ -24,9 +24,16 @@ pub struct SweepArgs {
     #[arg(value_name = "GRID.toml")]
     pub grid: PathBuf,
 
-    /// Results directory; the grid's results go to DIR/GRID_NAME/.
-    #[arg(long, value_name = "DIR", default_value = "results")]
-    pub out: PathBuf,
+    /// Results directory; the grid's results go to DIR/GRID_NAME/
+    /// [default: results]. With --out, nothing is written outside DIR (a
+    /// grid's `figures_dir` is skipped unless --publish-figures).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+
+    /// Also draw the figures into the grid's `figures_dir` when --out is
+    /// given (without --out they always go there).
+    #[arg(long)]
+    pub publish_figures: bool,
 
     /// Runs trained in parallel (a rayon pool of J threads; M2AC's threads
     /// share it). Results do not depend on J. Default: the number of cores.
@@ -100,7 +107,13 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let grid = Grid::load(&args.grid, &sets)?;
     let (k, n) = shard.unwrap_or((1, 1));
     let runs = grid.shard(k, n);
-    let grid_dir = args.out.join(&grid.name);
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("results"));
+    let grid_dir = out.join(&grid.name);
+    // With --out, nothing goes outside it unless asked.
+    let figures_dir = grid
+        .figures_dir
+        .as_deref()
+        .filter(|_| !args.no_report && (args.out.is_none() || args.publish_figures));
 
     if args.list_runs {
         let dir = grid_dir.display().to_string();
@@ -179,6 +192,15 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         return Ok(());
     }
 
+    // Every output path is checked before any work starts.
+    crate::fsio::check_output_dir("--out", &out)?;
+    crate::fsio::check_output_dir("grid dir --out/<name>", &grid_dir)?;
+    if let Some(dir) = figures_dir {
+        crate::fsio::check_output_dir(
+            &format!("{}: key `figures_dir`", args.grid.display()),
+            dir,
+        )?;
+    }
     std::fs::create_dir_all(&grid_dir).map_err(|source| Error::Io {
         path: grid_dir.clone(),
         source,
@@ -203,7 +225,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             grid_dir.display()
         );
     } else {
-        after_sweep(&grid_dir, !args.no_report, grid.figures_dir.as_deref())?;
+        after_sweep(&grid_dir, !args.no_report, figures_dir)?;
     }
     if !report.failed.is_empty() {
         for (id, e) in &report.failed {

@@ -39,6 +39,10 @@ pub const MAX_JOINT_ACTIONS: usize = 1 << 20;
 /// Largest M or N of a generated `line-MvN` scenario.
 pub const MAX_LINE_SIZE: usize = 64;
 
+/// Largest coordinate magnitude, km: beyond it a 5 km track loses digits
+/// in f64 and the horizon T would change silently.
+pub const MAX_COORD_KM: f64 = 1e4;
+
 /// A 2-D point in km.
 pub type Point = [f64; 2];
 
@@ -84,6 +88,11 @@ pub fn is_builtin_name(name: &str) -> bool {
     BUILTIN.iter().any(|(n, _)| *n == name) || name.starts_with("line-")
 }
 
+/// The sizes a generated `line-MvN` accepts.
+fn line_sizes_ok(m: usize, n: usize) -> bool {
+    (1..=MAX_LINE_SIZE).contains(&m) && (2..=MAX_LINE_SIZE).contains(&n)
+}
+
 impl Scenario {
     /// A built-in scenario by name, or a TOML file if `name_or_path` is not
     /// one (a path is anything ending in `.toml` or naming an existing file).
@@ -96,9 +105,7 @@ impl Scenario {
                 .split_once('v')
                 .and_then(|(m, n)| Some((m.parse::<usize>().ok()?, n.parse::<usize>().ok()?)));
             return match parsed {
-                Some((m, n))
-                    if (1..=MAX_LINE_SIZE).contains(&m) && (1..=MAX_LINE_SIZE).contains(&n) =>
-                {
+                Some((m, n)) if line_sizes_ok(m, n) => {
                     let s = Scenario::line(m, n);
                     s.validate(&format!("generated scenario `{name_or_path}`"))?;
                     Ok(s)
@@ -106,7 +113,9 @@ impl Scenario {
                 _ => Err(Error::input(
                     format!("--scenario {name_or_path}"),
                     format!(
-                        "a generated scenario is `line-MvN` with 1 ≤ M, N ≤ {MAX_LINE_SIZE}, e.g. line-6v6"
+                        "a generated scenario is `line-MvN` with 1 ≤ M ≤ {MAX_LINE_SIZE} and \
+                         2 ≤ N ≤ {MAX_LINE_SIZE} (a star network needs a head and a member), \
+                         e.g. line-6v6"
                     ),
                 )),
             };
@@ -114,7 +123,10 @@ impl Scenario {
         let path = Path::new(name_or_path);
         if name_or_path.ends_with(".toml") || path.exists() {
             let text = read_file(path)?;
-            return Scenario::from_toml(&text, &path.display().to_string());
+            let origin = path.display().to_string();
+            let s = Scenario::from_toml(&text, &origin)?;
+            s.check_identity(&origin, true)?;
+            return Ok(s);
         }
         let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
         Err(Error::input(
@@ -171,6 +183,51 @@ impl Scenario {
     /// Number of Blue nodes N.
     pub fn blue_count(&self) -> usize {
         self.blue_start.len()
+    }
+
+    /// The built-in or generated scenario `name` denotes, if any.
+    fn builtin_named(name: &str) -> Option<Scenario> {
+        if let Some((_, text)) = BUILTIN.iter().find(|(n, _)| *n == name) {
+            return Scenario::from_toml(text, name).ok();
+        }
+        let (m, n) = name.strip_prefix("line-")?.split_once('v')?;
+        let (m, n) = (m.parse().ok()?, n.parse().ok()?);
+        line_sizes_ok(m, n).then(|| Scenario::line(m, n))
+    }
+
+    /// A scenario that takes a built-in's name is that scenario: a custom
+    /// file can never pass as a built-in (runs and report rows are named
+    /// by it). `params` also compares the `[params]` table (a stored
+    /// config keeps its parameters apart).
+    pub fn check_identity(&self, origin: &str, params: bool) -> Result<()> {
+        let reserved = is_builtin_name(&self.name);
+        let same = |b: &Scenario| {
+            (&self.red_start, &self.red_end, &self.blue_start, &self.blue_end)
+                == (&b.red_start, &b.red_end, &b.blue_start, &b.blue_end)
+                && (!params || self.params == b.params)
+        };
+        match Scenario::builtin_named(&self.name) {
+            Some(b) if same(&b) => Ok(()),
+            Some(_) => Err(Error::input(
+                origin,
+                format!(
+                    "key `name` = {:?} is the name of a built-in scenario, but the tracks{} \
+                     differ from it; give this scenario its own name (runs and report rows are \
+                     named by it)",
+                    self.name,
+                    if params { " or [params]" } else { "" }
+                ),
+            )),
+            None if reserved => Err(Error::input(
+                origin,
+                format!(
+                    "key `name` = {:?}: names starting with `line-` are reserved for the \
+                     generated scenarios; give this scenario its own name",
+                    self.name
+                ),
+            )),
+            None => Ok(()),
+        }
     }
 
     /// Checks shapes, coordinates and parameters.
@@ -234,6 +291,19 @@ impl Scenario {
                 return Err(Error::input(
                     origin,
                     format!("key `{key}`: point {i} is not finite"),
+                ));
+            }
+            if let Some(i) = points
+                .iter()
+                .position(|p| p[0].abs() > MAX_COORD_KM || p[1].abs() > MAX_COORD_KM)
+            {
+                return Err(Error::input(
+                    origin,
+                    format!(
+                        "key `{key}`: point {i} = [{}, {}] is beyond ±{MAX_COORD_KM} km (the \
+                         tracks would lose precision)",
+                        points[i][0], points[i][1]
+                    ),
                 ));
             }
         }

@@ -93,7 +93,9 @@ pub fn algorithm_label(key: &str) -> String {
 pub fn load(results_dir: &Path) -> Result<Results> {
     let runs = results_dir.join(Table::Runs.file_name());
     if runs.exists() {
-        return load_grid(results_dir);
+        let results = load_grid(results_dir)?;
+        check_one_game_per_name(&results, results_dir)?;
+        return Ok(results);
     }
     let mut grids: Vec<PathBuf> = match std::fs::read_dir(results_dir) {
         Ok(entries) => entries
@@ -118,7 +120,42 @@ pub fn load(results_dir: &Path) -> Result<Results> {
     for g in grids {
         all.extend(load_grid(&g)?);
     }
+    check_one_game_per_name(&all, results_dir)?;
     Ok(all)
+}
+
+/// Rows are grouped by scenario name and game parameters, so one name must
+/// be one game: runs whose exact V*_0 differ there come from two scenario
+/// files with the same name (the value is the game's fingerprint) and are
+/// refused rather than averaged.
+fn check_one_game_per_name(results: &Results, dir: &Path) -> Result<()> {
+    let mut first: std::collections::HashMap<String, (&str, f64)> = Default::default();
+    for r in &results.runs {
+        let key = format!(
+            "{}|{:?}",
+            r.scenario,
+            [
+                r.speed_mps, r.step_s, r.power_ratio, r.alpha, r.w_head, r.w_member,
+                r.switch_cost, r.gamma, r.jsr_threshold, r.snr_1km,
+            ]
+            .map(f64::to_bits)
+        ) + &format!("|{}|{}", r.initial_head, r.physics);
+        let (id, v) = *first
+            .entry(key)
+            .or_insert((r.run_id.as_str(), r.exact_value_s0));
+        if (r.exact_value_s0 - v).abs() > 1e-6 * v.abs().max(1.0) {
+            return Err(Error::input(
+                dir.display().to_string(),
+                format!(
+                    "scenario `{}` names two different games here: run {id} has V*_0 = {v} and \
+                     run {} has V*_0 = {} with the same game parameters; give one scenario file \
+                     another name (the report would average them)",
+                    r.scenario, r.run_id, r.exact_value_s0
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn load_grid(grid_dir: &Path) -> Result<Results> {

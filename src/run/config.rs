@@ -408,6 +408,7 @@ impl RunConfig {
                 t.remove("params");
                 let s: Scenario = crate::learn::typed_section(toml::Value::Table(t), &data_key)?;
                 s.validate(&data_key)?;
+                s.check_identity(&data_key, false)?;
                 Some(s)
             }
         };

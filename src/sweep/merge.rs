@@ -31,9 +31,11 @@ pub fn grid_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
     if is_grid_dir(dir) {
         return Ok(vec![dir.to_path_buf()]);
     }
-    let entries = std::fs::read_dir(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
+    let entries = std::fs::read_dir(dir).map_err(|e| {
+        Error::input(
+            dir.display().to_string(),
+            format!("cannot be read as a grid dir or a results dir: {e}"),
+        )
     })?;
     let mut out: Vec<PathBuf> = entries
         .flatten()
