@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use crate::cli::LpArg;
-use crate::learn::{Algorithm, NullObserver};
+use crate::learn::Algorithm;
 use crate::run::{self, RunConfig, RunOutput};
 use crate::{Error, Result};
 
@@ -117,7 +117,21 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if let Some(dir) = &args.out {
         check_out_dir(dir, args.force)?;
     }
-    let output = run::run(&resolved, &NullObserver)?;
+    // Progress on stderr: a bar on a terminal, else a line every 15 s.
+    let progress = crate::sweep::progress::Progress::single();
+    let observer = progress.start_run(
+        &format!(
+            "{} on {}, seed {}",
+            resolved.config.algorithm, resolved.game.name(), resolved.config.seed
+        ),
+        resolved.config.learner().episodes(&resolved.game)
+            * resolved.config.learner().threads(&resolved.game),
+        1.0,
+    );
+    let output = run::run(&resolved, &observer);
+    progress.finish_run(observer, "");
+    progress.finish();
+    let output = output?;
     if let Some(dir) = &args.out {
         run::record::write_run(dir, &resolved, &output)?;
     }

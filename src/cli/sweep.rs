@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
+use crate::sweep::progress::seconds_text;
 use crate::sweep::{self, Grid, runner};
 use crate::{Error, Result};
 
@@ -71,16 +72,6 @@ pub struct SweepArgs {
     /// Skip the figures and report after the sweep.
     #[arg(long)]
     pub no_report: bool,
-}
-
-fn seconds_text(s: f64) -> String {
-    if s < 120.0 {
-        format!("{s:.0} s")
-    } else if s < 7200.0 {
-        format!("{:.1} min", s / 60.0)
-    } else {
-        format!("{:.1} h", s / 3600.0)
-    }
 }
 
 pub fn run(args: &SweepArgs) -> Result<()> {

@@ -1,7 +1,8 @@
-//! Sweep progress: on a terminal an indicatif MultiProgress (overall runs
-//! with ETA plus one bar per active run, in episodes); otherwise one plain
-//! line per finished run and a heartbeat every ~30 s, which is what a Slurm
-//! log wants.
+//! Progress of a sweep or of one run. On a terminal: indicatif bars (a
+//! sweep's runs with ETA plus one bar per active run, in episodes, with the
+//! latest exploitability). Otherwise, which is what a Slurm log wants: one
+//! plain line per finished run and a heartbeat naming every run in flight
+//! with its episodes, ETA and latest exploitability, and the sweep's ETA.
 
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -11,35 +12,118 @@ use std::time::{Duration, Instant};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::learn::Observer;
+use crate::store::metric;
 
-/// How often the plain reporter prints a heartbeat.
-const HEARTBEAT: Duration = Duration::from_secs(30);
+/// How often the plain reporter of a sweep prints a heartbeat.
+const SWEEP_HEARTBEAT: Duration = Duration::from_secs(30);
+/// How often the plain reporter of a single run prints a line.
+const RUN_HEARTBEAT: Duration = Duration::from_secs(15);
 
-/// Progress of a whole sweep.
-pub struct Progress {
-    bars: Option<(MultiProgress, ProgressBar)>,
-    total: usize,
-    done: AtomicUsize,
-    active: AtomicUsize,
+/// What one run in flight has done so far.
+struct RunState {
+    id: String,
     start: Instant,
-    stop: Arc<(Mutex<bool>, Condvar)>,
-    heartbeat: Mutex<Option<std::thread::JoinHandle<()>>>,
-    state: Arc<Mutex<(usize, usize)>>,
+    total: AtomicUsize,
+    done: AtomicUsize,
+    /// The latest whole-learner exploitability from a checkpoint.
+    exploitability: Mutex<Option<f64>>,
+    /// The run's estimated seconds (its weight in the sweep's ETA).
+    weight: f64,
 }
 
-/// Progress of one run: forwards episodes to its bar.
+impl RunState {
+    fn fraction(&self) -> f64 {
+        let total = self.total.load(Ordering::Relaxed);
+        if total == 0 {
+            return 0.0;
+        }
+        (self.done.load(Ordering::Relaxed) as f64 / total as f64).min(1.0)
+    }
+
+    /// `id: 1200/3000 episodes (40 %), ETA ~45 s, exploitability 0.1234`.
+    fn line(&self) -> String {
+        let (done, total) = (
+            self.done.load(Ordering::Relaxed),
+            self.total.load(Ordering::Relaxed),
+        );
+        let f = self.fraction();
+        let eta = if f > 0.0 && f < 1.0 {
+            let elapsed = self.start.elapsed().as_secs_f64();
+            format!(", ETA ~{}", seconds_text(elapsed * (1.0 - f) / f))
+        } else if f >= 1.0 {
+            ", training done, judging".to_string()
+        } else {
+            String::new()
+        };
+        let exploit = match *self.exploitability.lock().unwrap_or_else(|e| e.into_inner()) {
+            Some(v) => format!(", exploitability {v:.4}"),
+            None => String::new(),
+        };
+        format!(
+            "{}: {done}/{total} episodes ({:.0} %){eta}{exploit}",
+            self.id,
+            100.0 * f
+        )
+    }
+}
+
+/// Seconds as people read them: `45 s`, `12.5 min`, `3.1 h`.
+pub fn seconds_text(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.0} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+/// What the heartbeat reads.
+#[derive(Default)]
+struct Shared {
+    active: Mutex<Vec<Arc<RunState>>>,
+    /// Estimated seconds of the runs finished.
+    finished_weight: Mutex<f64>,
+    done: AtomicUsize,
+}
+
+/// Progress of a whole sweep (or of one run, [`Progress::single`]).
+pub struct Progress {
+    bars: Option<(MultiProgress, Option<ProgressBar>)>,
+    total: usize,
+    start: Instant,
+    shared: Arc<Shared>,
+    stop: Arc<(Mutex<bool>, Condvar)>,
+    heartbeat: Mutex<Option<std::thread::JoinHandle<()>>>,
+}
+
+/// Progress of one run: episodes and checkpoints to its bar or heartbeat.
 pub struct RunProgress {
     bar: Option<ProgressBar>,
+    state: Arc<RunState>,
 }
 
 impl Observer for RunProgress {
-    fn record(&self, _: usize, _: Option<usize>, _: &str, _: f64) {}
+    fn record(&self, _: usize, thread: Option<usize>, name: &str, value: f64) {
+        if name == metric::EXPLOITABILITY && thread.is_none() {
+            *self
+                .state
+                .exploitability
+                .lock()
+                .unwrap_or_else(|e| e.into_inner()) = Some(value);
+            if let Some(b) = &self.bar {
+                b.set_message(format!("{}  exploitability {value:.4}", self.state.id));
+            }
+        }
+    }
     fn advance(&self, episodes: usize) {
+        self.state.done.fetch_add(episodes, Ordering::Relaxed);
         if let Some(b) = &self.bar {
             b.inc(episodes as u64);
         }
     }
     fn set_total(&self, episodes: usize) {
+        self.state.total.store(episodes, Ordering::Relaxed);
         if let Some(b) = &self.bar {
             b.set_length(episodes as u64);
         }
@@ -47,11 +131,10 @@ impl Observer for RunProgress {
 }
 
 impl Progress {
-    /// Progress over `total` runs; bars if stderr is a terminal.
-    pub fn new(total: usize) -> Progress {
-        let stop = Arc::new((Mutex::new(false), Condvar::new()));
-        let state = Arc::new(Mutex::new((0usize, 0usize)));
-        let start = Instant::now();
+    /// Progress over runs of the given estimated seconds; bars if stderr is
+    /// a terminal.
+    pub fn new(weights: &[f64]) -> Progress {
+        let total = weights.len();
         let bars = std::io::stderr().is_terminal().then(|| {
             let multi = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
             let overall = multi.add(ProgressBar::new(total as u64));
@@ -61,95 +144,130 @@ impl Progress {
                 )
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
-            (multi, overall)
+            (multi, Some(overall))
         });
-        let heartbeat = if bars.is_none() && total > 0 {
-            let (stop, state) = (Arc::clone(&stop), Arc::clone(&state));
-            Some(std::thread::spawn(move || {
+        Progress::with(bars, weights, SWEEP_HEARTBEAT)
+    }
+
+    /// Progress of a single run (`uavcj run`): a bar on a terminal, else a
+    /// line every [`RUN_HEARTBEAT`].
+    pub fn single() -> Progress {
+        let bars = std::io::stderr()
+            .is_terminal()
+            .then(|| (MultiProgress::with_draw_target(ProgressDrawTarget::stderr()), None));
+        Progress::with(bars, &[1.0], RUN_HEARTBEAT)
+    }
+
+    fn with(
+        bars: Option<(MultiProgress, Option<ProgressBar>)>,
+        weights: &[f64],
+        every: Duration,
+    ) -> Progress {
+        let total = weights.len();
+        let total_weight: f64 = weights.iter().map(|w| w.max(1e-3)).sum();
+        let stop = Arc::new((Mutex::new(false), Condvar::new()));
+        let shared = Arc::new(Shared::default());
+        let start = Instant::now();
+        let sweep = bars.as_ref().is_none_or(|(_, overall)| overall.is_some()) && total > 1;
+        let heartbeat = (bars.is_none() && total > 0).then(|| {
+            let (stop, shared) = (Arc::clone(&stop), Arc::clone(&shared));
+            std::thread::spawn(move || {
                 let (lock, cv) = &*stop;
                 let mut stopped = lock.lock().unwrap_or_else(|e| e.into_inner());
                 loop {
                     let (g, timeout) = cv
-                        .wait_timeout(stopped, HEARTBEAT)
+                        .wait_timeout(stopped, every)
                         .unwrap_or_else(|e| e.into_inner());
                     stopped = g;
                     if *stopped {
                         break;
                     }
                     if timeout.timed_out() {
-                        let (done, active) = *state.lock().unwrap_or_else(|e| e.into_inner());
-                        eprintln!(
-                            "[{:>7.0} s] {done}/{total} runs done, {active} running",
-                            start.elapsed().as_secs_f64()
-                        );
+                        eprint!("{}", heartbeat_text(&shared, start, total, total_weight, sweep));
                     }
                 }
-            }))
-        } else {
-            None
-        };
+            })
+        });
         Progress {
             bars,
             total,
-            done: AtomicUsize::new(0),
-            active: AtomicUsize::new(0),
             start,
+            shared,
             stop,
             heartbeat: Mutex::new(heartbeat),
-            state,
         }
     }
 
-    fn publish(&self) {
-        let mut s = self.state.lock().unwrap_or_else(|e| e.into_inner());
-        *s = (
-            self.done.load(Ordering::SeqCst),
-            self.active.load(Ordering::SeqCst),
-        );
-    }
-
-    /// A run starts: its bar (if any).
-    pub fn start_run(&self, run_id: &str, episodes: usize) -> RunProgress {
-        self.active.fetch_add(1, Ordering::SeqCst);
-        self.publish();
-        let bar = self.bars.as_ref().map(|(multi, _)| {
+    /// A run starts: its bar (if any) and its entry in the heartbeat.
+    /// `weight` is its estimated seconds.
+    pub fn start_run(&self, run_id: &str, episodes: usize, weight: f64) -> RunProgress {
+        let state = Arc::new(RunState {
+            id: run_id.to_string(),
+            start: Instant::now(),
+            total: AtomicUsize::new(episodes),
+            done: AtomicUsize::new(0),
+            exploitability: Mutex::new(None),
+            weight: weight.max(1e-3),
+        });
+        self.shared
+            .active
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(Arc::clone(&state));
+        let bar = self.bars.as_ref().map(|(multi, overall)| {
             let bar = multi.add(ProgressBar::new(episodes as u64));
+            let template = if overall.is_some() {
+                "  {bar:20} {pos}/{len} ep  {msg}"
+            } else {
+                "{bar:30.cyan/blue} {pos}/{len} episodes [{elapsed_precise}, ETA {eta}] {msg}"
+            };
             bar.set_style(
-                ProgressStyle::with_template("  {bar:20} {pos}/{len} ep  {msg}")
+                ProgressStyle::with_template(template)
                     .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
             bar.set_message(run_id.to_string());
             bar
         });
-        RunProgress { bar }
+        RunProgress { bar, state }
     }
 
     /// A run ended; `line` describes it (printed above the bars or as a
-    /// plain line).
+    /// plain line; a single run prints nothing here).
     pub fn finish_run(&self, run: RunProgress, line: &str) {
-        self.active.fetch_sub(1, Ordering::SeqCst);
-        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
-        self.publish();
+        let done = self.shared.done.fetch_add(1, Ordering::SeqCst) + 1;
+        {
+            let mut active = self.shared.active.lock().unwrap_or_else(|e| e.into_inner());
+            active.retain(|s| !Arc::ptr_eq(s, &run.state));
+            *self
+                .shared
+                .finished_weight
+                .lock()
+                .unwrap_or_else(|e| e.into_inner()) += run.state.weight;
+        }
+        let sweep = self.bars.as_ref().is_none_or(|(_, o)| o.is_some()) && self.total > 1;
         match &self.bars {
             Some((multi, overall)) => {
                 if let Some(bar) = run.bar {
                     bar.finish_and_clear();
                     multi.remove(&bar);
                 }
-                overall.inc(1);
-                let _ = multi.println(line);
+                if let Some(overall) = overall {
+                    overall.inc(1);
+                    let _ = multi.println(line);
+                }
             }
-            None => eprintln!(
+            None if sweep || self.total == 1 && !line.is_empty() => eprintln!(
                 "[{:>7.0} s] {done}/{} {line}",
                 self.start.elapsed().as_secs_f64(),
                 self.total
             ),
+            None => {}
         }
     }
 
     /// Stops the bars and the heartbeat.
     pub fn finish(&self) {
-        if let Some((_, overall)) = &self.bars {
+        if let Some((_, Some(overall))) = &self.bars {
             overall.finish_and_clear();
         }
         let (lock, cv) = &*self.stop;
@@ -166,8 +284,90 @@ impl Progress {
     }
 }
 
+/// The heartbeat: for a sweep, a header with the runs done and the sweep's
+/// ETA (from the runs' estimated seconds, the finished ones and the
+/// fraction of those in flight), then one line per run in flight.
+fn heartbeat_text(
+    shared: &Shared,
+    start: Instant,
+    total: usize,
+    total_weight: f64,
+    sweep: bool,
+) -> String {
+    let elapsed = start.elapsed().as_secs_f64();
+    let active = shared.active.lock().unwrap_or_else(|e| e.into_inner());
+    let finished = *shared.finished_weight.lock().unwrap_or_else(|e| e.into_inner());
+    let mut out = String::new();
+    if sweep {
+        let work: f64 = finished + active.iter().map(|s| s.weight * s.fraction()).sum::<f64>();
+        let eta = if work > 0.0 {
+            format!(
+                "; sweep ETA ~{}",
+                seconds_text(elapsed * (total_weight - work).max(0.0) / work)
+            )
+        } else {
+            String::new()
+        };
+        out.push_str(&format!(
+            "[{elapsed:>7.0} s] {}/{total} runs done, {} running{eta}\n",
+            shared.done.load(Ordering::SeqCst),
+            active.len()
+        ));
+        for s in active.iter() {
+            out.push_str(&format!("            {}\n", s.line()));
+        }
+    } else {
+        for s in active.iter() {
+            out.push_str(&format!("[{elapsed:>7.0} s] {}\n", s.line()));
+        }
+    }
+    out
+}
+
 impl Drop for Progress {
     fn drop(&mut self) {
         self.finish();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(id: &str, done: usize, total: usize, weight: f64) -> Arc<RunState> {
+        Arc::new(RunState {
+            id: id.into(),
+            start: Instant::now() - Duration::from_secs(10),
+            total: AtomicUsize::new(total),
+            done: AtomicUsize::new(done),
+            exploitability: Mutex::new(None),
+            weight,
+        })
+    }
+
+    #[test]
+    fn the_heartbeat_names_each_run_in_flight_with_progress_and_etas() {
+        let shared = Shared::default();
+        let a = state("3v3__m2ac__seed1__x", 250, 1000, 4.0);
+        *a.exploitability.lock().unwrap() = Some(0.125);
+        shared.active.lock().unwrap().extend([a, state("4v4__maql__seed2__y", 0, 50, 4.0)]);
+        *shared.finished_weight.lock().unwrap() = 2.0;
+        shared.done.store(1, Ordering::SeqCst);
+        let start = Instant::now() - Duration::from_secs(30);
+        let text = heartbeat_text(&shared, start, 4, 14.0, true);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3, "{text}");
+        // Work done: 2 + 4·0.25 = 3 of 14 estimated seconds in 30 s, so
+        // 30·11/3 = 110 s remain; the run at 25 % after 10 s has 30 s left.
+        assert!(lines[0].contains("1/4 runs done, 2 running; sweep ETA ~110 s"), "{text}");
+        assert!(
+            lines[1].contains("3v3__m2ac__seed1__x: 250/1000 episodes (25 %), ETA ~30 s, exploitability 0.1250"),
+            "{text}"
+        );
+        assert!(lines[2].contains("4v4__maql__seed2__y: 0/50 episodes (0 %)"), "{text}");
+        // A single run: its own line only.
+        let single = heartbeat_text(&shared, start, 1, 1.0, false);
+        assert_eq!(single.lines().count(), 2, "{single}");
+        assert!(single.starts_with("[     30 s] 3v3__m2ac__seed1__x: 250/1000"), "{single}");
     }
 }

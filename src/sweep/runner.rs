@@ -128,7 +128,8 @@ pub fn run_all(
     // started last would leave the other workers idle at the end. Which
     // worker trains a run does not change its numbers.
     pending.sort_by(|a, b| estimated_seconds(b).total_cmp(&estimated_seconds(a)));
-    let progress = Progress::new(pending.len());
+    let weights: Vec<f64> = pending.iter().map(|r| estimated_seconds(r)).collect();
+    let progress = Progress::new(&weights);
     let next = std::sync::atomic::AtomicUsize::new(0);
     let in_flight = InFlight::default();
     let slots: Vec<std::sync::Mutex<Option<Result<()>>>> = pending
@@ -220,7 +221,7 @@ fn run_one(
     let tag = format!("{}-{}-{id}", host(), std::process::id());
     let tmp = runs_root.join(format!(".tmp-{tag}"));
     let _ = std::fs::remove_dir_all(&tmp);
-    let observer = progress.start_run(id, run.total_episodes());
+    let observer = progress.start_run(id, run.total_episodes(), estimated_seconds(run));
     let result = (|| {
         let key = in_flight.start();
         let output = run::run(&run.resolved, &observer);
