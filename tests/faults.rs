@@ -374,3 +374,51 @@ fn one_scenario_name_for_two_games_is_refused_by_the_report() {
     );
     assert!(!tmp.path().join("r/report.md").exists());
 }
+
+/// A run that fails (here a panic injected into one run) fails alone: the
+/// others complete, the failure is recorded, the lock is released, the
+/// merge, figures and report are done; the next sweep retrains only it.
+#[test]
+fn a_failing_run_fails_alone() {
+    let (tmp, g) = setup();
+    let list = command(tmp.path(), &["--list-runs", "--set", "maql.episodes=50"])
+        .output()
+        .unwrap();
+    assert!(list.status.success(), "{}", text(&list));
+    let ids: Vec<String> = String::from_utf8_lossy(&list.stdout)
+        .lines()
+        .skip(1)
+        .map(|l| l.split('\t').nth(3).unwrap().to_string())
+        .collect();
+    assert_eq!(ids.len(), RUNS);
+    let victim = &ids[3];
+    let sweep_with_report = |fault: Option<&str>| {
+        let mut c = Command::new(BIN);
+        c.args(["sweep", "f.toml", "--out", "r", "--jobs", "2", "--set", "maql.episodes=50"])
+            .current_dir(tmp.path());
+        match fault {
+            Some(f) => c.env("UAVCJ_FAULT", f),
+            None => c.env_remove("UAVCJ_FAULT"),
+        };
+        c.output().unwrap()
+    };
+    let o = sweep_with_report(Some(&format!("panic:{victim}")));
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&format!("failed: {victim}")) && err.contains("panicked"), "{err}");
+    assert!(err.contains(&format!("{} runs trained, 0 already complete, 1 failed", RUNS - 1)), "{err}");
+    let failed = std::fs::read_to_string(g.join("failed_runs.tsv")).unwrap();
+    assert!(failed.starts_with(&format!("{victim}\t")) && failed.lines().count() == 1, "{failed}");
+    assert!(!g.join(".lock-all").exists());
+    let merged = Results::load(&g).unwrap().runs;
+    assert_eq!(merged.len(), RUNS - 1);
+    assert!(merged.iter().all(|r| &r.run_id != victim));
+    assert!(g.join("report.md").exists() && g.join("figures").is_dir());
+
+    let o = sweep_with_report(None);
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&format!("1 runs trained, {} already complete, 0 failed", RUNS - 1)), "{err}");
+    assert!(!g.join("failed_runs.tsv").exists());
+    assert_eq!(Results::load(&g).unwrap().runs.len(), RUNS);
+}

@@ -203,6 +203,23 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         crate::store::write_text_atomic(&grid_dir.join("grid.toml"), &text)?;
     }
     let report = sweep::run_all(&grid_dir, &runs, jobs, args.force)?;
+    // Each failure is recorded in the grid dir (the other runs are kept and
+    // merged); a sweep without failures clears the record.
+    let failed_list = grid_dir.join(if n > 1 {
+        format!("failed_runs-{k}-of-{n}.tsv")
+    } else {
+        runner::FAILED_LIST.to_string()
+    });
+    if report.failed.is_empty() {
+        let _ = std::fs::remove_file(&failed_list);
+    } else {
+        let text: String = report
+            .failed
+            .iter()
+            .map(|(id, e)| format!("{id}\t{}\n", e.replace(['\n', '\t'], " ")))
+            .collect();
+        crate::store::write_text_atomic(&failed_list, &text)?;
+    }
     eprintln!(
         "{} runs trained, {} already complete, {} failed",
         report.ran.len(),
@@ -222,6 +239,11 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         for (id, e) in &report.failed {
             eprintln!("failed: {id}: {e}");
         }
+        eprintln!(
+            "the failures are listed in {}; rerun the same command to retry them (complete \
+             runs are kept)",
+            failed_list.display()
+        );
         return Err(Error::Internal {
             what: format!("sweep {}", grid.name),
             message: format!("{} of {} runs failed", report.failed.len(), runs.len()),

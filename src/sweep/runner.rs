@@ -14,6 +14,14 @@ use super::progress::Progress;
 use crate::run;
 use crate::{Error, Result, store};
 
+/// Fault injection for the fault suite: `panic:<run id>` makes that run
+/// panic as it starts training.
+pub const FAULT_ENV: &str = "UAVCJ_FAULT";
+
+/// The failed runs of the last sweep of a grid dir: `run id<TAB>error` per
+/// line; removed by a sweep in which no run fails.
+pub const FAILED_LIST: &str = "failed_runs.tsv";
+
 /// The directory of the runs inside a grid dir.
 pub fn runs_dir(grid_dir: &Path) -> PathBuf {
     grid_dir.join("runs")
@@ -224,7 +232,25 @@ fn run_one(
     let observer = progress.start_run(id, run.total_episodes(), estimated_seconds(run));
     let result = (|| {
         let key = in_flight.start();
-        let output = run::run(&run.resolved, &observer);
+        // A panic in one run fails that run alone (the others go on, the
+        // lock is released, the merge runs).
+        let output = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            if std::env::var(FAULT_ENV).is_ok_and(|v| v == format!("panic:{id}")) {
+                panic!("injected fault ({FAULT_ENV})");
+            }
+            run::run(&run.resolved, &observer)
+        }))
+        .unwrap_or_else(|panic| {
+            let what = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "a panic".into());
+            Err(Error::Internal {
+                what: id.clone(),
+                message: format!("the run panicked: {what}"),
+            })
+        });
         let concurrent_runs = in_flight.finish(key);
         let mut output = output?;
         output.summary.concurrent_runs = concurrent_runs;
