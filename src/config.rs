@@ -187,9 +187,25 @@ impl Override {
                 "the key is empty or has an empty segment",
             ));
         }
+        let value = value.trim();
+        // An integer beyond TOML's range would otherwise read as a string.
+        let digits = value.strip_prefix(['-', '+']).unwrap_or(value).replace('_', "");
+        if !digits.is_empty()
+            && digits.chars().all(|c| c.is_ascii_digit())
+            && value.replace('_', "").parse::<i64>().is_err()
+        {
+            return Err(Error::input(
+                format!("--set {text}"),
+                format!(
+                    "{value} is out of range: integers are −2^63 to 2^63 − 1 = {} (seeds 0 to \
+                     that)",
+                    i64::MAX
+                ),
+            ));
+        }
         Ok(Override {
             key: key.to_string(),
-            value: parse_toml_value(value.trim()),
+            value: parse_toml_value(value),
             text: text.to_string(),
         })
     }
@@ -211,6 +227,16 @@ pub fn parse_toml_value(value: &str) -> toml::Value {
     match toml::from_str::<toml::Table>(&format!("v = {value}")) {
         Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(value.into())),
         Err(_) => toml::Value::String(value.into()),
+    }
+}
+
+/// A number for messages: plain where short, else scientific (`2.5e301`,
+/// never 300 digits).
+pub fn number_text(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 

@@ -6,7 +6,36 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
-    let cli = uavcj::cli::Cli::parse();
+    let cli = match uavcj::cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help and version print as clap formats them; a parse error is one
+        // line (clap's first) and a pointer to the help, exit 2.
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            let rendered = e.render().to_string();
+            // The message without clap's usage block and help pointer.
+            let first = rendered
+                .lines()
+                .take_while(|l| !l.starts_with("Usage:"))
+                .map(str::trim)
+                .filter(|l| !l.is_empty() && !l.starts_with("For more information"))
+                .collect::<Vec<_>>()
+                .join(" ");
+            let sub: Vec<String> = std::env::args()
+                .skip(1)
+                .take_while(|a| !a.starts_with('-'))
+                .take(1)
+                .collect();
+            let sub = sub
+                .first()
+                .filter(|_| e.kind() != clap::error::ErrorKind::InvalidSubcommand);
+            eprintln!(
+                "{first} (see `uavcj {}--help`)",
+                sub.map_or(String::new(), |s| format!("{s} "))
+            );
+            return ExitCode::from(2);
+        }
+    };
     if cfg!(debug_assertions) && cli.trains() {
         // `cargo run -- sweep …` without --release: say so before any work.
         let args: Vec<String> = std::env::args().skip(1).collect();

@@ -648,6 +648,33 @@ fn cases() -> Vec<Case> {
             &["s.toml", "red_start", "10000 km"],
         ),
         case(&[], "solve --scenario line-1v1", &["line-1v1", "2 ≤ N"]),
+        // A bad --set is blamed on the assignment, not on the grid file.
+        case(
+            &[("g.toml", GRID_OK)],
+            "sweep g.toml --set maql.episodes=0",
+            &["--set maql.episodes=0", "at least 1"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --set seed=9223372036854775808",
+            &["--set seed=9223372036854775808", "2^63 − 1 = 9223372036854775807"],
+        ),
+        case(
+            &[],
+            "run --scenario 2v2-toy --set speed_mps=1e-300",
+            &["horizon", "e30", "too long"],
+        ),
+        // Command-line parse errors: one line and where the help is.
+        case(&[], "run --bogus", &["--bogus", "uavcj run --help"]),
+        case(&[], "bogus", &["bogus", "uavcj --help"]),
+        case(&[], "sweep", &["GRID.toml", "uavcj sweep --help"]),
+        // A grid without axes, or a group without axes.
+        case(&[("g.toml", "name = 'g'\n")], "sweep g.toml", &["g.toml", "`axes`", "at least one axis"]),
+        case(
+            &[("g.toml", "name = 'g'\n[[group]]\n[[group]]\n[group.axes]\nseed = [1]\n")],
+            "sweep g.toml",
+            &["g.toml", "group[1].axes", "at least one axis"],
+        ),
         case(&[("r/x.txt", "")], "merge r", &["r", "neither a grid dir"]),
         case(&[("r/x.txt", "")], "report r", &["r"]),
     ];
@@ -736,6 +763,9 @@ fn every_bad_input_exits_2_names_file_and_key_and_changes_nothing() {
         }
         if err.contains("panicked") {
             problems.push("panic".into());
+        }
+        if err.contains("Usage:") || err.contains("For more information") {
+            problems.push("a usage block after the message".into());
         }
         if !o.stdout.is_empty() {
             problems.push("printed to stdout".into());

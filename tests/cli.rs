@@ -299,3 +299,30 @@ fn solve_with_each_solver_reproduces_every_built_in_value() {
         assert!(help.contains(name), "solve --help lacks {name}");
     }
 }
+
+/// Flags win over `--config`: a config written for a custom scenario
+/// (with its stored tracks) runs on the scenario `--scenario` names.
+#[test]
+fn scenario_flag_wins_over_a_config_file() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("pair.toml"),
+        "name = 'pair'\nred_start = [[0, 0]]\nred_end = [[5, 0]]\n\
+         blue_start = [[15, 1], [15, 0]]\nblue_end = [[10, 1], [10, 0]]\n",
+    )
+    .unwrap();
+    let o = uavcj(dir.path(), &["run", "--scenario", "pair.toml", "--print-config"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(dir.path().join("c.toml"), &o.stdout).unwrap();
+    let o = uavcj(
+        dir.path(),
+        &["run", "--config", "c.toml", "--scenario", "3v3", "--print-config"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(printed.contains("scenario = \"3v3\""), "{printed}");
+    // The tracks are the built-in 3v3's (three jammers), not the pair's.
+    let table: toml::Table = toml::from_str(&printed).unwrap();
+    let red = table["scenario_data"]["red_start"].as_array().unwrap();
+    assert_eq!(red.len(), 3);
+}

@@ -14,9 +14,11 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The one run of a grid file's text.
+/// The one run of a grid file's text, given one axis (seed 1, the
+/// default: a grid needs an axis).
 fn grid_config(text: &str) -> RunConfig {
-    let grid = Grid::parse(text, "g.toml", &[]).expect("the grid parses");
+    let text = format!("{text}[axes]\nseed = [1]\n");
+    let grid = Grid::parse(&text, "g.toml", &[]).expect("the grid parses");
     assert_eq!(grid.runs.len(), 1);
     grid.runs[0].resolved.config.clone()
 }
@@ -169,7 +171,7 @@ fn committed_grids_expand_to_their_committed_run_ids() {
         main.figures_dir,
         Some(root().join("experiments").join("../figures"))
     );
-    let e = Grid::parse("name = 'g'\nfigures_dir = ''\n", "g.toml", &[])
+    let e = Grid::parse("name = 'g'\nfigures_dir = ''\n[axes]\nseed = [1]\n", "g.toml", &[])
         .map(|_| ())
         .unwrap_err();
     assert!(e.to_string().contains("figures_dir"), "{e}");
@@ -440,6 +442,20 @@ fn a_stored_config_replays_bit_for_bit() {
         .unwrap();
     assert_eq!(replay.resolved_toml(), stored);
     assert_eq!(record::run_id(&replay, &[]), record::run_id(&resolved, &[]));
+    // `--print-config` lists every key (defaults too) and replays to the
+    // same run id.
+    let printed = resolved.print_toml();
+    for key in ["lp_form = \"factored\"", "replicate = 0", "lp = \"ds\"", "# lp_solver: not set"] {
+        assert!(printed.contains(key), "{key}: {printed}");
+    }
+    let replay_printed = RunConfig::from_table(toml::from_str(&printed).unwrap(), "p.toml")
+        .unwrap()
+        .resolve("p.toml")
+        .unwrap();
+    assert_eq!(
+        record::run_id(&replay_printed, &[]),
+        record::run_id(&resolved, &[])
+    );
     let observer = uavcj::learn::NullObserver;
     let a = uavcj::run::run(&resolved, &observer).unwrap();
     let b = uavcj::run::run(&replay, &observer).unwrap();

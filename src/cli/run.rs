@@ -86,7 +86,9 @@ pub fn config_from_args(args: &RunArgs) -> Result<RunConfig> {
         None => RunConfig::default(),
     };
     if let Some(s) = &args.scenario {
+        // The flag wins over the config file's scenario and its stored tracks.
         config.scenario = s.clone();
+        config.scenario_data = None;
     }
     if let Some(a) = args.algorithm {
         config.algorithm = a;
@@ -111,7 +113,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         .map_or("run config".to_string(), |p| p.display().to_string());
     let resolved = config.resolve(&origin)?;
     if args.print_config {
-        print!("{}", resolved.resolved_toml());
+        print!("{}", resolved.print_toml());
         return Ok(());
     }
     if let Some(dir) = &args.out {

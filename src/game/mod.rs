@@ -34,7 +34,7 @@ pub mod scenario;
 
 use ndarray::Array2;
 
-use crate::config::{GameParams, Physics};
+use crate::config::{GameParams, Physics, number_text};
 use crate::error::{Error, Result};
 pub use scenario::{Point, Scenario};
 
@@ -151,14 +151,19 @@ impl Game {
             return Err(Error::input(
                 origin,
                 format!(
-                    "horizon T = round(max track length / step length) = round({longest} km / {ell} km) is 0; the UAVs must move at least half a step"
+                    "horizon T = round(max track length / step length) = round({} km / {} km) is 0; the UAVs must move at least half a step",
+                    number_text(longest),
+                    number_text(ell)
                 ),
             ));
         }
         if steps_f > 100_000.0 {
             return Err(Error::input(
                 origin,
-                format!("horizon T = {steps_f} steps is too long (at most 100000)"),
+                format!(
+                    "horizon T = {} steps is too long (at most 100000)",
+                    number_text(steps_f)
+                ),
             ));
         }
         let steps = steps_f as usize;

@@ -618,6 +618,27 @@ impl ResolvedRun {
         toml::to_string(&self.resolved_table()).expect("a TOML table always serialises")
     }
 
+    /// `--print-config`: every key, defaults included (`lp_form`,
+    /// `replicate`), and a comment where a key is not set or not used.
+    /// Replaying it gives the same run id.
+    pub fn print_toml(&self) -> String {
+        let c = &self.config;
+        let mut t = self.resolved_table();
+        t.insert("lp_form".into(), c.lp_form.as_str().into());
+        t.insert("replicate".into(), toml::Value::Integer(c.replicate.into()));
+        let note = if !c.algorithm.uses_lp() {
+            format!("# lp, lp_solver: not used by {}\n", c.algorithm)
+        } else if self.lp_solver().is_none() {
+            format!(
+                "# lp_solver: not set, so the `lp` method's generic solver ({})\n",
+                self.learner_backend().name()
+            )
+        } else {
+            String::new()
+        };
+        note + &toml::to_string(&t).expect("a TOML table always serialises")
+    }
+
     /// The text the run id hashes: [`resolved_toml`](Self::resolved_toml)
     /// with the learner's keys under their first spellings (the aliases) and
     /// without keys added later while they hold their default, so the ids

@@ -165,7 +165,20 @@ fn reason(e: &Error) -> String {
 fn check_assignment(origin: &str, key: &str, value: &toml::Value) -> Result<()> {
     let mut table = toml::Table::new();
     set_dotted(&mut table, key, value.clone()).map_err(|e| Error::input(origin, reason(&e)))?;
-    RunConfig::from_table(table, origin).map_err(|e| Error::input(origin, reason(&e)))?;
+    let mut config =
+        RunConfig::from_table(table, origin).map_err(|e| Error::input(origin, reason(&e)))?;
+    // A learner key is checked against its learner's rules here, so a bad
+    // `--set maql.episodes=0` is blamed on the assignment, not on the grid.
+    if let Some(a) = crate::learn::Algorithm::ALL
+        .iter()
+        .find(|a| key.starts_with(&format!("{}.", a.as_str())))
+    {
+        config.algorithm = *a;
+        config
+            .learner()
+            .validate(origin)
+            .map_err(|e| Error::input(origin, reason(&e)))?;
+    }
     Ok(())
 }
 
@@ -484,6 +497,17 @@ impl Grid {
             name: &raw.name,
             dir,
         };
+        // A grid without axes would silently train one all-default run.
+        let no_axes = |origin: String| {
+            Error::input(
+                origin,
+                "a grid needs at least one axis, e.g. scenario = [\"3v3\"] or seed = [1, 2]; \
+                 an empty grid would train one run of the defaults",
+            )
+        };
+        if raw.group.is_empty() && raw.axes.is_empty() {
+            return Err(no_axes(format!("{file}: key `axes`")));
+        }
         let mut runs: BTreeMap<String, GridRun> = BTreeMap::new();
         if raw.group.is_empty() {
             let top = GroupFile {
@@ -517,6 +541,9 @@ impl Grid {
                     check_assignment(&format!("{file}: key `{prefix}base.{key}`"), key, value)?;
                 }
                 pairs.extend(own);
+                if group.axes.is_empty() {
+                    return Err(no_axes(format!("{file}: key `{prefix}axes`")));
+                }
                 expand(&source, &prefix, &pairs, group, &set_pairs, &mut runs)?;
             }
         }
