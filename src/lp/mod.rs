@@ -30,10 +30,11 @@
 //!   generation seeded with the support of x for y (see `microlp.rs`);
 //! - `clarabel` (interior point): Blue's LP, x from its row duals;
 //! - `highs-ds`, `highs-ipm`: Red's LP, y from its row duals;
-//! - `native` (the project's own, games with N ≤ 8 columns): a dense simplex
-//!   on Blue's N + 1 variables with row generation, both strategies from one
-//!   tableau (see `native.rs`); [`NativeSolver`] keeps its workspace across
-//!   solves and takes a warm start from a previous support.
+//! - `native` (the project's own, games with N ≤ 8 columns): a primal
+//!   simplex on Red's LP in a form with N equality rows (an N×N basis kept in
+//!   double-double), adding G's rows as they are violated; y from its
+//!   multipliers, x from its basis (see `native`); [`NativeSolver`] keeps its
+//!   workspace across solves and takes a warm start from a previous support.
 //!
 //! Which backend runs: config key `lp` = `ds` | `ipm` names the method and
 //! its generic default solver ([`Backend::for_method`], what the paper's
@@ -256,7 +257,7 @@ pub enum Backend {
     #[cfg(feature = "highs")]
     HighsIpm,
     /// The project's dense simplex for games with at most
-    /// [`NATIVE_MAX_COLS`] columns (`native.rs`).
+    /// [`NATIVE_MAX_COLS`] columns (`native`).
     Native,
 }
 
