@@ -33,9 +33,9 @@
 //! above, ρδ and c_H included, is in reward units.
 //!
 //! ε decays linearly from `epsilon_start` to `epsilon_end`, and c_H from
-//! `entropy_coef` to `entropy_end`, over the first `epsilon_decay_fraction` fraction of the
-//! thread's episodes. Training episodes start
-//! at [`TrainContext::start_state`]'s distribution.
+//! `entropy_coef` to `entropy_end`, over the first `epsilon_decay_fraction`
+//! of the thread's episodes. Training episodes start at
+//! [`TrainContext::start_state`]'s distribution.
 //!
 //! **Step 15 (critic refit).** TD bootstrapping over a 50-step horizon leaves
 //! the critic biased (the target lags, and the actor moved under it), and the
@@ -49,9 +49,6 @@
 //! (1/B) Σ (Ĝ(s_k) − V_φn(s_k))²/2; then φ' ← φ. This is training time.
 //!
 //! **Decision.** n* = argmin_n V_φn(s) (ties → lowest n), a ~ π_θn*(·|s).
-//!
-//! One algorithm reads top to bottom in this one file (config, threads,
-//! update, refit, decision), which is why it runs past ~700 lines.
 //!
 //! **Determinism.** The threads share nothing while training (their own
 //! networks, buffers and named streams), and run with rayon's `par_iter_mut`

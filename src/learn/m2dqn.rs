@@ -20,34 +20,24 @@
 //! `epsilon_decay_fraction`).
 //!
 //! Every `train_every` environment steps, once the replay buffer D holds
-//! `learning_starts` transitions, one update on a uniform batch of B = 32 (s, a, b, r, s'):
+//! `learning_starts` transitions, one update on a uniform batch of
+//! B = `batch_size` transitions (s, a, b, r, s'):
 //!
 //!   y_k = r_k + γ · val[Q_θ'(s'_k)]      (one LP per sample; val = 0 if s'_k is terminal)
 //!   ℒ(θ) = (1/B) Σ_k ½ (Q_θ(s_k, a_k, b_k) − y_k)²
 //!          (`squared_error_additive`, `squared_error_selected` for the dense head)
 //!   θ ← Adam(θ, ∇_θ ℒ),   θ' ← θ every `target_period` updates (hard copy).
 //!
-//! The network works in units of `value_scale` reward: it outputs Q/value_scale and
-//! is fitted to y/value_scale. L is invariant to a positive scaling (same x, y;
-//! value scaled), so this only changes the optimisation's conditioning: the
-//! values (~50–80) become O(1), which Adam (whose steps are ~lr per weight
-//! whatever the gradient's size) reaches in hundreds instead of tens of
-//! thousands of updates.
+//! The network works in units of `value_scale` reward: it outputs
+//! Q/value_scale and is fitted to y/value_scale. L is invariant to a
+//! positive scaling (same x, y; value scaled), so only the fit's
+//! conditioning changes.
 //!
-//! **Overestimation.** val is a max over |A| rows of fitted entries, so
-//! fitting noise of size σ biases val Q(s') upwards by O(σ) per step, and
-//! bootstrapping sums that bias over the 50-step horizon: val Q(s_0) first
-//! overshoots V*_0 while the values build up, then falls back as the fit
-//! tightens. The knobs that shrink σ — the additive head (each sample trains
-//! the M + 1 units its entry sums, so every unit sees ~|A|/N times more data
-//! than a dense unit), the decaying learning rate (`lr_end`), the Q ≡ 0
-//! start (`out_init_scale`) and sampling mostly from the LP strategies
-//! (`epsilon_*`) — are why the defaults differ from a textbook DQN. With the
-//! dense head every unit (a, b) learns only from samples of (a, b), so the
-//! bias grows with |A|. `double = true` values the online network's
-//! strategies on the target network (the double estimator), at the price of
-//! a second forward pass per update. The measured effect of each knob is in
-//! paper.md and `results/m2dqn-variants`.
+//! `double = true` bootstraps with the double estimator instead: the online
+//! network's strategies (x, y) = L(Q_θ(s')) valued on the target network,
+//! y_k = r_k + γ·xᵀ Q_θ'(s'_k) y (a second forward pass per update). Why
+//! the defaults differ from a textbook DQN (the LP's max over noisy rows
+//! overestimates val Q): paper.md, Appendix A.2.
 //!
 //! Decision at s: L(Q_θ(s)), one forward pass and one LP per call.
 //!
@@ -62,10 +52,10 @@
 //! size: Red explores each jammer uniformly (the joint uniform), samples
 //! each jammer from its marginal otherwise, and the replay keeps per-jammer
 //! targets. Each state's solve starts from the joint rows of the last
-//! acting solve at that state (a warm start: a few rounds instead of tens
-//! at 20v20; the targets keep their own rows). The checkpoints' and
-//! decisions' solves read those rows but never write them, and keep their
-//! own cache, so judging never changes what training does next.
+//! acting solve at that state (a warm start; the targets keep their own
+//! rows). The checkpoints' and decisions' solves read those rows but never
+//! write them, and keep their own cache, so judging never changes what
+//! training does next.
 //!
 //! [`QLayout`]: crate::nn::QLayout
 //! [`AdditiveQ`]: crate::nn::AdditiveQ
@@ -76,14 +66,18 @@ use ndarray::Array2;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+mod head;
+
+pub use head::QHeadKind;
+use head::{FactoredLp, LpWork, QHead};
+
 use super::replay::{Replay, SlotTargets};
 use super::schedule::epsilon_pair;
-use super::{Decision, Learner, LearnerConfig, LpForm, RedMix, TrainContext, ViewAt, section_toml};
+use super::{Decision, Learner, LearnerConfig, LpForm, TrainContext, ViewAt, section_toml};
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
-use crate::lp::separable::{Separable, solve_separable};
 use crate::lp::{Backend, GameSolution, lp_cost_us};
-use crate::nn::{Adam, AdditiveQ, Mlp, NetConfig, Params, QLayout, Workspace, loss};
+use crate::nn::{Adam, Mlp, NetConfig, Params, Workspace, loss};
 use crate::rng::{Rng64, rng_stream, sample_index};
 use crate::store::metric;
 
@@ -352,93 +346,6 @@ impl M2dqnConfig {
     }
 }
 
-/// The output head of the Q-network (`m2dqn.head`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum QHeadKind {
-    /// N·(1 + M·N) outputs read as Q(s, a, b) = u_b(s) + Σ_i w_{i,a_i,b}(s)
-    /// ([`AdditiveQ`]): 130 outputs at 5v5 instead of 15 625. Lossless for
-    /// this game — its reward is a sum over jammers plus a term in b
-    /// (SPEC §1.4) and the continuation γ·V*_{t+1}(b) depends on b alone, so
-    /// Q* has exactly this form — and every sample of (a, b) trains the
-    /// M + 1 outputs it sums, which a dense head spreads over |A| separate
-    /// units. The LP still solves the full |A| × N game.
-    Additive,
-    /// |A|·N outputs, Q(s, a, b) at index a·N + b ([`QLayout`]), the network
-    /// of paper Algorithm 1. Each unit learns only from samples of its own
-    /// (a, b), so val Q(s_0) overestimates V*_0 more (module doc).
-    Dense,
-}
-
-/// The head in use: how one output row becomes the state's matrix game.
-#[derive(Debug, Clone, Copy)]
-enum QHead {
-    Additive(AdditiveQ),
-    Dense(QLayout),
-}
-
-impl QHead {
-    fn new(kind: QHeadKind, game: &Game) -> Result<Self> {
-        Ok(match kind {
-            QHeadKind::Additive => {
-                QHead::Additive(AdditiveQ::new(game.red_count(), game.blue_count())?)
-            }
-            QHeadKind::Dense => QHead::Dense(QLayout::new(game.num_actions(), game.blue_count())?),
-        })
-    }
-    fn n_outputs(&self) -> usize {
-        match self {
-            QHead::Additive(h) => h.n_outputs(),
-            QHead::Dense(l) => l.n_outputs(),
-        }
-    }
-    fn shape(&self) -> (usize, usize) {
-        match self {
-            QHead::Additive(h) => (h.red_actions(), h.blue_actions()),
-            QHead::Dense(l) => (l.red_actions(), l.blue_actions()),
-        }
-    }
-    /// Writes one output row (units of `value_scale`) into the |A| × N game `g`
-    /// in reward units.
-    fn fill_game(
-        &self,
-        row: ndarray::ArrayView1<f32>,
-        value_scale: f64,
-        g: &mut Array2<f64>,
-    ) -> Result<()> {
-        match self {
-            QHead::Additive(h) => h.matrix_into(row, value_scale, g),
-            QHead::Dense(l) => {
-                let m = l.matrix(row)?;
-                ndarray::Zip::from(g)
-                    .and(&m)
-                    .for_each(|d, &q| *d = f64::from(q) * value_scale);
-                Ok(())
-            }
-        }
-    }
-    /// Mean ½(Q(s_k, a_k, b_k) − y_k)², its gradient written to `d_out`.
-    fn loss(
-        &self,
-        q: ndarray::ArrayView2<f32>,
-        a: &[usize],
-        b: &[usize],
-        y: &[f32],
-        sel: &mut [usize],
-        d_out: &mut Array2<f32>,
-    ) -> Result<f32> {
-        match self {
-            QHead::Additive(h) => loss::squared_error_additive(h, q, a, b, y, d_out),
-            QHead::Dense(l) => {
-                for (k, j) in sel.iter_mut().enumerate() {
-                    *j = l.index(a[k], b[k]);
-                }
-                loss::squared_error_selected(q, sel, y, None, d_out)
-            }
-        }
-    }
-}
-
 /// One stored transition; observations are recomputed from the states.
 #[derive(Debug, Clone, Copy)]
 struct Transition {
@@ -447,172 +354,6 @@ struct Transition {
     b: usize,
     r: f64,
     next: State,
-}
-
-/// What solves L(Q(s)): the joint |A| × N game, or the additive head's
-/// separable game (module doc).
-enum LpWork {
-    /// The |A| × N game in reward units.
-    Joint(Array2<f64>),
-    Factored(FactoredLp),
-}
-
-/// Buffers of the factored L: the additive head, its separable game, and
-/// (for the training paths) each state's last joint rows.
-struct FactoredLp {
-    head: AdditiveQ,
-    c: Vec<f64>,
-    d: Vec<f64>,
-    warm: Option<Vec<Vec<Vec<usize>>>>,
-}
-
-impl LpWork {
-    /// `warm`: start each state's factored solve from its last one.
-    fn new(form: LpForm, head: &QHead, game: &Game, warm: bool) -> LpWork {
-        match (form, head) {
-            (LpForm::Factored, QHead::Additive(h)) => {
-                let (m, n) = (game.red_count(), game.blue_count());
-                LpWork::Factored(FactoredLp {
-                    head: *h,
-                    c: vec![0.0; m * n * n],
-                    d: vec![0.0; n],
-                    warm: warm.then(|| vec![Vec::new(); game.steps() * n]),
-                })
-            }
-            _ => LpWork::Joint(Array2::zeros(head.shape())),
-        }
-    }
-
-    /// L of one output row at state slot `slot` (t·N + h): (val, x, y), x
-    /// over joint actions or per-jammer marginals.
-    fn solve(
-        &mut self,
-        head: &QHead,
-        row: ndarray::ArrayView1<f32>,
-        value_scale: f64,
-        backend: Backend,
-        slot: usize,
-    ) -> Result<GameSolution> {
-        self.solve_from(head, row, value_scale, backend, slot, None)
-    }
-
-    /// [`solve`](Self::solve), starting from `rows` where given (read only)
-    /// instead of this buffer's own warm rows.
-    fn solve_from(
-        &mut self,
-        head: &QHead,
-        row: ndarray::ArrayView1<f32>,
-        value_scale: f64,
-        backend: Backend,
-        slot: usize,
-        rows: Option<&[Vec<usize>]>,
-    ) -> Result<GameSolution> {
-        match self {
-            LpWork::Joint(g) => {
-                head.fill_game(row, value_scale, g)?;
-                backend.solve(g.view())
-            }
-            LpWork::Factored(f) => {
-                f.head
-                    .separable_into(row, value_scale, &mut f.c, &mut f.d)?;
-                let game = Separable {
-                    m: f.head.jammers(),
-                    n: f.head.blue_actions(),
-                    c: &f.c,
-                    d: &f.d,
-                };
-                let where_ = || format!("M2DQN's factored L at state slot {slot}");
-                let backend = crate::lp::separable::restricted_backend(game.n, backend);
-                let rows =
-                    rows.unwrap_or_else(|| f.warm.as_ref().map_or(&[][..], |w| &w[slot][..]));
-                let sol = solve_separable(game, game.c_spread(), backend, rows, &where_)?;
-                if let Some(w) = &mut f.warm {
-                    w[slot] = sol.support.into_iter().map(|(r, _)| r).collect();
-                }
-                Ok(GameSolution {
-                    value: sol.value,
-                    x: sol.marginals,
-                    y: sol.y,
-                })
-            }
-        }
-    }
-
-    /// val of one output row's game (the joint form reads only the value).
-    fn value(
-        &mut self,
-        head: &QHead,
-        row: ndarray::ArrayView1<f32>,
-        value_scale: f64,
-        backend: Backend,
-        slot: usize,
-    ) -> Result<f64> {
-        match self {
-            LpWork::Joint(g) => {
-                head.fill_game(row, value_scale, g)?;
-                backend.value(g.view())
-            }
-            LpWork::Factored(_) => Ok(self.solve(head, row, value_scale, backend, slot)?.value),
-        }
-    }
-
-    /// xᵀ G y for a solution (x, y) of this form, G one output row's game.
-    fn value_of(
-        &mut self,
-        head: &QHead,
-        row: ndarray::ArrayView1<f32>,
-        value_scale: f64,
-        sol: &GameSolution,
-    ) -> Result<f64> {
-        match self {
-            LpWork::Joint(g) => {
-                head.fill_game(row, value_scale, g)?;
-                // (The committed m2dqn-variants runs were made with this
-                // summation order.)
-                let xg = ndarray::ArrayView1::from(&sol.x[..]).dot(&*g);
-                Ok(xg.iter().zip(&sol.y).map(|(v, y)| v * y).sum())
-            }
-            LpWork::Factored(f) => {
-                f.head
-                    .separable_into(row, value_scale, &mut f.c, &mut f.d)?;
-                let n = f.head.blue_actions();
-                let mut total = 0.0;
-                for (b, &yb) in sol.y.iter().enumerate() {
-                    let mut g = f.d[b];
-                    for (ik, &p) in sol.x.iter().enumerate() {
-                        g += p * f.c[ik * n + b];
-                    }
-                    total += yb * g;
-                }
-                Ok(total)
-            }
-        }
-    }
-
-    fn is_factored(&self) -> bool {
-        matches!(self, LpWork::Factored(_))
-    }
-
-    /// Red's strategy of a solution in this form.
-    fn red(&self, x: &[f64]) -> RedMix {
-        if self.is_factored() {
-            RedMix::Product(x.to_vec())
-        } else {
-            RedMix::Joint(x.to_vec())
-        }
-    }
-
-    /// Draws Red's per-jammer targets from a solution's x.
-    fn sample_red(&self, game: &Game, x: &[f64], rng: &mut Rng64, targets: &mut [usize]) {
-        if self.is_factored() {
-            let n = game.blue_count();
-            for (t, xi) in targets.iter_mut().zip(x.chunks(n)) {
-                *t = sample_index(xi, rng);
-            }
-        } else {
-            game.decode_into(sample_index(x, rng), targets);
-        }
-    }
 }
 
 /// The trained (or training) minimax DQN: the online network and what it

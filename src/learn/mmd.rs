@@ -25,11 +25,10 @@
 //!
 //! **Sampling.** An episode starts at [`TrainContext::start_state`]
 //! (uniform (t0, h) with exploring starts) and is cut after `rollout_steps`
-//! steps (default 1), bootstrapping from the critic at the cut: uniform
-//! starts then spread the samples evenly over the T·N states, where whole
-//! episodes (`rollout_steps = 0`) visit step t in proportion to t + 1 and
-//! leave the early states, the ones s_0's value hangs on, with the fewest
-//! samples. Without exploring starts every episode runs from s_0 to T.
+//! steps (default 1; 0 runs it to T), bootstrapping from the critic at the
+//! cut, so that uniform starts spread the samples evenly over the T·N
+//! states (why: paper.md, Appendix A.4). Without exploring starts every
+//! episode runs from s_0 to T.
 //! Both sides act on their actors and explore independently:
 //!
 //! ```text
