@@ -72,7 +72,8 @@ pub mod metric {
 pub enum Series {
     /// M2AC's actor n against Blue n (`thread-<n>`).
     Thread(usize),
-    /// An LP learner's x against its own y (`lp-policy`).
+    /// A single-view learner's (every learner but M2AC) Red against its
+    /// own Blue (`lp-policy`, named when only the LP learners had one).
     LpPolicy,
     /// Red's decision policy against the equilibrium Blue (`decision-vs-mpe`).
     DecisionVsMpe,
@@ -401,13 +402,18 @@ record! {
         /// The grid's `name` (the run command writes "run").
         pub grid: String,
         pub scenario: String,
-        /// "m2ac" | "m2dqn" | "maql".
+        /// A learner, "m2ac" | "m2dqn" | "maql" | "mmd" | "lsvi", or a
+        /// reference row, "uniform" | "mpe".
         pub algorithm: String,
-        /// "ds" | "ipm" | "none" (m2ac).
+        /// "ds" | "ipm" for the LP learners (m2dqn, maql); "none" for the
+        /// others.
         pub lp_method: String,
-        /// "microlp" | "clarabel" | "highs-ds" | "highs-ipm" | "none".
+        /// "microlp" | "clarabel" | "highs-ds" | "highs-ipm" | "native"
+        /// for the LP learners; "none" for the others.
         pub lp_solver: String,
-        /// The LP backend of the exact ground truth.
+        /// The LP backend of the exact ground truth: "native" where it
+        /// applies, else "microlp" (joint form) or "dense" (the factored
+        /// form's restricted games wider than native's).
         pub exact_lp_solver: String,
         /// The exact referee's LP form, "factored" or "joint" (SPEC §1.8).
         pub lp_form: String,
@@ -428,7 +434,8 @@ record! {
         pub j_vs_mpe_blue: f64,
         pub exploitability: f64,
         /// Exploitability of the learner's Blue policy (LP learners: the dual
-        /// strategy); null for M2AC, which has none.
+        /// strategy; MMD, LSVI and the reference rows: their Blue policy);
+        /// null for M2AC, which has none.
         pub blue_exploitability: Option<f64>,
         /// Red plus Blue exploitability; null without a Blue policy.
         pub nash_conv: Option<f64>,
@@ -494,7 +501,7 @@ record! {
 
 record! {
     /// Table `policy`: P(jammer targets Blue node) at s_0 per view (thread
-    /// null for an LP learner's strategy).
+    /// null for a single-view learner, every learner but M2AC).
     pub struct PolicyRecord in Policy {
         pub run_id: String,
         pub thread: Option<i64>,

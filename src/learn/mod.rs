@@ -9,8 +9,9 @@
 //! - [`lsvi`]: least-squares value iteration on an additive critic shared
 //!   across heads, regret-matching stage solves: LP-free, for swarms
 //!   (SPEC §3.5);
-//! - [`env`]: the environment interface the LP-free learners learn on;
-//! - [`eval`]: judging a learner exactly (its views and decision policy as
+//! - [`env`]: the environment interface the LP-free learners learn on, and
+//!   the learner shell of the table learners (MMD, LSVI);
+//! - [`judge`]: judging a learner exactly (its views and decision policy as
 //!   tables, exploitability);
 //! - [`replay`], [`schedule`]: the replay buffer and the linear schedule the
 //!   learners share;
@@ -27,9 +28,10 @@
 //!
 //! **Views.** Every learner exposes one or more *views*: a Red policy, the
 //! Blue policy it was trained against, and the value it predicts. M2AC has N
-//! views (thread n: actor π_n, Blue always plays n, critic V_n); the LP
-//! learners have one (Red's LP strategy x of Q(s), Blue's dual strategy y,
-//! val Q(s)). Training curves, the heatmap, the forecast and the decision
+//! views (thread n: actor π_n, Blue always plays n, critic V_n); every other
+//! learner has one (the LP learners: Red's LP strategy x of Q(s), Blue's
+//! dual strategy y, val Q(s); MMD and LSVI: their per-jammer marginals, Blue
+//! policy and critic value). Training curves, the heatmap, the forecast and the decision
 //! returns are all computed from views, the same way for every learner.
 //!
 //! **Adding a learner** takes one new file in this directory (its config
@@ -155,7 +157,8 @@ macro_rules! learners {
             }
         }
 
-        /// Every learner's config table (`[m2ac]`, `[m2dqn]`, `[maql]`).
+        /// Every learner's config table (`[m2ac]`, `[m2dqn]`, `[maql]`,
+        /// `[mmd]`, `[lsvi]`, and the empty `[uniform]`, `[mpe]`).
         #[derive(Debug, Clone, PartialEq, Default)]
         pub struct LearnerTables {
             $(pub $module: $config,)+
@@ -463,7 +466,8 @@ pub struct ViewAt {
 pub struct Decision {
     /// Red's decision strategy.
     pub red: RedMix,
-    /// The value the rule promises (M2AC: min_n V_n(s); LP learners: val Q(s)).
+    /// The value the rule promises (M2AC: min_n V_n(s); LP learners: val Q(s);
+    /// MMD, LSVI: their critic's value of the state).
     pub value: f64,
     /// The view the decision came from (M2AC: argmin thread; else 0).
     pub view: usize,
@@ -471,9 +475,9 @@ pub struct Decision {
 
 /// A trained (or training) learner, as the pipeline sees it.
 pub trait Learner: Send {
-    /// Number of views (M2AC: N; LP learners: 1).
+    /// Number of views (M2AC: N; every other learner: 1).
     fn views(&self) -> usize;
-    /// The M2AC thread (= Blue action) of view k; None for the LP learners.
+    /// The M2AC thread (= Blue action) of view k; None for every other learner.
     fn view_thread(&self, k: usize) -> Option<usize>;
     /// View k at state s (t < T).
     fn view(&mut self, k: usize, s: State) -> Result<ViewAt>;
@@ -487,9 +491,10 @@ pub trait Learner: Send {
     fn value_estimate(&mut self, s: State) -> Result<f64> {
         Ok(self.decision(s)?.value)
     }
-    /// Blue's policy at s, for learners that learn one (the LP learners:
-    /// the dual strategy of their decision LP); None for M2AC, whose threads
-    /// only assume a constant Blue.
+    /// Blue's policy at s, for learners that have one (the LP learners: the
+    /// dual strategy of their decision LP; MMD, LSVI: their Blue policy; the
+    /// reference rows: theirs); None for M2AC, whose threads only assume a
+    /// constant Blue.
     fn blue_decision(&mut self, _s: State) -> Result<Option<Vec<f64>>> {
         Ok(None)
     }

@@ -118,13 +118,15 @@ pub struct RunConfig {
     /// A built-in scenario name or a scenario TOML file.
     pub scenario: String,
     pub algorithm: Algorithm,
-    /// LP method for MAQL and M2DQN (ignored by M2AC); its generic default
-    /// solver runs unless `lp_solver` names one.
+    /// LP method for MAQL and M2DQN (ignored by the LP-free learners M2AC,
+    /// MMD and LSVI and by the reference rows); its generic default solver
+    /// runs unless `lp_solver` names one.
     pub lp: LpMethod,
     /// The LP backend MAQL and M2DQN train and decide with, by name
-    /// (`microlp`, `clarabel`, `highs-ds`, `highs-ipm`, `native`); unset:
-    /// the default of `lp`. The exact referee uses `native` (and the dense
-    /// tableau for restricted games wider than native's, SPEC §1.8).
+    /// (`microlp`, `clarabel`, `highs-ds`, `highs-ipm`, `native`; ignored
+    /// like `lp` by the other learners); unset: the default of `lp`. The
+    /// exact referee uses `native` (and the dense tableau for restricted
+    /// games wider than native's, SPEC §1.8).
     pub lp_solver: Option<SolverName>,
     /// The form of the exact referee's LPs (SPEC §1.8): `factored` (default:
     /// per-jammer marginals, any swarm size) or `joint` (the paper's LP over
@@ -552,7 +554,7 @@ pub struct ResolvedRun {
 }
 
 impl ResolvedRun {
-    /// The LP method the learner uses (None for M2AC).
+    /// The LP method the learner uses (None for the learners without an LP).
     pub fn lp_method(&self) -> Option<LpMethod> {
         self.config.algorithm.uses_lp().then_some(self.config.lp)
     }
@@ -570,7 +572,8 @@ impl ResolvedRun {
             .expect("resolve checked that the named solver is compiled in")
     }
 
-    /// Training episodes over all threads (M2AC trains N threads).
+    /// Training episodes over all threads (M2AC trains N threads, every
+    /// other learner one).
     pub fn total_episodes(&self) -> usize {
         let learner = self.config.learner();
         learner.episodes(&self.game) * learner.threads(&self.game)
