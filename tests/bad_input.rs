@@ -648,6 +648,47 @@ fn cases() -> Vec<Case> {
             &["s.toml", "red_start", "10000 km"],
         ),
         case(&[], "solve --scenario line-1v1", &["line-1v1", "2 ≤ N"]),
+        // Sizes are checked before anything is allocated: networks,
+        // buffers and evaluation samples, in a run and in a grid (which
+        // then trains nothing, takes no lock and writes nothing).
+        case(
+            &[],
+            "run --scenario 3v3 --set m2ac.actor.hidden=[100000000,100000000]",
+            &["m2ac.actor.hidden", "GiB", "8 GiB limit"],
+        ),
+        case(
+            &[],
+            "run --scenario 3v3 --algorithm m2dqn --set m2dqn.net.hidden=[100000000,100000000]",
+            &["m2dqn.net.hidden", "8 GiB limit"],
+        ),
+        case(
+            &[],
+            "run --scenario 3v3 --set eval.forecast_episodes=10000000000000",
+            &["eval.forecast_episodes", "8 GiB limit"],
+        ),
+        case(
+            &[],
+            "run --scenario 3v3 --set eval.latency_episodes=10000000000000 --print-config",
+            &["eval.latency_episodes", "8 GiB limit"],
+        ),
+        case(
+            &[(
+                "g.toml",
+                "name = 'g'\n[axes]\nscenario = ['2v2-toy']\n\
+                 \"m2ac.actor.hidden\" = [[8], [100000000, 100000000]]\n",
+            )],
+            "sweep g.toml",
+            &["g.toml", "m2ac.actor.hidden", "8 GiB limit"],
+        ),
+        case(
+            &[(
+                "g.toml",
+                "name = 'g'\n[axes]\nscenario = ['2v2-toy']\n\
+                 \"m2ac.actor.hidden\" = [[8], [100000000, 100000000]]\n",
+            )],
+            "sweep g.toml --dry-run",
+            &["g.toml", "m2ac.actor.hidden", "8 GiB limit"],
+        ),
         // A bad --set is blamed on the assignment, not on the grid file.
         case(
             &[("g.toml", GRID_OK)],

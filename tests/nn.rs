@@ -1137,3 +1137,25 @@ fn forward_row_matches_batched_forward() {
         assert!(net.forward_row(&[0.0; 3], &mut scratch).is_err());
     }
 }
+
+/// The size estimate that refuses oversized networks before allocating
+/// counts exactly the parameters a built network has (×4: weights,
+/// gradients, Adam's two moments, f32) plus a batch's units (×3).
+#[test]
+fn training_bytes_counts_the_parameters_a_network_has() {
+    for (input, hidden, output, batch) in [
+        (31, vec![64, 64], 9, 32),
+        (71, vec![128], 15625, 8),
+        (5, vec![], 3, 1),
+        (49, vec![7, 11, 13], 1, 0),
+    ] {
+        let cfg = nn::NetConfig {
+            hidden: hidden.clone(),
+            ..nn::NetConfig::default()
+        };
+        let net = Mlp::<f32>::from_config(input, output, &cfg, &mut rng(1)).unwrap();
+        let units: usize = input + hidden.iter().sum::<usize>() + output;
+        let expected = net.n_params() as f64 * 16.0 + (batch * units) as f64 * 12.0;
+        assert_eq!(cfg.training_bytes(input, output, batch), expected, "{hidden:?}");
+    }
+}

@@ -164,12 +164,17 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             } else {
                 r.episodes().to_string()
             };
+            let bytes: f64 = crate::run::config::memory_parts(&r.resolved.game, &r.resolved.config)
+                .iter()
+                .map(|p| p.1)
+                .sum();
             println!(
-                "{:<60} {:>10} episodes  ~{:>10.0} env steps  ~{}{}",
+                "{:<60} {:>10} episodes  ~{:>10.0} env steps  ~{}  ~{}{}",
                 r.ids.run_id,
                 episodes,
                 s,
                 seconds_text(t),
+                bytes_text(bytes),
                 if done { "  (complete)" } else { "" }
             );
         }
@@ -250,6 +255,15 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// Bytes as people read them: `12 MB`, `1.5 GB`.
+fn bytes_text(b: f64) -> String {
+    if b < 1e9 {
+        format!("{:.0} MB", (b / 1e6).max(1.0))
+    } else {
+        format!("{:.1} GB", b / 1e9)
+    }
 }
 
 /// `--jobs` is at most this many per core.

@@ -166,6 +166,22 @@ impl Default for M2acConfig {
 }
 
 impl LearnerConfig for M2acConfig {
+    /// Per thread (one per Blue action): the actor (M·N logits), the
+    /// critic and its target copy, and the replay buffer.
+    fn net_bytes(&self, game: &Game) -> Vec<(&'static str, f64)> {
+        let (d, m, n) = (game.obs_dim(), game.red_count(), game.blue_count());
+        let threads = n as f64;
+        let critic = self.critic.training_bytes(d, 1, self.batch_size);
+        let target = self.critic.training_bytes(d, 1, 0) / 4.0;
+        let transition = (2 * d + m + 4) as f64 * 8.0;
+        // The buffer grows to its capacity or to every transition trained on.
+        let held = (self.buffer_size as f64).min(self.episodes(game) as f64 * game.steps() as f64);
+        vec![
+            ("m2ac.actor.hidden", threads * self.actor.training_bytes(d, m * n, self.batch_size)),
+            ("m2ac.critic.hidden", threads * (critic + target)),
+            ("m2ac.buffer_size", threads * held * transition),
+        ]
+    }
     fn validate(&self, origin: &str) -> Result<()> {
         let err = |key: &str, what: &str| Error::input(format!("{origin}: key `{key}`"), what);
         if self.episodes == 0 {

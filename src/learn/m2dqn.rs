@@ -280,10 +280,25 @@ impl LearnerConfig for M2dqnConfig {
         train(self, ctx)
     }
 
-    /// An acting LP every step; every `train_every` steps a mini-batch of
-    /// targets, one LP each, plus the network step. An LP of an |A|×N game
-    /// costs about linearly in |A|; a dense Q-network step too, an additive
-    /// one linearly in its N·(1 + M·N) outputs (benches/lp, benches/nn).
+    /// The online network and its target copy (the dense head's output
+    /// layer is counted by `table_bytes`), and the replay buffer.
+    fn net_bytes(&self, game: &Game) -> Vec<(&'static str, f64)> {
+        let (d, m, n) = (game.obs_dim(), game.red_count(), game.blue_count());
+        let outputs = match self.head {
+            QHeadKind::Dense => 0,
+            QHeadKind::Additive => n * (1 + m * n),
+        };
+        let online = self.net.training_bytes(d, outputs, self.batch_size);
+        let target = self.net.training_bytes(d, outputs, 0) / 4.0;
+        let transition = (2 * d + m + 4) as f64 * 8.0;
+        // The buffer grows to its capacity or to every transition trained on.
+        let held = (self.buffer_size as f64).min(self.episodes(game) as f64 * game.steps() as f64);
+        vec![
+            ("m2dqn.net.hidden", online + target),
+            ("m2dqn.buffer_size", held * transition),
+        ]
+    }
+
     /// The dense head's output layer (|A|·N units on the last hidden layer):
     /// weights, target copy, gradient and Adam's two moments, f32.
     fn table_bytes(&self, game: &Game) -> f64 {
@@ -296,6 +311,10 @@ impl LearnerConfig for M2dqnConfig {
         }
     }
 
+    /// An acting LP every step; every `train_every` steps a mini-batch of
+    /// targets, one LP each, plus the network step. An LP of an |A|×N game
+    /// costs about linearly in |A|; a dense Q-network step too, an additive
+    /// one linearly in its N·(1 + M·N) outputs (benches/lp, benches/nn).
     fn step_cost_us(&self, game: &Game, lp: Backend) -> f64 {
         let (m, n) = (game.red_count(), game.blue_count());
         let lp_us = match self.lp_form {

@@ -75,6 +75,12 @@ pub trait LearnerConfig: fmt::Debug + Send + Sync {
     fn threads(&self, _game: &Game) -> usize {
         1
     }
+    /// Bytes of the learner's networks and buffers, each with the config
+    /// key that sizes it (`m2ac.actor.hidden`): checked with the tables
+    /// before training allocates anything.
+    fn net_bytes(&self, _game: &Game) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
     /// Bytes of the learner's own tables that grow with the joint action
     /// count (MAQL's Q table, a dense M2DQN head): checked before training
     /// allocates them.

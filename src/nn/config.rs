@@ -43,6 +43,20 @@ impl Default for NetConfig {
 }
 
 impl NetConfig {
+    /// Bytes a network of this config takes while training (f32): weights,
+    /// gradients and Adam's two moments, plus a batch's activations and
+    /// deltas. In f64 so absurd widths are sized, not overflowed.
+    pub fn training_bytes(&self, inputs: usize, outputs: usize, batch: usize) -> f64 {
+        let sizes: Vec<f64> = std::iter::once(inputs)
+            .chain(self.hidden.iter().copied())
+            .chain(std::iter::once(outputs))
+            .map(|w| w as f64)
+            .collect();
+        let params: f64 = sizes.windows(2).map(|w| (w[0] + 1.0) * w[1]).sum();
+        let units: f64 = sizes.iter().sum();
+        params * 4.0 * 4.0 + batch as f64 * units * 4.0 * 3.0
+    }
+
     /// Rejects impossible values. `origin` names where the table came from
     /// (file and table, e.g. `"exp.toml [m2ac.actor]"`); the error adds the key.
     pub fn validate(&self, origin: &str) -> Result<()> {

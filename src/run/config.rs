@@ -277,6 +277,58 @@ fn run_bytes(game: &Game, learner: &dyn crate::learn::LearnerConfig, form: LpFor
     referee + judged + learner.table_bytes(game)
 }
 
+/// A run's memory by part, each with the key that sizes it: the joint-form
+/// tables, the learner's networks and buffers, and the evaluation's
+/// samples. One estimate for the refusal and `sweep --dry-run`.
+pub fn memory_parts(game: &Game, c: &RunConfig) -> Vec<(&'static str, f64)> {
+    let learner = c.learner();
+    let steps = game.steps() as f64;
+    let views = learner.threads(game).max(1) as f64;
+    let mut parts = vec![("joint-form tables", run_bytes(game, learner, c.lp_form))];
+    parts.extend(learner.net_bytes(game));
+    // Forecast: four T-long f64 series per sampled episode and view;
+    // latency: one sample and one stored row per decision.
+    parts.push((
+        "eval.forecast_episodes",
+        views * c.eval.forecast_episodes as f64 * steps * 4.0 * 8.0,
+    ));
+    parts.push((
+        "eval.latency_episodes",
+        (c.eval.latency_episodes as f64 + 1.0) * steps * (8.0 + 48.0),
+    ));
+    parts
+}
+
+/// Refuses a run whose networks, buffers and evaluation samples would not
+/// fit in [`MAX_RUN_BYTES`] with its tables, naming the key of the largest
+/// part (the joint-form tables have their own message, [`check_run_memory`]).
+fn check_run_footprint(game: &Game, c: &RunConfig, origin: &str) -> Result<()> {
+    let parts = memory_parts(game, c);
+    let total: f64 = parts.iter().map(|p| p.1).sum();
+    if total <= MAX_RUN_BYTES {
+        return Ok(());
+    }
+    let (key, bytes) = parts
+        .iter()
+        .copied()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("a run has parts");
+    let gib = |b: f64| b / (1u64 << 30) as f64;
+    let value = |b: f64| crate::config::number_text((gib(b) * 10.0).round() / 10.0);
+    Err(Error::input(
+        format!("{origin}: key `{key}`"),
+        format!(
+            "a run of {} on {} needs about {} GiB, {} GiB of it for `{key}`, more than the {:.0} \
+             GiB limit; a smaller value fits",
+            c.algorithm,
+            game.name(),
+            value(total),
+            value(bytes),
+            gib(MAX_RUN_BYTES)
+        ),
+    ))
+}
+
 /// Refuses a run whose tables would not fit in [`MAX_RUN_BYTES`], before
 /// anything is allocated, naming the size and what would fit.
 fn check_run_memory(
@@ -540,6 +592,7 @@ impl RunConfig {
             game.check_additive(why, "choose another learner or `physics = \"jsr\"`")?;
         }
         check_run_memory(&game, self.learner(), self.algorithm, self.lp_form)?;
+        check_run_footprint(&game, self, origin)?;
         Ok(ResolvedRun {
             config: self.clone(),
             game,
