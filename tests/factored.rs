@@ -276,3 +276,99 @@ fn the_factored_equilibrium_is_unexploitable_at_any_size() {
         assert!(product::red_exploitability(&g, v, &uniform).unwrap() > 1e-3 * v);
     }
 }
+
+/// V* of a scenario at the default parameters by an independent reading of
+/// SPEC §1.2–1.8: positions, signal distances and c_t(i, k, b) computed
+/// here from the tracks, and each stage game solved as the factored LP over
+/// Red's per-jammer marginals (M·N + 1 variables), with good_lp's simplex:
+/// no game tables, no row generation, no native solver.
+fn marginal_lp_values(sc: &Scenario) -> Array2<f64> {
+    use good_lp::{Expression, ProblemVariables, Solution, SolverModel, variable};
+    let (power_ratio, alpha, w_head, w_member, switch_cost, gamma) = (100.0, 2.0, 1.0, 0.5, 0.5, 0.99);
+    let ell: f64 = 5.0 * 20.0 / 1000.0;
+    let dist = |p: [f64; 2], q: [f64; 2]| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+    let tracks = |s: &[[f64; 2]], e: &[[f64; 2]]| -> Vec<([f64; 2], [f64; 2])> {
+        s.iter().copied().zip(e.iter().copied()).collect()
+    };
+    let (red, blue) = (tracks(&sc.red_start, &sc.red_end), tracks(&sc.blue_start, &sc.blue_end));
+    let longest = red.iter().chain(&blue).map(|&(s, e)| dist(s, e)).fold(0.0, f64::max);
+    let steps = (longest / ell).round() as usize;
+    let at = |(s, e): ([f64; 2], [f64; 2]), t: usize| {
+        let l = dist(s, e);
+        if l == 0.0 {
+            return s;
+        }
+        let f = (ell * t as f64).min(l) / l;
+        [s[0] + (e[0] - s[0]) * f, s[1] + (e[1] - s[1]) * f]
+    };
+    let (m, n) = (red.len(), blue.len());
+    let mut values = Array2::zeros((steps + 1, n));
+    for t in (0..steps).rev() {
+        let r: Vec<_> = red.iter().map(|&tr| at(tr, t)).collect();
+        let bl: Vec<_> = blue.iter().map(|&tr| at(tr, t)).collect();
+        // c(i, k, b): jammer i on node k while b is the head.
+        let c = |i: usize, k: usize, b: usize| {
+            let sig = if k == b {
+                (0..n).map(|j| dist(bl[b], bl[j])).fold(0.0, f64::max)
+            } else {
+                dist(bl[k], bl[b])
+            };
+            let w = if k == b { w_head } else { w_member };
+            w * power_ratio * (sig / dist(r[i], bl[k])).powf(alpha)
+        };
+        for h in 0..n {
+            let mut vars = ProblemVariables::new();
+            let x: Vec<_> = (0..m * n).map(|_| vars.add(variable().min(0.0).max(1.0))).collect();
+            let v = vars.add(variable());
+            let mut problem = vars.maximise(v).using(good_lp::microlp);
+            for b in 0..n {
+                let d = if b != h { switch_cost } else { 0.0 } + gamma * values[[t + 1, b]];
+                let mut pay = Expression::from(d);
+                for i in 0..m {
+                    for k in 0..n {
+                        pay += c(i, k, b) * x[i * n + k];
+                    }
+                }
+                problem = problem.with((pay - v).geq(0.0));
+            }
+            for i in 0..m {
+                let sum: Expression = (0..n).map(|k| x[i * n + k]).sum();
+                problem = problem.with(sum.eq(1.0));
+            }
+            values[[t, h]] = problem.solve().unwrap().value(v);
+        }
+    }
+    values
+}
+
+/// The factored referee agrees with the independent marginal LP at every
+/// state within its certified bound (plus the simplex's own rounding), and
+/// the bound is tight: below 1e-9 of V*_0 at every size.
+#[test]
+fn factored_values_agree_with_an_independent_marginal_lp_within_the_certified_bound() {
+    for name in ["3v3", "line-8v8", "line-20v20"] {
+        let g = game(name);
+        let eq = factored::solve_equilibrium(&g, factored::default_backend(&g)).unwrap();
+        let v0 = eq.value(g.initial_state());
+        let reference = marginal_lp_values(g.scenario());
+        assert_eq!(reference.dim(), eq.values.dim(), "{name}: the horizon");
+        let worst = (&eq.values - &reference)
+            .iter()
+            .fold(0.0f64, |w, e| w.max(e.abs()));
+        eprintln!(
+            "{name}: V*_0 {v0}, largest difference {worst:e} ({:e} relative), certified bound {:e}",
+            worst / v0.abs(),
+            eq.value_error_bound
+        );
+        assert!(
+            worst <= eq.value_error_bound + 1e-10 * v0.abs(),
+            "{name}: differs by {worst:e}, certified {:e}",
+            eq.value_error_bound
+        );
+        assert!(
+            eq.value_error_bound <= 1e-9 * v0.abs() && worst <= 1e-9 * v0.abs(),
+            "{name}: bound {:e}, difference {worst:e}, V*_0 {v0}",
+            eq.value_error_bound
+        );
+    }
+}

@@ -87,6 +87,8 @@ struct Solved {
     lp_solver: &'static str,
     /// Rounds of row generation (factored form).
     rounds: Option<usize>,
+    /// The factored form's certified bound on |V − V*| at t = 0.
+    value_error_bound: Option<f64>,
 }
 
 fn solved_joint(game: &Game, eq: &Equilibrium) -> Solved {
@@ -104,6 +106,7 @@ fn solved_joint(game: &Game, eq: &Equilibrium) -> Solved {
         lp_method: eq.lp_method,
         lp_solver: eq.lp_solver,
         rounds: None,
+        value_error_bound: None,
     }
 }
 
@@ -129,6 +132,7 @@ fn solved_factored(
         lp_method: backend.method(),
         lp_solver: eq.lp_solver,
         rounds: Some(eq.rounds),
+        value_error_bound: Some(eq.value_error_bound),
     }
 }
 
@@ -252,6 +256,7 @@ fn to_json(game: &Game, eq: &Solved, seconds: f64) -> serde_json::Value {
         "lp_solver": eq.lp_solver,
         "lp_solves": game.steps() * game.blue_count(),
         "row_generation_rounds": eq.rounds,
+        "value_error_bound": eq.value_error_bound,
         "solve_seconds": seconds,
         "params": game.params(),
     })
@@ -284,9 +289,12 @@ fn to_text(game: &Game, eq: &Solved, seconds: f64) -> String {
         "{how}: {} matrix games solved in {seconds:.3} s\n",
         game.steps() * n
     );
+    let bound = eq
+        .value_error_bound
+        .map_or(String::new(), |b| format!(", certified within ±{b:.1e}"));
     let _ = writeln!(
         o,
-        "V*_0(s_0) = {:.6}   (s_0 = (t=0, h={}))\n",
+        "V*_0(s_0) = {:.6}   (s_0 = (t=0, h={}){bound})\n",
         eq.values[[s0.t, s0.head]],
         s0.head
     );

@@ -37,6 +37,8 @@ pub struct StageSolution {
     pub support: Vec<(Vec<usize>, f64)>,
     /// Rounds of row generation taken.
     pub rounds: usize,
+    /// The certified gap upper − lower: val G is within gap/2 of `value`.
+    pub gap: f64,
 }
 
 /// A separable matrix game G_ab = Σ_i c(i, a_i, b) + d(b) with M jammers
@@ -223,6 +225,7 @@ pub fn solve_separable(
                 y: sol.y.clone(),
                 support,
                 rounds: round,
+                gap,
             });
         }
         let start = flat.len();

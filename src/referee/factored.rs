@@ -55,6 +55,11 @@ pub struct FactoredEquilibrium {
     pub lp_solver: &'static str,
     /// Rounds of row generation over all states.
     pub rounds: usize,
+    /// A certified bound on |values − V*| at t = 0 (every head): each
+    /// stage's value is the midpoint of its certificate, within gap/2 of
+    /// the stage game's value, and a matrix game's value moves at most as
+    /// far as its entries, so E_t = max_h gap_t(h)/2 + γ·E_{t+1}.
+    pub value_error_bound: f64,
 }
 
 impl FactoredEquilibrium {
@@ -123,6 +128,7 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquili
     let mut warm: Vec<Vec<Vec<usize>>> = vec![Vec::new(); n];
     let mut support_s0 = Vec::new();
     let mut rounds = 0;
+    let mut bound = 0.0;
     let s0 = game.initial_state();
     for t in (0..steps).rev() {
         let next = values.row(t + 1).to_vec();
@@ -149,6 +155,12 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquili
         } else {
             (0..n).into_par_iter().map(solve).collect::<Result<_>>()?
         };
+        // The gap's own rounding: a few ulps of the largest payoff.
+        let stage_error = solved
+            .iter()
+            .map(|sol| 0.5 * sol.gap + 1e-14 * sol.value.abs().max(1.0))
+            .fold(0.0, f64::max);
+        bound = stage_error + game.gamma() * bound;
         for (h, sol) in solved.into_iter().enumerate() {
             values[[t, h]] = sol.value;
             let k = t * n + h;
@@ -168,5 +180,6 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquili
         support_s0,
         lp_solver: restricted_solver(game, backend),
         rounds,
+        value_error_bound: bound,
     })
 }
