@@ -98,6 +98,11 @@ fn bytes_case(files: Vec<(&'static str, Vec<u8>)>, args: &str, needles: &[&'stat
     }
 }
 
+/// A committed results dir, by absolute path.
+fn committed(rel: &str) -> String {
+    format!("{}/{rel}", env!("CARGO_MANIFEST_DIR"))
+}
+
 const GRID_OK: &str = "name = 'g'\n[axes]\nscenario = ['2v2-toy']\nalgorithm = ['maql']\n";
 
 fn grid(body: &str) -> String {
@@ -620,6 +625,21 @@ fn cases() -> Vec<Case> {
             )],
             "sweep g.toml",
             &["g.toml", "figures_dir", "/proc/uavcj-figs"],
+        ),
+        case(
+            &[("afile", "x")],
+            &format!("figures {} --out afile", committed("results/physics")),
+            &["--out afile", "not a directory"],
+        ),
+        case(
+            &[("afile", "x")],
+            &format!("figures {} --out afile/sub", committed("results/physics")),
+            &["--out afile/sub", "afile is a file"],
+        ),
+        case(
+            &[],
+            &format!("figures {} --out /proc/uavcj-figures", committed("results/physics")),
+            &["--out /proc/uavcj-figures", "cannot be written"],
         ),
         case(&[], "merge nothere", &["nothere", "cannot be read"]),
         // A custom scenario never passes as a built-in: a built-in name

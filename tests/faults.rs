@@ -422,3 +422,38 @@ fn a_failing_run_fails_alone() {
     assert!(!g.join("failed_runs.tsv").exists());
     assert_eq!(Results::load(&g).unwrap().runs.len(), RUNS);
 }
+
+/// With `--out`, a sweep writes nothing outside it (a grid's `figures_dir`
+/// is skipped) unless `--publish-figures` asks.
+#[test]
+fn a_sweep_with_out_writes_nothing_outside_it_unless_asked() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::create_dir(tmp.path().join("exp")).unwrap();
+    std::fs::write(
+        tmp.path().join("exp/p.toml"),
+        "name = 'p'\nfigures_dir = '../figs'\n[base]\neval.checkpoints = 1\n\
+         eval.latency_episodes = 1\neval.forecast_episodes = 1\n[axes]\n\
+         scenario = ['2v2-toy']\nalgorithm = ['uniform']\n",
+    )
+    .unwrap();
+    let sweep = |extra: &[&str]| {
+        Command::new(BIN)
+            .args(["sweep", "exp/p.toml", "--out", "scratch"])
+            .args(extra)
+            .current_dir(tmp.path())
+            .output()
+            .unwrap()
+    };
+    let o = sweep(&[]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(tmp.path().join("scratch/p/report.md").exists());
+    let top: Vec<String> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(!tmp.path().join("figs").exists(), "wrote outside --out: {top:?}");
+    let o = sweep(&["--publish-figures"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(tmp.path().join("figs").is_dir());
+}

@@ -294,7 +294,8 @@ pub fn solve_equilibrium_reporting(game: &Game, backend: Backend) -> Result<Equi
     check_size(game)?;
     eprintln!(
         "note: the exact solve of {} ({} joint Red actions, {} LPs with {}) needs about {:.1} GB \
-         for its tables and roughly {:.0} s on one core",
+         for its tables and roughly {:.0} s on an idle core (from benchmark medians: a loaded \
+         machine takes several times longer; the progress below has the ETA as measured)",
         game.name(),
         game.num_actions(),
         game.steps() * game.blue_count(),
