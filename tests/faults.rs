@@ -456,4 +456,21 @@ fn a_sweep_with_out_writes_nothing_outside_it_unless_asked() {
     let o = sweep(&["--publish-figures"]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(tmp.path().join("figs").is_dir());
+
+    // Each sweep logged its own duration and runs beside the results.
+    let log = std::fs::read_to_string(tmp.path().join("scratch/p/sweeps.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = log.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 3, "{log}");
+    assert_eq!(
+        &rows[0][..10],
+        [
+            "started_utc", "ended_utc", "wall_seconds", "runs_in_grid", "runs_in_shard",
+            "trained", "skipped", "failed", "jobs", "shard"
+        ]
+    );
+    for (row, trained, skipped) in [(&rows[1], "1", "0"), (&rows[2], "0", "1")] {
+        assert!(row[0] <= row[1] && row[0].ends_with('Z'), "{log}");
+        assert!(row[2].parse::<f64>().unwrap() >= 0.0);
+        assert_eq!((row[5], row[6], row[7], row[9]), (trained, skipped, "0", "1/1"), "{log}");
+    }
 }

@@ -75,6 +75,7 @@ pub struct SweepArgs {
 }
 
 pub fn run(args: &SweepArgs) -> Result<()> {
+    let started = std::time::SystemTime::now();
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -240,6 +241,21 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     } else {
         after_sweep(&grid_dir, !args.no_report, figures_dir)?;
     }
+    // The sweep's own duration, training to report, beside its results.
+    sweep::log::append(
+        &sweep::log::path(&grid_dir, k, n),
+        &sweep::log::SweepEntry {
+            started,
+            ended: std::time::SystemTime::now(),
+            runs_in_grid: grid.runs.len(),
+            runs_in_shard: runs.len(),
+            trained: report.ran.len(),
+            skipped: report.skipped.len(),
+            failed: report.failed.len(),
+            jobs,
+            shard: format!("{k}/{n}"),
+        },
+    )?;
     if !report.failed.is_empty() {
         for (id, e) in &report.failed {
             eprintln!("failed: {id}: {e}");

@@ -7,6 +7,7 @@
 //! - [`progress`]: progress bars on a terminal, plain lines otherwise;
 //! - [`merge`]: merged tables per grid and the summary table;
 //! - [`lock`]: one sweep per grid dir (or shard) at a time;
+//! - [`log`]: every sweep's start, end, wall time, runs and build;
 //! - [`signals`]: SIGINT/SIGTERM remove the lock held and exit with a note.
 //!
 //! Results layout:
@@ -17,10 +18,12 @@
 //! DIR/<grid name>/.lock-all, .lock-K-of-N   held while a sweep (shard) runs
 //! DIR/<grid name>/runs/<run id>/       config.toml, <table>.parquet ×7, COMPLETE
 //! DIR/<grid name>/<table>.parquet      merged over the complete runs
+//! DIR/<grid name>/sweeps.csv           one row per sweep (sweeps-K-of-N.csv per shard)
 //! ```
 
 pub mod grid;
 pub mod lock;
+pub mod log;
 pub mod merge;
 pub mod progress;
 pub mod runner;

@@ -1,0 +1,125 @@
+//! The sweep log: every sweep of a grid dir appends one row to
+//! `DIR/<name>/sweeps.csv` (start and end in UTC, wall seconds, the runs it
+//! trained, skipped and failed, jobs, shard, the build and the machine), so
+//! how long a grid takes has a committed answer.
+
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+use crate::Result;
+
+/// The log's file name in a grid dir.
+pub const SWEEP_LOG: &str = "sweeps.csv";
+
+const HEADER: &str = "started_utc,ended_utc,wall_seconds,runs_in_grid,runs_in_shard,trained,\
+skipped,failed,jobs,shard,git_commit,crate_version,cpu_model,cpu_cores";
+
+/// One sweep, as logged.
+#[derive(Debug, Clone)]
+pub struct SweepEntry {
+    pub started: SystemTime,
+    pub ended: SystemTime,
+    pub runs_in_grid: usize,
+    pub runs_in_shard: usize,
+    pub trained: usize,
+    pub skipped: usize,
+    pub failed: usize,
+    pub jobs: usize,
+    /// `K/N`, or `1/1` unsharded.
+    pub shard: String,
+}
+
+/// `2026-12-17T11:33:20Z` for a time after 1970.
+pub fn utc_text(t: SystemTime) -> String {
+    let secs = t
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let (days, rem) = (secs / 86_400, secs % 86_400);
+    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
+    let z = days as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!(
+        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}
+
+/// A CSV field: quoted when it holds a comma, a quote or a newline.
+fn field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// The log of shard `k` of `n` in a grid dir: [`SWEEP_LOG`] unsharded,
+/// `sweeps-K-of-N.csv` per shard (shards run at once and never share one).
+pub fn path(grid_dir: &Path, k: usize, n: usize) -> PathBuf {
+    if n > 1 {
+        grid_dir.join(format!("sweeps-{k}-of-{n}.csv"))
+    } else {
+        grid_dir.join(SWEEP_LOG)
+    }
+}
+
+/// Appends `entry` to the log at `path` (written atomically: the old rows
+/// and the new one).
+pub fn append(path: &Path, entry: &SweepEntry) -> Result<()> {
+    let mut text = match std::fs::read_to_string(path) {
+        Ok(t) if t.starts_with(HEADER) => t,
+        _ => format!("{HEADER}\n"),
+    };
+    if !text.ends_with('\n') {
+        text.push('\n');
+    }
+    let wall = entry
+        .ended
+        .duration_since(entry.started)
+        .map_or(0.0, |d| d.as_secs_f64());
+    let row = [
+        utc_text(entry.started),
+        utc_text(entry.ended),
+        format!("{wall:.1}"),
+        entry.runs_in_grid.to_string(),
+        entry.runs_in_shard.to_string(),
+        entry.trained.to_string(),
+        entry.skipped.to_string(),
+        entry.failed.to_string(),
+        entry.jobs.to_string(),
+        entry.shard.clone(),
+        crate::store::GIT_COMMIT.to_string(),
+        env!("CARGO_PKG_VERSION").to_string(),
+        crate::store::cpu_model(),
+        crate::store::cpu_cores().to_string(),
+    ]
+    .map(|f| field(&f))
+    .join(",");
+    text.push_str(&row);
+    text.push('\n');
+    crate::store::write_text_atomic(path, &text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[test]
+    fn utc_text_matches_known_dates() {
+        let at = |s: u64| utc_text(SystemTime::UNIX_EPOCH + Duration::from_secs(s));
+        assert_eq!(at(0), "1970-01-01T00:00:00Z");
+        // `date -u -d @951782400` and `@1797507200`.
+        assert_eq!(at(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(at(1_797_507_200), "2026-12-17T11:33:20Z");
+    }
+}
