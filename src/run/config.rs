@@ -60,43 +60,8 @@ impl EvalConfig {
     }
 }
 
-/// The keys of a run config that are not a learner's table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-struct CommonKeys {
-    scenario: String,
-    algorithm: Algorithm,
-    lp: LpMethod,
-    lp_solver: Option<SolverName>,
-    lp_form: LpForm,
-    seed: u64,
-    exploring_starts: bool,
-    replicate: u32,
-    scenario_data: Option<toml::Table>,
-    params: toml::Table,
-    eval: EvalConfig,
-}
-
-impl Default for CommonKeys {
-    fn default() -> Self {
-        let c = RunConfig::default();
-        CommonKeys {
-            scenario: c.scenario,
-            algorithm: c.algorithm,
-            lp: c.lp,
-            lp_solver: c.lp_solver,
-            lp_form: c.lp_form,
-            seed: c.seed,
-            exploring_starts: c.exploring_starts,
-            replicate: c.replicate,
-            scenario_data: c.scenario_data,
-            params: c.params,
-            eval: c.eval,
-        }
-    }
-}
-
-/// The top-level keys of [`CommonKeys`], for the unknown-key message.
+/// The top-level keys of [`RunConfig`] besides the learner tables, for the
+/// unknown-key message (a test checks them against the struct).
 const COMMON_KEYS: [&str; 11] = [
     "scenario",
     "algorithm",
@@ -112,8 +77,11 @@ const COMMON_KEYS: [&str; 11] = [
 ];
 
 /// One run's configuration: every key of SPEC §1–§3. All keys have
-/// defaults; unknown keys are errors.
-#[derive(Debug, Clone, PartialEq)]
+/// defaults; unknown keys are errors. (De)serialised without the learner
+/// tables, which [`RunConfig::from_table`] and [`RunConfig::to_table`]
+/// handle one learner at a time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct RunConfig {
     /// A built-in scenario name or a scenario TOML file.
     pub scenario: String,
@@ -149,6 +117,7 @@ pub struct RunConfig {
     pub params: toml::Table,
     pub eval: EvalConfig,
     /// Every learner's table; only `algorithm`'s is used.
+    #[serde(skip)]
     pub learners: LearnerTables,
 }
 
@@ -409,39 +378,13 @@ impl RunConfig {
                 format!("unknown key; valid keys are {}", valid.join(", ")),
             ));
         }
-        let common: CommonKeys = crate::learn::typed_section(toml::Value::Table(table), origin)?;
-        Ok(RunConfig {
-            scenario: common.scenario,
-            algorithm: common.algorithm,
-            lp: common.lp,
-            lp_solver: common.lp_solver,
-            lp_form: common.lp_form,
-            seed: common.seed,
-            exploring_starts: common.exploring_starts,
-            replicate: common.replicate,
-            scenario_data: common.scenario_data,
-            params: common.params,
-            eval: common.eval,
-            learners,
-        })
+        let common: RunConfig = crate::learn::typed_section(toml::Value::Table(table), origin)?;
+        Ok(RunConfig { learners, ..common })
     }
 
     /// As a TOML table (every key, defaults filled in).
     pub fn to_table(&self) -> toml::Table {
-        let common = CommonKeys {
-            scenario: self.scenario.clone(),
-            algorithm: self.algorithm,
-            lp: self.lp,
-            lp_solver: self.lp_solver,
-            lp_form: self.lp_form,
-            seed: self.seed,
-            exploring_starts: self.exploring_starts,
-            replicate: self.replicate,
-            scenario_data: self.scenario_data.clone(),
-            params: self.params.clone(),
-            eval: self.eval.clone(),
-        };
-        let toml::Value::Table(mut t) = section_toml(&common) else {
+        let toml::Value::Table(mut t) = section_toml(self) else {
             unreachable!("the common keys serialise to a table");
         };
         for &a in Algorithm::ALL {
@@ -724,5 +667,29 @@ impl ResolvedRun {
             }
         }
         toml::to_string(&t).expect("a TOML table always serialises")
+    }
+}
+
+#[cfg(test)]
+mod key_tests {
+    use super::*;
+
+    /// The unknown-key list is the struct's keys: every key of a config
+    /// with every optional key set, and no other.
+    #[test]
+    fn common_keys_are_the_structs_keys() {
+        let c = RunConfig {
+            lp_solver: Some(SolverName::Native),
+            scenario_data: Some(toml::Table::new()),
+            ..RunConfig::default()
+        };
+        let toml::Value::Table(t) = section_toml(&c) else {
+            panic!("a table")
+        };
+        let mut keys: Vec<&str> = t.keys().map(String::as_str).collect();
+        let mut expected = COMMON_KEYS.to_vec();
+        keys.sort_unstable();
+        expected.sort_unstable();
+        assert_eq!(keys, expected);
     }
 }
