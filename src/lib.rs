@@ -1,7 +1,7 @@
 //! uavcj: a research harness for the UAV swarm confrontation-jamming Markov
 //! game of He et al. (Drones 2024), with exact equilibrium ground truth.
 //!
-//! - [`game`]: the game itself (SPEC §1), scenarios as data;
+//! - [`game`]: the game itself (SPEC §1), its parameters, scenarios as data;
 //! - [`lp`]: the matrix-game LP with interchangeable backends (SPEC §2);
 //! - [`referee`]: exact ground truth: the equilibrium in the joint and the
 //!   factored form, exact evaluation, best responses and exploitability of
@@ -13,15 +13,16 @@
 //! - [`store`]: the Parquet tables of runs and grids;
 //! - [`sweep`]: grids of runs, resumable and shardable;
 //! - [`cli`]: one module per subcommand of the `uavcj` binary;
-//! - [`rng`], [`stats`], [`fsio`], [`clock`]: seeded streams, summary
-//!   statistics, atomic writes and thread CPU time, shared by every layer.
+//! - [`rng`], [`stats`], [`fsio`], [`clock`], [`input`]: seeded streams,
+//!   summary statistics, atomic writes, thread CPU time and reading user
+//!   input (files, TOML errors, `--set`), shared by every layer.
 
 pub mod cli;
 pub mod clock;
-pub mod config;
 pub mod error;
 pub mod fsio;
 pub mod game;
+pub mod input;
 pub mod learn;
 pub mod lp;
 pub mod nn;

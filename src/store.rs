@@ -593,7 +593,7 @@ fn upgrade_runs(mut df: DataFrame) -> polars::prelude::PolarsResult<DataFrame> {
     }
     let version = schema_version_of(&df);
     if version.is_some_and(|v| v < 6) && df.column("physics").is_err() {
-        let defaults = crate::config::GameParams::default();
+        let defaults = crate::game::GameParams::default();
         df.with_column(Column::new("physics".into(), vec!["jsr"; h]))?;
         df.with_column(Column::new(
             "jsr_threshold".into(),

@@ -7,7 +7,7 @@
 
 use std::process::Command;
 
-use uavcj::config::Physics;
+use uavcj::game::Physics;
 use uavcj::game::{Game, State};
 use uavcj::learn::{Algorithm, NullObserver};
 use uavcj::lp::Backend;

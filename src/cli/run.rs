@@ -76,10 +76,10 @@ pub struct RunArgs {
 pub fn config_from_args(args: &RunArgs) -> Result<RunConfig> {
     let mut config = match &args.config {
         Some(path) => {
-            let text = crate::config::read_file(path)?;
+            let text = crate::input::read_file(path)?;
             let origin = path.display().to_string();
             let table: toml::Table = toml::from_str(&text).map_err(|e| {
-                Error::input(&origin, crate::config::toml_error_paragraph(&e, &text))
+                Error::input(&origin, crate::input::toml_error_paragraph(&e, &text))
             })?;
             RunConfig::from_table(table, &origin)?
         }

@@ -7,7 +7,7 @@ use clap::Args;
 use serde_json::json;
 
 use crate::cli::LpArg;
-use crate::config::GAME_PARAM_KEYS;
+use crate::game::params::GAME_PARAM_KEYS;
 use crate::game::Game;
 use crate::lp::{Backend, SolverName};
 use crate::referee::joint::Equilibrium;

@@ -30,11 +30,13 @@
 //!
 //! The game knows nothing of the algorithms that play it.
 
+pub mod params;
 pub mod scenario;
 
 use ndarray::Array2;
 
-use crate::config::{GameParams, Physics, number_text};
+use crate::input::number_text;
+pub use params::{GameParams, Physics};
 use crate::error::{Error, Result};
 pub use scenario::{Point, Scenario};
 

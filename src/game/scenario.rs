@@ -18,7 +18,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{GameParams, read_file, toml_error_paragraph};
+use crate::game::params::GameParams;
+use crate::input::{read_file, toml_error_paragraph};
 use crate::error::{Error, Result};
 
 /// The built-in scenarios: (name, TOML text).

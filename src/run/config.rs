@@ -11,7 +11,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{GAME_PARAM_KEYS, GameParams, Override};
+use crate::game::params::{ADDED_PARAM_KEYS, GAME_PARAM_KEYS, GameParams};
+use crate::input::Override;
 use crate::error::{Error, Result};
 use crate::game::{Game, Scenario};
 use crate::learn::{Algorithm, LearnerConfig, LearnerTables, LpForm, section_toml};
@@ -283,7 +284,7 @@ fn check_run_footprint(game: &Game, c: &RunConfig, origin: &str) -> Result<()> {
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .expect("a run has parts");
     let gib = |b: f64| b / (1u64 << 30) as f64;
-    let value = |b: f64| crate::config::number_text((gib(b) * 10.0).round() / 10.0);
+    let value = |b: f64| crate::input::number_text((gib(b) * 10.0).round() / 10.0);
     Err(Error::input(
         format!("{origin}: key `{key}`"),
         format!(
@@ -660,7 +661,7 @@ impl ResolvedRun {
         }
         if let Some(toml::Value::Table(params)) = t.get_mut("params") {
             let defaults = section_toml(&GameParams::default());
-            for key in crate::config::ADDED_PARAM_KEYS {
+            for key in ADDED_PARAM_KEYS {
                 if params.get(*key) == defaults.get(key) {
                     params.remove(*key);
                 }

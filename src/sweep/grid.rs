@@ -45,7 +45,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::config::Override;
+use crate::input::Override;
 use crate::learn::Algorithm;
 use crate::run::config::{canonical_key, set_dotted};
 use crate::run::{ResolvedRun, RunConfig, record};
@@ -425,7 +425,7 @@ fn expand(
         // Another physics is a different game: its rows always say so, so
         // that no table pools them with `jsr` rows (SPEC §1.10).
         let physics = resolved.game.physics();
-        if physics != crate::config::Physics::Jsr && !axes_json.contains_key("physics") {
+        if physics != crate::game::Physics::Jsr && !axes_json.contains_key("physics") {
             readable.push(format!("physics{physics}"));
             axes_json.insert("physics".into(), physics.as_str().into());
         }
@@ -449,7 +449,7 @@ impl Grid {
     /// Reads, expands and validates the grid in `path`; `overrides` are
     /// `--set key=value` assignments applied to every run.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Grid> {
-        let text = crate::config::read_file(path)?;
+        let text = crate::input::read_file(path)?;
         let base = path.parent().unwrap_or(Path::new(""));
         let mut grid = Grid::parse_in(&text, &path.display().to_string(), overrides, base)?;
         grid.figures_dir = grid.figures_dir.map(|d| base.join(d));
@@ -465,7 +465,7 @@ impl Grid {
     /// [`Grid::parse`] with scenario file paths relative to `dir`.
     pub fn parse_in(text: &str, file: &str, overrides: &[String], dir: &Path) -> Result<Grid> {
         let raw: GridFile = toml::from_str(text)
-            .map_err(|e| Error::input(file, crate::config::toml_error_paragraph(&e, text)))?;
+            .map_err(|e| Error::input(file, crate::input::toml_error_paragraph(&e, text)))?;
         if raw.name.is_empty()
             || !raw
                 .name
