@@ -9,7 +9,8 @@ fn main() -> ExitCode {
     let cli = match uavcj::cli::Cli::try_parse() {
         Ok(cli) => cli,
         // Help and version print as clap formats them; a parse error is one
-        // line (clap's first) and a pointer to the help, exit 2.
+        // line (clap's message without its usage block) and where the help
+        // is, exit 2.
         Err(e) if !e.use_stderr() => e.exit(),
         Err(e) => {
             let rendered = e.render().to_string();

@@ -124,33 +124,25 @@ pub fn load(results_dir: &Path) -> Result<Results> {
     Ok(all)
 }
 
-/// Rows are grouped by scenario name and game parameters, so one name must
-/// be one game: runs whose exact V*_0 differ there come from two scenario
-/// files with the same name (the value is the game's fingerprint) and are
-/// refused rather than averaged.
+/// Rows are grouped by scenario name and grid axes, so one name and axes
+/// must be one game: runs whose exact V*_0 differ there are two games (other
+/// tracks under the same name, or game parameters set outside the axes; the
+/// value is the game's fingerprint) and are refused rather than averaged.
 fn check_one_game_per_name(results: &Results, dir: &Path) -> Result<()> {
-    let mut first: std::collections::HashMap<String, (&str, f64)> = Default::default();
+    let mut first: std::collections::HashMap<(&str, &str), (&str, f64)> = Default::default();
     for r in &results.runs {
-        let key = format!(
-            "{}|{:?}",
-            r.scenario,
-            [
-                r.speed_mps, r.step_s, r.power_ratio, r.alpha, r.w_head, r.w_member,
-                r.switch_cost, r.gamma, r.jsr_threshold, r.snr_1km,
-            ]
-            .map(f64::to_bits)
-        ) + &format!("|{}|{}", r.initial_head, r.physics);
         let (id, v) = *first
-            .entry(key)
+            .entry((r.scenario.as_str(), r.axes.as_str()))
             .or_insert((r.run_id.as_str(), r.exact_value_s0));
         if (r.exact_value_s0 - v).abs() > 1e-6 * v.abs().max(1.0) {
             return Err(Error::input(
                 dir.display().to_string(),
                 format!(
                     "scenario `{}` names two different games here: run {id} has V*_0 = {v} and \
-                     run {} has V*_0 = {} with the same game parameters; give one scenario file \
-                     another name (the report would average them)",
-                    r.scenario, r.run_id, r.exact_value_s0
+                     run {} has V*_0 = {} under the same grid axes {}; the report would average \
+                     them. Give one scenario file another name, or make the game parameter that \
+                     differs a grid axis",
+                    r.scenario, r.run_id, r.exact_value_s0, r.axes
                 ),
             ));
         }
