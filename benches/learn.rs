@@ -20,67 +20,48 @@
 //! MMD runs without exploring starts here, so its episodes run from s_0 to T
 //! like everyone's (its default one-step rollouts need uniform starts).
 //!
-//! LP learners use `ds` (the generic microlp) and `native` (the project's
-//! solver; M2DQN with its target cache, MAQL with warm starts) here, and
-//! `m2dqn-factored` is M2DQN's additive head with the factored L (native
-//! restricted games, target cache);
-//! `UAVCJ_BENCH_IPM=1` adds `ipm`.
+//! The variants benched are the registered learners' report keys
+//! (`uavcj::learn::variants`, reference rows aside): LP learners with `ds`
+//! (the generic microlp) and `native` (the project's solver; M2DQN with its
+//! target cache, MAQL with warm starts), and `m2dqn-factored`, M2DQN's
+//! additive head with the factored L (native restricted games, target
+//! cache); `UAVCJ_BENCH_IPM=1` adds `ipm`.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use uavcj::game::State;
-use uavcj::learn::{Algorithm, Learner, NullObserver, Referee, TrainContext};
-use uavcj::lp::{LpMethod, SolverName};
+use uavcj::learn::{Algorithm, Learner, NullObserver, Referee, TrainContext, Variant};
+use uavcj::lp::LpMethod;
 use uavcj::rng::{rng_stream, sample_index};
 use uavcj::run::{ResolvedRun, RunConfig};
+use uavcj::store::LearnerLpForm;
 
 const SIZES: [&str; 3] = ["3v3", "4v4", "5v5"];
 
 /// Episodes per training measurement (per thread for M2AC).
 const EPISODES: usize = 4;
 
-fn methods() -> Vec<LpMethod> {
-    if std::env::var_os("UAVCJ_BENCH_IPM").is_some() {
-        vec![LpMethod::Ds, LpMethod::Ipm]
-    } else {
-        vec![LpMethod::Ds]
-    }
-}
-
-/// (learner, LP method, named solver, bench name).
-type Variant = (Algorithm, LpMethod, Option<SolverName>, String);
-
+/// The registered learners' variants (`uavcj::learn::variants`), reference
+/// rows aside; `ipm` only with `UAVCJ_BENCH_IPM`.
 fn variants() -> Vec<Variant> {
-    let mut v = vec![
-        (Algorithm::M2ac, LpMethod::Ds, None, "m2ac".to_string()),
-        (Algorithm::Mmd, LpMethod::Ds, None, "mmd".to_string()),
-        (Algorithm::Lsvi, LpMethod::Ds, None, "lsvi".to_string()),
-    ];
-    for alg in [Algorithm::M2dqn, Algorithm::Maql] {
-        for m in methods() {
-            v.push((alg, m, None, format!("{alg}-{m}")));
-        }
-        v.push((
-            alg,
-            LpMethod::Ds,
-            Some(SolverName::Native),
-            format!("{alg}-native"),
-        ));
-    }
-    // M2DQN's additive head with the factored L (SPEC §1.8).
-    v.push((
-        Algorithm::M2dqn,
-        LpMethod::Ds,
-        Some(SolverName::Native),
-        "m2dqn-factored".to_string(),
-    ));
-    v
+    let ipm = std::env::var_os("UAVCJ_BENCH_IPM").is_some();
+    uavcj::learn::variants()
+        .into_iter()
+        .filter(|v| !v.algorithm.is_reference())
+        .filter(|v| ipm || v.lp != LpMethod::Ipm)
+        .collect()
 }
 
 fn resolved(size: &str, variant: &Variant, episodes: usize) -> ResolvedRun {
-    let (alg, lp, solver, name) = variant.clone();
+    let Variant {
+        algorithm: alg,
+        lp,
+        lp_solver: solver,
+        lp_form,
+        ..
+    } = variant.clone();
     let config = RunConfig {
         scenario: size.into(),
         algorithm: alg,
@@ -101,11 +82,12 @@ fn resolved(size: &str, variant: &Variant, episodes: usize) -> ResolvedRun {
             if solver.is_some() {
                 keys.push("m2dqn.target_cache=true".to_string());
             }
-            if name.ends_with("-factored") {
-                keys.push("m2dqn.lp_form=factored".to_string());
-            }
         }
-        Algorithm::Maql | Algorithm::Mmd | Algorithm::Lsvi | Algorithm::Uniform | Algorithm::Mpe => {}
+        // Every other learner at its defaults.
+        _ => {}
+    }
+    if lp_form == LearnerLpForm::Factored {
+        keys.push(format!("{alg}.lp_form=factored"));
     }
     config
         .with_overrides(&keys)
@@ -139,7 +121,7 @@ fn decide(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(2));
     for size in SIZES {
         for variant in variants() {
-            let name = variant.3.clone();
+            let name = variant.key.clone();
             let r = resolved(size, &variant, 20);
             let (mut learner, _) = train(&r);
             // The states of one evaluation episode against the equilibrium Blue.
@@ -178,7 +160,7 @@ fn training(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(5));
     for size in SIZES {
         for variant in variants() {
-            let (alg, name) = (variant.0, variant.3.clone());
+            let (alg, name) = (variant.algorithm, variant.key.clone());
             let r = resolved(size, &variant, EPISODES);
             let threads = if alg == Algorithm::M2ac {
                 r.game.blue_count()

@@ -29,8 +29,11 @@ use crate::{Error, Result};
 /// (read as null) in `runs`; versions 1–3 had no `worker_threads` and
 /// `concurrent_runs` (read as null); versions 1–4 had no `lp_form` (read as
 /// "joint", the only form then) and `exact_seconds` (read as null); versions
-/// 1–5 had no `physics` (read as "jsr", the only physics then).
-pub const SCHEMA_VERSION: i64 = 6;
+/// 1–5 had no `physics` (read as "jsr", the only physics then); versions
+/// 1–6 had no `learner_lp_form` and wrote a factored learner's solver as
+/// `lp_solver = "<solver>+factored"` (split into the two columns on read,
+/// in [`upgrade_runs`]).
+pub const SCHEMA_VERSION: i64 = 7;
 
 /// The metric names of the `curves` table (column `metric`).
 pub mod metric {
@@ -106,6 +109,62 @@ impl FromStr for Series {
                 .map(Series::Thread)
                 .ok_or_else(|| format!("unknown decision-reward series {s:?}")),
         }
+    }
+}
+
+/// The form of the LPs a learner solves while training and deciding (column
+/// `runs.learner_lp_form`): the joint form's N^M-column games, the factored
+/// form's restricted games (M2DQN's additive head, SPEC §1.8), or none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LearnerLpForm {
+    Joint,
+    Factored,
+    /// A learner without LPs, or a reference row.
+    None,
+}
+
+impl LearnerLpForm {
+    /// Every form, in column order of the report's keys.
+    pub const ALL: [LearnerLpForm; 3] = [
+        LearnerLpForm::Joint,
+        LearnerLpForm::Factored,
+        LearnerLpForm::None,
+    ];
+
+    /// The stored spelling.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            LearnerLpForm::Joint => "joint",
+            LearnerLpForm::Factored => "factored",
+            LearnerLpForm::None => "none",
+        }
+    }
+
+    /// How the solver of a run in this form is shown: `native+factored` for
+    /// the factored form's restricted games, the plain name otherwise.
+    pub fn solver_label(&self, lp_solver: &str) -> String {
+        match self {
+            LearnerLpForm::Factored => format!("{lp_solver}+factored"),
+            _ => lp_solver.to_string(),
+        }
+    }
+}
+
+impl fmt::Display for LearnerLpForm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for LearnerLpForm {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        LearnerLpForm::ALL
+            .into_iter()
+            .find(|f| f.as_str() == s)
+            .ok_or_else(|| format!("holds {s:?}, expected \"joint\", \"factored\" or \"none\""))
     }
 }
 
@@ -230,6 +289,18 @@ impl Cell for f64 {
     fn read(column: &Column) -> std::result::Result<Vec<Self>, String> {
         let ca = column.f64().map_err(|e| e.to_string())?;
         no_nulls(ca.iter())
+    }
+}
+
+impl Cell for LearnerLpForm {
+    fn dtype() -> DataType {
+        DataType::String
+    }
+    fn column(name: &str, values: Vec<Self>) -> Column {
+        Column::new(name.into(), values.iter().map(|v| v.as_str()).collect::<Vec<_>>())
+    }
+    fn read(column: &Column) -> std::result::Result<Vec<Self>, String> {
+        String::read(column)?.iter().map(|v| v.parse()).collect()
     }
 }
 
@@ -409,8 +480,12 @@ record! {
         /// others.
         pub lp_method: String,
         /// "microlp" | "clarabel" | "highs-ds" | "highs-ipm" | "native"
-        /// for the LP learners; "none" for the others.
+        /// (or "dense": the factored form's restricted games wider than
+        /// native's) for the LP learners; "none" for the others.
         pub lp_solver: String,
+        /// The form of the learner's LPs, "joint" | "factored" | "none"
+        /// (version ≤ 6: split from `lp_solver`, see [`SCHEMA_VERSION`]).
+        pub learner_lp_form: LearnerLpForm,
         /// The LP backend of the exact ground truth: "native" where it
         /// applies, else "microlp" (joint form) or "dense" (the factored
         /// form's restricted games wider than native's).
@@ -592,6 +667,9 @@ fn upgrade_runs(mut df: DataFrame) -> polars::prelude::PolarsResult<DataFrame> {
         df.with_column(Column::new("schema_version".into(), vec![1i64; h]))?;
     }
     let version = schema_version_of(&df);
+    if version.is_some_and(|v| v < 7) && df.column("learner_lp_form").is_err() {
+        split_learner_lp_form(&mut df)?;
+    }
     if version.is_some_and(|v| v < 6) && df.column("physics").is_err() {
         let defaults = crate::config::GameParams::default();
         df.with_column(Column::new("physics".into(), vec!["jsr"; h]))?;
@@ -627,6 +705,32 @@ fn upgrade_runs(mut df: DataFrame) -> polars::prelude::PolarsResult<DataFrame> {
         }
     }
     Ok(df)
+}
+
+/// Version ≤ 6 spelled a factored learner's solver `<solver>+factored`:
+/// the plain solver goes to `lp_solver`, the form to `learner_lp_form`
+/// ("factored" there, "none" for rows without an LP method, else "joint").
+/// The only reader of the old suffix.
+fn split_learner_lp_form(df: &mut DataFrame) -> polars::prelude::PolarsResult<()> {
+    let text = |name: &str| -> polars::prelude::PolarsResult<Vec<Option<String>>> {
+        Ok(df.column(name)?.str()?.iter().map(|v| v.map(str::to_string)).collect())
+    };
+    let (solvers, methods) = (text("lp_solver")?, text("lp_method")?);
+    let (mut plain, mut forms) = (Vec::new(), Vec::new());
+    for (solver, method) in solvers.into_iter().zip(methods) {
+        // A null stays null, for the schema check to name.
+        let factored = solver.as_deref().and_then(|s| s.strip_suffix("+factored"));
+        let form = match (factored, method.as_deref()) {
+            (Some(_), _) => LearnerLpForm::Factored,
+            (None, Some("none")) => LearnerLpForm::None,
+            (None, _) => LearnerLpForm::Joint,
+        };
+        plain.push(factored.map(str::to_string).or(solver));
+        forms.push(form.as_str());
+    }
+    df.with_column(Column::new("lp_solver".into(), plain))?;
+    df.with_column(Column::new("learner_lp_form".into(), forms))?;
+    Ok(())
 }
 
 macro_rules! table_io {

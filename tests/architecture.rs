@@ -260,3 +260,84 @@ fn a_cycle_is_found() {
     assert!(on_cycles(&arrows[&Vec::new()]).is_empty());
     assert!(arrows[&Vec::new()].contains(&("store".into(), "report".into())));
 }
+
+/// The report's keys as they stood before they were derived from the
+/// learners' registration: deriving them changed no output.
+const KEYS_BEFORE_DERIVATION: [&str; 12] = [
+    "uniform",
+    "mpe",
+    "m2ac",
+    "mmd",
+    "lsvi",
+    "m2dqn-ds",
+    "m2dqn-ipm",
+    "maql-ds",
+    "maql-ipm",
+    "m2dqn-native",
+    "maql-native",
+    "m2dqn-factored",
+];
+
+#[test]
+fn the_report_keys_come_from_the_registration_in_the_order_they_had() {
+    assert_eq!(uavcj::report::algorithm_keys(), &KEYS_BEFORE_DERIVATION[..]);
+}
+
+/// A registered learner shows up everywhere learners are listed: the
+/// report's keys, the `run` help, the benchmarks' list and the palette; a
+/// new learner is one file and one registration line.
+#[test]
+fn every_registered_learner_is_listed_everywhere() {
+    use uavcj::learn::{Algorithm, variants};
+    use uavcj::report::figures::palette;
+    let keys = uavcj::report::algorithm_keys();
+    let help = |flag: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_uavcj"))
+            .args(["run", flag])
+            .output()
+            .expect("uavcj runs");
+        assert!(out.status.success());
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let (long, short) = (help("--help"), help("-h"));
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let benches = std::fs::read_to_string(root.join("benches/learn.rs")).unwrap();
+    assert!(
+        benches.contains("uavcj::learn::variants()"),
+        "benches/learn.rs lists the registered variants"
+    );
+    for a in Algorithm::ALL {
+        let name = a.as_str();
+        let mine: Vec<&str> = keys
+            .iter()
+            .copied()
+            .filter(|k| *k == name || k.split_once('-').is_some_and(|(p, _)| p == name))
+            .collect();
+        assert!(!mine.is_empty(), "{name} has no report key");
+        assert_eq!(a.uses_lp(), mine.iter().all(|k| k.contains('-')), "{name}: {mine:?}");
+        assert!(long.contains(&format!("  {name} ")), "{name} is not in `run --help`");
+        assert!(short.contains(name), "{name} is not in `run -h`");
+        assert!(long.contains(a.about()), "{name}'s line is not in `run --help`");
+        if !a.is_reference() {
+            assert!(long.contains(&format!("{name}.<key>")), "{name}'s table is not in `run --help`");
+            for k in &mine {
+                assert!(
+                    palette::LEARNERS.iter().any(|(p, _)| p == k),
+                    "{k} has no style in report/figures/palette.rs"
+                );
+            }
+        }
+    }
+    // The benches run every variant but the reference rows.
+    let benched: Vec<String> = variants()
+        .into_iter()
+        .filter(|v| !v.algorithm.is_reference())
+        .map(|v| v.key)
+        .collect();
+    let learners: Vec<&str> = keys
+        .iter()
+        .copied()
+        .filter(|k| !uavcj::report::is_reference_key(k))
+        .collect();
+    assert_eq!(benched, learners);
+}

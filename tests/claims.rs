@@ -186,7 +186,7 @@ fn reach_table(grid: &Path) -> Result<Table, String> {
     .map(|c| c.to_string())
     .collect();
     let mut runs: Vec<_> = results.runs.iter().collect();
-    let key = |r: &uavcj::store::RunRecord| uavcj::report::algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver);
+    let key = |r: &uavcj::store::RunRecord| uavcj::report::algorithm_key(r);
     runs.sort_by(|a, b| (&a.scenario, key(a), a.seed, &a.run_id).cmp(&(&b.scenario, key(b), b.seed, &b.run_id)));
     let num = |x: f64| Cell { text: format!("{x}"), num: Some(x), null: false };
     let null = || Cell { text: String::new(), num: None, null: true };

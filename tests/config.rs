@@ -177,6 +177,23 @@ fn committed_grids_expand_to_their_committed_run_ids() {
     assert!(e.to_string().contains("figures_dir"), "{e}");
 }
 
+/// Rewrites the runs table of `dir` with the column `make(rows)` (added,
+/// or in place of the one of its name) and returns the error loading `dir`
+/// then gives.
+fn load_error_with_column(dir: &Path, make: impl Fn(usize) -> polars::prelude::Column) -> String {
+    use polars::prelude::SerReader as _;
+    let runs = uavcj::store::Table::Runs.path_in(dir);
+    let mut df = polars::prelude::ParquetReader::new(std::fs::File::open(&runs).unwrap())
+        .finish()
+        .unwrap();
+    df.with_column(make(df.height())).unwrap();
+    let mut f = std::fs::File::create(&runs).unwrap();
+    polars::prelude::ParquetWriter::new(&mut f)
+        .finish(&mut df)
+        .unwrap();
+    Results::load(dir).unwrap_err().to_string()
+}
+
 #[test]
 fn stored_tables_of_every_schema_version_load() {
     // tests/fixtures/results-v1 holds the first Table 4 tables, written by
@@ -204,25 +221,52 @@ fn stored_tables_of_every_schema_version_load() {
     new.write(dir.path()).unwrap();
     assert_eq!(Results::load(dir.path()).unwrap().runs, new.runs);
     // A table of another schema is refused with the version that wrote it.
-    let runs = uavcj::store::Table::Runs.path_in(dir.path());
-    use polars::prelude::SerReader as _;
-    let mut df = polars::prelude::ParquetReader::new(std::fs::File::open(&runs).unwrap())
-        .finish()
-        .unwrap();
-    df.with_column(polars::prelude::Column::new(
-        "surprise".into(),
-        vec![1i64; df.height()],
-    ))
-    .unwrap();
-    let mut f = std::fs::File::create(&runs).unwrap();
-    polars::prelude::ParquetWriter::new(&mut f)
-        .finish(&mut df)
-        .unwrap();
-    let e = Results::load(dir.path()).unwrap_err().to_string();
+    let e = load_error_with_column(dir.path(), |h| {
+        polars::prelude::Column::new("surprise".into(), vec![1i64; h])
+    });
     assert!(
         e.contains("surprise") && e.contains(&format!("schema version {SCHEMA_VERSION}")),
         "{e}"
     );
+}
+
+#[test]
+fn a_factored_learner_of_an_older_schema_reads_as_solver_and_form() {
+    use uavcj::store::LearnerLpForm;
+    // results/scaling was written by schema versions ≤ 6, whose factored
+    // M2DQN rows spelled their solver `native+factored`.
+    let old = Results::load(&root().join("results/scaling")).unwrap();
+    assert!(old.runs.iter().all(|r| r.schema_version <= 6));
+    let mut forms = std::collections::BTreeSet::new();
+    for r in &old.runs {
+        assert!(!r.lp_solver.contains('+'), "{}: {}", r.run_id, r.lp_solver);
+        let want = if r.run_id.contains("-factored__") {
+            LearnerLpForm::Factored
+        } else if r.lp_method == "none" {
+            LearnerLpForm::None
+        } else {
+            LearnerLpForm::Joint
+        };
+        assert_eq!(r.learner_lp_form, want, "{}", r.run_id);
+        if want == LearnerLpForm::Factored {
+            assert_eq!(uavcj::report::algorithm_key(r), "m2dqn-factored");
+            assert!(["native", "dense"].contains(&r.lp_solver.as_str()), "{}", r.lp_solver);
+        }
+        forms.insert(r.learner_lp_form);
+    }
+    assert_eq!(forms.len(), 3, "the grid has rows of every form");
+    // Written now, read back unchanged; a form no build writes is refused.
+    let dir = tempfile::tempdir().unwrap();
+    let mut new = old.clone();
+    for r in &mut new.runs {
+        r.schema_version = SCHEMA_VERSION;
+    }
+    new.write(dir.path()).unwrap();
+    assert_eq!(Results::load(dir.path()).unwrap().runs, new.runs);
+    let e = load_error_with_column(dir.path(), |h| {
+        polars::prelude::Column::new("learner_lp_form".into(), vec!["sideways"; h])
+    });
+    assert!(e.contains("learner_lp_form") && e.contains("sideways"), "{e}");
 }
 
 #[test]

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use uavcj::report::figures::palette::{self, Dash, Marker, Style};
-use uavcj::report::{ALGORITHM_KEYS, algorithm_label};
+use uavcj::report::{algorithm_keys, algorithm_label};
 
 // ------------------------------------------------------------ SVG reading
 
@@ -239,7 +239,7 @@ fn styled_labels() -> Vec<(String, Style)> {
 fn each_learner_has_one_colour_and_references_are_grey() {
     let mut seen = std::collections::BTreeSet::new();
     for (k, s) in palette::LEARNERS {
-        assert!(ALGORITHM_KEYS.contains(&k), "{k} is not a report key");
+        assert!(algorithm_keys().contains(&k), "{k} is not a report key");
         let (r, g, b) = s.rgb;
         assert!(
             !(r == g && g == b),
@@ -712,7 +712,7 @@ fn fig9_bars_are_the_median_of_every_sample() {
             .filter(|s| {
                 results.runs.iter().any(|r| {
                     &r.scenario == *s
-                        && algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver) == key
+                        && algorithm_key(r) == key
                         && is_default_axes(&r.axes)
                 })
             })
@@ -729,7 +729,7 @@ fn fig9_bars_are_the_median_of_every_sample() {
                 .iter()
                 .filter(|r| {
                     &r.scenario == s
-                        && algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver) == key
+                        && algorithm_key(r) == key
                         && is_default_axes(&r.axes)
                 })
                 .collect();

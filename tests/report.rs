@@ -72,6 +72,11 @@ fn add_run(
             _ => "none",
         }
         .into(),
+        learner_lp_form: if lp == "none" {
+            uavcj::store::LearnerLpForm::None
+        } else {
+            uavcj::store::LearnerLpForm::Joint
+        },
         exact_lp_solver: "microlp".into(),
         lp_form: "joint".into(),
         exact_seconds: Some(0.02),

@@ -15,7 +15,8 @@ use crate::lp::LpMethod;
 
 /// Research harness for UAV swarm confrontation jamming: the two-swarm
 /// Markov game of He et al. (Drones 2024), its exact Markov perfect
-/// equilibrium, and the learners M2AC, M2DQN and MAQL judged against it.
+/// equilibrium, and learners (the paper's M2AC, M2DQN and MAQL among them)
+/// judged against it.
 #[derive(Debug, Parser)]
 #[command(name = "uavcj", version)]
 pub struct Cli {
@@ -28,7 +29,7 @@ pub enum Command {
     /// Solve a scenario exactly: the Markov perfect equilibrium by backward
     /// induction with one matrix-game LP per state (T·N LPs).
     Solve(solve::SolveArgs),
-    /// Train one learner (m2ac, m2dqn, maql) on one scenario, then judge it
+    /// Train one learner (see --algorithm) on one scenario, then judge it
     /// exactly: value estimate, J against the equilibrium Blue,
     /// exploitability, decision latency.
     Run(run::RunArgs),
@@ -75,7 +76,7 @@ impl Cli {
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct SharedFlags {
     /// The LP solver by name: microlp, clarabel, highs-ds, highs-ipm or
-    /// native (run, sweep: of MAQL and M2DQN, the config key `lp_solver`;
+    /// native (run, sweep: of the LP learners, the config key `lp_solver`;
     /// solve: of the exact solve, default native).
     #[arg(long, value_name = "NAME", value_parser = parse_solver)]
     pub lp_solver: Option<crate::lp::SolverName>,

@@ -16,29 +16,82 @@ fn parse_algorithm(s: &str) -> std::result::Result<Algorithm, String> {
     s.parse()
 }
 
-const RUN_HELP: &str = "\
-Config keys for --set (dotted; bare game parameters such as w_member mean params.w_member):
-  seed, exploring_starts, replicate, eval.checkpoints, eval.latency_episodes, eval.forecast_episodes,
-  params.<game parameter>, maql.<key>, m2dqn.<key>, m2ac.<key>, mmd.<key>, lsvi.<key>
-The learner tables and their defaults are documented in src/learn/{maql,m2dqn,m2ac,mmd,lsvi}.rs
-(`uavcj run --print-config` shows every key with its default).";
+/// The help after the flags: the `--set` keys, with every registered
+/// learner's table.
+fn run_help() -> String {
+    let learners: Vec<&str> = trained().map(|a| a.as_str()).collect();
+    let tables: Vec<String> = learners.iter().map(|a| format!("{a}.<key>")).collect();
+    format!(
+        "Config keys for --set (dotted; bare game parameters such as w_member mean params.w_member):\n  \
+         seed, exploring_starts, replicate, eval.checkpoints, eval.latency_episodes, eval.forecast_episodes,\n  \
+         params.<game parameter>, {}\n\
+         The learner tables and their defaults are documented in src/learn/{{{}}}.rs\n\
+         (`uavcj run --print-config` shows every key with its default).",
+        tables.join(", "),
+        learners.join(","),
+    )
+}
+
+/// The help of `--lp`: which registered learners it applies to.
+fn lp_help() -> String {
+    let name = |a: &&Algorithm| a.as_str().to_uppercase();
+    let (lp, free): (Vec<_>, Vec<_>) = trained().partition(|a| a.uses_lp());
+    format!(
+        "LP method of {} ({} use no LP)",
+        lp.iter().map(name).collect::<Vec<_>>().join(" and "),
+        free.iter().map(name).collect::<Vec<_>>().join(", ")
+    )
+}
+
+/// The registered learners that train (the reference rows have no keys).
+fn trained() -> impl Iterator<Item = &'static Algorithm> {
+    Algorithm::ALL.iter().filter(|a| !a.is_reference())
+}
+
+/// The short help of `--algorithm`: the names.
+fn algorithm_names() -> String {
+    let names = |reference: bool| {
+        Algorithm::ALL
+            .iter()
+            .filter(|a| a.is_reference() == reference)
+            .map(|a| a.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "The learner to train: {} (default {}), or a reference row: {}",
+        names(false),
+        Algorithm::default().as_str(),
+        names(true)
+    )
+}
+
+/// The help of `--algorithm`: every registered learner and reference row
+/// with its line.
+pub fn algorithm_help() -> String {
+    let mut s = format!(
+        "The learner to train (default {}):",
+        Algorithm::default().as_str()
+    );
+    for a in Algorithm::ALL {
+        let _ = write!(s, "\n  {:<8} {}", a.as_str(), a.about());
+    }
+    s
+}
 
 #[derive(Debug, Args)]
-#[command(after_help = RUN_HELP)]
+#[command(after_help = run_help())]
 pub struct RunArgs {
     /// Built-in scenario (3v3, 4v4, 5v5, 2v2-toy) or a scenario TOML file.
     #[arg(long, value_name = "NAME|FILE")]
     pub scenario: Option<String>,
 
-    /// The learner to train: m2ac (minimax actor–critic, no LP), m2dqn
-    /// (minimax DQN, an LP per target), maql (tabular minimax-Q), mmd
-    /// (magnetic mirror descent self-play, no LP) or lsvi (least-squares
-    /// value iteration with regret-matching stage solves, no LP).
-    #[arg(long, value_parser = parse_algorithm)]
+    /// The learner to train (the lists are the registered learners').
+    #[arg(long, value_parser = parse_algorithm, help = algorithm_names(), long_help = algorithm_help())]
     pub algorithm: Option<Algorithm>,
 
-    /// LP method of MAQL and M2DQN (M2AC, MMD and LSVI use no LP).
-    #[arg(long, value_enum)]
+    /// LP method of the LP learners (the others use no LP).
+    #[arg(long, value_enum, help = lp_help())]
     pub lp: Option<LpArg>,
 
     /// The run's seed (every random stream is derived from it), 0 to
@@ -181,7 +234,7 @@ fn to_text(output: &RunOutput, threads: usize) -> String {
     let lp = if s.lp_solver == "none" {
         String::new()
     } else {
-        format!(", LP solver {}", s.lp_solver)
+        format!(", LP solver {}", s.learner_lp_form.solver_label(&s.lp_solver))
     };
     // Episodes as the config counts them (M2AC: per thread); env steps
     // count every step taken, the critic refit's included.

@@ -36,7 +36,9 @@
 //!
 //! **Adding a learner** takes one new file in this directory (its config
 //! type implementing [`LearnerConfig`], its [`Learner`]) and one line in the
-//! `learners!` registration below.
+//! `learners!` registration below; the line's flags (reference row, LP
+//! forms) give its report keys, and the report, the `--algorithm` help and
+//! the benchmarks list it from there.
 
 pub mod env;
 pub mod judge;
@@ -54,8 +56,8 @@ use serde::{Deserialize, Serialize};
 use crate::clock::CpuMeter;
 use crate::error::{Error, Result};
 use crate::game::{Game, State};
-use crate::lp::Backend;
-use crate::store::metric;
+use crate::lp::{Backend, LpMethod, SolverName};
+use crate::store::{LearnerLpForm, metric};
 
 pub use crate::referee::{LpForm, RedMix, RedTable, Referee};
 pub use crate::rng::Rng64;
@@ -114,9 +116,12 @@ pub trait LearnerConfig: fmt::Debug + Send + Sync {
 }
 
 /// Declares the learners: one module, one enum variant and one config
-/// table per line. The line's order is the config order of [`Algorithm::ALL`].
+/// table per line, with whether it is a reference row (run like a learner,
+/// not trained) and the forms of the LPs it can solve (none: LP-free). The
+/// line's order is the config order of [`Algorithm::ALL`] and the report's
+/// order within each group of its keys (`report::algorithm_keys`).
 macro_rules! learners {
-    ($($(#[$attr:meta])* $module:ident => $variant:ident($config:ident), lp: $lp:expr, $doc:literal;)+) => {
+    ($($(#[$attr:meta])* $module:ident => $variant:ident($config:ident), reference: $reference:expr, lp: [$($form:ident),*], $doc:literal;)+) => {
         $(pub mod $module;)+
         $(pub use $module::$config;)+
 
@@ -141,8 +146,29 @@ macro_rules! learners {
             /// True for the learners that solve LPs while training and
             /// deciding; config key `lp` only matters for them.
             pub fn uses_lp(&self) -> bool {
+                !self.lp_forms().is_empty()
+            }
+
+            /// The forms of the LPs the learner can solve, empty for an
+            /// LP-free learner or a reference row.
+            pub fn lp_forms(&self) -> &'static [LearnerLpForm] {
                 match self {
-                    $(Algorithm::$variant => $lp,)+
+                    $(Algorithm::$variant => &[$(LearnerLpForm::$form),*],)+
+                }
+            }
+
+            /// True for the reference rows (uniform-random play, the
+            /// equilibrium): run and stored like learners, never trained.
+            pub fn is_reference(&self) -> bool {
+                match self {
+                    $(Algorithm::$variant => $reference,)+
+                }
+            }
+
+            /// One line on what the learner is (the help of `--algorithm`).
+            pub fn about(&self) -> &'static str {
+                match self {
+                    $(Algorithm::$variant => $doc,)+
                 }
             }
 
@@ -193,16 +219,88 @@ macro_rules! learners {
 
 learners! {
     #[default]
-    m2ac => M2ac(M2acConfig), lp: false, "Minimax actor–critic (the paper's method; no LP).";
-    m2dqn => M2dqn(M2dqnConfig), lp: true, "Minimax DQN, LP in the loop.";
-    maql => Maql(MaqlConfig), lp: true, "Tabular minimax-Q, LP in the loop.";
-    mmd => Mmd(MmdConfig), lp: false, "Magnetic mirror descent actor–critic (LP-free self-play).";
-    lsvi => Lsvi(LsviConfig), lp: false, "Least-squares value iteration on an additive critic, regret-matching stage solves (LP-free, for swarms).";
-    uniform => Uniform(UniformConfig), lp: false, "Reference: uniform-random play on both sides.";
-    mpe => Mpe(MpeConfig), lp: false, "Reference: the exact equilibrium (no training).";
+    m2ac => M2ac(M2acConfig), reference: false, lp: [], "Minimax actor–critic (the paper's method; no LP).";
+    m2dqn => M2dqn(M2dqnConfig), reference: false, lp: [Joint, Factored], "Minimax DQN, LP in the loop.";
+    maql => Maql(MaqlConfig), reference: false, lp: [Joint], "Tabular minimax-Q, LP in the loop.";
+    mmd => Mmd(MmdConfig), reference: false, lp: [], "Magnetic mirror descent actor–critic (LP-free self-play).";
+    lsvi => Lsvi(LsviConfig), reference: false, lp: [], "Least-squares value iteration on an additive critic, regret-matching stage solves (LP-free, for swarms).";
+    uniform => Uniform(UniformConfig), reference: true, lp: [], "Reference: uniform-random play on both sides.";
+    mpe => Mpe(MpeConfig), reference: true, lp: [], "Reference: the exact equilibrium (no training).";
 }
 
 pub use m2dqn::QHeadKind;
+
+/// One way to run a registered learner that results keep apart: its report
+/// key (`m2dqn-ds`, `maql-native`, `m2dqn-factored`) and the config keys
+/// `lp` and `lp_solver` that give it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Variant {
+    pub algorithm: Algorithm,
+    /// Config key `lp` (`ds` where only the solver matters).
+    pub lp: LpMethod,
+    /// Config key `lp_solver`, if the variant names one.
+    pub lp_solver: Option<SolverName>,
+    /// The form of its LPs (set by the learner's own keys, such as
+    /// `m2dqn.lp_form`).
+    pub lp_form: LearnerLpForm,
+    pub key: String,
+}
+
+/// Every variant of the registered learners, in the report's order: the
+/// reference rows, the learners without LP, then the joint-form LP learners
+/// per LP method with its generic solvers, then per solver named on its own
+/// (native), then the LP learners in the factored form; [`Algorithm::ALL`]'s
+/// order within each group.
+pub fn variants() -> Vec<Variant> {
+    let all = Algorithm::ALL;
+    let variant = |a: &Algorithm, lp: LpMethod, lp_solver: Option<SolverName>, lp_form| {
+        let solver = lp_solver.map_or(Backend::for_method(lp).name(), |s| s.as_str());
+        let key = variant_key(a.as_str(), lp.as_str(), solver, lp_form);
+        Variant {
+            algorithm: *a,
+            lp,
+            lp_solver,
+            lp_form,
+            key,
+        }
+    };
+    let plain = |a: &Algorithm| variant(a, LpMethod::Ds, None, LearnerLpForm::None);
+    let with = |form: LearnerLpForm| all.iter().filter(move |a| a.lp_forms().contains(&form));
+    let own_solvers = SolverName::ALL.into_iter().filter(|s| s.generic_for().is_none());
+    let per_method = with(LearnerLpForm::Joint)
+        .flat_map(|a| LpMethod::ALL.map(|lp| variant(a, lp, None, LearnerLpForm::Joint)));
+    let per_solver = with(LearnerLpForm::Joint).flat_map(|a| {
+        own_solvers
+            .clone()
+            .map(move |s| variant(a, LpMethod::Ds, Some(s), LearnerLpForm::Joint))
+    });
+    let factored = with(LearnerLpForm::Factored)
+        .map(|a| variant(a, LpMethod::Ds, Some(SolverName::Native), LearnerLpForm::Factored));
+    (all.iter().filter(|a| a.is_reference()).map(plain))
+        .chain(all.iter().filter(|a| !a.is_reference() && !a.uses_lp()).map(plain))
+        .chain(per_method)
+        .chain(per_solver)
+        .chain(factored)
+        .collect()
+}
+
+/// The report key of a run (stored spellings, as a runs row has them):
+/// `m2ac` (or another learner without LP), `<algorithm>-<lp_method>` with a
+/// method's generic solver (microlp or HiGHS for ds, clarabel or HiGHS for
+/// ipm), `<algorithm>-<solver>` with a solver named on its own
+/// (`maql-native`), `<algorithm>-factored` for LPs in the factored form, so
+/// runs of different solvers never share a row.
+pub fn variant_key(algorithm: &str, lp_method: &str, lp_solver: &str, form: LearnerLpForm) -> String {
+    let generic = SolverName::ALL.iter().any(|n| {
+        n.as_str() == lp_solver && n.generic_for().is_some_and(|m| m.as_str() == lp_method)
+    });
+    match form {
+        LearnerLpForm::None => algorithm.to_string(),
+        LearnerLpForm::Factored => format!("{algorithm}-factored"),
+        LearnerLpForm::Joint if generic => format!("{algorithm}-{lp_method}"),
+        LearnerLpForm::Joint => format!("{algorithm}-{lp_solver}"),
+    }
+}
 
 impl fmt::Display for Algorithm {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -197,6 +197,16 @@ impl SolverName {
         }
     }
 
+    /// The LP method whose generic solver this is (`lp = "ds"` runs microlp
+    /// or HiGHS's simplex), or None for a solver named on its own (native).
+    pub fn generic_for(&self) -> Option<LpMethod> {
+        match self {
+            SolverName::Microlp | SolverName::HighsDs => Some(LpMethod::Ds),
+            SolverName::Clarabel | SolverName::HighsIpm => Some(LpMethod::Ipm),
+            SolverName::Native => None,
+        }
+    }
+
     /// Every name with whether this build has it, for `--help`.
     pub fn help_list() -> String {
         SolverName::ALL

@@ -32,51 +32,52 @@ pub mod tables;
 
 use std::path::{Path, PathBuf};
 
+use crate::learn::Algorithm;
 pub use crate::store::Results;
-use crate::store::Table;
+use crate::store::{RunRecord, Table};
 pub use published::Published;
 
 use crate::{Error, Result};
 
-/// Every algorithm column of the report, in display order: the reference
-/// rows, the learners without LP (M2AC, MMD, LSVI), then the LP learners per LP
-/// method with the paper's generic solvers, then with the native solver.
-pub const ALGORITHM_KEYS: [&str; 12] = [
-    "uniform",
-    "mpe",
-    "m2ac",
-    "mmd",
-    "lsvi",
-    "m2dqn-ds",
-    "m2dqn-ipm",
-    "maql-ds",
-    "maql-ipm",
-    "m2dqn-native",
-    "maql-native",
-    "m2dqn-factored",
-];
+/// Every algorithm column of the report, in display order: the keys of the
+/// registered learners' [`variants`](crate::learn::variants).
+pub fn algorithm_keys() -> &'static [&'static str] {
+    static KEYS: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+    KEYS.get_or_init(|| {
+        // Built once per process, so leaking gives the keys a static life.
+        crate::learn::variants()
+            .into_iter()
+            .map(|v| &*Box::leak(v.key.into_boxed_str()))
+            .collect()
+    })
+}
 
-/// The report key of a run: `m2ac` (or another learner without LP),
-/// `<algorithm>-<lp_method>` with a method's generic solver (microlp or
-/// HiGHS for ds, clarabel or HiGHS for ipm), `<algorithm>-<solver>` with a
-/// solver named on its own (`maql-native`), `<algorithm>-factored` for LPs
-/// in the factored form (solver `<name>+factored`), so runs of different
-/// solvers never share a row.
-pub fn algorithm_key(algorithm: &str, lp_method: &str, lp_solver: &str) -> String {
-    if lp_solver.ends_with("+factored") {
-        return format!("{algorithm}-factored");
-    }
-    let generic = matches!(
-        (lp_method, lp_solver),
-        ("ds", "microlp" | "highs-ds") | ("ipm", "clarabel" | "highs-ipm")
-    );
-    if lp_method == "none" {
-        algorithm.to_string()
-    } else if generic {
-        format!("{algorithm}-{lp_method}")
-    } else {
-        format!("{algorithm}-{lp_solver}")
-    }
+/// The position of `key` in [`algorithm_keys`] (unknown keys last).
+pub fn key_rank(key: &str) -> usize {
+    let keys = algorithm_keys();
+    keys.iter().position(|k| *k == key).unwrap_or(keys.len())
+}
+
+/// True for a reference row (`uniform`, `mpe`).
+pub fn is_reference_row(r: &RunRecord) -> bool {
+    is_reference_key(&r.algorithm)
+}
+
+/// True for a reference row's key (`uniform`, `mpe`).
+pub fn is_reference_key(key: &str) -> bool {
+    key.parse::<Algorithm>().is_ok_and(|a| a.is_reference())
+}
+
+/// The report key of a run ([`variant_key`](crate::learn::variant_key) of
+/// its typed columns): `m2ac`, `m2dqn-ds`, `maql-native`, `m2dqn-factored`.
+pub fn algorithm_key(r: &RunRecord) -> String {
+    crate::learn::variant_key(&r.algorithm, &r.lp_method, &r.lp_solver, r.learner_lp_form)
+}
+
+/// The learner's solver as the report shows it (`native+factored` for the
+/// factored form).
+pub fn solver_label(r: &RunRecord) -> String {
+    r.learner_lp_form.solver_label(&r.lp_solver)
 }
 
 /// How a key is printed: `M2AC`, `M2DQN-ds`, `MAQL-ipm`.

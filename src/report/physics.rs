@@ -15,7 +15,7 @@ use std::fmt::Write as _;
 use super::quality::{Cell, cell};
 use super::scale::{exploitability_pct, sizes};
 use super::select::csv;
-use super::{ALGORITHM_KEYS, algorithm_key, algorithm_label};
+use super::{algorithm_key, algorithm_label, is_reference_row, key_rank};
 use crate::stats::{bootstrap_ci, bootstrap_ci_of, iqm, mean};
 use crate::store::{Results, RunRecord};
 
@@ -94,7 +94,7 @@ pub fn runs_of<'a>(
             in_comparison(r)
                 && r.scenario == scenario
                 && Variant::of(r) == *variant
-                && algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver) == key
+                && algorithm_key(r) == key
         })
         .collect()
 }
@@ -198,20 +198,16 @@ pub struct Findings {
     pub decision_us: Vec<(String, Estimate)>,
 }
 
-/// The learner keys present, in [`ALGORITHM_KEYS`] order (no references).
+/// The learner keys present, in [`algorithm_keys`](super::algorithm_keys)
+/// order (no references).
 fn learner_keys(results: &Results) -> Vec<String> {
     let mut keys: Vec<String> = results
         .runs
         .iter()
-        .filter(|r| in_comparison(r) && !matches!(r.algorithm.as_str(), "uniform" | "mpe"))
-        .map(|r| algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver))
+        .filter(|r| in_comparison(r) && !is_reference_row(r))
+        .map(|r| algorithm_key(r))
         .collect();
-    keys.sort_by_key(|k| {
-        ALGORITHM_KEYS
-            .iter()
-            .position(|x| x == k)
-            .unwrap_or(ALGORITHM_KEYS.len())
-    });
+    keys.sort_by_key(|k| key_rank(k));
     keys.dedup();
     keys
 }

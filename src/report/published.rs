@@ -8,7 +8,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::ALGORITHM_KEYS;
+use super::algorithm_keys;
 use crate::{Error, Result};
 
 /// The published numbers the report compares against.
@@ -72,10 +72,10 @@ impl Published {
         }
         for (size, row) in &self.train_minutes {
             for (key, minutes) in row {
-                if !ALGORITHM_KEYS.contains(&key.as_str()) {
+                if !algorithm_keys().contains(&key.as_str()) {
                     return Err(Error::input(
                         format!("{origin}: key `train_minutes.{size}.{key}`"),
-                        format!("one of {}", ALGORITHM_KEYS.join(", ")),
+                        format!("one of {}", algorithm_keys().join(", ")),
                     ));
                 }
                 if !positive(*minutes) {

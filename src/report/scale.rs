@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 
 use super::select::csv;
 use super::select::is_default_axes;
-use super::{ALGORITHM_KEYS, algorithm_key, algorithm_label};
+use super::{algorithm_key, algorithm_label, is_reference_row, key_rank};
 use crate::stats::{bootstrap_ci, mean, quantile};
 use crate::store::{Results, RunRecord};
 
@@ -44,7 +44,7 @@ pub fn applies(results: &Results) -> bool {
 
 /// The variant label of a run (module doc).
 pub fn variant(r: &RunRecord) -> String {
-    let key = algorithm_label(&algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver));
+    let key = algorithm_label(&algorithm_key(r));
     if is_default_axes(&r.axes) {
         return key;
     }
@@ -62,19 +62,14 @@ pub fn variant(r: &RunRecord) -> String {
     }
 }
 
-/// The learner variants (no reference rows), in [`ALGORITHM_KEYS`] order.
+/// The learner variants (no reference rows), in
+/// [`algorithm_keys`](super::algorithm_keys) order.
 pub fn variants(results: &Results) -> Vec<String> {
-    let rank = |r: &RunRecord| {
-        let k = algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver);
-        ALGORITHM_KEYS
-            .iter()
-            .position(|x| *x == k)
-            .unwrap_or(ALGORITHM_KEYS.len())
-    };
+    let rank = |r: &RunRecord| key_rank(&algorithm_key(r));
     let mut v: Vec<(usize, String)> = results
         .runs
         .iter()
-        .filter(|r| !matches!(r.algorithm.as_str(), "uniform" | "mpe"))
+        .filter(|r| !is_reference_row(r))
         .map(|r| (rank(r), variant(r)))
         .collect();
     v.sort();

@@ -16,7 +16,7 @@ use super::figures::FigureNote;
 use super::published::hmm;
 use super::quality::QualityLevels;
 use super::select::{csv, decision_samples_s, decision_time_s, is_default_axes};
-use super::{ALGORITHM_KEYS, Published, algorithm_key, algorithm_label};
+use super::{Published, algorithm_key, algorithm_label, is_reference_key, key_rank, solver_label};
 use crate::Result;
 use crate::fsio::write_atomic;
 use crate::stats::{bootstrap_ci, mean, quantile, std};
@@ -54,7 +54,7 @@ fn cells(results: &Results) -> Cells<'_> {
     for r in results.runs.iter().filter(|r| is_default_axes(&r.axes)) {
         c.entry((
             r.scenario.clone(),
-            algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver),
+            algorithm_key(r),
         ))
         .or_default()
         .push(r);
@@ -65,15 +65,10 @@ fn cells(results: &Results) -> Cells<'_> {
     c
 }
 
-/// Cells in display order: size, then [`ALGORITHM_KEYS`] order, unknown
-/// keys last.
+/// Cells in display order: size, then [`algorithm_keys`](super::algorithm_keys)
+/// order, unknown keys last.
 fn ordered<'a, 'b>(cells: &'b Cells<'a>) -> Vec<(&'b str, &'b str, &'b [&'a RunRecord])> {
-    let rank = |k: &str| {
-        ALGORITHM_KEYS
-            .iter()
-            .position(|x| *x == k)
-            .unwrap_or(ALGORITHM_KEYS.len())
-    };
+    let rank = key_rank;
     let mut v: Vec<_> = cells
         .iter()
         .map(|((s, k), r)| (s.as_str(), k.as_str(), r.as_slice()))
@@ -82,8 +77,8 @@ fn ordered<'a, 'b>(cells: &'b Cells<'a>) -> Vec<(&'b str, &'b str, &'b [&'a RunR
     v
 }
 
-fn distinct<'a>(runs: &[&'a RunRecord], f: impl Fn(&'a RunRecord) -> &'a str) -> String {
-    let s: BTreeSet<&str> = runs.iter().map(|r| f(r)).collect();
+fn distinct(runs: &[&RunRecord], f: impl Fn(&RunRecord) -> String) -> String {
+    let s: BTreeSet<String> = runs.iter().map(|r| f(r)).collect();
     s.into_iter().collect::<Vec<_>>().join(", ")
 }
 
@@ -253,7 +248,7 @@ fn table4_section(
             md,
             "| {size} | {} | {} | {} | {:.0} | {} | {} | {} | {} | {} | {} | {} |",
             algorithm_label(key),
-            distinct(runs, |r| r.lp_solver.as_str()),
+            distinct(runs, solver_label),
             runs.len(),
             mean(&episodes),
             if per_step.is_empty() {
@@ -279,7 +274,7 @@ fn table4_section(
         rows.push(vec![
             size.to_string(),
             key.to_string(),
-            distinct(runs, |r| r.lp_solver.as_str()),
+            distinct(runs, solver_label),
             runs.len().to_string(),
             format!("{}", mean(&v)),
             format!("{}", std(&v)),
@@ -356,7 +351,7 @@ fn table4_section(
     let baselines = |size: &str| -> Vec<&str> {
         order
             .iter()
-            .filter(|(s, k, _)| *s == size && !["m2ac", "uniform", "mpe"].contains(k))
+            .filter(|(s, k, _)| *s == size && *k != "m2ac" && !is_reference_key(k))
             .map(|(_, k, _)| *k)
             .collect()
     };
@@ -527,7 +522,7 @@ fn decision_section(
             md,
             "| {size} | {} | {} | {} | {:.4} ± {:.4} | {:.4} | {} | {} |",
             algorithm_label(key),
-            distinct(runs, |r| r.lp_solver.as_str()),
+            distinct(runs, solver_label),
             samples.len(),
             m * 1e3,
             s * 1e3,
@@ -538,7 +533,7 @@ fn decision_section(
         rows.push(vec![
             size.to_string(),
             key.to_string(),
-            distinct(runs, |r| r.lp_solver.as_str()),
+            distinct(runs, solver_label),
             samples.len().to_string(),
             format!("{m}"),
             format!("{s}"),
@@ -602,8 +597,8 @@ fn quality_section(
             md,
             "| {size} | {} | {} | {} | {} | {} | {vstar:.4} | {} | {} | {} | {} | {} | {} |",
             algorithm_label(key),
-            distinct(runs, |r| r.lp_solver.as_str()),
-            distinct(runs, |r| r.exact_lp_solver.as_str()),
+            distinct(runs, solver_label),
+            distinct(runs, |r| r.exact_lp_solver.clone()),
             runs.len(),
             summary(&est, 4, &name("est")),
             summary(&j, 4, &name("j")),
@@ -618,8 +613,8 @@ fn quality_section(
         rows.push(vec![
             size.to_string(),
             key.to_string(),
-            distinct(runs, |r| r.lp_solver.as_str()),
-            distinct(runs, |r| r.exact_lp_solver.as_str()),
+            distinct(runs, solver_label),
+            distinct(runs, |r| r.exact_lp_solver.clone()),
             runs.len().to_string(),
             format!("{}", mean(&est)),
             format!("{}", std(&est)),
@@ -681,7 +676,7 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
             .entry((
                 r.scenario.clone(),
                 axes,
-                algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver),
+                algorithm_key(r),
             ))
             .or_default()
             .push(r);
@@ -726,7 +721,7 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
             md,
             "| {size} | `{axes}` | {} | {} | {} | {vstar:.4} | {} | {} | {} | {} | {per_step_text} | {:.1} |",
             algorithm_label(key),
-            distinct(runs, |r| r.lp_solver.as_str()),
+            distinct(runs, solver_label),
             runs.len(),
             summary(&est, 4, &est_name),
             pct(mean(&est) - vstar, vstar),
@@ -739,7 +734,7 @@ fn sensitivity_section(md: &mut String, csvs: &mut Vec<(String, String)>, result
             size.clone(),
             axes.clone(),
             key.clone(),
-            distinct(runs, |r| r.lp_solver.as_str()),
+            distinct(runs, solver_label),
             runs.len().to_string(),
             format!("{vstar}"),
             format!("{}", mean(&est)),

@@ -16,6 +16,7 @@ use crate::error::{Error, Result};
 use crate::game::{Game, Scenario};
 use crate::learn::{Algorithm, LearnerConfig, LearnerTables, LpForm, section_toml};
 use crate::lp::{Backend, LpMethod, SolverName};
+use crate::store::LearnerLpForm;
 
 /// How a run is judged (not part of training).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -618,6 +619,16 @@ impl ResolvedRun {
         self.config
             .lp_solver
             .filter(|_| self.config.algorithm.uses_lp())
+    }
+
+    /// The form of the learner's LPs: factored for an LP learner that works
+    /// per jammer (M2DQN's additive head with `m2dqn.lp_form = "factored"`).
+    pub fn learner_lp_form(&self) -> LearnerLpForm {
+        match self.config.algorithm.uses_lp() {
+            false => LearnerLpForm::None,
+            true if self.config.learner().joint_form().is_none() => LearnerLpForm::Factored,
+            true => LearnerLpForm::Joint,
+        }
     }
 
     /// The backend the learner trains and decides with.

@@ -26,7 +26,7 @@ use crate::learn::{Algorithm, Learner, Observer, Referee, TrainContext};
 use crate::referee;
 use crate::referee::joint::PolicyTable;
 use crate::stats;
-use crate::store::Series;
+use crate::store::{LearnerLpForm, Series};
 
 pub use artifacts::{DecisionReward, ForecastRow, PolicyCell};
 pub use config::{EvalConfig, ResolvedRun, RunConfig};
@@ -91,6 +91,8 @@ pub struct RunSummary {
     pub lp_method: String,
     /// The LP backend the learner ran ("none" for M2AC).
     pub lp_solver: String,
+    /// The form of the learner's LPs ("none" for M2AC).
+    pub learner_lp_form: LearnerLpForm,
     /// The LP backend of the exact ground truth.
     pub exact_lp_solver: String,
     /// The exact referee's LP form ("factored" or "joint").
@@ -237,23 +239,22 @@ pub fn run_with(
     let forecast = artifacts::forecast(game, learner, c)?;
     let decision_rewards = artifacts::decision_rewards(game, &eq, learner, &judged.decision_table)?;
 
+    let learner_lp_form = resolved.learner_lp_form();
     let summary = RunSummary {
         scenario: game.name().to_string(),
         algorithm: c.algorithm,
         lp_method: resolved
             .lp_method()
             .map_or("none".into(), |m| m.as_str().into()),
-        lp_solver: if c.algorithm.uses_lp() && c.learner().joint_form().is_none() {
-            // The learner's LPs in the factored form (M2DQN's additive head).
-            format!(
-                "{}+factored",
-                crate::referee::factored::restricted_solver(game, backend)
-            )
-        } else if c.algorithm.uses_lp() {
-            backend.name().into()
-        } else {
-            "none".into()
+        lp_solver: match learner_lp_form {
+            // The factored form's restricted games pick their own solver.
+            LearnerLpForm::Factored => {
+                crate::referee::factored::restricted_solver(game, backend).into()
+            }
+            LearnerLpForm::Joint => backend.name().into(),
+            LearnerLpForm::None => "none".into(),
         },
+        learner_lp_form,
         exact_lp_solver: eq.lp_solver.into(),
         lp_form: eq.form().as_str().into(),
         exact_seconds,

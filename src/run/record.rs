@@ -5,12 +5,12 @@ use std::path::Path;
 
 use crate::error::Result;
 use crate::store::{
-    CurveRecord, DecisionRecord, DecisionRewardRecord, ForecastRecord, GIT_COMMIT, PolicyRecord,
+    CurveRecord, DecisionRecord, LearnerLpForm, DecisionRewardRecord, ForecastRecord, GIT_COMMIT, PolicyRecord,
     Results, RunIds, RunRecord, SCHEMA_VERSION, ThreadRecord, config_hash, cpu_cores, cpu_model,
     sanitize, write_run_files,
 };
 
-use super::{ResolvedRun, RunOutput};
+use super::{ResolvedRun, RunOutput, RunSummary};
 
 /// The run id of `resolved`: `3v3__m2dqn-ds__seed1__<hash>`
 /// (`3v3__m2ac__seed1__<hash>` for M2AC), with `extra` (readable extra-axis
@@ -24,7 +24,7 @@ pub fn run_id(resolved: &ResolvedRun, extra: &[String]) -> (String, String) {
         (None, _) => c.algorithm.as_str().to_string(),
     };
     // An LP learner in the factored form (M2DQN's additive head) says so.
-    let algo = if c.algorithm.uses_lp() && c.learner().joint_form().is_none() {
+    let algo = if resolved.learner_lp_form() == LearnerLpForm::Factored {
         format!("{algo}-factored")
     } else {
         algo
@@ -45,59 +45,9 @@ fn opt(v: Option<usize>) -> Option<i64> {
 
 /// A run's seven tables from its output and ids.
 pub fn records(ids: &RunIds, resolved: &ResolvedRun, output: &RunOutput) -> Results {
-    let s = &output.summary;
-    let p = resolved.game.params();
     let id = &ids.run_id;
-    let run = RunRecord {
-        run_id: id.clone(),
-        grid: ids.grid.clone(),
-        scenario: s.scenario.clone(),
-        algorithm: s.algorithm.as_str().into(),
-        lp_method: s.lp_method.clone(),
-        lp_solver: s.lp_solver.clone(),
-        exact_lp_solver: s.exact_lp_solver.clone(),
-        lp_form: s.lp_form.clone(),
-        exact_seconds: Some(s.exact_seconds),
-        seed: s.seed as i64,
-        episodes: s.episodes as i64,
-        env_steps: s.env_steps as i64,
-        train_seconds: s.train_seconds,
-        decision_latency_mean_us: s.decision_latency_mean_us,
-        decision_latency_std_us: s.decision_latency_std_us,
-        decision_latency_p50_us: s.decision_latency_p50_us,
-        decision_latency_p99_us: s.decision_latency_p99_us,
-        value_estimate_s0: s.value_estimate_s0,
-        exact_value_s0: s.exact_value_s0,
-        j_vs_mpe_blue: s.j_vs_mpe_blue,
-        exploitability: s.exploitability,
-        blue_exploitability: s.blue_exploitability,
-        nash_conv: s.nash_conv,
-        train_cpu_seconds: s.train_cpu_seconds,
-        worker_threads: Some(s.worker_threads as i64),
-        concurrent_runs: Some(s.concurrent_runs as i64),
-        decided_thread_s0: opt(s.decided_thread_s0),
-        speed_mps: p.speed_mps,
-        step_s: p.step_s,
-        power_ratio: p.power_ratio,
-        alpha: p.alpha,
-        w_head: p.w_head,
-        w_member: p.w_member,
-        switch_cost: p.switch_cost,
-        gamma: p.gamma,
-        initial_head: p.initial_head as i64,
-        physics: p.physics.as_str().into(),
-        jsr_threshold: p.jsr_threshold,
-        snr_1km: p.snr_1km,
-        axes: ids.axes.clone(),
-        config_hash: ids.config_hash.clone(),
-        git_commit: GIT_COMMIT.into(),
-        crate_version: env!("CARGO_PKG_VERSION").into(),
-        cpu_model: cpu_model(),
-        cpu_cores: cpu_cores(),
-        schema_version: SCHEMA_VERSION,
-    };
     Results {
-        runs: vec![run],
+        runs: vec![run_record(ids, resolved, &output.summary)],
         curves: output
             .curves
             .iter()
@@ -155,10 +105,11 @@ pub fn records(ids: &RunIds, resolved: &ResolvedRun, output: &RunOutput) -> Resu
                 reward: r.reward,
             })
             .collect(),
-        threads: s
+        threads: output
+            .summary
             .thread_values_s0
             .iter()
-            .zip(&s.thread_br_values_s0)
+            .zip(&output.summary.thread_br_values_s0)
             .enumerate()
             .map(|(n, (&critic_value_s0, &br_value_s0))| ThreadRecord {
                 run_id: id.clone(),
@@ -167,6 +118,94 @@ pub fn records(ids: &RunIds, resolved: &ResolvedRun, output: &RunOutput) -> Resu
                 br_value_s0,
             })
             .collect(),
+    }
+}
+
+/// The run's `runs` row: the summary's fields, the ids, the game's
+/// parameters and the build and machine. The summary is taken apart field by
+/// field (no `..`), so a field added to [`RunSummary`] does not compile until
+/// it has its column here or is named as one the row leaves out.
+fn run_record(ids: &RunIds, resolved: &ResolvedRun, summary: &RunSummary) -> RunRecord {
+    let RunSummary {
+        scenario,
+        algorithm,
+        lp_method,
+        lp_solver,
+        learner_lp_form,
+        exact_lp_solver,
+        lp_form,
+        exact_seconds,
+        seed,
+        episodes,
+        env_steps,
+        train_seconds,
+        value_estimate_s0,
+        exact_value_s0,
+        j_vs_mpe_blue,
+        exploitability,
+        blue_exploitability,
+        nash_conv,
+        train_cpu_seconds,
+        worker_threads,
+        concurrent_runs,
+        decision_latency_mean_us,
+        decision_latency_std_us,
+        decision_latency_p50_us,
+        decision_latency_p99_us,
+        // Stored in the `threads` table.
+        thread_values_s0: _,
+        thread_br_values_s0: _,
+        decided_thread_s0,
+    } = summary.clone();
+    let p = resolved.game.params();
+    RunRecord {
+        run_id: ids.run_id.clone(),
+        grid: ids.grid.clone(),
+        scenario,
+        algorithm: algorithm.as_str().into(),
+        lp_method,
+        lp_solver,
+        learner_lp_form,
+        exact_lp_solver,
+        lp_form,
+        exact_seconds: Some(exact_seconds),
+        seed: seed as i64,
+        episodes: episodes as i64,
+        env_steps: env_steps as i64,
+        train_seconds,
+        decision_latency_mean_us,
+        decision_latency_std_us,
+        decision_latency_p50_us,
+        decision_latency_p99_us,
+        value_estimate_s0,
+        exact_value_s0,
+        j_vs_mpe_blue,
+        exploitability,
+        blue_exploitability,
+        nash_conv,
+        train_cpu_seconds,
+        worker_threads: Some(worker_threads as i64),
+        concurrent_runs: Some(concurrent_runs as i64),
+        decided_thread_s0: opt(decided_thread_s0),
+        speed_mps: p.speed_mps,
+        step_s: p.step_s,
+        power_ratio: p.power_ratio,
+        alpha: p.alpha,
+        w_head: p.w_head,
+        w_member: p.w_member,
+        switch_cost: p.switch_cost,
+        gamma: p.gamma,
+        initial_head: p.initial_head as i64,
+        physics: p.physics.as_str().into(),
+        jsr_threshold: p.jsr_threshold,
+        snr_1km: p.snr_1km,
+        axes: ids.axes.clone(),
+        config_hash: ids.config_hash.clone(),
+        git_commit: GIT_COMMIT.into(),
+        crate_version: env!("CARGO_PKG_VERSION").into(),
+        cpu_model: cpu_model(),
+        cpu_cores: cpu_cores(),
+        schema_version: SCHEMA_VERSION,
     }
 }
 

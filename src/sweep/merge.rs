@@ -131,7 +131,7 @@ pub fn summary_table(runs: &[RunRecord]) -> String {
     let mut groups: BTreeMap<(String, String), Vec<&RunRecord>> = BTreeMap::new();
     for r in runs {
         // The report's key: runs of different solvers never share a row.
-        let algo = crate::report::algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver);
+        let algo = crate::report::algorithm_key(r);
         groups
             .entry((r.scenario.clone(), algo))
             .or_default()

@@ -19,7 +19,7 @@ pub(crate) fn runs_of<'a>(results: &'a Results, scenario: &str, key: &str) -> Ve
         .iter()
         .filter(|r| {
             r.scenario == scenario
-                && algorithm_key(&r.algorithm, &r.lp_method, &r.lp_solver) == key
+                && algorithm_key(r) == key
                 && is_default_axes(&r.axes)
         })
         .collect();
@@ -292,13 +292,12 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
 /// cell); the uniform-random Red and the 1 % level as lines. None when no
 /// run of the size has training-time checkpoints.
 pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<LinePanel> {
-    use crate::report::ALGORITHM_KEYS;
     use crate::report::quality::{Cell, Checkpoint, cell, checkpoints};
     use crate::stats::iqm;
-    let learners: Vec<&str> = ALGORITHM_KEYS
+    let learners: Vec<&str> = crate::report::algorithm_keys()
         .iter()
         .copied()
-        .filter(|k| !matches!(*k, "uniform" | "mpe"))
+        .filter(|k| !crate::report::is_reference_key(k))
         .collect();
     let curves_of = |key: &str| -> Vec<Vec<Checkpoint>> {
         runs_of(results, scenario, key)

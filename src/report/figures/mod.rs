@@ -17,7 +17,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::report::select::{decision_samples_s, is_default_axes};
-use crate::report::{ALGORITHM_KEYS, Published, algorithm_label, scale};
+use crate::report::{Published, algorithm_keys, algorithm_label, is_reference_key, scale};
 use crate::stats::mean;
 use crate::store::metric;
 use crate::store::{ForecastRecord, Results, RunRecord};
@@ -443,14 +443,18 @@ pub fn fig10_quality_time(
     )
 }
 
-/// The style of a reference row's bar: grey, hatched.
-fn reference_bar(key: &str) -> palette::Style {
+/// A reference row's bar: its legend and its style (grey, hatched).
+fn reference_bar(key: &str) -> (String, palette::Style) {
     match key {
-        "mpe" => palette::Style {
-            rgb: (60, 60, 60),
-            ..palette::uniform()
-        },
-        _ => palette::uniform(),
+        "uniform" => ("uniform-random Red (reference)".into(), palette::uniform()),
+        "mpe" => (
+            "MPE lookup (reference)".into(),
+            palette::Style {
+                rgb: (60, 60, 60),
+                ..palette::uniform()
+            },
+        ),
+        _ => (format!("{} (reference)", algorithm_label(key)), palette::uniform()),
     }
 }
 
@@ -469,7 +473,7 @@ pub fn fig9_decision_time(
         results,
         results.runs.iter().filter(|r| is_default_axes(&r.axes)),
     );
-    let keys: Vec<&str> = ALGORITHM_KEYS
+    let keys: Vec<&str> = algorithm_keys()
         .iter()
         .copied()
         .filter(|k| sizes.iter().any(|s| !runs_of(results, s, k).is_empty()))
@@ -492,8 +496,7 @@ pub fn fig9_decision_time(
         keys: keys
             .iter()
             .map(|k| match *k {
-                "uniform" => ("uniform-random Red (reference)".to_string(), reference_bar(k)),
-                "mpe" => ("MPE lookup (reference)".to_string(), reference_bar(k)),
+                k if is_reference_key(k) => reference_bar(k),
                 _ => (algorithm_label(k), palette::learner(k)),
             })
             .collect(),
@@ -567,7 +570,7 @@ fn variant_style(label: &str) -> palette::Style {
         Some((b, _)) => (b, true),
         None => (label, false),
     };
-    let key = ALGORITHM_KEYS
+    let key = algorithm_keys()
         .iter()
         .find(|k| algorithm_label(k) == base)
         .map_or_else(|| base.to_lowercase(), |k| k.to_string());

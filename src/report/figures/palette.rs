@@ -77,7 +77,7 @@ const fn reference(rgb: (u8, u8, u8), dash: Dash) -> Style {
     }
 }
 
-/// The learners of the report (its keys, `report::ALGORITHM_KEYS`), each
+/// The learners of the report (its keys, `report::algorithm_keys`), each
 /// with its colour and marker; interior-point rows are dashed. M2DQN rows
 /// carry triangles, MAQL rows diamonds and crosses.
 pub const LEARNERS: [(&str, Style); 10] = [
