@@ -168,7 +168,8 @@ impl Progress {
         let stop = Arc::new((Mutex::new(false), Condvar::new()));
         let shared = Arc::new(Shared::default());
         let start = Instant::now();
-        let sweep = bars.as_ref().is_none_or(|(_, overall)| overall.is_some()) && total > 1;
+        // (The heartbeat runs only without bars; one run has no header.)
+        let sweep = total > 1;
         let heartbeat = (bars.is_none() && total > 0).then(|| {
             let (stop, shared) = (Arc::clone(&stop), Arc::clone(&shared));
             std::thread::spawn(move || {
@@ -244,7 +245,6 @@ impl Progress {
                 .lock()
                 .unwrap_or_else(|e| e.into_inner()) += run.state.weight;
         }
-        let sweep = self.bars.as_ref().is_none_or(|(_, o)| o.is_some()) && self.total > 1;
         match &self.bars {
             Some((multi, overall)) => {
                 if let Some(bar) = run.bar {
@@ -256,7 +256,7 @@ impl Progress {
                     let _ = multi.println(line);
                 }
             }
-            None if sweep || self.total == 1 && !line.is_empty() => eprintln!(
+            None if !line.is_empty() => eprintln!(
                 "[{:>7.0} s] {done}/{} {line}",
                 self.start.elapsed().as_secs_f64(),
                 self.total
