@@ -99,7 +99,7 @@ fn resolved(size: &str, variant: &Variant, episodes: usize) -> ResolvedRun {
 fn train(r: &ResolvedRun) -> (Box<dyn Learner>, Duration) {
     let c = &r.config;
     let backend = r.learner_backend();
-    let eq = Referee::solve(&r.game, c.lp_form).expect("exact solve");
+    let eq = Referee::solve(&r.game, r.referee_form()).expect("exact solve");
     let mut ctx = TrainContext::new(
         &r.game,
         &eq,
@@ -125,7 +125,7 @@ fn decide(c: &mut Criterion) {
             let r = resolved(size, &variant, 20);
             let (mut learner, _) = train(&r);
             // The states of one evaluation episode against the equilibrium Blue.
-            let eq = Referee::solve(&r.game, r.config.lp_form).expect("exact solve");
+            let eq = Referee::solve(&r.game, r.referee_form()).expect("exact solve");
             let mut rng = rng_stream(1, "bench/decide");
             let mut states = Vec::new();
             let mut s = r.game.initial_state();

@@ -84,13 +84,28 @@ pub fn check_output_dir(what: &str, dir: &Path) -> Result<()> {
                     ),
                 ));
             }
-            Err(_) => match existing.parent() {
-                Some(p) if !p.as_os_str().is_empty() => existing = p,
-                _ => {
-                    existing = Path::new(".");
-                    break;
+            // Not there yet (or under a file, found one level up): look up.
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+                ) =>
+            {
+                match existing.parent() {
+                    Some(p) if !p.as_os_str().is_empty() => existing = p,
+                    _ => {
+                        existing = Path::new(".");
+                        break;
+                    }
                 }
-            },
+            }
+            // A symlink loop, a name too long, no permission to look.
+            Err(e) => {
+                return Err(Error::input(
+                    origin,
+                    format!("cannot be used: {} ({e}); choose another path", existing.display()),
+                ));
+            }
         }
     }
     let probe = existing.join(format!(".uavcj-probe-{}", std::process::id()));

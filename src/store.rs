@@ -11,6 +11,10 @@
 //! DuckDB read them without extensions: `String` → Utf8, `i64` → Int64,
 //! `f64` → Float64, `Option<i64>` → nullable Int64. Readers check every
 //! column's name and type and name the file in their errors.
+//!
+//! The tables, their rows and their files are here; a run's identity and
+//! its directory (the manifest, what counts as complete, merging) are in
+//! `store/run_dir.rs`, re-exported here.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -21,6 +25,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::fsio::{io_error, write_atomic, write_atomic_with};
 use crate::{Error, Result};
+
+// Run ids, run directories and their checks, merging: `run_dir.rs`.
+mod run_dir;
+pub use run_dir::*;
 
 /// The version of the tables' schema this build writes (column
 /// `runs.schema_version`). Older versions are read and upgraded in memory:
@@ -356,11 +364,12 @@ fn table_error(path: &Path, message: impl Into<String>) -> Error {
     }
 }
 
-/// The schema version of a data frame: its `schema_version` column (runs
-/// table), else 1.
+/// The schema version of a data frame: its `schema_version` column's first
+/// row (runs table); `None` without the column or without rows.
 fn schema_version_of(df: &DataFrame) -> Option<i64> {
     let column = df.column("schema_version").ok()?;
-    column.i64().ok()?.get(0)
+    // (`get(0)` panics on an empty column: a table of zero runs.)
+    column.i64().ok()?.iter().next().flatten()
 }
 
 /// A schema mismatch, with the version the file was written by.
@@ -490,7 +499,7 @@ record! {
         /// applies, else "microlp" (joint form) or "dense" (the factored
         /// form's restricted games wider than native's).
         pub exact_lp_solver: String,
-        /// The exact referee's LP form, "factored" or "joint" (SPEC §1.8).
+        /// The exact referee's LP form, "factored", "joint" or "partition" (SPEC §1.8, §1.11).
         pub lp_form: String,
         /// Wall seconds of the exact referee's solve (null in version ≤ 4).
         pub exact_seconds: Option<f64>,
@@ -663,10 +672,13 @@ pub fn read_table<R: Record>(path: &Path) -> Result<Vec<R>> {
 /// shape passes unchanged, to be checked against the schema.
 fn upgrade_runs(mut df: DataFrame) -> polars::prelude::PolarsResult<DataFrame> {
     let h = df.height();
-    if df.column("schema_version").is_err() {
+    // Version 1 had no `schema_version` column (known even without rows).
+    let version = if df.column("schema_version").is_err() {
         df.with_column(Column::new("schema_version".into(), vec![1i64; h]))?;
-    }
-    let version = schema_version_of(&df);
+        Some(1)
+    } else {
+        schema_version_of(&df)
+    };
     if version.is_some_and(|v| v < 7) && df.column("learner_lp_form").is_err() {
         split_learner_lp_form(&mut df)?;
     }
@@ -774,6 +786,20 @@ pub struct Results {
 }
 
 impl Results {
+    /// Figures and a report need at least one run: merged tables without a
+    /// row (a grid whose every run failed, merged by an older build) are an
+    /// input error naming `dir`, not an empty report.
+    pub fn require_runs(&self, dir: &Path) -> Result<()> {
+        if self.runs.is_empty() {
+            return Err(Error::input(
+                dir.display().to_string(),
+                "the merged tables hold no run (no run of the grid completed); rerun the grid's \
+                 `uavcj sweep` until runs complete, then `uavcj merge` it",
+            ));
+        }
+        Ok(())
+    }
+
     /// Reads the seven tables of `dir`: a grid dir's merged tables (or a
     /// run dir's own).
     pub fn load(grid_dir: &Path) -> Result<Results> {
@@ -809,200 +835,4 @@ impl Results {
         self.decision_rewards.extend(other.decision_rewards);
         self.threads.extend(other.threads);
     }
-}
-
-// ---------------------------------------------------------------------------
-// Run identity and files
-// ---------------------------------------------------------------------------
-
-/// A run's identity in the store.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct RunIds {
-    /// The directory name and `run_id` column.
-    pub run_id: String,
-    /// The grid's name.
-    pub grid: String,
-    /// JSON object of the extra grid coordinates (`{}` if none).
-    pub axes: String,
-    /// 8 hex digits of the resolved config's hash.
-    pub config_hash: String,
-}
-
-/// 8 hex digits of FNV-1a (64 bit, folded to 32) of `text`: the hash part
-/// of a run id. Stable across platforms and builds, unlike `std`'s hasher.
-pub fn config_hash(text: &str) -> String {
-    let h = crate::rng::fnv1a64(text.as_bytes());
-    format!("{:08x}", (h ^ (h >> 32)) as u32)
-}
-
-/// Keeps a path component readable and safe: letters, digits and `.-_`.
-pub fn sanitize(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
-                c
-            } else {
-                '-'
-            }
-        })
-        .collect()
-}
-
-/// The git commit the binary was built from ("unknown" outside a checkout).
-pub const GIT_COMMIT: &str = env!("UAVCJ_GIT_COMMIT");
-
-/// The CPU model of this machine (first `model name` of /proc/cpuinfo).
-pub fn cpu_model() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|text| {
-            text.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split_once(':'))
-                .map(|(_, v)| v.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown".into())
-}
-
-/// Logical CPUs available to this process.
-pub fn cpu_cores() -> i64 {
-    std::thread::available_parallelism().map_or(1, |n| n.get() as i64)
-}
-
-/// Writes a finished run's files into `dir`: `config.toml`, the seven
-/// tables, and the [`COMPLETE`] marker last. The marker lists every file
-/// with its size in bytes and its FNV-1a checksum, so a truncated file is
-/// found without reading it and a file changed in place by reading it.
-pub fn write_run_files(dir: &Path, config_toml: &str, tables: &Results) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
-    write_text_atomic(&dir.join(CONFIG_FILE), config_toml)?;
-    tables.write(dir)?;
-    let mut manifest = String::new();
-    for name in run_file_names() {
-        let path = dir.join(&name);
-        let bytes = std::fs::read(&path).map_err(|e| io_error(&path, e))?;
-        let sum = crate::rng::fnv1a64(&bytes);
-        manifest.push_str(&format!("{name} {} {sum:016x}\n", bytes.len()));
-    }
-    write_text_atomic(&dir.join(COMPLETE), &manifest)
-}
-
-/// The files of a run directory besides the marker.
-fn run_file_names() -> Vec<String> {
-    std::iter::once(CONFIG_FILE.to_string())
-        .chain(Table::ALL.iter().map(Table::file_name))
-        .collect()
-}
-
-/// What a run directory holds.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum RunState {
-    /// Finished: the marker is there and every file it lists has its size.
-    Complete,
-    /// Not finished (no marker, or no directory).
-    Missing,
-    /// The marker is there but a file is missing, truncated or not Parquet:
-    /// not counted; the reason names the file.
-    Broken(String),
-}
-
-/// The state of run directory `dir`. Markers written before the manifest
-/// (empty) are checked by each table's Parquet magic bytes instead, and
-/// markers without checksums (`name len` lines) by reading every table.
-pub fn run_state(dir: &Path) -> RunState {
-    let marker = dir.join(COMPLETE);
-    let Ok(text) = std::fs::read_to_string(&marker) else {
-        return RunState::Missing;
-    };
-    let broken = |m: String| RunState::Broken(m);
-    if text.trim().is_empty() {
-        for table in Table::ALL {
-            let path = table.path_in(dir);
-            if let Err(m) = parquet_magic_ok(&path) {
-                return broken(format!("{}: {m}", path.display()));
-            }
-        }
-        return RunState::Complete;
-    }
-    let mut summed = true;
-    for line in text.lines().filter(|l| !l.trim().is_empty()) {
-        let fields: Vec<&str> = line.split(' ').collect();
-        let (name, len, sum) = match fields[..] {
-            [name, len] => (name, len, None),
-            [name, len, sum] => (name, len, Some(sum)),
-            _ => return broken(format!("{}: unreadable line {line:?}", marker.display())),
-        };
-        summed &= sum.is_some();
-        let Ok(len) = len.parse::<u64>() else {
-            return broken(format!("{}: unreadable line {line:?}", marker.display()));
-        };
-        let path = dir.join(name);
-        match std::fs::metadata(&path) {
-            Err(_) => return broken(format!("{} is missing", path.display())),
-            Ok(m) if m.len() != len => {
-                return broken(format!(
-                    "{} is {} bytes, the marker says {len}",
-                    path.display(),
-                    m.len()
-                ));
-            }
-            Ok(_) => {}
-        }
-        if let Some(sum) = sum {
-            let now = std::fs::read(&path).map(|b| format!("{:016x}", crate::rng::fnv1a64(&b)));
-            match now {
-                Ok(now) if now == sum => {}
-                Ok(_) => {
-                    return broken(format!(
-                        "{} has changed since the run completed (its checksum differs from \
-                         the marker's)",
-                        path.display()
-                    ));
-                }
-                Err(e) => return broken(format!("{} cannot be read: {e}", path.display())),
-            }
-        } else if name.ends_with(".parquet")
-            && let Err(m) = parquet_magic_ok(&path)
-        {
-            return broken(format!("{}: {m}", path.display()));
-        }
-    }
-    if !summed && let Err(e) = Results::load(dir) {
-        return broken(format!("{}: a table does not read back: {e}", dir.display()));
-    }
-    RunState::Complete
-}
-
-/// A Parquet file starts and ends with `PAR1`.
-fn parquet_magic_ok(path: &Path) -> std::result::Result<(), String> {
-    use std::io::{Read as _, Seek as _, SeekFrom};
-    let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
-    let mut head = [0u8; 4];
-    let mut tail = [0u8; 4];
-    f.read_exact(&mut head)
-        .map_err(|_| "shorter than a Parquet file".to_string())?;
-    f.seek(SeekFrom::End(-4))
-        .map_err(|_| "shorter than a Parquet file".to_string())?;
-    f.read_exact(&mut tail)
-        .map_err(|_| "shorter than a Parquet file".to_string())?;
-    if &head != b"PAR1" || &tail != b"PAR1" {
-        return Err("not a complete Parquet file (truncated or overwritten)".into());
-    }
-    Ok(())
-}
-
-/// True if `dir` is a finished run directory whose files are all there.
-pub fn is_complete(dir: &Path) -> bool {
-    run_state(dir) == RunState::Complete
-}
-
-/// Combines the tables of `run_dirs` (complete runs; sorted by the caller
-/// for a deterministic order) into the grid dir's merged tables.
-pub fn merge_runs(run_dirs: &[PathBuf], grid_dir: &Path) -> Result<Results> {
-    let mut all = Results::default();
-    for dir in run_dirs {
-        all.extend(Results::load(dir)?);
-    }
-    all.write(grid_dir)?;
-    Ok(all)
 }

@@ -27,9 +27,7 @@ use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyTypeError, PyValue
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
-use uavcj::cli::solve::Form;
 use uavcj::game::{Scenario, State, scenario::is_builtin_name};
-use uavcj::lp::Backend;
 use uavcj::referee::joint::PolicyTable;
 use uavcj::referee::product::ProductPolicy;
 use uavcj::referee::{self, LpForm, RedTable, Referee};
@@ -98,7 +96,7 @@ fn param_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
 }
 
 /// The scenario (built-in name or TOML path) with `params` applied and
-/// validated, as `Game::from_spec` does for `--set`.
+/// validated, by the library's own constructor.
 fn load_scenario(spec: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Scenario> {
     if !is_builtin_name(spec) && !Path::new(spec).exists() && looks_like_path(spec) {
         return Err(PyFileNotFoundError::new_err((
@@ -107,32 +105,19 @@ fn load_scenario(spec: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Sce
             spec.to_string(),
         )));
     }
-    let mut scenario = guarded(|| Scenario::load(spec).map_err(to_py))?;
+    let mut values = Vec::new();
     if let Some(params) = params {
         for (k, v) in params.iter() {
             let key: String = k.extract()?;
             let value = param_value(&key, &v)?;
-            scenario
-                .params
-                .set(&key, &value)
-                .map_err(|m| PyValueError::new_err(format!("parameter {key}: {m}")))?;
+            values.push((key, value));
         }
-        let n = scenario.blue_count();
-        scenario.params.validate(n, "parameters").map_err(to_py)?;
     }
-    Ok(scenario)
+    guarded(|| uavcj::game::scenario_with_values(spec, &values).map_err(to_py))
 }
 
 fn looks_like_path(spec: &str) -> bool {
     spec.ends_with(".toml") || spec.contains('/') || spec.contains(std::path::MAIN_SEPARATOR)
-}
-
-fn origin(spec: &str) -> String {
-    if is_builtin_name(spec) {
-        format!("scenario `{spec}`")
-    } else {
-        format!("scenario file {spec}")
-    }
 }
 
 /// A game and, once asked for, its referee (factored, or joint under a
@@ -165,7 +150,7 @@ fn cached(py: Python<'_>, spec: &str, params: Option<&Bound<'_, PyDict>>) -> PyR
     if let Some(hit) = lock_cache().iter().find(|(k, _)| *k == key) {
         return Ok(hit.1.clone());
     }
-    let origin = origin(spec);
+    let origin = uavcj::game::Game::spec_origin(spec);
     let game = detached(py, move || {
         uavcj::game::Game::with_origin(scenario, &origin)
     })?;
@@ -251,6 +236,9 @@ fn check_rows(name: &str, shape: &[usize], data: &[f64]) -> PyResult<()> {
 
 /// Red's array as a policy table: per-jammer marginals or a joint policy.
 fn red_table(game: &uavcj::game::Game, obj: &Bound<'_, PyAny>) -> PyResult<RedTable> {
+    if obj.is_instance_of::<pyo3::types::PyList>() {
+        return support_table(game, obj);
+    }
     let (t, m, n) = (game.steps(), game.red_count(), game.blue_count());
     let (shape, data) = float_array("red", obj)?;
     let product = [t, n, m, n];
@@ -291,6 +279,52 @@ fn red_table(game: &uavcj::game::Game, obj: &Bound<'_, PyAny>) -> PyResult<RedTa
         "`red` has shape {}; {expected}",
         shape_text(&shape)
     )))
+}
+
+/// Red as a support at every state, the form `solve` returns in
+/// `red_support`: a T-long list of N-long lists of joint actions, each a
+/// dict with `targets` (one per jammer) and `probability`.
+fn support_table(game: &uavcj::game::Game, obj: &Bound<'_, PyAny>) -> PyResult<RedTable> {
+    let (t, n) = (game.steps(), game.blue_count());
+    let bad = |what: String| {
+        PyValueError::new_err(format!(
+            "`red` as a support: {what}; expected a list over t of lists over h of \
+             [{{'targets': [...], 'probability': p}}, ...] as `solve` returns in `red_support`"
+        ))
+    };
+    let steps: Vec<Bound<'_, PyAny>> = obj.try_iter()?.collect::<PyResult<_>>()?;
+    if steps.len() != t {
+        return Err(bad(format!("{} steps, the game has T = {t}", steps.len())));
+    }
+    let mut rows: Vec<Vec<(Vec<usize>, f64)>> = Vec::with_capacity(t * n);
+    for (ti, step) in steps.iter().enumerate() {
+        let heads: Vec<Bound<'_, PyAny>> = step.try_iter()?.collect::<PyResult<_>>()?;
+        if heads.len() != n {
+            return Err(bad(format!("step {ti} has {} heads, the game has N = {n}", heads.len())));
+        }
+        for (h, head) in heads.iter().enumerate() {
+            let mut state = Vec::new();
+            for action in head.try_iter()? {
+                let action = action?;
+                let at = |key: &str| {
+                    action
+                        .get_item(key)
+                        .map_err(|_| bad(format!("a joint action at (t={ti}, h={h}) has no `{key}`")))
+                };
+                let targets: Vec<usize> = at("targets")?
+                    .extract()
+                    .map_err(|_| bad(format!("`targets` at (t={ti}, h={h}) is not a list of node indices")))?;
+                let p: f64 = at("probability")?
+                    .extract()
+                    .map_err(|_| bad(format!("`probability` at (t={ti}, h={h}) is not a number")))?;
+                state.push((targets, p));
+            }
+            rows.push(state);
+        }
+    }
+    let table = uavcj::referee::support::SupportPolicy::from_fn(game, |s| rows[s.t * n + s.head].clone())
+        .map_err(to_py)?;
+    Ok(RedTable::Support(table))
 }
 
 /// Blue's array (T, N, N) as a policy table.
@@ -343,8 +377,11 @@ fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py
 }
 
 /// The exact equilibrium: the `uavcj solve --json` object (`value_s0`,
-/// `values` T×N, `steps`, …) plus `red_marginals` (T, N, M, N) and
-/// `blue_strategy` (T, N, N), the equilibrium at every state.
+/// `values` T×N, `steps`, `red_support` — Red's equilibrium at every state
+/// as joint actions with probabilities —, …) plus `red_marginals`
+/// (T, N, M, N), the per-jammer marginals of that equilibrium (an
+/// equilibrium themselves only when `red_marginals_are_equilibrium`, i.e.
+/// under `physics = "jsr"`), and `blue_strategy` (T, N, N).
 #[pyfunction]
 #[pyo3(signature = (scenario, form = None, **params))]
 fn solve<'py>(
@@ -355,19 +392,18 @@ fn solve<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let cached = cached(py, scenario, params)?;
     let game = &cached.game;
-    let form = match form {
-        None if LpForm::for_game(game) == LpForm::Joint => Form::Joint,
-        None | Some("factored") => Form::Factored,
-        Some("joint") => Form::Joint,
-        Some(other) => {
-            return Err(PyValueError::new_err(format!(
-                "form `{other}`: expected `factored` or `joint`"
-            )));
-        }
-    };
+    let form = form
+        .map(|f| {
+            f.parse::<LpForm>().map_err(|_| {
+                PyValueError::new_err(format!(
+                    "form {f:?}: expected 'factored', 'joint' or 'partition' (or None: the \
+                     form the physics and size call for)"
+                ))
+            })
+        })
+        .transpose()?;
     let (solution, json) = detached(py, || {
-        let backend = Backend::referee(game.blue_count());
-        let solution = uavcj::cli::solve::solve(game, form, backend)?;
+        let solution = referee::solve(game, form, None)?;
         let json = solution.to_json(game);
         Ok((solution, json))
     })?;
@@ -381,7 +417,11 @@ fn solve<'py>(
 }
 
 /// Exploitability of Red's policy (and Blue's, when given) against the
-/// exact referee (SPEC §1.6).
+/// exact referee (SPEC §1.6). `red` is per-jammer marginals (T, N, M, N), a
+/// joint policy (T, N, N^M), or a support — the list `solve` returns in
+/// `red_support` — judged as the joint mixture it is. Returns `value_s0`,
+/// `exploitability`, `j_vs_mpe`, `form` (`product`, `joint` or `support`)
+/// and, with `blue`, `blue_exploitability`, `nash_conv` and `j`.
 #[pyfunction]
 #[pyo3(signature = (scenario, red, blue = None, **params))]
 fn judge<'py>(
@@ -424,6 +464,7 @@ fn judge<'py>(
         match red {
             RedTable::Product(_) => "product",
             RedTable::Joint(_) => "joint",
+            RedTable::Support(_) => "support",
         },
     )?;
     Ok(out)

@@ -158,3 +158,19 @@ def test_other_physics_judge_products_in_the_joint_form():
     assert product["exploitability"] == pytest.approx(joint["exploitability"], rel=1e-12)
     assert product["exploitability"] > 0
     assert product["value_s0"] == pytest.approx(s["value_s0"], rel=1e-12)
+
+
+def test_the_equilibrium_support_is_judged_as_a_joint_policy():
+    # Under `outage` Red's equilibrium is a joint mixture: `solve` returns
+    # it as its support, `judge` takes it back and finds it unexploitable,
+    # while the product of its marginals is exploitable.
+    s = uavcj.solve("line-6v6", physics="outage")
+    assert s["lp_form"] == "partition" and not s["red_marginals_are_equilibrium"]
+    got = uavcj.judge("line-6v6", s["red_support"], s["blue_strategy"], physics="outage")
+    assert got["form"] == "support"
+    assert abs(got["exploitability"]) <= 1e-9 * s["value_s0"]
+    assert abs(got["blue_exploitability"]) <= 1e-9 * s["value_s0"]
+    marginals = uavcj.judge("line-6v6", s["red_marginals"], physics="outage")
+    assert marginals["exploitability"] > 0.01 * s["value_s0"]
+    with pytest.raises(ValueError, match="support"):
+        uavcj.judge("line-6v6", s["red_support"][:3], physics="outage")

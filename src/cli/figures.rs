@@ -1,4 +1,4 @@
-//! `uavcj figures`: the paper's figures 3–9 as PNG and SVG, from a results
+//! `uavcj figures`: the paper's figures 3–9 and this harness's 10–14 as PNG and SVG, from a results
 //! directory's stored Parquet tables only.
 
 use std::path::PathBuf;
@@ -34,6 +34,7 @@ pub fn run(args: &FiguresArgs) -> Result<()> {
         None => Published::built_in()?,
     };
     let results = report::load(&args.results_dir)?;
+    results.require_runs(&args.results_dir)?;
     let out = args
         .out
         .clone()

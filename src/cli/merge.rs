@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use crate::Result;
 use crate::sweep::{self, MergeReport};
+use crate::{Error, Result};
 
 #[derive(Debug, Args)]
 pub struct MergeArgs {
@@ -16,18 +16,57 @@ pub struct MergeArgs {
     pub dir: PathBuf,
 }
 
+/// Merges every grid dir named; a grid dir without a complete run keeps
+/// its merged tables and is an input error when it is the only one (or
+/// every one) named.
 pub fn run(args: &MergeArgs) -> Result<()> {
-    for grid_dir in sweep::grid_dirs(&args.dir)? {
-        merge_and_print(&grid_dir)?;
+    let grids = sweep::grid_dirs(&args.dir)?;
+    let mut empty = Vec::new();
+    for grid_dir in &grids {
+        let report = merge_and_print(grid_dir)?;
+        if report.merged == 0 {
+            empty.push(report);
+        }
     }
-    Ok(())
+    match empty.first() {
+        Some(report) if empty.len() == grids.len() => Err(no_complete_runs(report)),
+        _ => Ok(()),
+    }
 }
 
-/// Merges one grid dir and prints where the tables are and the summary.
+/// The error of a merge that found no complete run.
+fn no_complete_runs(report: &MergeReport) -> Error {
+    Error::input(
+        report.grid_dir.display().to_string(),
+        format!(
+            "none of the grid's {} runs is complete, so there is nothing to merge (merged \
+             tables from before are left as they were); run the grid's `uavcj sweep` first",
+            report.missing.len()
+        ),
+    )
+}
+
+/// Merges one grid dir and prints where the tables are and the summary;
+/// a grid dir without a complete run is left as it was, with a note.
 pub fn merge_and_print(grid_dir: &Path) -> Result<MergeReport> {
     let report = sweep::merge_grid(grid_dir)?;
-    println!(
-        "{}: merged {} complete runs into {}/<table>.parquet{}",
+    print_merge(&report)?;
+    Ok(report)
+}
+
+/// Prints a merge: where the tables are and the summary (stdout), or that
+/// there was nothing to merge (stderr).
+pub fn print_merge(report: &MergeReport) -> Result<()> {
+    let grid_dir = &report.grid_dir;
+    if report.merged == 0 {
+        eprintln!(
+            "{}: no complete run to merge; the merged tables are left as they were",
+            grid_dir.display()
+        );
+        return Ok(());
+    }
+    crate::cli::out(&format!(
+        "{}: merged {} complete runs into {}/<table>.parquet{}\n{}",
         grid_dir.display(),
         report.merged,
         grid_dir.display(),
@@ -38,8 +77,7 @@ pub fn merge_and_print(grid_dir: &Path) -> Result<MergeReport> {
                 " ({} runs of the grid not complete yet)",
                 report.missing.len()
             )
-        }
-    );
-    print!("{}", sweep::summary_table(&report.results.runs));
-    Ok(report)
+        },
+        sweep::summary_table(&report.results.runs)
+    ))
 }

@@ -33,7 +33,7 @@ pub enum Command {
     /// exactly: value estimate, J against the equilibrium Blue,
     /// exploitability, decision latency.
     Run(run::RunArgs),
-    /// Draw the paper's figures 3–9 (PNG and SVG) from a results directory's
+    /// Draw the paper's figures 3–9 and this harness's 10–14 (PNG and SVG) from a results directory's
     /// stored Parquet tables.
     Figures(figures::FiguresArgs),
     /// Write report.md and CSVs (Table 4, decision time, quality,
@@ -96,8 +96,43 @@ pub fn parse_solver(s: &str) -> std::result::Result<crate::lp::SolverName, Strin
     Ok(name)
 }
 
+/// Writes `text` to stdout. A closed pipe (`uavcj … | head -1`) ends the
+/// output quietly, as Unix tools do, and the command goes on (a sweep still
+/// logs its row); any other write error is returned.
+pub fn out(text: &str) -> crate::Result<()> {
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(crate::Error::Io {
+            path: "standard output".into(),
+            source: e,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// True for a command that only reads and prints: on a closed stdout pipe
+/// it ends as Unix tools do (SIGPIPE, exit 141 in the shell) rather than
+/// panicking. A command that trains keeps SIGPIPE ignored and prints
+/// through [`out`], so a closed pipe never kills it before its results
+/// and log are written.
+fn ends_on_closed_pipe(command: &Command) -> bool {
+    match command {
+        Command::Run(_) => false,
+        Command::Sweep(args) => args.dry_run || args.list_runs,
+        Command::Solve(_) | Command::Figures(_) | Command::Report(_) | Command::Merge(_) => true,
+    }
+}
+
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> crate::Result<()> {
+    if ends_on_closed_pipe(&cli.command) {
+        // Rust ignores SIGPIPE, which turns a write to a closed pipe into a
+        // panic in `println!`; the default action ends the process quietly.
+        unsafe {
+            libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        }
+    }
     match &cli.command {
         Command::Sweep(_) => crate::sweep::signals::install(
             "interrupted — complete runs are kept; rerun the same command to resume",

@@ -39,6 +39,7 @@ pub fn run(args: &ReportArgs) -> Result<()> {
         None => Published::built_in()?,
     };
     let results = report::load(&args.results_dir)?;
+    results.require_runs(&args.results_dir)?;
     crate::fsio::check_output_dir("RESULTS_DIR", &args.results_dir)?;
     report::tables::write_report(&results, &published, &args.results_dir, None, &levels)?;
     eprintln!("wrote {}", args.results_dir.join("report.md").display());

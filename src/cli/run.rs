@@ -9,7 +9,7 @@ use clap::Args;
 use crate::cli::LpArg;
 use crate::learn::Algorithm;
 use crate::run::{self, RunConfig, RunOutput};
-use crate::{Error, Result};
+use crate::Result;
 
 /// Parses `--algorithm` against the registered learners.
 fn parse_algorithm(s: &str) -> std::result::Result<Algorithm, String> {
@@ -128,14 +128,7 @@ pub struct RunArgs {
 /// The run config the flags describe.
 pub fn config_from_args(args: &RunArgs) -> Result<RunConfig> {
     let mut config = match &args.config {
-        Some(path) => {
-            let text = crate::input::read_file(path)?;
-            let origin = path.display().to_string();
-            let table: toml::Table = toml::from_str(&text).map_err(|e| {
-                Error::input(&origin, crate::input::toml_error_paragraph(&e, &text))
-            })?;
-            RunConfig::from_table(table, &origin)?
-        }
+        Some(path) => RunConfig::from_file(path)?,
         None => RunConfig::default(),
     };
     if let Some(s) = &args.scenario {
@@ -166,11 +159,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
         .map_or("run config".to_string(), |p| p.display().to_string());
     let resolved = config.resolve(&origin)?;
     if args.print_config {
-        print!("{}", resolved.print_toml());
-        return Ok(());
+        return crate::cli::out(&resolved.print_toml());
     }
     if let Some(dir) = &args.out {
-        check_out_dir(dir, args.force)?;
+        run::record::check_out_dir(dir, args.force)?;
     }
     // Progress on stderr: a bar on a terminal, else a line every 15 s.
     let progress = crate::sweep::progress::Progress::single();
@@ -179,8 +171,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             "{} on {}, seed {}",
             resolved.config.algorithm, resolved.game.name(), resolved.config.seed
         ),
-        resolved.config.learner().episodes(&resolved.game)
-            * resolved.config.learner().threads(&resolved.game),
+        resolved.total_episodes(),
         1.0,
     );
     let output = run::run(&resolved, &observer);
@@ -191,40 +182,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
         run::record::write_run(dir, &resolved, &output)?;
     }
     if args.json {
-        println!("{}", to_json(&output));
+        crate::cli::out(&format!("{}\n", output.summary_json()))
     } else {
         let threads = resolved.config.learner().threads(&resolved.game);
-        print!("{}", to_text(&output, threads));
+        crate::cli::out(&to_text(&output, threads))
     }
-    Ok(())
-}
-
-/// `--out DIR` must be new, empty or a file-free directory unless `force`:
-/// checked before training, so nothing is overwritten or mixed silently.
-fn check_out_dir(dir: &std::path::Path, force: bool) -> Result<()> {
-    crate::fsio::check_output_dir("--out", dir)?;
-    let origin = format!("--out {}", dir.display());
-    match std::fs::metadata(dir) {
-        Err(_) => Ok(()),
-        Ok(m) if !m.is_dir() => Err(Error::input(origin, "exists and is not a directory")),
-        Ok(_) => {
-            let entries = std::fs::read_dir(dir)
-                .map_err(|e| Error::input(&origin, format!("cannot be read: {e}")))?;
-            if entries.count() > 0 && !force {
-                return Err(Error::input(
-                    origin,
-                    "is not empty; choose a new directory, or pass --force to replace the run \
-                     files in it",
-                ));
-            }
-            Ok(())
-        }
-    }
-}
-
-/// The summary as one JSON object.
-pub fn to_json(output: &RunOutput) -> String {
-    serde_json::to_string_pretty(&output.summary).expect("a run summary serialises")
 }
 
 fn to_text(output: &RunOutput, threads: usize) -> String {
@@ -289,11 +251,16 @@ fn to_text(output: &RunOutput, threads: usize) -> String {
             );
         }
     }
+    // A standard deviation needs two samples; one has none to print.
+    let std = if output.latencies_us.len() < 2 {
+        "n/a".to_string()
+    } else {
+        format!("{:.2}", s.decision_latency_std_us)
+    };
     let _ = writeln!(
         t,
-        "  decision latency         mean {:.2} µs, std {:.2}, p50 {:.2}, p99 {:.2} ({} samples)",
+        "  decision latency         mean {:.2} µs, std {std}, p50 {:.2}, p99 {:.2} ({} samples)",
         s.decision_latency_mean_us,
-        s.decision_latency_std_us,
         s.decision_latency_p50_us,
         s.decision_latency_p99_us,
         output.latencies_us.len()

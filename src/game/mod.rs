@@ -33,6 +33,8 @@
 pub mod params;
 pub mod scenario;
 
+use std::sync::Arc;
+
 use ndarray::Array2;
 
 use crate::input::number_text;
@@ -71,11 +73,12 @@ pub struct Game {
     red_pos: Vec<Vec<Point>>,
     blue_pos: Vec<Vec<Point>>,
     /// c_t(i, j, b) (`jsr`) or e_t(i, j, b) (other physics) at index
-    /// ((t·M + i)·N + j)·N + b.
-    jam: Vec<f64>,
+    /// ((t·M + i)·N + j)·N + b. Shared: the runs of a grid on one game hold
+    /// one copy of its largest table.
+    jam: Arc<Vec<f64>>,
     /// `rate`: SNR_t(j, b) of node j's link when b is the head, index
     /// (t·N + j)·N + b (empty for other physics).
-    snr: Vec<f64>,
+    snr: Arc<Vec<f64>>,
 }
 
 /// The closest two UAVs of different kinds (a jammer and a Blue node), or
@@ -125,6 +128,202 @@ fn jsr_bound(jam: &[f64], steps: usize, m: usize, n: usize) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The horizon T of a scenario whose UAVs fly `ell` km a step (SPEC §1.2),
+/// refused when 0 or over 100000 steps.
+fn horizon(scenario: &Scenario, ell: f64, origin: &str) -> Result<usize> {
+    let longest = scenario
+        .red_start
+        .iter()
+        .zip(&scenario.red_end)
+        .chain(scenario.blue_start.iter().zip(&scenario.blue_end))
+        .map(|(s, e)| distance(*s, *e))
+        .fold(0.0, f64::max);
+    // SPEC §1.2: T = round(max L / ℓ); an exact half rounds away from zero
+    // (f64::round), e.g. 2.5 → 3, unlike banker's rounding.
+    let steps_f = (longest / ell).round();
+    if steps_f < 1.0 {
+        return Err(Error::input(
+            origin,
+            format!(
+                "horizon T = round(max track length / step length) = round({} km / {} km) is 0; the UAVs must move at least half a step",
+                number_text(longest),
+                number_text(ell)
+            ),
+        ));
+    }
+    if steps_f > 100_000.0 {
+        return Err(Error::input(
+            origin,
+            format!(
+                "horizon T = {} steps is too long (at most 100000)",
+                number_text(steps_f)
+            ),
+        ));
+    }
+    Ok(steps_f as usize)
+}
+
+/// c_t(i, k, b) for every t, i, k, b: sized before it, or the (T + 1)·
+/// (M + N) positions (no more numbers than it for N ≥ 2), is allocated.
+fn check_jam_size(m: usize, n: usize, steps: usize, origin: &str) -> Result<()> {
+    let entries = (steps as u128) * (m as u128) * (n as u128) * (n as u128);
+    if entries > MAX_JAM_ENTRIES as u128 {
+        return Err(Error::input(
+            origin,
+            format!(
+                "{m} jammers against {n} nodes over {steps} steps: the jamming terms \
+                 c_t(i, k, b) take T·M·N² = {entries} numbers, more than {MAX_JAM_ENTRIES} \
+                 ({} GiB); fewer UAVs or a shorter horizon fit",
+                (MAX_JAM_ENTRIES * 8) >> 30
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The positions at steps 0..=steps of UAVs flying `start → end`, `ell` km
+/// a step: one row per step.
+fn tracks(start: &[Point], end: &[Point], ell: f64, steps: usize) -> Vec<Vec<Point>> {
+    (0..=steps)
+        .map(|t| {
+            start
+                .iter()
+                .zip(end)
+                .map(|(s, e)| position(*s, *e, ell, t))
+                .collect()
+        })
+        .collect()
+}
+
+/// The jamming terms c_t(i, j, b) at index ((t·M + i)·N + j)·N + b, and
+/// under `rate` the SNRs at (t·N + j)·N + b (else empty), from the
+/// positions at every step; refused when two Blue nodes, or a jammer and a
+/// Blue node, come too close.
+fn jamming_tables(
+    p: &GameParams,
+    red_pos: &[Vec<Point>],
+    blue_pos: &[Vec<Point>],
+    origin: &str,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let steps = red_pos.len() - 1;
+    let m = red_pos[0].len();
+    let n = blue_pos[0].len();
+    let mut jam = vec![0.0; steps * m * n * n];
+    let mut snr = if p.physics == Physics::Rate {
+        vec![0.0; steps * n * n]
+    } else {
+        Vec::new()
+    };
+    for t in 0..steps {
+        let (red, blue) = (&red_pos[t], &blue_pos[t]);
+        for b in 0..n {
+            for j in 0..n {
+                let sig = if j == b {
+                    (0..n)
+                        .filter(|&k| k != b)
+                        .map(|k| distance(blue[b], blue[k]))
+                        .fold(0.0, f64::max)
+                } else {
+                    distance(blue[j], blue[b])
+                };
+                let weight = if j == b { p.w_head } else { p.w_member };
+                if j != b && sig < MIN_DISTANCE_KM {
+                    return Err(Error::input(
+                        origin,
+                        format!(
+                            "Blue nodes {j} and {b} are {sig:.3e} km apart at step {t}; nodes must \
+                             stay at least {MIN_DISTANCE_KM} km apart (a zero signal distance \
+                             makes every JSR 0)"
+                        ),
+                    ));
+                }
+                for i in 0..m {
+                    let d = distance(red[i], blue[j]);
+                    if d < MIN_DISTANCE_KM {
+                        return Err(Error::input(
+                            origin,
+                            format!(
+                                "jammer {i} and Blue node {j} are {d:.3e} km apart at step {t}; \
+                                 they must stay at least {MIN_DISTANCE_KM} km apart (the JSR \
+                                 grows as 1/d^alpha)"
+                            ),
+                        ));
+                    }
+                    jam[((t * m + i) * n + j) * n + b] = if p.physics == Physics::Jsr {
+                        weight * p.power_ratio * (sig / d).powf(p.alpha)
+                    } else {
+                        p.power_ratio * (sig / d).powf(p.alpha)
+                    };
+                }
+                if p.physics == Physics::Rate {
+                    snr[(t * n + j) * n + b] = p.snr_1km * (1.0 / sig).powf(p.alpha);
+                }
+            }
+        }
+    }
+    Ok((jam, snr))
+}
+
+/// Every stage payoff is at most Σ_i max c_t(i, ·, b) + |switch_cost|
+/// (`jsr`), Σ_j ω_j (`outage`) or Σ_j ω_j log2(1 + SNR_j) (`rate`):
+/// bounded so that values, squares and gradients stay finite.
+fn check_payoff_bounds(
+    p: &GameParams,
+    jam: &[f64],
+    snr: &[f64],
+    (steps, m, n): (usize, usize, usize),
+    origin: &str,
+) -> Result<()> {
+    let jam_max = match p.physics {
+        Physics::Jsr => jsr_bound(jam, steps, m, n),
+        Physics::Outage => p.w_head + (n - 1) as f64 * p.w_member,
+        Physics::Rate => {
+            snr.iter().map(|&v| (1.0 + v).log2()).fold(0.0, f64::max)
+                * (p.w_head + (n - 1) as f64 * p.w_member)
+        }
+    };
+    if jam_max.is_nan() || jam_max > MAX_STAGE_PAYOFF {
+        return Err(Error::input(
+            origin,
+            format!(
+                "the jamming term of a stage payoff reaches {jam_max:.3e}; it must be finite and \
+                 at most {MAX_STAGE_PAYOFF:e} (lower `w_head`, `w_member`, `power_ratio`, \
+                 `snr_1km` or `alpha`, or move the UAVs apart)"
+            ),
+        ));
+    }
+    if p.switch_cost.is_nan() || p.switch_cost.abs() > MAX_STAGE_PAYOFF {
+        return Err(Error::input(
+            origin,
+            format!(
+                "key `switch_cost` = {:e}: its magnitude must be at most {MAX_STAGE_PAYOFF:e} \
+                 (stage payoffs, values and learners' squared errors must stay finite)",
+                p.switch_cost
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The scenario `name_or_path` (a built-in name or a TOML path) with typed
+/// parameter values set in order and validated together, errors naming the
+/// parameter: what [`Game::from_spec`] does for `--set`, before the game's
+/// tables are built (a caller may look it up in a cache first).
+pub fn scenario_with_values(name_or_path: &str, params: &[(String, toml::Value)]) -> Result<Scenario> {
+    let mut scenario = Scenario::load(name_or_path)?;
+    for (key, value) in params {
+        scenario
+            .params
+            .set(key, value)
+            .map_err(|m| Error::input(format!("parameter {key}"), m))?;
+    }
+    if !params.is_empty() {
+        let n = scenario.blue_count();
+        scenario.params.validate(n, "parameters")?;
+    }
+    Ok(scenario)
+}
+
 impl Game {
     /// Builds the game; the scenario (and any overrides) must be valid.
     pub fn new(scenario: Scenario) -> Result<Game> {
@@ -139,146 +338,12 @@ impl Game {
         let m = scenario.red_count();
         let n = scenario.blue_count();
         let ell = p.speed_mps * p.step_s / 1000.0;
-        let longest = scenario
-            .red_start
-            .iter()
-            .zip(&scenario.red_end)
-            .chain(scenario.blue_start.iter().zip(&scenario.blue_end))
-            .map(|(s, e)| distance(*s, *e))
-            .fold(0.0, f64::max);
-        // SPEC §1.2: T = round(max L / ℓ); an exact half rounds away from zero
-        // (f64::round), e.g. 2.5 → 3, unlike banker's rounding.
-        let steps_f = (longest / ell).round();
-        if steps_f < 1.0 {
-            return Err(Error::input(
-                origin,
-                format!(
-                    "horizon T = round(max track length / step length) = round({} km / {} km) is 0; the UAVs must move at least half a step",
-                    number_text(longest),
-                    number_text(ell)
-                ),
-            ));
-        }
-        if steps_f > 100_000.0 {
-            return Err(Error::input(
-                origin,
-                format!(
-                    "horizon T = {} steps is too long (at most 100000)",
-                    number_text(steps_f)
-                ),
-            ));
-        }
-        let steps = steps_f as usize;
-        let track = |s: &[Point], e: &[Point], t| -> Vec<Point> {
-            s.iter()
-                .zip(e)
-                .map(|(s, e)| position(*s, *e, ell, t))
-                .collect()
-        };
-        let red_pos: Vec<_> = (0..=steps)
-            .map(|t| track(&scenario.red_start, &scenario.red_end, t))
-            .collect();
-        let blue_pos: Vec<_> = (0..=steps)
-            .map(|t| track(&scenario.blue_start, &scenario.blue_end, t))
-            .collect();
-
-        // c_t(i, k, b) for every t, i, k, b: sized before it is allocated.
-        let entries = (steps as u128) * (m as u128) * (n as u128) * (n as u128);
-        if entries > MAX_JAM_ENTRIES as u128 {
-            return Err(Error::input(
-                origin,
-                format!(
-                    "{m} jammers against {n} nodes over {steps} steps: the jamming terms \
-                     c_t(i, k, b) take T·M·N² = {entries} numbers, more than {MAX_JAM_ENTRIES} \
-                     ({} GiB); fewer UAVs or a shorter horizon fit",
-                    (MAX_JAM_ENTRIES * 8) >> 30
-                ),
-            ));
-        }
-        let mut jam = vec![0.0; steps * m * n * n];
-        let mut snr = if p.physics == Physics::Rate {
-            vec![0.0; steps * n * n]
-        } else {
-            Vec::new()
-        };
-        for t in 0..steps {
-            let (red, blue) = (&red_pos[t], &blue_pos[t]);
-            for b in 0..n {
-                for j in 0..n {
-                    let sig = if j == b {
-                        (0..n)
-                            .filter(|&k| k != b)
-                            .map(|k| distance(blue[b], blue[k]))
-                            .fold(0.0, f64::max)
-                    } else {
-                        distance(blue[j], blue[b])
-                    };
-                    let weight = if j == b { p.w_head } else { p.w_member };
-                    if j != b && sig < MIN_DISTANCE_KM {
-                        return Err(Error::input(
-                            origin,
-                            format!(
-                                "Blue nodes {j} and {b} are {sig:.3e} km apart at step {t}; nodes must \
-                                 stay at least {MIN_DISTANCE_KM} km apart (a zero signal distance \
-                                 makes every JSR 0)"
-                            ),
-                        ));
-                    }
-                    for i in 0..m {
-                        let d = distance(red[i], blue[j]);
-                        if d < MIN_DISTANCE_KM {
-                            return Err(Error::input(
-                                origin,
-                                format!(
-                                    "jammer {i} and Blue node {j} are {d:.3e} km apart at step {t}; \
-                                     they must stay at least {MIN_DISTANCE_KM} km apart (the JSR \
-                                     grows as 1/d^alpha)"
-                                ),
-                            ));
-                        }
-                        jam[((t * m + i) * n + j) * n + b] = if p.physics == Physics::Jsr {
-                            weight * p.power_ratio * (sig / d).powf(p.alpha)
-                        } else {
-                            p.power_ratio * (sig / d).powf(p.alpha)
-                        };
-                    }
-                    if p.physics == Physics::Rate {
-                        snr[(t * n + j) * n + b] = p.snr_1km * (1.0 / sig).powf(p.alpha);
-                    }
-                }
-            }
-        }
-        // Every stage payoff is at most Σ_i max c_t(i, ·, b) + |switch_cost|
-        // (`jsr`), Σ_j ω_j (`outage`) or Σ_j ω_j log2(1 + SNR_j) (`rate`):
-        // bounded so that values, squares and gradients stay finite.
-        let jam_max = match p.physics {
-            Physics::Jsr => jsr_bound(&jam, steps, m, n),
-            Physics::Outage => p.w_head + (n - 1) as f64 * p.w_member,
-            Physics::Rate => {
-                snr.iter().map(|&v| (1.0 + v).log2()).fold(0.0, f64::max)
-                    * (p.w_head + (n - 1) as f64 * p.w_member)
-            }
-        };
-        if jam_max.is_nan() || jam_max > MAX_STAGE_PAYOFF {
-            return Err(Error::input(
-                origin,
-                format!(
-                    "the jamming term of a stage payoff reaches {jam_max:.3e}; it must be finite and \
-                     at most {MAX_STAGE_PAYOFF:e} (lower `w_head`, `w_member`, `power_ratio`, \
-                     `snr_1km` or `alpha`, or move the UAVs apart)"
-                ),
-            ));
-        }
-        if p.switch_cost.is_nan() || p.switch_cost.abs() > MAX_STAGE_PAYOFF {
-            return Err(Error::input(
-                origin,
-                format!(
-                    "key `switch_cost` = {:e}: its magnitude must be at most {MAX_STAGE_PAYOFF:e} \
-                     (stage payoffs, values and learners' squared errors must stay finite)",
-                    p.switch_cost
-                ),
-            ));
-        }
+        let steps = horizon(&scenario, ell, origin)?;
+        check_jam_size(m, n, steps, origin)?;
+        let red_pos = tracks(&scenario.red_start, &scenario.red_end, ell, steps);
+        let blue_pos = tracks(&scenario.blue_start, &scenario.blue_end, ell, steps);
+        let (jam, snr) = jamming_tables(p, &red_pos, &blue_pos, origin)?;
+        check_payoff_bounds(p, &jam, &snr, (steps, m, n), origin)?;
         // The joint action count where the joint form is supported, else 0
         // (every joint-form user calls `check_joint` first).
         let actions = n
@@ -293,8 +358,8 @@ impl Game {
             actions,
             red_pos,
             blue_pos,
-            jam,
-            snr,
+            jam: Arc::new(jam),
+            snr: Arc::new(snr),
         })
     }
 
@@ -310,12 +375,23 @@ impl Game {
                 .params
                 .validate(n, &format!("--set {}", overrides.join(" --set ")))?;
         }
-        let origin = if scenario::is_builtin_name(name_or_path) {
+        Game::with_origin(scenario, &Game::spec_origin(name_or_path))
+    }
+
+    /// [`from_spec`](Self::from_spec) for callers with typed parameter
+    /// values (the Python binding): see [`scenario_with_values`].
+    pub fn from_spec_values(name_or_path: &str, params: &[(String, toml::Value)]) -> Result<Game> {
+        let scenario = scenario_with_values(name_or_path, params)?;
+        Game::with_origin(scenario, &Game::spec_origin(name_or_path))
+    }
+
+    /// How errors name a scenario given by built-in name or file path.
+    pub fn spec_origin(name_or_path: &str) -> String {
+        if scenario::is_builtin_name(name_or_path) {
             format!("scenario `{name_or_path}`")
         } else {
             format!("scenario file {name_or_path}")
-        };
-        Game::with_origin(scenario, &origin)
+        }
     }
 
     pub fn scenario(&self) -> &Scenario {
@@ -494,29 +570,60 @@ impl Game {
         for (i, k) in targets.enumerate() {
             jsr[k] += self.jam[((t * m + i) * n + k) * n + b];
         }
-        let p = &self.scenario.params;
         let mut r = 0.0;
         for (j, &e) in jsr.iter().enumerate() {
-            let weight = if j == b { p.w_head } else { p.w_member };
-            let f = match p.physics {
-                Physics::Outage => {
-                    if e >= p.jsr_threshold {
-                        1.0
-                    } else {
-                        0.0
-                    }
+            r += self.node_term(t, j, b, e);
+        }
+        r
+    }
+
+    /// Node j's term of the reward at step t under head b when the jammers
+    /// on it sum to `load` (their [`jsr_terms`](Self::jsr_terms) added in
+    /// jammer order): ω_j·f(JSR_j) under `outage` and `rate`; under `jsr`
+    /// the load itself (its terms carry ω_j already). Nondecreasing in
+    /// `load` under every physics.
+    pub fn node_term(&self, t: usize, j: usize, b: usize, load: f64) -> f64 {
+        let p = &self.scenario.params;
+        let weight = if j == b { p.w_head } else { p.w_member };
+        let f = match p.physics {
+            Physics::Outage => {
+                if load >= p.jsr_threshold {
+                    1.0
+                } else {
+                    0.0
                 }
-                Physics::Rate => {
-                    if e == 0.0 {
-                        0.0
-                    } else {
-                        let snr = self.snr[(t * n + j) * n + b];
-                        (1.0 + snr).log2() - (1.0 + 1.0 / (1.0 / snr + e)).log2()
-                    }
+            }
+            Physics::Rate => {
+                if load == 0.0 {
+                    0.0
+                } else {
+                    let snr = self.snr[(t * self.n + j) * self.n + b];
+                    (1.0 + snr).log2() - (1.0 + 1.0 / (1.0 / snr + load)).log2()
                 }
-                Physics::Jsr => e,
-            };
-            r += weight * f;
+            }
+            Physics::Jsr => return load,
+        };
+        weight * f
+    }
+
+    /// Every jammer's term at step t (t < T), index (i·N + j)·N + b: what
+    /// jammer i adds to node j's load when b is the head — c_t(i, j, b)
+    /// under `jsr`, its JSR contribution under the other physics. A node's
+    /// reward term is [`node_term`](Self::node_term) of its load.
+    pub fn jsr_terms(&self, t: usize) -> &[f64] {
+        let size = self.m * self.n * self.n;
+        &self.jam[t * size..(t + 1) * size]
+    }
+
+    /// The jamming part of r(t, ·, targets, b) (without the switch term):
+    /// the same sums, in the same order, as [`reward_targets`](Self::reward_targets).
+    pub fn jam_targets(&self, t: usize, targets: &[usize], b: usize) -> f64 {
+        if !self.physics().is_additive() {
+            return self.node_jam(t, targets.iter().copied(), b);
+        }
+        let mut r = 0.0;
+        for (i, &k) in targets.iter().enumerate() {
+            r += self.jam[((t * self.m + i) * self.n + k) * self.n + b];
         }
         r
     }
@@ -603,14 +710,7 @@ impl Game {
     /// r(t, h, a, b) for per-jammer targets (jammer 0 first): the same sum,
     /// in the same order, as [`reward`](Self::reward) of the joint index.
     pub fn reward_targets(&self, t: usize, h: usize, targets: &[usize], b: usize) -> f64 {
-        if !self.physics().is_additive() {
-            return self.node_jam(t, targets.iter().copied(), b) + self.switch_term(h, b);
-        }
-        let mut r = 0.0;
-        for (i, &k) in targets.iter().enumerate() {
-            r += self.jam[((t * self.m + i) * self.n + k) * self.n + b];
-        }
-        r + self.switch_term(h, b)
+        self.jam_targets(t, targets, b) + self.switch_term(h, b)
     }
 
     /// [`step`](Self::step) for per-jammer targets: the transition of a game

@@ -344,7 +344,7 @@ mod tests {
             assert!(e.is_input(), "{bad}: {e}");
         }
         // Beyond the joint form's 2^20 actions a scenario is still valid
-        // (the factored form solves it; the joint form refuses: tests/factored.rs).
+        // (the factored form solves it; the joint form refuses: tests/it/factored.rs).
         assert_eq!(Scenario::load("line-64v64").unwrap().red_count(), 64);
     }
 

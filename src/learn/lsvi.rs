@@ -173,6 +173,14 @@ impl LearnerConfig for LsviConfig {
                 return Err(err(key, "must be a finite number > 0"));
             }
         }
+        // A relative residual of 1 is met by θ = 0 before any iteration: the
+        // critic would stay unfitted.
+        if self.fit_tol >= 1.0 {
+            return Err(err(
+                "fit_tol",
+                "must be below 1 (a relative residual; the default is 1e-10)",
+            ));
+        }
         if self.samples_per_param > 1e6 {
             return Err(err("samples_per_param", "must be at most 1e6"));
         }
@@ -202,8 +210,11 @@ impl LearnerConfig for LsviConfig {
             game.blue_count() as f64,
             game.steps() as f64,
         );
+        // A sample holds a head, a Blue action (u16 each), a reward (f64) and
+        // M targets (u16); its per-step vectors grow by doubling, so they
+        // hold up to twice what they store.
         let samples = self.episodes(game) as f64;
-        samples * (3.0 * 2.0 + 8.0 + 2.0 * m)
+        2.0 * samples * (2.0 * 2.0 + 8.0 + 2.0 * m)
             + 3.0 * t * Self::params_per_step(game) * 8.0
             + t * n * (m * n + n + 2.0) * 8.0
     }

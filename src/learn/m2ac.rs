@@ -205,14 +205,19 @@ impl LearnerConfig for M2acConfig {
         if self.buffer_size < self.batch_size {
             return Err(err("buffer_size", "must be at least `batch_size`"));
         }
-        if !(self.entropy_coef.is_finite() && self.entropy_coef >= 0.0) {
-            return Err(err("entropy_coef", "must be a finite number ≥ 0"));
+        // The networks work in f32: beyond these ranges their outputs or
+        // gradients overflow and training stops on NaN.
+        if !(self.entropy_coef.is_finite() && (0.0..=1e3).contains(&self.entropy_coef)) {
+            return Err(err("entropy_coef", "must be a number in [0, 1e3]"));
         }
-        if !(self.entropy_end.is_finite() && self.entropy_end >= 0.0) {
-            return Err(err("entropy_end", "must be a finite number ≥ 0"));
+        if !(self.entropy_end.is_finite() && (0.0..=1e3).contains(&self.entropy_end)) {
+            return Err(err("entropy_end", "must be a number in [0, 1e3]"));
         }
-        if !(self.value_scale.is_finite() && self.value_scale > 0.0) {
-            return Err(err("value_scale", "must be a finite number > 0"));
+        if !(self.value_scale.is_finite() && (1e-6..=1e6).contains(&self.value_scale)) {
+            return Err(err(
+                "value_scale",
+                "must be a number in [1e-6, 1e6] (the order of V*_0 is what it is for)",
+            ));
         }
         if self.critic_refit_episodes > 0 && self.critic_refit_steps == 0 {
             return Err(err(

@@ -218,16 +218,18 @@ impl LearnerConfig for M2dqnConfig {
         if !(self.lr_end.is_finite() && self.lr_end > 0.0) {
             return Err(Error::input(at("lr_end"), "must be a finite number > 0"));
         }
-        if !(self.value_scale.is_finite() && self.value_scale > 0.0) {
+        // The network works in f32: beyond these ranges its outputs or
+        // gradients overflow and training stops on NaN.
+        if !(self.value_scale.is_finite() && (1e-6..=1e6).contains(&self.value_scale)) {
             return Err(Error::input(
                 at("value_scale"),
-                "must be a finite number > 0",
+                "must be a number in [1e-6, 1e6] (the order of V*_0 is what it is for)",
             ));
         }
-        if !(self.out_init_scale.is_finite() && self.out_init_scale >= 0.0) {
+        if !(self.out_init_scale.is_finite() && (0.0..=1e3).contains(&self.out_init_scale)) {
             return Err(Error::input(
                 at("out_init_scale"),
-                "must be a finite number ≥ 0",
+                "must be a number in [0, 1e3]",
             ));
         }
         super::check_epsilon_keys(
@@ -240,6 +242,13 @@ impl LearnerConfig for M2dqnConfig {
             return Err(Error::input(
                 at("target_cache"),
                 "needs `double = false`: the double estimator's targets change with every update",
+            ));
+        }
+        if self.lp_form == LpForm::Partition {
+            return Err(Error::input(
+                at("lp_form"),
+                "M2DQN solves its L in the `joint` or `factored` form; `partition` is a form of \
+                 the referee (top-level `lp_form`)",
             ));
         }
         if self.lp_form == LpForm::Factored && self.head == QHeadKind::Dense {
@@ -255,7 +264,7 @@ impl LearnerConfig for M2dqnConfig {
         match (self.head, self.lp_form) {
             (QHeadKind::Additive, LpForm::Factored) => None,
             (QHeadKind::Dense, _) => Some("M2DQN with the dense head (|A|·N outputs)"),
-            (QHeadKind::Additive, LpForm::Joint) => Some(
+            (QHeadKind::Additive, LpForm::Joint | LpForm::Partition) => Some(
                 "M2DQN with the joint LP (`m2dqn.lp_form = \"factored\"` solves on per-jammer \
                  marginals instead)",
             ),
@@ -288,13 +297,15 @@ impl LearnerConfig for M2dqnConfig {
             QHeadKind::Dense => 0,
             QHeadKind::Additive => n * (1 + m * n),
         };
-        let online = self.net.training_bytes(d, outputs, self.batch_size);
-        let target = self.net.training_bytes(d, outputs, 0) / 4.0;
+        let weights = self.net.training_bytes(d, outputs, 0);
+        let batch = self.net.training_bytes(d, outputs, self.batch_size) - weights;
+        let target = weights / 4.0;
         let transition = (2 * d + m + 4) as f64 * 8.0;
         // The buffer grows to its capacity or to every transition trained on.
         let held = (self.buffer_size as f64).min(self.episodes(game) as f64 * game.steps() as f64);
         vec![
-            ("m2dqn.net.hidden", online + target),
+            ("m2dqn.net.hidden", weights + target),
+            ("m2dqn.batch_size", batch),
             ("m2dqn.buffer_size", held * transition),
         ]
     }
@@ -318,7 +329,7 @@ impl LearnerConfig for M2dqnConfig {
     fn step_cost_us(&self, game: &Game, lp: Backend) -> f64 {
         let (m, n) = (game.red_count(), game.blue_count());
         let lp_us = match self.lp_form {
-            LpForm::Joint => lp_cost_us(lp, game.num_actions()),
+            LpForm::Joint | LpForm::Partition => lp_cost_us(lp, game.num_actions()),
             // A few rounds of a restricted game of ~N rows plus the M·N²
             // oracle scans (benches/lp, exact-factored per state).
             LpForm::Factored => 4.0 + 0.003 * (m * n * n) as f64,

@@ -86,7 +86,7 @@
 //!
 //! **The core runs on any [`Env`].** The UAV game is one ([`Game`]); a
 //! one-step matrix game ([`MatrixGame`]: one "jammer" choosing a row, Blue a
-//! column) is another, on which tests/mmd.rs checks the core's last iterate
+//! column) is another, on which tests/it/mmd.rs checks the core's last iterate
 //! against a known mixed equilibrium.
 //!
 //! **Determinism.** One thread; streams `mmd/start` (episode starts) and

@@ -18,6 +18,8 @@
 //! - [`oracle`]: a player of the exact equilibrium, the pipeline's yardstick;
 //! - [`uniform`], [`mpe`]: the reference rows (uniform-random play, the
 //!   equilibrium), run and stored like learners but not trained.
+//! - `toy` (tests only): a learner added as a new one is, to test that
+//!   path.
 //!
 //! Division of labour (argmin's solver / executor / observer split): a
 //! learner only knows how to train and decide. Its config type implements
@@ -34,11 +36,32 @@
 //! policy and critic value). Training curves, the heatmap, the forecast and the decision
 //! returns are all computed from views, the same way for every learner.
 //!
-//! **Adding a learner** takes one new file in this directory (its config
-//! type implementing [`LearnerConfig`], its [`Learner`]) and one line in the
-//! `learners!` registration below; the line's flags (reference row, LP
-//! forms) give its report keys, and the report, the `--algorithm` help and
-//! the benchmarks list it from there.
+//! **Adding a learner** is one new file and one line, nothing else:
+//!
+//! 1. `src/learn/<name>.rs`: a `//!` header citing its source and writing
+//!    its update equations; its config type (`#[serde(default,
+//!    deny_unknown_fields)]`, `Debug, Clone, PartialEq, Default, Serialize,
+//!    Deserialize`) implementing [`LearnerConfig`] (`validate`, `episodes`,
+//!    `train`, `step_cost_us`, `to_toml`; the others have defaults); its
+//!    [`Learner`]; and `pub const KEY_ALIASES: &[(&str, &str)] = &[];`,
+//!    `pub const ADDED_KEYS: &[&str] = &[];` (what they mean: the
+//!    `learners!` macro's doc).
+//! 2. Its line in the `learners!` registration below:
+//!    `<name> => <Name>(<Name>Config), reference: false, lp: [..], style:
+//!    [0xRRGGBB Marker, ..], "what it is";`.
+//!
+//! From these the config key `algorithm = "<name>"` and the `[<name>]`
+//! table, `--algorithm` and its help, the report's keys ([`variants`]), the
+//! figure palette, the sweep's cost model, the stores and the benchmarks
+//! all list it. The test-only learner `toy` (`toy.rs`) is added exactly
+//! so, under `#[cfg(test)]`, and the crate test
+//! `adding_a_learner_is_its_file_and_one_line` (`src/lib.rs`) follows it
+//! into each of those rooms.
+//!
+//! **Training cost** ([`LearnerConfig::step_cost_us`]): a rough µs per
+//! environment step that only plans a sweep (budget, order, ETA); every
+//! learner's constants, fitted to criterion medians, are in one table
+//! there with the commands that regenerate the medians.
 
 pub mod env;
 pub mod judge;
@@ -109,37 +132,74 @@ pub trait LearnerConfig: fmt::Debug + Send + Sync {
     fn train(&self, ctx: &mut TrainContext) -> Result<Box<dyn Learner>>;
     /// A rough training cost of one environment step on `game` with the LP
     /// backend `lp`, in microseconds, from the benchmark medians: enough for
-    /// the sweep to plan a budget, good to a factor of a few.
+    /// the sweep to plan a budget, good to a factor of a few. Every
+    /// learner's constants, in one table (M Red, N Blue, T steps, A = N^M
+    /// joint actions; `lp(A)` is `lp::lp_cost_us`):
+    ///
+    /// | learner | µs per counted step | fitted to |
+    /// |---|---|---|
+    /// | `m2ac` | 150 + 30·N | `train/m2ac/*` (benches/learn) |
+    /// | `mmd` | (0.3 + 0.004·M·N²·(1 + policy_steps)) · min(rollout_steps, T) / T (T/2 for rollout_steps = 0) | `train/mmd/*` |
+    /// | `lsvi` | (30 + 3·(M + 1)) / T | whole runs of line-10v10, line-20v20 |
+    /// | `maql` | lp(A) + 2 | `train/maql-*`, `lp-game` |
+    /// | `m2dqn` | lp + (targets · lp + net) / train_every; lp = lp(A), factored 4 + 0.003·M·N²; targets = batch_size, with the target cache min(T·N / target_period + 1, batch_size); net = dense 58·(A/27)^1.05, additive 40 + 0.26·N·(1 + M·N) | `train/m2dqn-*`, `train_step_b32` (benches/nn), `m2dqn-update-5v5`, `exact-factored` |
+    /// | lp(A) | native 0.9·(A/27)^0.98, ds 30·(A/27)^0.9, ipm 121·(A/27)^1.06 | `lp-game` (`results/benches/lp.csv`) |
+    /// | `uniform`, `mpe` | 0 | — |
+    ///
+    /// Regenerate the medians with `cargo bench --bench learn -- train`,
+    /// `cargo bench --bench nn` and `cargo bench --bench lp`, then
+    /// `scripts/bench_medians.py lp-game lp-warm exact-5v5 m2dqn-update
+    /// exact-factored --out results/benches/lp.csv` (and `train` or
+    /// `train_step` with another `--out` for the others), and refit a row
+    /// where they moved by more than the factor of a few this needs.
     fn step_cost_us(&self, game: &Game, lp: Backend) -> f64;
     /// The table as TOML (every key, defaults filled in).
     fn to_toml(&self) -> toml::Value;
 }
 
-/// Declares the learners: one module, one enum variant and one config
-/// table per line, with whether it is a reference row (run like a learner,
-/// not trained) and the forms of the LPs it can solve (none: LP-free). The
-/// line's order is the config order of [`Algorithm::ALL`] and the report's
-/// order within each group of its keys (`report::algorithm_keys`).
+/// Declares the learners, one line each:
+///
+/// ```text
+/// [#[cfg(..)]] module => Variant(ConfigType), reference: bool, lp: [forms],
+///     style: [0xRRGGBB Marker, ..], "one line on what it is";
+/// ```
+///
+/// which gives the module `src/learn/<module>.rs`, the [`Algorithm`]
+/// variant, the config key `algorithm = "<module>"` and its `[<module>]`
+/// table (a field of [`LearnerTables`]); whether it is a reference row (run
+/// like a learner, not trained); the forms of the LPs it can solve (`[]`:
+/// LP-free), which give its report keys ([`variants`]); and its figure
+/// style, one colour and marker (`report::figures::palette::Marker`) per
+/// variant in [`variants`] order (`[]`: the palette picks). A `#[cfg(..)]`
+/// before the line applies to everything it declares. The line's order is
+/// the config order of [`Algorithm::ALL`] and the report's order within
+/// each group of its keys (`report::algorithm_keys`).
+///
+/// The module must define `KEY_ALIASES` (old spellings of its keys, (old,
+/// current): the run id hashes the old ones) and `ADDED_KEYS` (keys added
+/// after results were first stored whose default is the earlier behaviour:
+/// left out of the run id's hash at their default, so stored ids stay
+/// valid); both are `&[]` for a new learner.
 macro_rules! learners {
-    ($($(#[$attr:meta])* $module:ident => $variant:ident($config:ident), reference: $reference:expr, lp: [$($form:ident),*], $doc:literal;)+) => {
-        $(pub mod $module;)+
-        $(pub use $module::$config;)+
+    ($($(#[cfg($cfg:meta)])* $module:ident => $variant:ident($config:ident), reference: $reference:expr, lp: [$($form:ident),*], style: [$($rgb:literal $marker:ident),*], $doc:literal;)+) => {
+        $($(#[cfg($cfg)])* pub mod $module;)+
+        $($(#[cfg($cfg)])* pub use $module::$config;)+
 
         /// Which learner a run trains (config key `algorithm`).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize, Deserialize)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
         #[serde(rename_all = "lowercase")]
         pub enum Algorithm {
-            $(#[doc = $doc] $(#[$attr])* $variant,)+
+            $(#[doc = $doc] $(#[cfg($cfg)])* $variant,)+
         }
 
         impl Algorithm {
             /// Every algorithm, in config order.
-            pub const ALL: &'static [Algorithm] = &[$(Algorithm::$variant),+];
+            pub const ALL: &'static [Algorithm] = &[$($(#[cfg($cfg)])* Algorithm::$variant),+];
 
             /// The config spelling (also the name of its table, `[m2ac]`).
             pub fn as_str(&self) -> &'static str {
                 match self {
-                    $(Algorithm::$variant => stringify!($module),)+
+                    $($(#[cfg($cfg)])* Algorithm::$variant => stringify!($module),)+
                 }
             }
 
@@ -153,7 +213,7 @@ macro_rules! learners {
             /// LP-free learner or a reference row.
             pub fn lp_forms(&self) -> &'static [LearnerLpForm] {
                 match self {
-                    $(Algorithm::$variant => &[$(LearnerLpForm::$form),*],)+
+                    $($(#[cfg($cfg)])* Algorithm::$variant => &[$(LearnerLpForm::$form),*],)+
                 }
             }
 
@@ -161,30 +221,39 @@ macro_rules! learners {
             /// equilibrium): run and stored like learners, never trained.
             pub fn is_reference(&self) -> bool {
                 match self {
-                    $(Algorithm::$variant => $reference,)+
+                    $($(#[cfg($cfg)])* Algorithm::$variant => $reference,)+
                 }
             }
 
             /// One line on what the learner is (the help of `--algorithm`).
             pub fn about(&self) -> &'static str {
                 match self {
-                    $(Algorithm::$variant => $doc,)+
+                    $($(#[cfg($cfg)])* Algorithm::$variant => $doc,)+
                 }
             }
 
             /// Keys added after results were first stored whose default is
             /// the earlier behaviour (left out of the run id's hash while
-            /// at the default, so adding them kept existing ids).
+            /// at the default, so adding them kept existing ids): the
+            /// module's `ADDED_KEYS`.
             pub fn added_keys(&self) -> &'static [&'static str] {
                 match self {
-                    $(Algorithm::$variant => $module::ADDED_KEYS,)+
+                    $($(#[cfg($cfg)])* Algorithm::$variant => $module::ADDED_KEYS,)+
+                }
+            }
+
+            /// The figure style its line names per variant, in [`variants`]
+            /// order: (colour 0xRRGGBB, marker name); empty: none named.
+            pub fn styles(&self) -> &'static [(u32, &'static str)] {
+                match self {
+                    $($(#[cfg($cfg)])* Algorithm::$variant => &[$(($rgb, stringify!($marker))),*],)+
                 }
             }
 
             /// The old spellings of this learner's keys, (old, current).
             pub fn key_aliases(&self) -> &'static [(&'static str, &'static str)] {
                 match self {
-                    $(Algorithm::$variant => $module::KEY_ALIASES,)+
+                    $($(#[cfg($cfg)])* Algorithm::$variant => $module::KEY_ALIASES,)+
                 }
             }
         }
@@ -193,14 +262,14 @@ macro_rules! learners {
         /// `[mmd]`, `[lsvi]`, and the empty `[uniform]`, `[mpe]`).
         #[derive(Debug, Clone, PartialEq, Default)]
         pub struct LearnerTables {
-            $(pub $module: $config,)+
+            $($(#[cfg($cfg)])* pub $module: $config,)+
         }
 
         impl LearnerTables {
             /// The table of learner `a`.
             pub fn get(&self, a: Algorithm) -> &dyn LearnerConfig {
                 match a {
-                    $(Algorithm::$variant => &self.$module,)+
+                    $($(#[cfg($cfg)])* Algorithm::$variant => &self.$module,)+
                 }
             }
 
@@ -209,7 +278,7 @@ macro_rules! learners {
             pub fn set_from(&mut self, a: Algorithm, value: toml::Value, origin: &str) -> Result<()> {
                 let origin = format!("{origin} [{}]", a.as_str());
                 match a {
-                    $(Algorithm::$variant => self.$module = typed_section(value, &origin)?,)+
+                    $($(#[cfg($cfg)])* Algorithm::$variant => self.$module = typed_section(value, &origin)?,)+
                 }
                 Ok(())
             }
@@ -218,14 +287,22 @@ macro_rules! learners {
 }
 
 learners! {
-    #[default]
-    m2ac => M2ac(M2acConfig), reference: false, lp: [], "Minimax actor–critic (the paper's method; no LP).";
-    m2dqn => M2dqn(M2dqnConfig), reference: false, lp: [Joint, Factored], "Minimax DQN, LP in the loop.";
-    maql => Maql(MaqlConfig), reference: false, lp: [Joint], "Tabular minimax-Q, LP in the loop.";
-    mmd => Mmd(MmdConfig), reference: false, lp: [], "Magnetic mirror descent actor–critic (LP-free self-play).";
-    lsvi => Lsvi(LsviConfig), reference: false, lp: [], "Least-squares value iteration on an additive critic, regret-matching stage solves (LP-free, for swarms).";
-    uniform => Uniform(UniformConfig), reference: true, lp: [], "Reference: uniform-random play on both sides.";
-    mpe => Mpe(MpeConfig), reference: true, lp: [], "Reference: the exact equilibrium (no training).";
+    m2ac => M2ac(M2acConfig), reference: false, lp: [], style: [0x1F77B4 Circle], "Minimax actor–critic (the paper's method; no LP).";
+    m2dqn => M2dqn(M2dqnConfig), reference: false, lp: [Joint, Factored], style: [0x2CA02C Triangle, 0xD62728 Triangle, 0xE377C2 InvTriangle, 0x005F5F Star], "Minimax DQN, LP in the loop.";
+    maql => Maql(MaqlConfig), reference: false, lp: [Joint], style: [0x9467BD Diamond, 0x8C564B Diamond, 0x17BECF Cross], "Tabular minimax-Q, LP in the loop.";
+    mmd => Mmd(MmdConfig), reference: false, lp: [], style: [0xFF7F0E Square], "Magnetic mirror descent actor–critic (LP-free self-play).";
+    lsvi => Lsvi(LsviConfig), reference: false, lp: [], style: [0xBCBD22 Plus], "Least-squares value iteration on an additive critic, regret-matching stage solves (LP-free, for swarms).";
+    #[cfg(test)]
+    toy => Toy(ToyConfig), reference: false, lp: [], style: [], "A learner of the tests: uniform play, no training.";
+    uniform => Uniform(UniformConfig), reference: true, lp: [], style: [], "Reference: uniform-random play on both sides.";
+    mpe => Mpe(MpeConfig), reference: true, lp: [], style: [], "Reference: the exact equilibrium (no training).";
+}
+
+/// M2AC, the paper's method, is what a config without `algorithm` trains.
+impl Default for Algorithm {
+    fn default() -> Self {
+        Algorithm::M2ac
+    }
 }
 
 pub use m2dqn::QHeadKind;
@@ -244,6 +321,9 @@ pub struct Variant {
     /// `m2dqn.lp_form`).
     pub lp_form: LearnerLpForm,
     pub key: String,
+    /// Its figure style as its `learners!` line names it (colour 0xRRGGBB,
+    /// marker name), if the line names one for this variant.
+    pub style: Option<(u32, &'static str)>,
 }
 
 /// Every variant of the registered learners, in the report's order: the
@@ -262,11 +342,14 @@ pub fn variants() -> Vec<Variant> {
             lp_solver,
             lp_form,
             key,
+            style: None,
         }
     };
     let plain = |a: &Algorithm| variant(a, LpMethod::Ds, None, LearnerLpForm::None);
     let with = |form: LearnerLpForm| all.iter().filter(move |a| a.lp_forms().contains(&form));
-    let own_solvers = SolverName::ALL.into_iter().filter(|s| s.generic_for().is_none());
+    let own_solvers = SolverName::ALL
+        .into_iter()
+        .filter(|s| s.generic_for().is_none());
     let per_method = with(LearnerLpForm::Joint)
         .flat_map(|a| LpMethod::ALL.map(|lp| variant(a, lp, None, LearnerLpForm::Joint)));
     let per_solver = with(LearnerLpForm::Joint).flat_map(|a| {
@@ -274,14 +357,31 @@ pub fn variants() -> Vec<Variant> {
             .clone()
             .map(move |s| variant(a, LpMethod::Ds, Some(s), LearnerLpForm::Joint))
     });
-    let factored = with(LearnerLpForm::Factored)
-        .map(|a| variant(a, LpMethod::Ds, Some(SolverName::Native), LearnerLpForm::Factored));
-    (all.iter().filter(|a| a.is_reference()).map(plain))
-        .chain(all.iter().filter(|a| !a.is_reference() && !a.uses_lp()).map(plain))
+    let factored = with(LearnerLpForm::Factored).map(|a| {
+        variant(
+            a,
+            LpMethod::Ds,
+            Some(SolverName::Native),
+            LearnerLpForm::Factored,
+        )
+    });
+    let mut out: Vec<Variant> = (all.iter().filter(|a| a.is_reference()).map(plain))
+        .chain(
+            all.iter()
+                .filter(|a| !a.is_reference() && !a.uses_lp())
+                .map(plain),
+        )
         .chain(per_method)
         .chain(per_solver)
         .chain(factored)
-        .collect()
+        .collect();
+    // A learner's k-th variant takes the k-th style its line names.
+    for i in 0..out.len() {
+        let a = out[i].algorithm;
+        let k = out[..i].iter().filter(|v| v.algorithm == a).count();
+        out[i].style = a.styles().get(k).copied();
+    }
+    out
 }
 
 /// The report key of a run (stored spellings, as a runs row has them):
@@ -290,7 +390,12 @@ pub fn variants() -> Vec<Variant> {
 /// ipm), `<algorithm>-<solver>` with a solver named on its own
 /// (`maql-native`), `<algorithm>-factored` for LPs in the factored form, so
 /// runs of different solvers never share a row.
-pub fn variant_key(algorithm: &str, lp_method: &str, lp_solver: &str, form: LearnerLpForm) -> String {
+pub fn variant_key(
+    algorithm: &str,
+    lp_method: &str,
+    lp_solver: &str,
+    form: LearnerLpForm,
+) -> String {
     let generic = SolverName::ALL.iter().any(|n| {
         n.as_str() == lp_solver && n.generic_for().is_some_and(|m| m.as_str() == lp_method)
     });

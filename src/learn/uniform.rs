@@ -105,7 +105,9 @@ impl Learner for UniformPlayer {
                     a /= n;
                 }
             }
-            RedMix::Product(_) => targets.iter_mut().for_each(|t| *t = rng.random_range(0..n)),
+            RedMix::Product(_) | RedMix::Support(_) => {
+                targets.iter_mut().for_each(|t| *t = rng.random_range(0..n))
+            }
         }
         Ok(())
     }

@@ -7,7 +7,7 @@
 //! primal and y from the row duals of the N column constraints. good_lp
 //! passes HiGHS's row duals through unchanged; for the rows
 //! v − Σ_a x_a G_ab ≤ 0 of a maximisation they are y_b ≥ 0 with Σ_b y_b = 1
-//! (checked by the duality tests in tests/lp.rs, which fail on the other sign).
+//! (checked by the duality tests in tests/it/lp.rs, which fail on the other sign).
 //!
 //! HiGHS models are not `Send`, so each call builds and solves its own.
 //! `threads = 1` keeps the result independent of the calling thread and

@@ -78,6 +78,7 @@ mod highs;
 mod microlp;
 mod native;
 mod native_solver;
+pub mod rowgen;
 pub mod separable;
 pub mod tableau;
 
@@ -306,8 +307,18 @@ impl Backend {
         }
     }
 
+    /// The exact solve's backend from `--lp` (the method's generic solver)
+    /// or `--lp-solver` (the named one); neither leaves it to the referee.
+    pub fn for_solve(method: Option<LpMethod>, solver: Option<SolverName>) -> Result<Option<Backend>> {
+        match (method, solver) {
+            (Some(method), _) => Ok(Some(Backend::for_method(method))),
+            (None, Some(name)) => Backend::choose(LpMethod::Ds, Some(name)).map(Some),
+            (None, None) => Ok(None),
+        }
+    }
+
     /// The exact referee's backend for games with `cols` columns: `native`
-    /// where it applies (it agrees with every other backend: tests/lp.rs),
+    /// where it applies (it agrees with every other backend: tests/it/lp.rs),
     /// else microlp.
     pub fn referee(cols: usize) -> Backend {
         if cols <= NATIVE_MAX_COLS {

@@ -14,32 +14,11 @@
 //! the same against every b, so it is minimax too); Blue's the restricted y.
 //! Used by the factored referee and by M2DQN's additive head.
 
-use ndarray::ArrayView2;
-
-use super::tableau::dense_game;
+use super::rowgen::{BestRow, RowGame, solve_rows};
 use super::{Backend, CERTIFICATE_TOL, NATIVE_MAX_COLS};
 use crate::error::{Error, Result};
 
-/// Most rounds of row generation per state before giving up (the oracle
-/// adds a new joint row each round, and a basic solution needs ≤ N).
-const MAX_ROUNDS_PER_COL: usize = 20;
-
-/// One solved stage game of the factored form.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StageSolution {
-    /// val G (midpoint of the certificate).
-    pub value: f64,
-    /// Red's per-jammer marginals, entry i·N + k = P(jammer i targets k).
-    pub marginals: Vec<f64>,
-    /// Blue's minimax strategy.
-    pub y: Vec<f64>,
-    /// Red's joint rows with positive probability: (targets, probability).
-    pub support: Vec<(Vec<usize>, f64)>,
-    /// Rounds of row generation taken.
-    pub rounds: usize,
-    /// The certified gap upper − lower: val G is within gap/2 of `value`.
-    pub gap: f64,
-}
+pub use super::rowgen::{StageSolution, uses_dense};
 
 /// A separable matrix game G_ab = Σ_i c(i, a_i, b) + d(b) with M jammers
 /// choosing among N targets against N columns: a stage game of the game
@@ -130,22 +109,34 @@ impl Separable<'_> {
     }
 }
 
+impl RowGame for Separable<'_> {
+    fn jammers(&self) -> usize {
+        self.m
+    }
+    fn columns(&self) -> usize {
+        self.n
+    }
+    fn row_payoffs(&self, targets: &[usize], out: &mut [f64]) {
+        Separable::row_payoffs(self, targets, out)
+    }
+    fn best_row(&self, y: &[f64], _known: &[Vec<usize>]) -> Result<BestRow> {
+        let (targets, payoff) = Separable::best_row(self, y);
+        Ok(BestRow {
+            targets,
+            payoff,
+            slack: 0.0,
+        })
+    }
+}
+
 /// max − min of `v`.
-fn range(v: &[f64]) -> f64 {
+pub fn range(v: &[f64]) -> f64 {
     let (lo, hi) = v
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &e| {
             (lo.min(e), hi.max(e))
         });
     hi - lo
-}
-
-/// min_b Σ_r x_r G_rb: what Red's mixture x over the rows of G guarantees.
-fn worst_column(x: &[f64], g: ArrayView2<f64>) -> f64 {
-    g.columns()
-        .into_iter()
-        .map(|col| x.iter().zip(col).map(|(p, e)| p * e).sum::<f64>())
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// Solves a separable game by row generation (module doc) from the joint
@@ -159,87 +150,8 @@ pub fn solve_separable(
     where_: &dyn Fn() -> String,
 ) -> Result<StageSolution> {
     game.check()?;
-    let (m, n) = (game.m, game.n);
     let tol = CERTIFICATE_TOL * (c_spread + range(game.d));
-
-    let mut rows: Vec<Vec<usize>> = Vec::new();
-    for r in warm {
-        if !rows.contains(r) {
-            rows.push(r.clone());
-        }
-    }
-    if rows.is_empty() {
-        rows.push(game.best_row(&vec![1.0 / n as f64; n]).0);
-    }
-    let cap = MAX_ROUNDS_PER_COL * n + warm.len();
-    // The restricted game's payoffs, row after row: a round appends one.
-    let mut flat = vec![0.0; rows.len() * n];
-    for (targets, out) in rows.iter().zip(flat.chunks_mut(n)) {
-        game.row_payoffs(targets, out);
-    }
-    for round in 1..=cap {
-        let g = ArrayView2::from_shape((rows.len(), n), &flat).expect("rows × N payoffs");
-        // Games wider than the native solver's columns go to the dense
-        // tableau below when the backend would be microlp (the default);
-        // a named backend is used as named.
-        let mut sol = match uses_dense(n, backend).then(|| dense_game(g)).flatten() {
-            Some(sol) => sol,
-            None => backend.solve(g.view())?,
-        };
-        // Red's mixture over the rows guarantees `lower` in the whole game.
-        let mut lower = worst_column(&sol.x, g);
-        let (mut candidate, mut upper) = game.best_row(&sol.y);
-        let mut known = rows.contains(&candidate);
-        if known && upper - lower > tol && uses_dense(n, backend) {
-            // The dense tableau was not accurate enough: the backend decides.
-            sol = backend.solve(g.view())?;
-            lower = worst_column(&sol.x, g);
-            (candidate, upper) = game.best_row(&sol.y);
-            known = rows.contains(&candidate);
-        }
-        let gap = upper - lower;
-        if gap <= tol || known {
-            if gap > tol {
-                return Err(Error::Lp {
-                    solver: backend.name(),
-                    message: format!(
-                        "{}: the best row against Blue's strategy is already in the restricted \
-                         game but the certificate gap {gap:e} exceeds {tol:e}",
-                        where_()
-                    ),
-                });
-            }
-            let mut marginals = vec![0.0; m * n];
-            let mut support = Vec::new();
-            for (targets, &p) in rows.iter().zip(&sol.x) {
-                if p > 0.0 {
-                    for (i, &k) in targets.iter().enumerate() {
-                        marginals[i * n + k] += p;
-                    }
-                    support.push((targets.clone(), p));
-                }
-            }
-            return Ok(StageSolution {
-                value: 0.5 * (lower + upper),
-                marginals,
-                y: sol.y.clone(),
-                support,
-                rounds: round,
-                gap,
-            });
-        }
-        let start = flat.len();
-        flat.resize(start + n, 0.0);
-        game.row_payoffs(&candidate, &mut flat[start..]);
-        rows.push(candidate);
-    }
-    Err(Error::Lp {
-        solver: backend.name(),
-        message: format!(
-            "{}: no certificate after {cap} rounds of row generation",
-            where_()
-        ),
-    })
+    solve_rows(&game, tol, tol, backend, warm, where_)
 }
 
 /// The backend restricted games of N columns use when `backend` is asked
@@ -251,8 +163,4 @@ pub fn restricted_backend(n: usize, backend: Backend) -> Backend {
     } else {
         backend
     }
-}
-
-pub fn uses_dense(n: usize, backend: Backend) -> bool {
-    backend == Backend::Microlp && n > NATIVE_MAX_COLS
 }

@@ -49,8 +49,9 @@ pub struct FactoredEquilibrium {
     pub red: Vec<f64>,
     /// Blue's strategy at every state: index (t·N + h)·N + b.
     pub blue: Vec<f64>,
-    /// Red's joint support at s_0 with its probabilities.
-    pub support_s0: Vec<(Vec<usize>, f64)>,
+    /// Red's joint rows with their probabilities at every state (index
+    /// t·N + h): the restricted game's mixture, whose marginals these are.
+    pub support: Vec<Vec<(Vec<usize>, f64)>>,
     /// The backend of the restricted games.
     pub lp_solver: &'static str,
     /// Rounds of row generation over all states.
@@ -117,8 +118,9 @@ pub fn restricted_solver(game: &Game, backend: Backend) -> &'static str {
 pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquilibrium> {
     game.check_additive(
         "the factored exact solve (`--form factored`, `lp_form = \"factored\"`)",
-        "the joint form (`--form joint`, `lp_form = \"joint\"`) solves it exactly where \
-         N^M ≤ 2^20",
+        "the partition form (`--form partition`, `lp_form = \"partition\"`, or no form named) \
+         solves it exactly at any size its search finishes, and the joint form (`--form joint`) \
+         where N^M ≤ 2^20",
     )?;
     let (steps, m, n) = (game.steps(), game.red_count(), game.blue_count());
     let backend = restricted_backend(n, backend);
@@ -126,10 +128,9 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquili
     let mut red = vec![0.0; steps * n * m * n];
     let mut blue = vec![0.0; steps * n * n];
     let mut warm: Vec<Vec<Vec<usize>>> = vec![Vec::new(); n];
-    let mut support_s0 = Vec::new();
+    let mut support = vec![Vec::new(); steps * n];
     let mut rounds = 0;
     let mut bound = 0.0;
-    let s0 = game.initial_state();
     for t in (0..steps).rev() {
         let next = values.row(t + 1).to_vec();
         let c_spread = Separable {
@@ -167,17 +168,15 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquili
             red[k * m * n..(k + 1) * m * n].copy_from_slice(&sol.marginals);
             blue[k * n..(k + 1) * n].copy_from_slice(&sol.y);
             rounds += sol.rounds;
-            if (State { t, head: h }) == s0 {
-                support_s0.clone_from(&sol.support);
-            }
-            warm[h] = sol.support.into_iter().map(|(r, _)| r).collect();
+            warm[h] = sol.support.iter().map(|(r, _)| r.clone()).collect();
+            support[k] = sol.support;
         }
     }
     Ok(FactoredEquilibrium {
         values,
         red,
         blue,
-        support_s0,
+        support,
         lp_solver: restricted_solver(game, backend),
         rounds,
         value_error_bound: bound,

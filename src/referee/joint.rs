@@ -456,6 +456,58 @@ pub fn expected_step_rewards(
     }))
 }
 
+/// Exact J_t(h), shape (T+1)×N, when Blue plays `blue` and `jam(s, out)`
+/// writes Red's expected jamming reward against every b at s (product and
+/// support policies, whose expectation needs no stage matrix).
+pub fn evaluate_expected(
+    game: &Game,
+    blue: &PolicyTable,
+    mut jam: impl FnMut(State, &mut [f64]),
+) -> Array2<f64> {
+    let n = game.blue_count();
+    let mut values = Array2::zeros((game.steps() + 1, n));
+    let mut e = vec![0.0; n];
+    for t in (0..game.steps()).rev() {
+        for h in 0..n {
+            let s = State { t, head: h };
+            jam(s, &mut e);
+            let d = game.continuation(h, values.row(t + 1).as_slice().expect("standard layout"));
+            values[[t, h]] = blue
+                .at(s)
+                .iter()
+                .zip(e.iter().zip(&d))
+                .map(|(p, (j, d))| p * (j + d))
+                .sum();
+        }
+    }
+    values
+}
+
+/// Blue's best response when `jam(s, out)` writes Red's expected jamming
+/// reward against every b at s: its values (T+1)×N and the head it picks at
+/// every state, index t·N + h (ties to the lowest head).
+pub fn blue_best_expected(
+    game: &Game,
+    mut jam: impl FnMut(State, &mut [f64]),
+) -> (Array2<f64>, Vec<usize>) {
+    let n = game.blue_count();
+    let mut values = Array2::zeros((game.steps() + 1, n));
+    let mut choice = vec![0usize; game.steps() * n];
+    let mut e = vec![0.0; n];
+    for t in (0..game.steps()).rev() {
+        for h in 0..n {
+            jam(State { t, head: h }, &mut e);
+            let d = game.continuation(h, values.row(t + 1).as_slice().expect("standard layout"));
+            let (b, v) = (0..n)
+                .map(|b| (b, e[b] + d[b]))
+                .fold((0, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best });
+            values[[t, h]] = v;
+            choice[t * n + h] = b;
+        }
+    }
+    (values, choice)
+}
+
 /// The expected reward at each step from s_0 when Blue plays `blue` and
 /// `stage(s)` gives Red's expected reward against every b at s: the head
 /// distribution is pushed forward exactly (joint and product policies).

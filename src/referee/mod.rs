@@ -1,19 +1,28 @@
-//! The exact referee (SPEC §1.5–1.8): ground truth for every run. It owns
-//! the equilibrium in both forms — [`joint`] (one LP over the N^M joint
-//! actions per state, the paper's form) and [`factored`] (one separable LP
-//! on Red's M·N marginals per state, any swarm size) — and the exact
-//! judging of policy tables: evaluation, best responses, exploitability.
+//! The exact referee (SPEC §1.5–1.8, §1.11): ground truth for every run. It
+//! owns the equilibrium in three forms — [`joint`] (one LP over the N^M
+//! joint actions per state, the paper's form), [`factored`] (row generation
+//! on Red's M·N marginals, any swarm size, additive physics) and
+//! [`partition`] (row generation with an exact partition best response, any
+//! physics, any size its search finishes) — and the exact judging of
+//! policy tables: evaluation, best responses, exploitability.
 //!
 //! Red's tables come in a policy's own form ([`RedTable`]): joint tables for
 //! the LP learners, product tables (per-jammer marginals, [`product`]) for
-//! factorised actors, judged in O(T·N·M·N²) at any size where the reward is
-//! additive over jammers; under another physics (SPEC §1.10) they are
-//! expanded to joint tables and judged in the joint form. Which form judges
-//! what is decided here, in one place, and nowhere else.
+//! factorised actors, and finite supports ([`support`]: the partition
+//! form's equilibrium). Product tables are judged in O(T·N·M·N²) at any size
+//! where the reward is additive over jammers; under another physics
+//! (SPEC §1.10) by the joint form where it fits and node by node beyond it.
+//! Which form solves and judges what is decided here, in one place
+//! ([`LpForm::for_game`], [`solve`]), and nowhere else.
 
 pub mod factored;
 pub mod joint;
+pub mod partition;
 pub mod product;
+pub mod solution;
+pub mod support;
+
+pub use solution::{Solution, solve};
 
 use serde::{Deserialize, Serialize};
 
@@ -23,7 +32,9 @@ use crate::lp::Backend;
 use crate::rng::{Rng64, argmax, sample_index};
 use factored::FactoredEquilibrium;
 use joint::{Equilibrium, PolicyTable};
+use partition::PartitionEquilibrium;
 use product::ProductPolicy;
+use support::SupportPolicy;
 
 /// Red's mixed strategy at one state: a distribution over the N^M joint
 /// actions (the LP learners' tables and networks), or one distribution over
@@ -33,6 +44,8 @@ use product::ProductPolicy;
 pub enum RedMix {
     Joint(Vec<f64>),
     Product(Vec<f64>),
+    /// A few joint actions (each jammer's target) with their probabilities.
+    Support(Vec<(Vec<usize>, f64)>),
 }
 
 impl RedMix {
@@ -41,29 +54,54 @@ impl RedMix {
         match self {
             RedMix::Joint(x) => game.jammer_marginals(x),
             RedMix::Product(p) => p.clone(),
+            RedMix::Support(rows) => {
+                let n = game.blue_count();
+                let mut x = vec![0.0; game.red_count() * n];
+                for (targets, p) in rows {
+                    for (i, &k) in targets.iter().enumerate() {
+                        x[i * n + k] += p;
+                    }
+                }
+                x
+            }
         }
     }
 }
 
-/// The form of the exact referee's LPs (SPEC §1.8; config key `lp_form`).
+/// The form of the exact referee's LPs (SPEC §1.8, §1.11; config key
+/// `lp_form`, unset: [`LpForm::for_game`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LpForm {
-    /// One LP on Red's M·N marginals per stage game (any swarm size).
+    /// Row generation on Red's M·N marginals per stage game (any swarm
+    /// size; additive physics only).
     #[default]
     Factored,
     /// The paper's LP over the N^M joint actions (up to 2^20 of them).
     Joint,
+    /// Row generation with the exact partition best response (any physics).
+    Partition,
 }
 
+/// Joint actions up to which the joint form is the default under a physics
+/// that is not a sum over jammers (it is the faster form there: see the
+/// `referee` benchmark).
+pub const JOINT_DEFAULT_MAX_ACTIONS: usize = 4096;
+
 impl LpForm {
-    /// The form that judges `game` at any size it allows: factored where the
-    /// reward is a sum over jammers, joint otherwise (SPEC §1.10).
+    /// Every form, in config order.
+    pub const ALL: [LpForm; 3] = [LpForm::Factored, LpForm::Joint, LpForm::Partition];
+
+    /// The form that solves and judges `game` when none is named: factored
+    /// where the reward is a sum over jammers; otherwise joint for small
+    /// games (N^M ≤ [`JOINT_DEFAULT_MAX_ACTIONS`]) and partition beyond.
     pub fn for_game(game: &Game) -> LpForm {
         if game.physics().is_additive() {
             LpForm::Factored
-        } else {
+        } else if game.num_actions() > 0 && game.num_actions() <= JOINT_DEFAULT_MAX_ACTIONS {
             LpForm::Joint
+        } else {
+            LpForm::Partition
         }
     }
 
@@ -71,7 +109,21 @@ impl LpForm {
         match self {
             LpForm::Factored => "factored",
             LpForm::Joint => "joint",
+            LpForm::Partition => "partition",
         }
+    }
+}
+
+impl std::str::FromStr for LpForm {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        LpForm::ALL
+            .into_iter()
+            .find(|f| f.as_str() == s)
+            .ok_or_else(|| {
+                format!("unknown LP form {s:?}: expected one of \"factored\", \"joint\", \"partition\"")
+            })
     }
 }
 
@@ -80,31 +132,42 @@ impl LpForm {
 pub enum RedTable {
     Joint(PolicyTable),
     Product(ProductPolicy),
+    Support(SupportPolicy),
 }
 
 impl RedTable {
     /// Tabulates `f` over every state; all its answers must have one form.
     pub fn from_fn(game: &Game, f: impl Fn(State) -> RedMix) -> Result<RedTable> {
         let mixes: Vec<RedMix> = states(game).map(&f).collect();
-        let product = matches!(mixes.first(), Some(RedMix::Product(_)));
-        let mut parts = Vec::with_capacity(mixes.len());
-        for mix in mixes {
-            match (mix, product) {
-                (RedMix::Product(x), true) | (RedMix::Joint(x), false) => parts.push(x),
-                _ => {
-                    return Err(Error::Internal {
-                        what: "Red policy".into(),
-                        message: "a learner answered in both the joint and the product form".into(),
-                    });
-                }
-            }
+        let same = |a: &RedMix, b: &RedMix| std::mem::discriminant(a) == std::mem::discriminant(b);
+        if let Some(first) = mixes.first()
+            && mixes.iter().any(|m| !same(m, first))
+        {
+            return Err(Error::Internal {
+                what: "Red policy".into(),
+                message: "a learner answered in more than one of the joint, product and \
+                          support forms"
+                    .into(),
+            });
         }
         let n = game.blue_count();
-        let at = |s: State| parts[s.t * n + s.head].clone();
-        if product {
-            ProductPolicy::from_fn(game, at).map(RedTable::Product)
-        } else {
-            PolicyTable::red_from_fn(game, at).map(RedTable::Joint)
+        let at = |s: State| &mixes[s.t * n + s.head];
+        match mixes.first() {
+            Some(RedMix::Product(_)) => ProductPolicy::from_fn(game, |s| match at(s) {
+                RedMix::Product(x) => x.clone(),
+                _ => unreachable!("one form"),
+            })
+            .map(RedTable::Product),
+            Some(RedMix::Support(_)) => SupportPolicy::from_fn(game, |s| match at(s) {
+                RedMix::Support(rows) => rows.clone(),
+                _ => unreachable!("one form"),
+            })
+            .map(RedTable::Support),
+            _ => PolicyTable::red_from_fn(game, |s| match at(s) {
+                RedMix::Joint(x) => x.clone(),
+                _ => unreachable!("one form"),
+            })
+            .map(RedTable::Joint),
         }
     }
 
@@ -113,13 +176,14 @@ impl RedTable {
         match self {
             RedTable::Joint(t) => RedMix::Joint(t.at(s).to_vec()),
             RedTable::Product(p) => RedMix::Product(p.at(s).to_vec()),
+            RedTable::Support(p) => RedMix::Support(p.at(s).to_vec()),
         }
     }
 
     /// Draws every jammer's target at s into `targets`. A joint table draws
     /// its joint action with one uniform; so does a product table where the
     /// joint form fits (the draw the stored results were made with), else
-    /// one uniform per jammer.
+    /// one uniform per jammer; a support table one uniform over its rows.
     pub fn sample(&self, game: &Game, s: State, rng: &mut Rng64, targets: &mut [usize]) {
         let n = game.blue_count();
         match self {
@@ -132,6 +196,7 @@ impl RedTable {
                     *target = sample_index(x, rng);
                 }
             }
+            RedTable::Support(p) => p.sample(s, rng, targets),
         }
     }
 }
@@ -158,14 +223,18 @@ impl Referee {
     /// Solves `game` in `form` with the referee's default backend (the
     /// joint form with progress lines for long solves).
     pub fn solve(game: &Game, form: LpForm) -> Result<Referee> {
+        let backend = Backend::referee(game.blue_count());
         match form {
             LpForm::Joint => Ok(Referee::from_joint(joint::solve_equilibrium_reporting(
-                game,
-                Backend::referee(game.blue_count()),
+                game, backend,
             )?)),
             LpForm::Factored => {
                 let eq = factored::solve_equilibrium(game, factored::default_backend(game))?;
                 Referee::from_factored(game, &eq)
+            }
+            LpForm::Partition => {
+                let eq = partition::solve_equilibrium(game, backend)?;
+                Referee::from_partition(game, &eq)
             }
         }
     }
@@ -192,6 +261,19 @@ impl Referee {
         })
     }
 
+    /// The partition form's equilibrium as a referee: Red plays its support.
+    pub fn from_partition(game: &Game, eq: &PartitionEquilibrium) -> Result<Referee> {
+        Ok(Referee {
+            form: LpForm::Partition,
+            values: eq.values.clone(),
+            red: RedTable::Support(SupportPolicy::from_fn(game, |s| {
+                eq.support_at(game, s).to_vec()
+            })?),
+            blue: PolicyTable::blue_from_fn(game, |s| eq.blue_at(game, s).to_vec())?,
+            lp_solver: eq.lp_solver,
+        })
+    }
+
     pub fn form(&self) -> LpForm {
         self.form
     }
@@ -202,12 +284,21 @@ impl Referee {
     }
 }
 
+/// True where a product table is judged by expanding it to the joint form:
+/// a physics that is not a sum over jammers, on a game the joint form fits.
+fn product_as_joint(game: &Game) -> bool {
+    !game.physics().is_additive() && game.num_actions() > 0
+}
+
 /// Exact J_t(h) of (π, μ), shape (T+1)×N.
 pub fn evaluate(game: &Game, red: &RedTable, blue: &PolicyTable) -> Result<ndarray::Array2<f64>> {
     match red {
         RedTable::Joint(t) => joint::evaluate(game, t, blue),
-        RedTable::Product(p) if game.physics().is_additive() => product::evaluate(game, p, blue),
-        RedTable::Product(p) => joint::evaluate(game, &p.to_joint(game)?, blue),
+        RedTable::Product(p) if product_as_joint(game) => {
+            joint::evaluate(game, &p.to_joint(game)?, blue)
+        }
+        RedTable::Product(p) => product::evaluate(game, p, blue),
+        RedTable::Support(p) => support::evaluate(game, p, blue),
     }
 }
 
@@ -215,15 +306,17 @@ pub fn evaluate(game: &Game, red: &RedTable, blue: &PolicyTable) -> Result<ndarr
 pub fn blue_best_response_values(game: &Game, red: &RedTable) -> Result<ndarray::Array2<f64>> {
     Ok(match red {
         RedTable::Joint(t) => joint::blue_best_response(game, t)?.0,
-        RedTable::Product(p) if game.physics().is_additive() => {
-            product::blue_best_response(game, p)?.0
+        RedTable::Product(p) if product_as_joint(game) => {
+            joint::blue_best_response(game, &p.to_joint(game)?)?.0
         }
-        RedTable::Product(p) => joint::blue_best_response(game, &p.to_joint(game)?)?.0,
+        RedTable::Product(p) => product::blue_best_response(game, p)?.0,
+        RedTable::Support(p) => support::blue_best_response_values(game, p)?,
     })
 }
 
 /// max_π J(π, μ) at every state: the values of Red's best response to μ,
-/// in the referee's form (per jammer in the factored form).
+/// in the referee's form (per jammer in the factored form, by the partition
+/// oracle in the partition form).
 pub fn red_best_response_values(
     game: &Game,
     form: LpForm,
@@ -231,7 +324,7 @@ pub fn red_best_response_values(
 ) -> Result<ndarray::Array2<f64>> {
     Ok(match form {
         LpForm::Joint => joint::red_best_response(game, blue)?.0,
-        LpForm::Factored => product::red_best_response(game, blue)?.0,
+        LpForm::Factored | LpForm::Partition => product::red_best_response(game, blue)?.0,
     })
 }
 
@@ -239,10 +332,11 @@ pub fn red_best_response_values(
 pub fn expected_step_rewards(game: &Game, red: &RedTable, blue: &PolicyTable) -> Result<Vec<f64>> {
     match red {
         RedTable::Joint(t) => joint::expected_step_rewards(game, t, blue),
-        RedTable::Product(p) if game.physics().is_additive() => {
-            product::expected_step_rewards(game, p, blue)
+        RedTable::Product(p) if product_as_joint(game) => {
+            joint::expected_step_rewards(game, &p.to_joint(game)?, blue)
         }
-        RedTable::Product(p) => joint::expected_step_rewards(game, &p.to_joint(game)?, blue),
+        RedTable::Product(p) => product::expected_step_rewards(game, p, blue),
+        RedTable::Support(p) => support::expected_step_rewards(game, p, blue),
     }
 }
 
@@ -264,6 +358,7 @@ pub fn greedy_red(game: &Game, table: &RedTable) -> Result<RedTable> {
             })
             .map(RedTable::Product)
         }
+        RedTable::Support(p) => p.greedy(game).map(RedTable::Support),
     }
 }
 

@@ -1,8 +1,8 @@
-//! The paper's figures (3–9), Table 4 and the comparison report, regenerated
-//! from stored Parquet tables only (SPEC §4: plots read stored data, never
-//! live runs).
+//! The paper's figures (3–9) and ours beyond it (10–14), Table 4 and the
+//! comparison report, regenerated from stored Parquet tables only (SPEC §4:
+//! plots read stored data, never live runs).
 //!
-//! - [`figures`]: one function per paper figure, PNG and SVG;
+//! - [`figures`]: one function per figure (3–14), PNG and SVG;
 //! - [`tables`]: Table 4 (training time), decision time, quality,
 //!   sensitivity, as `report.md` and CSVs;
 //! - [`quality`]: time to quality (SPEC §4), a section of the same report;

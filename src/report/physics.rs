@@ -264,7 +264,8 @@ pub fn scenarios(results: &Results) -> Vec<String> {
         .collect()
 }
 
-/// The section and `physics.csv` (nothing unless [`applies`]).
+/// The section and `physics.csv`, `physics_learners.csv` (nothing unless
+/// [`applies`]).
 pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Results) {
     if !applies(results) {
         return;
@@ -292,11 +293,29 @@ pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Resu
          V*_0), the IQM of training CPU seconds over seeds, for learners whose every seed \
          reached it; `—`: no such run.\n"
     );
+    findings_tables(md, &variants, &scenarios, &cells);
+    csvs.push(("physics.csv".into(), findings_csv(&cells)));
+    csvs.push(("physics_learners.csv".into(), learners_csv(&per_cell)));
+}
+
+/// `Option<f64>` as a CSV cell (empty for None).
+fn opt(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x}"))
+}
+
+/// The four tables of findings: one row per physics variant, one column
+/// per scenario.
+fn findings_tables(
+    md: &mut String,
+    variants: &[Variant],
+    scenarios: &[String],
+    cells: &[(&Variant, &String, Findings)],
+) {
     let table = |md: &mut String, title: &str, f: &dyn Fn(&Findings) -> String| {
         let _ = writeln!(md, "**{title}**\n");
         let _ = writeln!(md, "| physics | {} |", scenarios.join(" | "));
         let _ = writeln!(md, "|---|{}", "---|".repeat(scenarios.len()));
-        for v in &variants {
+        for v in variants {
             let row: Vec<String> = scenarios
                 .iter()
                 .map(|s| {
@@ -350,7 +369,10 @@ pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Resu
                 .join("; ")
         },
     );
-    let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
+}
+
+/// `physics.csv`: one row per physics variant and scenario, its findings.
+fn findings_csv(cells: &[(&Variant, &String, Findings)]) -> String {
     let rows: Vec<Vec<String>> = cells
         .iter()
         .map(|(v, s, x)| {
@@ -383,31 +405,33 @@ pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Resu
             row
         })
         .collect();
-    csvs.push((
-        "physics.csv".into(),
-        csv(
-            &[
-                "physics",
-                "alpha",
-                "scenario",
-                "uniform_exploitability_pct",
-                "m2ac_exploitability_pct_mean",
-                "m2ac_exploitability_pct_lo",
-                "m2ac_exploitability_pct_hi",
-                "fastest_to_1pct",
-                "fastest_cpu_seconds_iqm",
-                "fastest_cpu_seconds_lo",
-                "fastest_cpu_seconds_hi",
-                "best_lp_free",
-                "best_lp_free_pct_mean",
-                "best_lp_free_pct_lo",
-                "best_lp_free_pct_hi",
-            ],
-            &rows,
-        ),
-    ));
+    csv(
+        &[
+            "physics",
+            "alpha",
+            "scenario",
+            "uniform_exploitability_pct",
+            "m2ac_exploitability_pct_mean",
+            "m2ac_exploitability_pct_lo",
+            "m2ac_exploitability_pct_hi",
+            "fastest_to_1pct",
+            "fastest_cpu_seconds_iqm",
+            "fastest_cpu_seconds_lo",
+            "fastest_cpu_seconds_hi",
+            "best_lp_free",
+            "best_lp_free_pct_mean",
+            "best_lp_free_pct_lo",
+            "best_lp_free_pct_hi",
+        ],
+        &rows,
+    )
+}
+
+/// `physics_learners.csv`: one row per physics variant, scenario and
+/// learner, the estimates behind the findings.
+fn learners_csv(per_cell: &[(&Variant, &String, Vec<LearnerCell>)]) -> String {
     let mut rows = Vec::new();
-    for (v, s, lc) in &per_cell {
+    for (v, s, lc) in per_cell {
         for c in lc.iter().cloned() {
             let mut row = vec![
                 v.physics.clone(),
@@ -426,26 +450,23 @@ pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Resu
             rows.push(row);
         }
     }
-    csvs.push((
-        "physics_learners.csv".into(),
-        csv(
-            &[
-                "physics",
-                "alpha",
-                "scenario",
-                "learner",
-                "runs",
-                "exploitability_pct_mean",
-                "exploitability_pct_lo",
-                "exploitability_pct_hi",
-                "cpu_seconds_to_1pct_iqm",
-                "cpu_seconds_to_1pct_lo",
-                "cpu_seconds_to_1pct_hi",
-                "decision_p50_us_mean",
-                "decision_p50_us_lo",
-                "decision_p50_us_hi",
-            ],
-            &rows,
-        ),
-    ));
+    csv(
+        &[
+            "physics",
+            "alpha",
+            "scenario",
+            "learner",
+            "runs",
+            "exploitability_pct_mean",
+            "exploitability_pct_lo",
+            "exploitability_pct_hi",
+            "cpu_seconds_to_1pct_iqm",
+            "cpu_seconds_to_1pct_lo",
+            "cpu_seconds_to_1pct_hi",
+            "decision_p50_us_mean",
+            "decision_p50_us_lo",
+            "decision_p50_us_hi",
+        ],
+        &rows,
+    )
 }

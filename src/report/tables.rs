@@ -200,6 +200,12 @@ fn distinct_counts(runs: &[&RunRecord], f: impl Fn(&RunRecord) -> Option<i64>) -
     }
 }
 
+/// Cell `(size, key)` → mean seconds of its runs (wall or CPU).
+type Means<'a> = BTreeMap<(&'a str, &'a str), f64>;
+
+/// Table 4 in three steps: training time per cell, the training-time
+/// ratios at fixed budget, then at equal quality; `table4_train_time.csv`
+/// and `train_time_ratios.csv` beside them.
 fn table4_section(
     md: &mut String,
     csvs: &mut Vec<(String, String)>,
@@ -208,6 +214,41 @@ fn table4_section(
     published: &Published,
     levels: &QualityLevels,
 ) {
+    let (wall, cpu) = train_time_table(md, csvs, order, published);
+    let sizes: BTreeSet<&str> = order
+        .iter()
+        .map(|c| c.0)
+        .chain(published.train_minutes.keys().map(String::as_str))
+        .collect();
+    let mut rrows = fixed_budget_ratios(md, order, published, &sizes, (&wall, &cpu));
+    rrows.extend(equal_quality_ratios(
+        md, results, order, published, &sizes, levels,
+    ));
+    csvs.push((
+        "train_time_ratios.csv".into(),
+        csv(
+            &[
+                "size",
+                "ratio",
+                "basis",
+                "ours_cpu",
+                "ours_wall",
+                "paper",
+                "paper_claim_below",
+            ],
+            &rrows,
+        ),
+    ));
+}
+
+/// The training-time table (one row per cell) and its CSV; returns each
+/// cell's mean wall and CPU seconds (CPU only where every run has them).
+fn train_time_table<'a>(
+    md: &mut String,
+    csvs: &mut Vec<(String, String)>,
+    order: &[(&'a str, &'a str, &[&RunRecord])],
+    published: &Published,
+) -> (Means<'a>, Means<'a>) {
     let _ = writeln!(md, "## Table 4: training time\n");
     let _ = writeln!(
         md,
@@ -225,8 +266,8 @@ fn table4_section(
     );
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
-    let mut wall: BTreeMap<(&str, &str), f64> = BTreeMap::new();
-    let mut cpu: BTreeMap<(&str, &str), f64> = BTreeMap::new();
+    let mut wall: Means = BTreeMap::new();
+    let mut cpu: Means = BTreeMap::new();
     for &(size, key, runs) in order {
         let v: Vec<f64> = runs.iter().map(|r| r.train_seconds).collect();
         let c: Vec<f64> = runs.iter().map(|r| r.train_cpu_seconds).collect();
@@ -315,7 +356,19 @@ fn table4_section(
             &rows,
         ),
     ));
+    (wall, cpu)
+}
 
+/// The ratios M2AC / baseline of mean training seconds at each learner's
+/// own budget, ours (CPU and wall) beside the paper's; returns their CSV
+/// rows.
+fn fixed_budget_ratios(
+    md: &mut String,
+    order: &[(&str, &str, &[&RunRecord])],
+    published: &Published,
+    sizes: &BTreeSet<&str>,
+    (wall, cpu): (&Means, &Means),
+) -> Vec<Vec<String>> {
     let claim = published.train_time_ratio_claim;
     let _ = writeln!(
         md,
@@ -331,40 +384,26 @@ fn table4_section(
     );
     let _ = writeln!(md, "|---|---|---|---|---|---|---|");
     let mut rrows = Vec::new();
-    let sizes: BTreeSet<&str> = order
-        .iter()
-        .map(|c| c.0)
-        .chain(published.train_minutes.keys().map(String::as_str))
-        .collect();
     let yes = |b: Option<bool>| match b {
         Some(true) => "yes",
         Some(false) => "no",
         None => "—",
     };
-    let ratio_of = |t: &BTreeMap<(&str, &str), f64>, size: &str, base: &str| match (
-        t.get(&(size, "m2ac")),
-        t.get(&(size, base)),
-    ) {
-        (Some(a), Some(b)) if *b > 0.0 => Some(a / b),
-        _ => None,
-    };
-    let baselines = |size: &str| -> Vec<&str> {
-        order
-            .iter()
-            .filter(|(s, k, _)| *s == size && *k != "m2ac" && !is_reference_key(k))
-            .map(|(_, k, _)| *k)
-            .collect()
-    };
-    for &size in &sizes {
-        let mut bases = baselines(size);
+    let ratio_of =
+        |t: &Means, size: &str, base: &str| match (t.get(&(size, "m2ac")), t.get(&(size, base))) {
+            (Some(a), Some(b)) if *b > 0.0 => Some(a / b),
+            _ => None,
+        };
+    for &size in sizes {
+        let mut bases = baselines(order, size);
         for paper_base in ["m2dqn-ds", "maql-ds"] {
             if !bases.contains(&paper_base) && published.minutes(size, paper_base).is_some() {
                 bases.push(paper_base);
             }
         }
         for base in bases {
-            let ours_cpu = ratio_of(&cpu, size, base);
-            let ours_wall = ratio_of(&wall, size, base);
+            let ours_cpu = ratio_of(cpu, size, base);
+            let ours_wall = ratio_of(wall, size, base);
             let paper = match (
                 published.minutes(size, "m2ac"),
                 published.minutes(size, base),
@@ -399,7 +438,32 @@ fn table4_section(
         }
     }
     md.push('\n');
+    rrows
+}
 
+/// The learners of `size` Table 4 compares M2AC with (reference rows
+/// aside), in the report's order.
+fn baselines<'a>(order: &[(&str, &'a str, &[&RunRecord])], size: &str) -> Vec<&'a str> {
+    order
+        .iter()
+        .filter(|(s, k, _)| *s == size && *k != "m2ac" && !is_reference_key(k))
+        .map(|(_, k, _)| *k)
+        .collect()
+}
+
+/// The same ratios at equal quality: IQM CPU seconds until exploitability
+/// stays ≤ q·V*_0 (the time-to-quality cells), wherever both learners
+/// reach q with every seed; returns their CSV rows.
+fn equal_quality_ratios(
+    md: &mut String,
+    results: &Results,
+    order: &[(&str, &str, &[&RunRecord])],
+    published: &Published,
+    sizes: &BTreeSet<&str>,
+    levels: &QualityLevels,
+) -> Vec<Vec<String>> {
+    let claim = published.train_time_ratio_claim;
+    let mut rrows = Vec::new();
     // The same ratios at equal quality: CPU seconds to sustained
     // exploitability ≤ q·V*_0 (the time-to-quality section's cells).
     let _ = writeln!(
@@ -413,11 +477,11 @@ fn table4_section(
     );
     let _ = writeln!(md, "|---|---|---|---|---|---|");
     let cells = |size: &str, key: &str| order.iter().find(|(s, k, _)| *s == size && *k == key);
-    for &size in &sizes {
+    for &size in sizes {
         let Some(&(_, _, m2ac_runs)) = cells(size, "m2ac") else {
             continue;
         };
-        for base in baselines(size) {
+        for base in baselines(order, size) {
             let Some(&(_, _, base_runs)) = cells(size, base) else {
                 continue;
             };
@@ -467,21 +531,7 @@ fn table4_section(
         }
     }
     md.push('\n');
-    csvs.push((
-        "train_time_ratios.csv".into(),
-        csv(
-            &[
-                "size",
-                "ratio",
-                "basis",
-                "ours_cpu",
-                "ours_wall",
-                "paper",
-                "paper_claim_below",
-            ],
-            &rrows,
-        ),
-    ));
+    rrows
 }
 
 fn decision_section(

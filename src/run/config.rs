@@ -98,10 +98,13 @@ pub struct RunConfig {
     /// exact referee uses `native` (and the dense tableau for restricted
     /// games wider than native's, SPEC §1.8).
     pub lp_solver: Option<SolverName>,
-    /// The form of the exact referee's LPs (SPEC §1.8): `factored` (default:
-    /// per-jammer marginals, any swarm size) or `joint` (the paper's LP over
-    /// the N^M joint actions, the cross-check; same values to 1e-9).
-    pub lp_form: LpForm,
+    /// The form of the exact referee's LPs (SPEC §1.8, §1.11): `factored`
+    /// (per-jammer marginals, any swarm size, additive physics), `joint`
+    /// (the paper's LP over the N^M joint actions, the cross-check; same
+    /// values to 1e-9) or `partition` (any physics, any size its search
+    /// finishes). Unset: the form the physics and size call for
+    /// ([`LpForm::for_game`]); a stored run records the form that ran.
+    pub lp_form: Option<LpForm>,
     /// The run's one seed; every random stream derives from it by name.
     pub seed: u64,
     /// SPEC §3: training episodes start at a uniformly random (t0, h);
@@ -130,7 +133,7 @@ impl Default for RunConfig {
             algorithm: Algorithm::M2ac,
             lp: LpMethod::Ds,
             lp_solver: None,
-            lp_form: LpForm::Factored,
+            lp_form: None,
             seed: 1,
             exploring_starts: true,
             replicate: 0,
@@ -248,14 +251,37 @@ fn run_bytes(game: &Game, learner: &dyn crate::learn::LearnerConfig, form: LpFor
     referee + judged + learner.table_bytes(game)
 }
 
+/// The parts of [`memory_parts`] that no config key sizes: the swarm and
+/// the horizon do.
+pub const GAME_SIZED_PARTS: [&str; 4] = [
+    "joint-form tables",
+    "game tables",
+    "factored referee and judging",
+    "process",
+];
+
 /// A run's memory by part, each with the key that sizes it: the joint-form
-/// tables, the learner's networks and buffers, and the evaluation's
-/// samples. One estimate for the refusal and `sweep --dry-run`.
+/// tables, the game's own tables (jamming terms T·M·N², SNRs, positions),
+/// the factored referee's and the judging's per-state marginals (about five
+/// tables of T·N·M·N, measured on line-16v16 to line-64v64 under
+/// `uniform`), the process itself, the learner's networks and buffers, and
+/// the evaluation's samples. One estimate for the refusal, the `--jobs`
+/// check and `sweep --dry-run`.
 pub fn memory_parts(game: &Game, c: &RunConfig) -> Vec<(&'static str, f64)> {
     let learner = c.learner();
     let steps = game.steps() as f64;
     let views = learner.threads(game).max(1) as f64;
-    let mut parts = vec![("joint-form tables", run_bytes(game, learner, c.lp_form))];
+    let form = c.lp_form.unwrap_or_else(|| LpForm::for_game(game));
+    let (m, n) = (game.red_count() as f64, game.blue_count() as f64);
+    let jam = steps * m * n * n * 8.0;
+    let game_tables = jam + steps * n * n * 8.0 + (steps + 1.0) * (m + n) * 16.0;
+    let mut parts = vec![
+        ("joint-form tables", run_bytes(game, learner, form)),
+        ("game tables", game_tables),
+        ("factored referee and judging", 5.0 * jam),
+        // The binary, its allocator and thread stacks at rest.
+        ("process", 10e6),
+    ];
     parts.extend(learner.net_bytes(game));
     // Forecast: four T-long f64 series per sampled episode and view;
     // latency: one sample and one stored row per decision.
@@ -279,13 +305,28 @@ fn check_run_footprint(game: &Game, c: &RunConfig, origin: &str) -> Result<()> {
     if total <= MAX_RUN_BYTES {
         return Ok(());
     }
-    let (key, bytes) = parts
-        .iter()
-        .copied()
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .expect("a run has parts");
+    let Some((key, bytes)) = parts.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1)) else {
+        return Ok(());
+    };
     let gib = |b: f64| b / (1u64 << 30) as f64;
     let value = |b: f64| crate::input::number_text((gib(b) * 10.0).round() / 10.0);
+    if GAME_SIZED_PARTS.contains(&key) {
+        return Err(Error::input(
+            format!("scenario `{}`", game.name()),
+            format!(
+                "a run of {} on {} jammers × {} nodes over {} steps needs about {} GiB, {} GiB \
+                 of it for its {key}, more than the {:.0} GiB limit; a smaller swarm or a \
+                 shorter horizon fits",
+                c.algorithm,
+                game.red_count(),
+                game.blue_count(),
+                game.steps(),
+                value(total),
+                value(bytes),
+                gib(MAX_RUN_BYTES)
+            ),
+        ));
+    }
     Err(Error::input(
         format!("{origin}: key `{key}`"),
         format!(
@@ -300,25 +341,73 @@ fn check_run_footprint(game: &Game, c: &RunConfig, origin: &str) -> Result<()> {
     ))
 }
 
+/// The learner's own tables as they would be after one training episode:
+/// the rest of them grows with `episodes` (LSVI's stored samples), not with
+/// the swarm. `None` for a learner without an `episodes` key.
+fn table_bytes_at_one_episode(
+    algorithm: Algorithm,
+    learner: &dyn crate::learn::LearnerConfig,
+    game: &Game,
+) -> Option<f64> {
+    let toml::Value::Table(mut table) = learner.to_toml() else {
+        return None;
+    };
+    table.get("episodes")?;
+    table.insert("episodes".into(), toml::Value::Integer(1));
+    let mut tables = LearnerTables::default();
+    tables
+        .set_from(algorithm, toml::Value::Table(table), "memory estimate")
+        .ok()?;
+    Some(tables.get(algorithm).table_bytes(game))
+}
+
 /// Refuses a run whose tables would not fit in [`MAX_RUN_BYTES`], before
-/// anything is allocated, naming the size and what would fit.
+/// anything is allocated, naming the size, its cause (the joint-action
+/// tables of a swarm this size, or what grows with the learner's training
+/// episodes) and what would fit.
 fn check_run_memory(
     game: &Game,
     learner: &dyn crate::learn::LearnerConfig,
     algorithm: Algorithm,
     form: LpForm,
+    origin: &str,
 ) -> Result<()> {
     let bytes = run_bytes(game, learner, form);
     if bytes <= MAX_RUN_BYTES {
         return Ok(());
     }
     let gib = |b: f64| b / (1u64 << 30) as f64;
+    let own = learner.table_bytes(game);
+    let by_episodes = table_bytes_at_one_episode(algorithm, learner, game)
+        .map_or(0.0, |fixed| (own - fixed).max(0.0));
+    if by_episodes > bytes - by_episodes {
+        return Err(Error::input(
+            format!("{origin}: key `{algorithm}.episodes`"),
+            format!(
+                "a run of {algorithm} on {} needs about {:.1} GiB, {:.1} GiB of it for what it \
+                 stores per training episode ({} episodes), more than the {:.0} GiB limit; fewer \
+                 episodes fit",
+                game.name(),
+                gib(bytes),
+                gib(by_episodes),
+                learner.episodes(game),
+                gib(MAX_RUN_BYTES)
+            ),
+        ));
+    }
+    // The factored solve is a way out only for a reward that sums over
+    // jammers (it refuses `outage` and `rate`).
+    let alone = if game.physics().is_additive() {
+        " (the exact solve alone: `uavcj solve`, factored)"
+    } else {
+        ""
+    };
     Err(Error::input(
         format!("scenario `{}`", game.name()),
         format!(
             "a run of {algorithm} on {} jammers × {} nodes needs about {:.1} GiB for its tables \
              (T·N·N^M = {}·{}·{} joint-action entries), more than the {:.0} GiB limit; a smaller \
-             swarm fits (the exact solve alone: `uavcj solve`, factored)",
+             swarm fits{alone}",
             game.red_count(),
             game.blue_count(),
             gib(bytes),
@@ -331,6 +420,15 @@ fn check_run_memory(
 }
 
 impl RunConfig {
+    /// Reads a run config TOML file (any keys), errors naming the file.
+    pub fn from_file(path: &std::path::Path) -> Result<RunConfig> {
+        let text = crate::input::read_file(path)?;
+        let origin = path.display().to_string();
+        let table: toml::Table = toml::from_str(&text)
+            .map_err(|e| Error::input(&origin, crate::input::toml_error_paragraph(&e, &text)))?;
+        RunConfig::from_table(table, &origin)
+    }
+
     /// Parses a config table; `origin` names its file for errors. Old
     /// learner key spellings are renamed, and the tables merge onto the
     /// defaults (module docs).
@@ -492,8 +590,11 @@ impl RunConfig {
             .params
             .validate(scenario.blue_count(), &format!("{origin} [params]"))?;
         self.eval.validate(origin)?;
-        self.learner()
-            .validate(&format!("{origin} [{}]", self.algorithm))?;
+        // Every learner's table, not only the one that trains: a bad key of
+        // another learner is refused here as a grid refuses it.
+        for &a in Algorithm::ALL {
+            self.learners.get(a).validate(&format!("{origin} [{a}]"))?;
+        }
         if self.algorithm.uses_lp()
             && let Some(name) = self.lp_solver
         {
@@ -518,7 +619,8 @@ impl RunConfig {
         let game = Game::with_origin(scenario, &format!("{origin}: scenario {}", self.scenario))?;
         // The joint form is needed only by the joint referee and the
         // learners that work over joint actions; both are sized first.
-        if self.lp_form == LpForm::Joint {
+        let form = self.lp_form.unwrap_or_else(|| LpForm::for_game(&game));
+        if form == LpForm::Joint {
             game.check_joint("a run judged in the joint form (`lp_form = \"joint\"`)")?;
         }
         if let Some(why) = self.learner().joint_form() {
@@ -526,17 +628,16 @@ impl RunConfig {
         }
         // A non-additive physics (SPEC §1.10) needs the joint referee and a
         // learner that does not assume a sum over jammers.
-        if self.lp_form == LpForm::Factored {
+        if form == LpForm::Factored {
             game.check_additive(
-                "the factored referee (`lp_form = \"factored\"`, the default)",
-                "`lp_form = \"joint\"` judges it exactly where the joint form fits \
-                 (3v3, 4v4, 5v5, line-6v6)",
+                "the factored referee (`lp_form = \"factored\"`)",
+                "`lp_form = \"partition\"` (or leaving `lp_form` unset) judges any physics exactly",
             )?;
         }
         if let Some(why) = self.learner().additive_only() {
             game.check_additive(why, "choose another learner or `physics = \"jsr\"`")?;
         }
-        check_run_memory(&game, self.learner(), self.algorithm, self.lp_form)?;
+        check_run_memory(&game, self.learner(), self.algorithm, form, origin)?;
         check_run_footprint(&game, self, origin)?;
         Ok(ResolvedRun {
             config: self.clone(),
@@ -565,6 +666,14 @@ impl ResolvedRun {
             .filter(|_| self.config.algorithm.uses_lp())
     }
 
+    /// The referee's form: `lp_form`, or where unset the form the physics
+    /// and size call for.
+    pub fn referee_form(&self) -> LpForm {
+        self.config
+            .lp_form
+            .unwrap_or_else(|| LpForm::for_game(&self.game))
+    }
+
     /// The form of the learner's LPs: factored for an LP learner that works
     /// per jammer (M2DQN's additive head with `m2dqn.lp_form = "factored"`).
     pub fn learner_lp_form(&self) -> LearnerLpForm {
@@ -581,11 +690,25 @@ impl ResolvedRun {
             .expect("resolve checked that the named solver is compiled in")
     }
 
+    /// Training episodes per thread, as the learner takes them in this run.
+    /// LSVI's budget counts transitions, so its episode count depends on
+    /// `exploring_starts` (one transition per episode with, T without),
+    /// which the learner interface's `episodes` does not see.
+    pub fn episodes(&self) -> usize {
+        match self.config.algorithm {
+            crate::learn::Algorithm::Lsvi => self
+                .config
+                .learners
+                .lsvi
+                .episodes_for(&self.game, self.config.exploring_starts),
+            _ => self.config.learner().episodes(&self.game),
+        }
+    }
+
     /// Training episodes over all threads (M2AC trains N threads, every
     /// other learner one).
     pub fn total_episodes(&self) -> usize {
-        let learner = self.config.learner();
-        learner.episodes(&self.game) * learner.threads(&self.game)
+        self.episodes() * self.config.learner().threads(&self.game)
     }
 
     /// The fully resolved configuration as a table: the scenario's data and
@@ -602,10 +725,11 @@ impl ResolvedRun {
         if let Some(solver) = self.lp_solver() {
             t.insert("lp_solver".into(), solver.as_str().into());
         }
-        // Written only when not the default, so ids stored before the key
-        // existed stay valid.
-        if c.lp_form != LpForm::Factored {
-            t.insert("lp_form".into(), c.lp_form.as_str().into());
+        // Written only when set to a form other than factored, so ids stored
+        // before the key existed (or while factored was its default, which
+        // unset still means under `jsr`) stay valid.
+        if let Some(form) = c.lp_form.filter(|f| *f != LpForm::Factored) {
+            t.insert("lp_form".into(), form.as_str().into());
         }
         t.insert("seed".into(), toml::Value::Integer(c.seed as i64));
         t.insert("exploring_starts".into(), c.exploring_starts.into());
@@ -635,8 +759,17 @@ impl ResolvedRun {
     pub fn print_toml(&self) -> String {
         let c = &self.config;
         let mut t = self.resolved_table();
-        t.insert("lp_form".into(), c.lp_form.as_str().into());
+        if let Some(form) = c.lp_form {
+            t.insert("lp_form".into(), form.as_str().into());
+        }
         t.insert("replicate".into(), toml::Value::Integer(c.replicate.into()));
+        let form_note = match c.lp_form {
+            Some(_) => String::new(),
+            None => format!(
+                "# lp_form: not set, so the form the physics and size call for ({})\n",
+                self.referee_form().as_str()
+            ),
+        };
         let note = if !c.algorithm.uses_lp() {
             format!("# lp, lp_solver: not used by {}\n", c.algorithm)
         } else if self.lp_solver().is_none() {
@@ -647,7 +780,7 @@ impl ResolvedRun {
         } else {
             String::new()
         };
-        note + &toml::to_string(&t).expect("a TOML table always serialises")
+        form_note + &note + &toml::to_string(&t).expect("a TOML table always serialises")
     }
 
     /// The text the run id hashes: [`resolved_toml`](Self::resolved_toml)
@@ -692,6 +825,7 @@ mod key_tests {
     fn common_keys_are_the_structs_keys() {
         let c = RunConfig {
             lp_solver: Some(SolverName::Native),
+            lp_form: Some(LpForm::Joint),
             scenario_data: Some(toml::Table::new()),
             ..RunConfig::default()
         };

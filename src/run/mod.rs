@@ -95,7 +95,7 @@ pub struct RunSummary {
     pub learner_lp_form: LearnerLpForm,
     /// The LP backend of the exact ground truth.
     pub exact_lp_solver: String,
-    /// The exact referee's LP form ("factored" or "joint").
+    /// The exact referee's LP form ("factored", "joint" or "partition").
     pub lp_form: String,
     /// Wall seconds of the exact referee's solve.
     pub exact_seconds: f64,
@@ -167,6 +167,11 @@ pub struct RunOutput {
 }
 
 impl RunOutput {
+    /// The summary as one JSON object (what `uavcj run --json` prints).
+    pub fn summary_json(&self) -> String {
+        serde_json::to_string_pretty(&self.summary).expect("a run summary serialises")
+    }
+
     /// The curve points without the wall-clock metrics: what must be
     /// identical between two runs of the same config and seed.
     pub fn curves_without_timings(&self) -> Vec<CurvePoint> {
@@ -197,7 +202,7 @@ pub fn run_with(
     let c = &resolved.config;
     let backend = resolved.learner_backend();
     let solve_start = std::time::Instant::now();
-    let eq = Referee::solve(game, c.lp_form)?;
+    let eq = Referee::solve(game, resolved.referee_form())?;
     let exact_seconds = solve_start.elapsed().as_secs_f64();
     let recorder = Recorder::new(observer);
     let mut ctx = TrainContext::new(
@@ -240,6 +245,11 @@ pub fn run_with(
     let decision_rewards = artifacts::decision_rewards(game, &eq, learner, &judged.decision_table)?;
 
     let learner_lp_form = resolved.learner_lp_form();
+    // An exploitability is ≥ 0; the exact equilibrium's comes out as a
+    // rounding residue such as −1.8e−15, stored and printed as 0.
+    let v0 = eq.value(s0);
+    let exploitability = rounding_to_zero(judged.exploitability, v0);
+    let blue_exploitability = judged.blue_exploitability.map(|b| rounding_to_zero(b, v0));
     let summary = RunSummary {
         scenario: game.name().to_string(),
         algorithm: c.algorithm,
@@ -259,17 +269,15 @@ pub fn run_with(
         lp_form: eq.form().as_str().into(),
         exact_seconds,
         seed: c.seed,
-        episodes: c.learner().episodes(game),
+        episodes: resolved.episodes(),
         env_steps,
         train_seconds: train_time.as_secs_f64(),
         value_estimate_s0: judged.value_estimate_s0,
         exact_value_s0: eq.value(s0),
         j_vs_mpe_blue: judged.j_vs_mpe_blue,
-        exploitability: judged.exploitability,
-        blue_exploitability: judged.blue_exploitability,
-        nash_conv: judged
-            .blue_exploitability
-            .map(|b| b + judged.exploitability),
+        exploitability,
+        blue_exploitability,
+        nash_conv: blue_exploitability.map(|b| b + exploitability),
         train_cpu_seconds,
         worker_threads: c.learner().threads(game).min(rayon::current_num_threads()),
         concurrent_runs: 1,
@@ -289,6 +297,16 @@ pub fn run_with(
         forecast,
         decision_rewards,
     })
+}
+
+/// `x` if it is not a negative rounding residue of a quantity of `scale`;
+/// else 0. A larger negative stays visible: it would be a fault.
+fn rounding_to_zero(x: f64, scale: f64) -> f64 {
+    if x < 0.0 && x > -1e-9 * scale.abs().max(1.0) {
+        0.0
+    } else {
+        x
+    }
 }
 
 /// The series name of view `thread` in the decision-return table.

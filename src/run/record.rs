@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::store::{
     CurveRecord, DecisionRecord, LearnerLpForm, DecisionRewardRecord, ForecastRecord, GIT_COMMIT, PolicyRecord,
     Results, RunIds, RunRecord, SCHEMA_VERSION, ThreadRecord, config_hash, cpu_cores, cpu_model,
@@ -224,4 +224,28 @@ pub fn write_run(dir: &Path, resolved: &ResolvedRun, output: &RunOutput) -> Resu
         &resolved.resolved_toml(),
         &records(&ids, resolved, output),
     )
+}
+
+/// `--out DIR` of `uavcj run` must be new, empty or a file-free directory
+/// unless `force`: checked before training, so nothing is overwritten or
+/// mixed silently.
+pub fn check_out_dir(dir: &Path, force: bool) -> Result<()> {
+    crate::fsio::check_output_dir("--out", dir)?;
+    let origin = format!("--out {}", dir.display());
+    match std::fs::metadata(dir) {
+        Err(_) => Ok(()),
+        Ok(m) if !m.is_dir() => Err(Error::input(origin, "exists and is not a directory")),
+        Ok(_) => {
+            let entries = std::fs::read_dir(dir)
+                .map_err(|e| Error::input(&origin, format!("cannot be read: {e}")))?;
+            if entries.count() > 0 && !force {
+                return Err(Error::input(
+                    origin,
+                    "is not empty; choose a new directory, or pass --force to replace the run \
+                     files in it",
+                ));
+            }
+            Ok(())
+        }
+    }
 }

@@ -91,6 +91,10 @@ struct GroupFile {
 /// game; a larger study is several grids).
 pub const MAX_GRID_RUNS: usize = 20_000;
 
+/// The longest run id: it names the run's directory, and a directory name
+/// has at most 255 bytes (NAME_MAX on Linux and macOS).
+pub const MAX_RUN_ID_BYTES: usize = 255;
+
 /// The axes with their own meaning; every other axis is a config key.
 const NAMED_AXES: [&str; 4] = ["scenario", "algorithm", "lp", "seed"];
 
@@ -107,7 +111,7 @@ pub struct GridRun {
 impl GridRun {
     /// Training episodes of the run's learner (M2AC: per thread).
     pub fn episodes(&self) -> usize {
-        self.resolved.config.learner().episodes(&self.resolved.game)
+        self.resolved.episodes()
     }
 
     /// Training episodes over all threads (M2AC trains N threads).
@@ -253,15 +257,64 @@ fn expand(
     group: &GroupFile,
     set_pairs: &[Override],
     runs: &mut BTreeMap<String, GridRun>,
+    games: &mut BTreeMap<String, crate::game::Game>,
 ) -> Result<()> {
-    let GridSource {
-        file,
-        name: grid_name,
-        dir: scenario_dir,
-    } = *source;
-    // [axes]
+    let file = source.file;
+    let axes = group_axes(file, prefix, &group.axes)?;
+    refuse_set_on_axes(file, prefix, &axes, set_pairs)?;
+
+    // Base config (defaults + [base]) to know the unset named axes.
+    let mut base_table = toml::Table::new();
+    for (key, value) in base_pairs {
+        set_dotted(&mut base_table, key, value.clone())?;
+    }
+    let base = RunConfig::from_table(base_table.clone(), &format!("{file} [{prefix}base]"))?;
+    let named = |axis: &str, default: toml::Value| -> Vec<toml::Value> {
+        axes.get(axis).cloned().unwrap_or_else(|| vec![default])
+    };
+    let scenarios = named("scenario", base.scenario.clone().into());
+    let algorithms = named("algorithm", base.algorithm.as_str().into());
+    let lps = named("lp", base.lp.as_str().into());
+    let seeds = named("seed", toml::Value::Integer(base.seed as i64));
+
+    let scenario_names: Vec<String> = scenarios.iter().map(short_value).collect();
+    let per_scenario = group_per_scenario(file, prefix, group, &scenario_names)?;
+
+    // The cartesian product, in axis order; the extra axes vary fastest.
+    let mut dims: Vec<(&str, &Vec<toml::Value>)> = vec![
+        ("scenario", &scenarios),
+        ("algorithm", &algorithms),
+        ("lp", &lps),
+        ("seed", &seeds),
+    ];
+    dims.extend(
+        axes.iter()
+            .filter(|(k, _)| !NAMED_AXES.contains(&k.as_str()))
+            .map(|(k, v)| (k.as_str(), v)),
+    );
+    let combos = cartesian_product(file, prefix, &dims, runs.len())?;
+
+    let context = RunContext {
+        source,
+        prefix,
+        base_table: &base_table,
+        per_scenario: &per_scenario,
+        set_pairs,
+    };
+    for combo in combos {
+        expand_run(&context, combo, runs, games)?;
+    }
+    Ok(())
+}
+
+/// A group's `[axes]`, checked, by canonical key.
+fn group_axes(
+    file: &str,
+    prefix: &str,
+    axes_table: &toml::Table,
+) -> Result<BTreeMap<String, Vec<toml::Value>>> {
     let mut axis_pairs = Vec::new();
-    flatten("", &group.axes, &mut axis_pairs);
+    flatten("", axes_table, &mut axis_pairs);
     let mut axes: BTreeMap<String, Vec<toml::Value>> = BTreeMap::new();
     for (key, value) in axis_pairs {
         let origin = format!("{file}: key `{prefix}axes.{key}`");
@@ -287,27 +340,44 @@ fn expand(
             ));
         }
     }
+    Ok(axes)
+}
 
-    // Base config (defaults + [base]) to know the unset named axes.
-    let mut base_table = toml::Table::new();
-    for (key, value) in base_pairs {
-        set_dotted(&mut base_table, key, value.clone())?;
+/// `--set` on an axis would override every coordinate while the run ids
+/// and the `axes` column kept the axis values: refused.
+fn refuse_set_on_axes(
+    file: &str,
+    prefix: &str,
+    axes: &BTreeMap<String, Vec<toml::Value>>,
+    set_pairs: &[Override],
+) -> Result<()> {
+    for o in set_pairs {
+        let canonical = canonical_key(&o.key);
+        if axes.contains_key(&canonical) {
+            return Err(Error::input(
+                o.origin(),
+                format!(
+                    "`{}` is also an axis of the grid ({file}: key `{prefix}axes.{}`), and \
+                     --set would give every run the same value under the axis' labels; drop \
+                     the --set to sweep the axis, or set the axis to the one value in the \
+                     grid file",
+                    o.key,
+                    short_key(&canonical)
+                ),
+            ));
+        }
     }
-    let base = RunConfig::from_table(base_table.clone(), &format!("{file} [{prefix}base]"))?;
-    let named = |axis: &str, default: toml::Value| -> Vec<toml::Value> {
-        axes.get(axis).cloned().unwrap_or_else(|| vec![default])
-    };
-    let scenarios = named("scenario", base.scenario.clone().into());
-    let algorithms = named("algorithm", base.algorithm.as_str().into());
-    let lps = named("lp", base.lp.as_str().into());
-    let seeds = named("seed", toml::Value::Integer(base.seed as i64));
-    let extra: Vec<(&String, &Vec<toml::Value>)> = axes
-        .iter()
-        .filter(|(k, _)| !NAMED_AXES.contains(&k.as_str()))
-        .collect();
+    Ok(())
+}
 
-    // [per_scenario."<name>"]
-    let scenario_names: Vec<String> = scenarios.iter().map(short_value).collect();
+/// A group's `[per_scenario."<name>"]` tables, flattened and checked, by
+/// scenario name.
+fn group_per_scenario(
+    file: &str,
+    prefix: &str,
+    group: &GroupFile,
+    scenario_names: &[String],
+) -> Result<BTreeMap<String, Vec<(String, toml::Value)>>> {
     let mut per_scenario: BTreeMap<String, Vec<(String, toml::Value)>> = BTreeMap::new();
     for (name, table) in &group.per_scenario {
         let origin = format!("{file}: key `{prefix}per_scenario.{name}`");
@@ -334,22 +404,23 @@ fn expand(
         }
         per_scenario.insert(name.clone(), pairs);
     }
+    Ok(per_scenario)
+}
 
-    // The cartesian product, in axis order; the extra axes vary fastest.
-    let mut combos: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
-    let mut dims: Vec<(&str, &Vec<toml::Value>)> = vec![
-        ("scenario", &scenarios),
-        ("algorithm", &algorithms),
-        ("lp", &lps),
-        ("seed", &seeds),
-    ];
-    dims.extend(extra.iter().map(|(k, v)| (k.as_str(), *v)));
-    // Sized before anything is allocated for it.
+/// The cartesian product of `dims`, in their order (the last varies
+/// fastest), refused before anything is allocated for it when it would
+/// take the grid (already `runs_so_far` runs) past `MAX_GRID_RUNS`.
+fn cartesian_product(
+    file: &str,
+    prefix: &str,
+    dims: &[(&str, &Vec<toml::Value>)],
+    runs_so_far: usize,
+) -> Result<Vec<Vec<(String, toml::Value)>>> {
     let combos_len = dims
         .iter()
         .try_fold(1usize, |acc, (_, v)| acc.checked_mul(v.len()))
         .unwrap_or(usize::MAX);
-    if runs.len().saturating_add(combos_len) > MAX_GRID_RUNS {
+    if runs_so_far.saturating_add(combos_len) > MAX_GRID_RUNS {
         let shape: Vec<String> = dims
             .iter()
             .filter(|(_, v)| v.len() > 1)
@@ -364,7 +435,8 @@ fn expand(
             ),
         ));
     }
-    for (key, values) in dims {
+    let mut combos: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    for &(key, values) in dims {
         combos = combos
             .into_iter()
             .flat_map(|c| {
@@ -376,73 +448,156 @@ fn expand(
             })
             .collect();
     }
+    Ok(combos)
+}
 
-    for combo in combos {
-        let scenario = short_value(&combo[0].1);
-        let algorithm: Algorithm = short_value(&combo[1].1).parse().map_err(|e: String| {
-            Error::input(format!("{file}: key `{prefix}axes.algorithm`"), e)
-        })?;
-        let label = combo
-            .iter()
-            .map(|(k, v)| format!("{}={}", short_key(k), short_value(v)))
-            .collect::<Vec<_>>()
-            .join(", ");
-        let origin = format!("{file} (run {label})");
-        let mut table = base_table.clone();
-        for (key, value) in per_scenario.get(&scenario).into_iter().flatten() {
-            set_dotted(&mut table, key, value.clone())?;
-        }
-        let mut readable = Vec::new();
-        let mut axes_json = serde_json::Map::new();
-        for (key, value) in &combo {
-            // M2AC has no LP: its lp coordinate is not set (one run).
-            if (key == "lp" || key == "lp_solver") && !algorithm.uses_lp() {
-                continue;
-            }
-            // Another learner's keys do not change this run.
-            if learner_of(key).is_some_and(|a| a != algorithm) {
-                continue;
-            }
-            set_dotted(&mut table, key, value.clone())?;
-            if !NAMED_AXES.contains(&key.as_str()) {
-                // The solver is already in the run id's learner part.
-                if key != "lp_solver" {
-                    readable.push(format!("{}{}", short_key(key), short_value(value)));
-                }
-                axes_json.insert(short_key(key).to_string(), json_value(value));
-            }
-        }
-        // A scenario file named in the grid is relative to the grid file.
-        if let Some(toml::Value::String(path)) = table.get("scenario") {
-            let resolved = grid_relative(scenario_dir, path);
-            table.insert("scenario".into(), resolved.into());
-        }
-        for o in set_pairs {
-            set_dotted(&mut table, &o.key, o.value.clone())?;
-        }
-        let config = RunConfig::from_table(table, &origin)?;
-        let resolved = config.resolve(&origin)?;
-        // Another physics is a different game: its rows always say so, so
-        // that no table pools them with `jsr` rows (SPEC §1.10).
-        let physics = resolved.game.physics();
-        if physics != crate::game::Physics::Jsr && !axes_json.contains_key("physics") {
-            readable.push(format!("physics{physics}"));
-            axes_json.insert("physics".into(), physics.as_str().into());
-        }
-        let (run_id, config_hash) = record::run_id(&resolved, &readable);
-        let config_toml = resolved.resolved_toml();
-        runs.entry(run_id.clone()).or_insert(GridRun {
-            ids: store::RunIds {
-                run_id,
-                grid: grid_name.to_string(),
-                axes: serde_json::Value::Object(axes_json).to_string(),
-                config_hash,
-            },
-            resolved,
-            config_toml,
-        });
+/// What every run of one group is built from, besides its coordinates.
+struct RunContext<'a> {
+    source: &'a GridSource<'a>,
+    prefix: &'a str,
+    base_table: &'a toml::Table,
+    per_scenario: &'a BTreeMap<String, Vec<(String, toml::Value)>>,
+    set_pairs: &'a [Override],
+}
+
+/// Resolves the run at one coordinate `combo` (scenario, algorithm, lp,
+/// seed, then the extra axes) and adds it to `runs` under its run id;
+/// runs on one game share that game's tables through `games`.
+fn expand_run(
+    context: &RunContext,
+    combo: Vec<(String, toml::Value)>,
+    runs: &mut BTreeMap<String, GridRun>,
+    games: &mut BTreeMap<String, crate::game::Game>,
+) -> Result<()> {
+    let RunContext {
+        source,
+        prefix,
+        base_table,
+        per_scenario,
+        set_pairs,
+    } = *context;
+    let file = source.file;
+    let scenario = short_value(&combo[0].1);
+    let algorithm: Algorithm = short_value(&combo[1].1)
+        .parse()
+        .map_err(|e: String| Error::input(format!("{file}: key `{prefix}axes.algorithm`"), e))?;
+    let label = combo
+        .iter()
+        .map(|(k, v)| format!("{}={}", short_key(k), short_value(v)))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let origin = format!("{file} (run {label})");
+    let mut table = base_table.clone();
+    for (key, value) in per_scenario.get(&scenario).into_iter().flatten() {
+        set_dotted(&mut table, key, value.clone())?;
     }
+    let mut readable = Vec::new();
+    let mut axes_json = serde_json::Map::new();
+    for (key, value) in &combo {
+        // M2AC has no LP: its lp coordinate is not set (one run).
+        if (key == "lp" || key == "lp_solver") && !algorithm.uses_lp() {
+            continue;
+        }
+        // Another learner's keys do not change this run.
+        if learner_of(key).is_some_and(|a| a != algorithm) {
+            continue;
+        }
+        set_dotted(&mut table, key, value.clone())?;
+        if !NAMED_AXES.contains(&key.as_str()) {
+            // The solver is already in the run id's learner part.
+            if key != "lp_solver" {
+                readable.push(format!("{}{}", short_key(key), short_value(value)));
+            }
+            axes_json.insert(short_key(key).to_string(), json_value(value));
+        }
+    }
+    // A scenario file named in the grid is relative to the grid file.
+    if let Some(toml::Value::String(path)) = table.get("scenario") {
+        let resolved = grid_relative(source.dir, path);
+        table.insert("scenario".into(), resolved.into());
+    }
+    for o in set_pairs {
+        set_dotted(&mut table, &o.key, o.value.clone())?;
+    }
+    let config = RunConfig::from_table(table, &origin)?;
+    let mut resolved = config.resolve(&origin)?;
+    // Runs on one game (same tracks and parameters) share its tables:
+    // a grid over seeds and learners holds one copy, not one per run.
+    if let Ok(key) = toml::to_string(resolved.game.scenario()) {
+        match games.get(&key) {
+            Some(game) => resolved.game = game.clone(),
+            None => {
+                games.insert(key, resolved.game.clone());
+            }
+        }
+    }
+    // Another physics is a different game: its rows always say so, so
+    // that no table pools them with `jsr` rows (SPEC §1.10).
+    let physics = resolved.game.physics();
+    if physics != crate::game::Physics::Jsr && !axes_json.contains_key("physics") {
+        readable.push(format!("physics{physics}"));
+        axes_json.insert("physics".into(), physics.as_str().into());
+    }
+    let (run_id, config_hash) = record::run_id(&resolved, &readable);
+    check_run_id_length(source, prefix, &run_id, &resolved, &combo)?;
+    let config_toml = resolved.resolved_toml();
+    runs.entry(run_id.clone()).or_insert(GridRun {
+        ids: store::RunIds {
+            run_id,
+            grid: source.name.to_string(),
+            axes: serde_json::Value::Object(axes_json).to_string(),
+            config_hash,
+        },
+        resolved,
+        config_toml,
+    });
     Ok(())
+}
+
+/// Refuses a run id longer than a directory name may be, before anything
+/// trains, naming what makes it long: the scenario's name (the longest part
+/// of most ids) or the extra axis with the longest value.
+fn check_run_id_length(
+    source: &GridSource,
+    prefix: &str,
+    run_id: &str,
+    resolved: &ResolvedRun,
+    combo: &[(String, toml::Value)],
+) -> Result<()> {
+    if run_id.len() <= MAX_RUN_ID_BYTES {
+        return Ok(());
+    }
+    let name = resolved.game.name();
+    let over = run_id.len() - MAX_RUN_ID_BYTES;
+    let longest_axis = combo
+        .iter()
+        .filter(|(k, _)| !NAMED_AXES.contains(&k.as_str()))
+        .map(|(k, v)| (k, short_key(k).len() + short_value(v).len()))
+        .max_by_key(|(_, len)| *len);
+    let head: String = run_id.chars().take(60).collect();
+    let (key, what) = match longest_axis {
+        Some((key, len)) if len > name.len() => (
+            format!("{}axes.{key}", prefix),
+            format!("a shorter value of axis `{key}` (at least {over} bytes shorter)"),
+        ),
+        _ => (
+            format!("{}axes.scenario", prefix),
+            format!(
+                "a shorter name for scenario `{}` (its key `name`, now {} bytes; at least \
+                 {over} bytes shorter)",
+                resolved.config.scenario,
+                name.len()
+            ),
+        ),
+    };
+    Err(Error::input(
+        format!("{}: key `{key}`", source.file),
+        format!(
+            "the run id `{head}…` would be {} bytes, more than the {MAX_RUN_ID_BYTES} bytes a \
+             run's directory name may have; {what} fits",
+            run_id.len()
+        ),
+    ))
 }
 
 impl Grid {
@@ -509,6 +664,7 @@ impl Grid {
             return Err(no_axes(format!("{file}: key `axes`")));
         }
         let mut runs: BTreeMap<String, GridRun> = BTreeMap::new();
+        let mut games = BTreeMap::new();
         if raw.group.is_empty() {
             let top = GroupFile {
                 description: None,
@@ -516,7 +672,7 @@ impl Grid {
                 axes: raw.axes.clone(),
                 per_scenario: raw.per_scenario.clone(),
             };
-            expand(&source, "", &base_pairs, &top, &set_pairs, &mut runs)?;
+            expand(&source, "", &base_pairs, &top, &set_pairs, &mut runs, &mut games)?;
         } else {
             for key in ["axes", "per_scenario"] {
                 let given = if key == "axes" {
@@ -544,7 +700,7 @@ impl Grid {
                 if group.axes.is_empty() {
                     return Err(no_axes(format!("{file}: key `{prefix}axes`")));
                 }
-                expand(&source, &prefix, &pairs, group, &set_pairs, &mut runs)?;
+                expand(&source, &prefix, &pairs, group, &set_pairs, &mut runs, &mut games)?;
             }
         }
         // Runs are grouped by scenario name in the tables and the report:

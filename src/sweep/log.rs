@@ -72,16 +72,33 @@ pub fn path(grid_dir: &Path, k: usize, n: usize) -> PathBuf {
     }
 }
 
-/// Appends `entry` to the log at `path` (written atomically: the old rows
-/// and the new one).
-pub fn append(path: &Path, entry: &SweepEntry) -> Result<()> {
-    let mut text = match std::fs::read_to_string(path) {
-        Ok(t) if t.starts_with(HEADER) => t,
-        _ => format!("{HEADER}\n"),
+/// The log's rows so far, as LF text: a byte-order mark (a spreadsheet's)
+/// is dropped and CRLF line ends (git's autocrlf) become LF. Every old row
+/// is kept, under whatever header the file has; a missing or empty file
+/// starts with the header.
+fn existing_text(path: &Path) -> Result<String> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+        // Rewriting a log that cannot be read would lose its history.
+        Err(e) => return Err(crate::fsio::io_error(path, e)),
     };
+    let text = String::from_utf8_lossy(&bytes);
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    let mut text = text.replace("\r\n", "\n");
+    if text.trim().is_empty() {
+        return Ok(format!("{HEADER}\n"));
+    }
     if !text.ends_with('\n') {
         text.push('\n');
     }
+    Ok(text)
+}
+
+/// Appends `entry` to the log at `path` (written atomically: the old rows
+/// and the new one).
+pub fn append(path: &Path, entry: &SweepEntry) -> Result<()> {
+    let mut text = existing_text(path)?;
     let wall = entry
         .ended
         .duration_since(entry.started)
@@ -113,6 +130,45 @@ pub fn append(path: &Path, entry: &SweepEntry) -> Result<()> {
 mod tests {
     use super::*;
     use std::time::Duration;
+
+    fn entry() -> SweepEntry {
+        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(1_797_507_200);
+        SweepEntry {
+            started: t,
+            ended: t + Duration::from_secs(5),
+            runs_in_grid: 2,
+            runs_in_shard: 2,
+            trained: 2,
+            skipped: 0,
+            failed: 0,
+            jobs: 1,
+            shard: "1/1".into(),
+        }
+    }
+
+    /// A log saved with CRLF line ends or a byte-order mark keeps every old
+    /// row when a sweep appends to it, and is written back as LF text.
+    #[test]
+    fn a_crlf_or_bom_log_keeps_its_history() {
+        let dir = tempfile::tempdir().unwrap();
+        let old_rows = [
+            "2026-12-17T12:31:00Z,2026-12-17T14:01:02Z,5401.1,150,150,150,0,0,2,1/1,abc,0.1.0,cpu,2",
+            "2026-12-18T12:31:00Z,2026-12-18T12:41:02Z,602.0,150,150,0,150,0,2,1/1,abc,0.1.0,cpu,2",
+        ];
+        for (name, prefix, eol) in [("crlf.csv", "", "\r\n"), ("bom.csv", "\u{feff}", "\n")] {
+            let path = dir.path().join(name);
+            let text = format!("{prefix}{HEADER}{eol}{}{eol}", old_rows.join(eol));
+            std::fs::write(&path, text).unwrap();
+            append(&path, &entry()).unwrap();
+            let now = std::fs::read_to_string(&path).unwrap();
+            assert!(!now.contains('\r') && !now.starts_with('\u{feff}'), "{name}: {now:?}");
+            let lines: Vec<&str> = now.lines().collect();
+            assert_eq!(lines.len(), 4, "{name}: {now}");
+            assert_eq!(lines[0], HEADER, "{name}");
+            assert_eq!(&lines[1..3], &old_rows, "{name}");
+            assert!(lines[3].starts_with("2026-12-17T11:33:20Z,"), "{name}: {now}");
+        }
+    }
 
     #[test]
     fn utc_text_matches_known_dates() {

@@ -52,19 +52,38 @@ pub fn grid_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
+/// A run id as a run directory name: one plain path component (a
+/// `run_ids.txt` line such as `../x` would reach outside the grid dir).
+fn plain_component(id: &str) -> bool {
+    !id.is_empty()
+        && !id.starts_with('.')
+        && !id.contains(['/', '\\', '\0'])
+        && id.len() <= super::grid::MAX_RUN_ID_BYTES
+}
+
 /// Merges the complete runs of `grid_dir` (those of its run list if it has
 /// one, else every complete run), in run-id order, into the merged tables.
+/// With no complete run nothing is written (`merged` is 0): merged tables
+/// of an earlier merge stay as they were.
 pub fn merge_grid(grid_dir: &Path) -> Result<MergeReport> {
     let runs = runs_dir(grid_dir);
-    let listed: Option<Vec<String>> =
-        std::fs::read_to_string(grid_dir.join(RUN_LIST))
-            .ok()
-            .map(|t| {
-                t.lines()
-                    .map(str::to_string)
-                    .filter(|l| !l.is_empty())
-                    .collect()
-            });
+    let list = grid_dir.join(RUN_LIST);
+    let listed: Option<Vec<String>> = std::fs::read_to_string(&list).ok().map(|t| {
+        t.lines()
+            .map(|l| l.trim_end_matches('\r').to_string())
+            .filter(|l| !l.is_empty())
+            .collect()
+    });
+    if let Some(bad) = listed.iter().flatten().find(|id| !plain_component(id)) {
+        return Err(Error::input(
+            list.display().to_string(),
+            format!(
+                "line {bad:?} is not a run id (a run id is one directory name inside runs/, \
+                 at most {} bytes); rerun the grid's `uavcj sweep` to rewrite the list",
+                super::grid::MAX_RUN_ID_BYTES
+            ),
+        ));
+    }
     let ids: Vec<String> = match listed {
         Some(ids) => ids,
         None => std::fs::read_dir(&runs)
@@ -84,7 +103,7 @@ pub fn merge_grid(grid_dir: &Path) -> Result<MergeReport> {
     let mut missing = Vec::new();
     let mut broken = Vec::new();
     for id in ids {
-        match store::run_state(&runs.join(&id)) {
+        match store::grid_run_state(&runs.join(&id)) {
             store::RunState::Complete => complete.push(id),
             store::RunState::Missing => missing.push(id),
             store::RunState::Broken(why) => broken.push(format!("{id}: {why}")),
@@ -103,15 +122,40 @@ pub fn merge_grid(grid_dir: &Path) -> Result<MergeReport> {
         ));
     }
     let dirs: Vec<PathBuf> = complete.iter().map(|id| runs.join(id)).collect();
-    let results = store::merge_runs(&dirs, grid_dir).map_err(|e| match e {
-        Error::Table { path, message } => Error::input(
-            path.display().to_string(),
-            format!(
-                "{message}; this run's tables do not read back: rerun the same `uavcj sweep` \
-                 command to train it again, or delete its run directory"
+    if dirs.is_empty() {
+        return Ok(MergeReport {
+            grid_dir: grid_dir.to_path_buf(),
+            merged: 0,
+            missing,
+            results: Results::default(),
+        });
+    }
+    // Reading a run and writing the merged tables fail for different
+    // reasons with different repairs: only a read failure is the run's.
+    let mut results = Results::default();
+    for dir in &dirs {
+        let run = store::load_grid_run(dir).map_err(|e| match e {
+            Error::Table { path, message } => Error::input(
+                path.display().to_string(),
+                format!(
+                    "{message}; this run's tables do not read back: rerun the same `uavcj \
+                     sweep` command to train it again, or delete its run directory"
+                ),
             ),
+            e => e,
+        })?;
+        results.extend(run);
+    }
+    // A grid dir that takes no file is the user's to fix (exit 2), and is
+    // found before a temp file is named in a raw error.
+    crate::fsio::check_output_dir("grid dir", grid_dir)?;
+    results.write(grid_dir).map_err(|e| Error::Internal {
+        what: format!("the merged tables in {}", grid_dir.display()),
+        message: format!(
+            "cannot be written: {e}; every run directory is intact (the merged tables are \
+             rebuilt from them): free space or fix the directory, then run `uavcj merge {}`",
+            grid_dir.display()
         ),
-        e => e,
     })?;
     Ok(MergeReport {
         grid_dir: grid_dir.to_path_buf(),

@@ -3,6 +3,9 @@
 //! Parquet tables, and merge the tables per grid.
 //!
 //! - [`grid`]: the grid file, its expansion and validation;
+//! - [`executor`]: a sweep start to end: checks, lock, runs, failures,
+//!   merge, report, log;
+//! - [`preview`]: a sweep's run list and work estimate, running nothing;
 //! - [`runner`]: resume, atomic run directories, the thread pool, estimates;
 //! - [`progress`]: progress bars on a terminal, plain lines otherwise;
 //! - [`merge`]: merged tables per grid and the summary table;
@@ -21,10 +24,12 @@
 //! DIR/<grid name>/sweeps.csv           one row per sweep (sweeps-K-of-N.csv per shard)
 //! ```
 
+pub mod executor;
 pub mod grid;
 pub mod lock;
 pub mod log;
 pub mod merge;
+pub mod preview;
 pub mod progress;
 pub mod runner;
 pub mod signals;

@@ -78,6 +78,15 @@ pub fn seconds_text(s: f64) -> String {
     }
 }
 
+/// Bytes as people read them: `12 MB`, `1.5 GB`.
+pub fn bytes_text(b: f64) -> String {
+    if b < 1e9 {
+        format!("{:.0} MB", (b / 1e6).max(1.0))
+    } else {
+        format!("{:.1} GB", b / 1e9)
+    }
+}
+
 /// What the heartbeat reads.
 #[derive(Default)]
 struct Shared {
@@ -173,20 +182,9 @@ impl Progress {
         let heartbeat = (bars.is_none() && total > 0).then(|| {
             let (stop, shared) = (Arc::clone(&stop), Arc::clone(&shared));
             std::thread::spawn(move || {
-                let (lock, cv) = &*stop;
-                let mut stopped = lock.lock().unwrap_or_else(|e| e.into_inner());
-                loop {
-                    let (g, timeout) = cv
-                        .wait_timeout(stopped, every)
-                        .unwrap_or_else(|e| e.into_inner());
-                    stopped = g;
-                    if *stopped {
-                        break;
-                    }
-                    if timeout.timed_out() {
-                        eprint!("{}", heartbeat_text(&shared, start, total, total_weight, sweep));
-                    }
-                }
+                heartbeat_loop(&stop, every, || {
+                    eprint!("{}", heartbeat_text(&shared, start, total, total_weight, sweep));
+                });
             })
         });
         Progress {
@@ -284,6 +282,27 @@ impl Progress {
     }
 }
 
+/// Calls `beat` every `every` until `stop` holds true. The flag is checked
+/// before each wait: a stop set before the thread first takes the lock has
+/// already been notified, and waiting would sleep a whole `every` after
+/// the run ended (a lost wake-up).
+fn heartbeat_loop(stop: &(Mutex<bool>, Condvar), every: Duration, mut beat: impl FnMut()) {
+    let (lock, cv) = stop;
+    let mut stopped = lock.lock().unwrap_or_else(|e| e.into_inner());
+    while !*stopped {
+        let (g, timeout) = cv
+            .wait_timeout(stopped, every)
+            .unwrap_or_else(|e| e.into_inner());
+        stopped = g;
+        if !*stopped && timeout.timed_out() {
+            // Not under the lock: `finish` must be able to set the flag.
+            drop(stopped);
+            beat();
+            stopped = lock.lock().unwrap_or_else(|e| e.into_inner());
+        }
+    }
+}
+
 /// The heartbeat: for a sweep, a header with the runs done and the sweep's
 /// ETA (from the runs' estimated seconds, the finished ones and the
 /// fraction of those in flight), then one line per run in flight.
@@ -343,6 +362,24 @@ mod tests {
             exploitability: Mutex::new(None),
             weight,
         })
+    }
+
+    /// A stop that comes before the heartbeat thread first waits ends it at
+    /// once: the flag is read before waiting, not only after a wake-up.
+    #[test]
+    fn a_stop_before_the_first_wait_is_not_lost() {
+        let stop = Arc::new((Mutex::new(true), Condvar::new()));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let thread_stop = Arc::clone(&stop);
+        std::thread::spawn(move || {
+            let mut beats = 0;
+            // An hour between beats: a lost wake-up would sleep through it.
+            heartbeat_loop(&thread_stop, Duration::from_secs(3600), || beats += 1);
+            let _ = tx.send(beats);
+        });
+        // A hang guard, not a timing assertion: the loop returns at once.
+        let beats = rx.recv_timeout(Duration::from_secs(120));
+        assert_eq!(beats, Ok(0), "the heartbeat waited although told to stop");
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! Running a grid's runs: resume, atomic run directories, parallel jobs.
 //!
-//! A run is trained into `runs/.tmp-<host>-<pid>-<run id>/`, its tables and
+//! A run is trained into `runs/.tmp-<host>-<pid>-<hash of run id>/`, its tables and
 //! the `COMPLETE` marker are written there, and the directory is renamed to
 //! `runs/<run id>/` in one step. A killed sweep therefore leaves at most
 //! hidden temp dirs, which are never counted and are removed by the next
@@ -109,7 +109,7 @@ pub fn run_all(
     let mut report = SweepReport::default();
     let mut pending = Vec::new();
     for r in runs {
-        match store::run_state(&runs_root.join(&r.ids.run_id)) {
+        match store::grid_run_state(&runs_root.join(&r.ids.run_id)) {
             store::RunState::Complete if !force => report.skipped.push(r.ids.run_id.clone()),
             store::RunState::Broken(why) => {
                 eprintln!(
@@ -226,7 +226,14 @@ fn run_one(
     in_flight: &InFlight,
 ) -> Result<()> {
     let id = &run.ids.run_id;
-    let tag = format!("{}-{}-{id}", host(), std::process::id());
+    // The run id's hash, not the id: a run id may take a whole directory
+    // name's 255 bytes, and the temp name must fit too.
+    let tag = format!(
+        "{}-{}-{:016x}",
+        host(),
+        std::process::id(),
+        crate::rng::fnv1a64(id.as_bytes())
+    );
     let tmp = runs_root.join(format!(".tmp-{tag}"));
     let _ = std::fs::remove_dir_all(&tmp);
     let observer = progress.start_run(id, run.total_episodes(), estimated_seconds(run));
@@ -287,6 +294,72 @@ fn run_one(
     }
 }
 
+/// A run's estimated peak memory, bytes: [`run::config::memory_parts`]
+/// (what the per-run refusal counts) and, in the joint form, the joint
+/// referee's working tables beside its equilibrium table, about four more
+/// of T·N·N^M (peak RSS of `uniform` under `outage` on line-5v5 and
+/// line-6v6: 5.1 tables). What `--dry-run` prints and `--jobs` is checked
+/// with.
+pub fn estimated_bytes(run: &GridRun) -> f64 {
+    let (game, config) = (&run.resolved.game, &run.resolved.config);
+    let parts: f64 = run::config::memory_parts(game, config).iter().map(|p| p.1).sum();
+    let working = match run.resolved.referee_form() {
+        crate::learn::LpForm::Joint => {
+            4.0 * crate::referee::joint::estimate(game, crate::lp::Backend::Native).0
+        }
+        crate::learn::LpForm::Factored | crate::learn::LpForm::Partition => 0.0,
+    };
+    parts + working
+}
+
+/// This machine's memory, bytes (`MemTotal` of /proc/meminfo), if known.
+pub fn machine_bytes() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024.0)
+}
+
+/// Refuses `jobs` runs at once when the `jobs` largest of `runs`, held
+/// together, would need more than `available` bytes (the machine's
+/// memory): an input error naming `--jobs` and the value that fits.
+pub fn check_concurrent_memory(runs: &[&GridRun], jobs: usize, available: f64) -> Result<()> {
+    let mut bytes: Vec<f64> = runs.iter().map(|r| estimated_bytes(r)).collect();
+    bytes.sort_by(|a, b| b.total_cmp(a));
+    let at_once: f64 = bytes.iter().take(jobs).sum();
+    if at_once <= available {
+        return Ok(());
+    }
+    let gib = |b: f64| b / (1u64 << 30) as f64;
+    let mut fits = 0;
+    let mut sum = 0.0;
+    for b in &bytes {
+        if sum + b > available {
+            break;
+        }
+        sum += b;
+        fits += 1;
+    }
+    let what = if fits == 0 {
+        format!(
+            "its largest run alone needs about {:.1} GiB; run it on a machine with more memory",
+            gib(bytes.first().copied().unwrap_or(0.0))
+        )
+    } else {
+        format!("--jobs {fits} fits")
+    };
+    Err(Error::input(
+        format!("--jobs {jobs}"),
+        format!(
+            "the {} largest runs, trained at once, need about {:.1} GiB (estimated), more than \
+             this machine's {:.1} GiB; {what}",
+            jobs.min(bytes.len()),
+            gib(at_once),
+            gib(available)
+        ),
+    ))
+}
+
 /// Rough training cost of one environment step in microseconds, as the
 /// run's learner estimates it from the benchmark medians: enough to plan a
 /// budget and to start the longest runs first.
@@ -324,9 +397,10 @@ pub fn estimated_exact_seconds(run: &GridRun) -> f64 {
     let joint =
         crate::referee::joint::estimate(game, crate::lp::Backend::referee(game.blue_count())).1;
     let factored = crate::referee::factored::estimate_seconds(game);
-    let solve = match run.resolved.config.lp_form {
+    let solve = match run.resolved.referee_form() {
         crate::learn::LpForm::Joint => joint,
         crate::learn::LpForm::Factored => factored,
+        crate::learn::LpForm::Partition => crate::referee::partition::estimate_seconds(game),
     };
     // Judging a joint policy costs about a joint solve's passes, a product
     // policy a factored one's.

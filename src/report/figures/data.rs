@@ -1,10 +1,11 @@
 //! Selecting what a figure shows: runs of a scenario and learner, the
-//! representative run, per-thread bands, the decision-return series.
+//! representative run, per-thread bands, the decision-return series, the
+//! sizes and learner variants of the scale figures.
 
 use std::collections::BTreeMap;
 
-use crate::report::algorithm_key;
 use crate::report::select::is_default_axes;
+use crate::report::{algorithm_key, algorithm_keys, algorithm_label, scale};
 use crate::stats::mean;
 use crate::store::{Results, RunRecord, Series};
 
@@ -122,6 +123,19 @@ pub(crate) fn m2ac_or<'a>(m2ac: &[&'a RunRecord], other: &[&'a RunRecord]) -> Ve
 pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(LinePanel, DotPanel)> {
     let m2ac = runs_of(results, scenario, "m2ac");
     let m2dqn = runs_of(results, scenario, "m2dqn-ds");
+    let (m2ac_run, m2dqn_run) = decision_runs(results, &m2ac, &m2dqn);
+    let panel = step_panel(results, scenario, m2ac_run, m2dqn_run)?;
+    Some((panel, values_panel(results, scenario, &m2ac, &m2dqn)))
+}
+
+/// The M2AC and M2DQN-ds runs whose per-step returns a decision figure
+/// shows: M2AC's representative run with stored decision rewards, and
+/// M2DQN's of the same seed (else its representative).
+fn decision_runs<'a>(
+    results: &Results,
+    m2ac: &[&'a RunRecord],
+    m2dqn: &[&'a RunRecord],
+) -> (Option<&'a RunRecord>, Option<&'a RunRecord>) {
     let has = |r: &&RunRecord| {
         results
             .decision_rewards
@@ -136,6 +150,26 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
         .find(|r| Some(r.seed) == seed)
         .copied()
         .or_else(|| representative(&m2dqn_with));
+    (m2ac_run, m2dqn_run)
+}
+
+/// M2AC's decision against the equilibrium Blue: M2AC's colour, dashed,
+/// with squares.
+fn vs_mpe_style() -> palette::Style {
+    palette::learner("m2ac")
+        .dashed(palette::Dash::Dashed)
+        .marked(palette::Marker::Square)
+}
+
+/// The per-step return panel (one seed): the equilibrium, each M2AC
+/// thread, their per-step minimum (M2AC's decision), M2DQN's MPE policy
+/// and M2AC's decision against the equilibrium Blue. None without any.
+fn step_panel(
+    results: &Results,
+    scenario: &str,
+    m2ac_run: Option<&RunRecord>,
+    m2dqn_run: Option<&RunRecord>,
+) -> Option<LinePanel> {
     let series = |run: Option<&RunRecord>, wanted: Series| -> Vec<(f64, f64)> {
         let Some(run) = run else { return vec![] };
         let mut v: Vec<(f64, f64)> = results
@@ -159,9 +193,6 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
     threads.sort_unstable();
     threads.dedup();
     let m2ac_style = palette::learner("m2ac");
-    let vs_mpe_style = m2ac_style
-        .dashed(palette::Dash::Dashed)
-        .marked(palette::Marker::Square);
     let mut lines = Vec::new();
     // The equilibrium first: a wide grey band the curves that meet it lie on.
     let mpe = series(m2ac_run.or(m2dqn_run), Series::Mpe);
@@ -193,7 +224,7 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
     let dvm = series(m2ac_run, Series::DecisionVsMpe);
     lines.push(Line::plain(
         "M2AC decision vs equilibrium Blue",
-        vs_mpe_style,
+        vs_mpe_style(),
         dvm,
     ));
     lines.retain(|b| !b.points.is_empty());
@@ -212,7 +243,19 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
         Axis::new("expected reward at step t (weighted JSR)", Unit::Plain),
     );
     panel.series = lines;
-    // Values at s₀ over every seed.
+    Some(panel)
+}
+
+/// The values at s₀ over every seed (mean, whisker min–max): V*_0, M2AC's
+/// estimate, its decision against the equilibrium and a best-responding
+/// Blue, M2DQN-ds's and the uniform Red's against a best-responding Blue.
+fn values_panel(
+    results: &Results,
+    scenario: &str,
+    m2ac: &[&RunRecord],
+    m2dqn: &[&RunRecord],
+) -> DotPanel {
+    let (m2ac_style, vs_mpe_style) = (palette::learner("m2ac"), vs_mpe_style());
     let row = |label: &str, style: palette::Style, v: Vec<f64>| {
         (!v.is_empty()).then(|| DotRow {
             label: label.to_string(),
@@ -227,7 +270,7 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
             .map(|r| r.exact_value_s0 - r.exploitability)
             .collect()
     };
-    let all: Vec<&RunRecord> = m2ac.iter().chain(&m2dqn).copied().collect();
+    let all: Vec<&RunRecord> = m2ac.iter().chain(m2dqn).copied().collect();
     let uniform = runs_of(results, scenario, "uniform");
     let rows: Vec<DotRow> = [
         row(
@@ -248,12 +291,12 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
         row(
             "M2AC decision vs best-responding Blue",
             m2ac_style,
-            br(&m2ac),
+            br(m2ac),
         ),
         row(
             "M2DQN-ds vs best-responding Blue",
             palette::learner("m2dqn-ds"),
-            br(&m2dqn),
+            br(m2dqn),
         ),
         row(
             "uniform Red vs best-responding Blue",
@@ -264,7 +307,7 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
     .into_iter()
     .flatten()
     .collect();
-    let values = DotPanel {
+    DotPanel {
         title: {
             let mut seeds: Vec<i64> = all.iter().map(|r| r.seed).collect();
             seeds.sort_unstable();
@@ -279,8 +322,7 @@ pub(crate) fn decision_panels(results: &Results, scenario: &str) -> Option<(Line
         },
         x: Axis::new("discounted return from s₀ (weighted JSR)", Unit::Plain),
         rows,
-    };
-    Some((panel, values))
+    }
 }
 
 /// The exploitability-vs-training-time panel of one size, with the
@@ -406,5 +448,106 @@ mod default_axes_tests {
         assert!(is_default_axes(r#"{"replicate":2}"#));
         assert!(!is_default_axes(r#"{"w_member":0.1}"#));
         assert!(!is_default_axes(r#"{"replicate":1,"w_member":0.1}"#));
+    }
+}
+
+/// The symmetric sizes (M = N) of a scaling study, ascending.
+pub(crate) fn symmetric_sizes(results: &Results) -> Vec<(String, usize)> {
+    one_per_size(scale::sizes(results))
+}
+
+/// One scenario per symmetric size, from scenarios in size order: the
+/// generated `line-MvN` where there is one (a line through two layouts of
+/// one size, the paper's 4v4 and line-4v4, would zigzag at that size).
+pub(crate) fn one_per_size(sizes: Vec<(String, (usize, usize))>) -> Vec<(String, usize)> {
+    let mut out: Vec<(String, usize)> = Vec::new();
+    for (s, (m, n)) in sizes {
+        if m != n {
+            continue;
+        }
+        match out.last_mut() {
+            Some(last) if last.1 == m => {
+                if s.starts_with("line-") && !last.0.starts_with("line-") {
+                    *last = (s, m);
+                }
+            }
+            _ => out.push((s, m)),
+        }
+    }
+    out
+}
+
+/// The style of a scale variant label (`M2DQN-native`, `M2DQN-native
+/// (m2dqn.head=dense)`): its learner's, dotted when it has grid axes.
+pub(crate) fn variant_style(label: &str) -> palette::Style {
+    let (base, axes) = match label.split_once(" (") {
+        Some((b, _)) => (b, true),
+        None => (label, false),
+    };
+    let key = algorithm_keys()
+        .iter()
+        .find(|k| algorithm_label(k) == base)
+        .map_or_else(|| base.to_lowercase(), |k| k.to_string());
+    palette::variant(&key, axes)
+}
+
+/// One line per learner variant over the symmetric sizes: `f` maps a
+/// cell's runs to per-run values; the band is their min–max.
+pub(crate) fn variant_bands(results: &Results, f: &dyn Fn(&[&RunRecord]) -> Vec<f64>) -> Vec<Line> {
+    let sizes = symmetric_sizes(results);
+    scale::variants(results)
+        .iter()
+        .filter_map(|label| {
+            let points: Vec<(f64, f64, f64, f64)> = sizes
+                .iter()
+                .filter_map(|(s, m)| {
+                    let v = f(&scale::runs_of(results, s, label));
+                    (!v.is_empty()).then(|| {
+                        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                        (*m as f64, mean(&v), lo, hi)
+                    })
+                })
+                .collect();
+            (!points.is_empty()).then(|| Line::band(label.clone(), variant_style(label), points))
+        })
+        .collect()
+}
+
+/// The x axis of the scale figures: M = N on a log scale, a tick at each
+/// measured size.
+pub(crate) fn size_axis(results: &Results) -> Axis {
+    Axis::log("jammers = Blue nodes, M = N (log scale)", Unit::Integer).with_marks(
+        symmetric_sizes(results)
+            .iter()
+            .map(|(_, m)| *m as f64)
+            .collect(),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::one_per_size;
+
+    #[test]
+    fn one_scenario_per_symmetric_size_the_line_one_first() {
+        let sizes = |v: &[(&str, usize, usize)]| {
+            v.iter()
+                .map(|&(s, m, n)| (s.to_string(), (m, n)))
+                .collect::<Vec<_>>()
+        };
+        let got = one_per_size(sizes(&[
+            ("3v3", 3, 3),
+            ("line-3v3", 3, 3),
+            ("line-4v4", 4, 4),
+            ("4v4", 4, 4),
+            ("line-10v6", 10, 6),
+            ("arc-12v12", 12, 12),
+        ]));
+        let want: Vec<(String, usize)> = [("line-3v3", 3), ("line-4v4", 4), ("arc-12v12", 12)]
+            .iter()
+            .map(|&(s, m)| (s.to_string(), m))
+            .collect();
+        assert_eq!(got, want);
     }
 }

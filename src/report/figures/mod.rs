@@ -1,10 +1,11 @@
-//! The paper's figures 3–9 from stored tables, one function per figure, each
-//! written as PNG and SVG. A figure whose data is absent from the results
-//! (no 4v4 runs, no M2DQN run) is skipped with a note, not an error.
+//! Figures 3–9 (the paper's) and 10–14 (beyond it) from stored tables, one
+//! function per figure, each written as PNG and SVG. A figure whose data is
+//! absent (no 4v4 runs, no M2DQN run) is skipped with a note, not an error.
 //!
 //! - `data`: selecting the runs and series a figure shows;
-//! - `draw`: the drawing helpers and panel types (plotters);
-//! - `palette`: one style per learner, M2AC thread and reference line.
+//! - `draw`: the plotting engine, one file per kind of panel (plotters);
+//! - `palette`: one style per learner (named on its `learners!` line), M2AC
+//!   thread and reference line.
 
 mod data;
 mod draw;
@@ -153,15 +154,9 @@ pub fn fig3_training(
             seeds_text(&m2ac_or(&m2ac, &seeds))
         ),
         vec![Panel::Line(panel)],
-    );
-    render(
-        out,
-        name,
-        &Figure {
-            panel_size: (1300, 800),
-            ..fig
-        },
     )
+    .sized((1300, 800));
+    render(out, name, &fig)
 }
 
 /// Fig. 4: M2AC's jamming policy at s₀ per Blue action (thread), Red
@@ -348,15 +343,9 @@ pub fn fig6_forecast(
             run.seed
         ),
         panels,
-    );
-    render(
-        out,
-        name,
-        &Figure {
-            panel_size: (760, 620),
-            ..fig
-        },
     )
+    .sized((760, 620));
+    render(out, name, &fig)
 }
 
 /// Figs. 7–8 for some sizes: per size a row of two panels, the per-step
@@ -370,10 +359,7 @@ fn decision_figure(results: &Results, sizes: &[&str], title: &str) -> Option<Fig
     if panels.is_empty() {
         return None;
     }
-    let mut fig = Figure::new(title, panels);
-    fig.cols = 2;
-    fig.panel_size = (1000, 640);
-    Some(fig)
+    Some(Figure::new(title, panels).sized((1000, 640)).in_cols(2))
 }
 
 /// Fig. 7: per-step return of each thread's policy, their minimum (M2AC's
@@ -432,15 +418,9 @@ pub fn fig10_quality_time(
     let fig = Figure::new(
         "Exploitability against training time (mean over seeds; ● end of training)",
         panels,
-    );
-    render(
-        out,
-        name,
-        &Figure {
-            panel_size: (820, 600),
-            ..fig
-        },
     )
+    .sized((820, 600));
+    render(out, name, &fig)
 }
 
 /// A reference row's bar: its legend and its style (grey, hatched).
@@ -537,80 +517,6 @@ fn decision_stat(results: &Results, runs: &[&RunRecord]) -> Option<BarStat> {
 /// Why a scale figure is skipped.
 const NOT_SCALING: &str = "not a scaling study (fewer than 3 sizes, none beyond 5v5)";
 
-/// The symmetric sizes (M = N) of a scaling study, ascending.
-fn symmetric_sizes(results: &Results) -> Vec<(String, usize)> {
-    one_per_size(scale::sizes(results))
-}
-
-/// One scenario per symmetric size, from scenarios in size order: the
-/// generated `line-MvN` where there is one (a line through two layouts of
-/// one size, the paper's 4v4 and line-4v4, would zigzag at that size).
-fn one_per_size(sizes: Vec<(String, (usize, usize))>) -> Vec<(String, usize)> {
-    let mut out: Vec<(String, usize)> = Vec::new();
-    for (s, (m, n)) in sizes {
-        if m != n {
-            continue;
-        }
-        match out.last_mut() {
-            Some(last) if last.1 == m => {
-                if s.starts_with("line-") && !last.0.starts_with("line-") {
-                    *last = (s, m);
-                }
-            }
-            _ => out.push((s, m)),
-        }
-    }
-    out
-}
-
-/// The style of a scale variant label (`M2DQN-native`, `M2DQN-native
-/// (m2dqn.head=dense)`): its learner's, dotted when it has grid axes.
-fn variant_style(label: &str) -> palette::Style {
-    let (base, axes) = match label.split_once(" (") {
-        Some((b, _)) => (b, true),
-        None => (label, false),
-    };
-    let key = algorithm_keys()
-        .iter()
-        .find(|k| algorithm_label(k) == base)
-        .map_or_else(|| base.to_lowercase(), |k| k.to_string());
-    palette::variant(&key, axes)
-}
-
-/// One line per learner variant over the symmetric sizes: `f` maps a
-/// cell's runs to per-run values; the band is their min–max.
-fn variant_bands(results: &Results, f: &dyn Fn(&[&RunRecord]) -> Vec<f64>) -> Vec<Line> {
-    let sizes = symmetric_sizes(results);
-    scale::variants(results)
-        .iter()
-        .filter_map(|label| {
-            let points: Vec<(f64, f64, f64, f64)> = sizes
-                .iter()
-                .filter_map(|(s, m)| {
-                    let v = f(&scale::runs_of(results, s, label));
-                    (!v.is_empty()).then(|| {
-                        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-                        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                        (*m as f64, mean(&v), lo, hi)
-                    })
-                })
-                .collect();
-            (!points.is_empty()).then(|| Line::band(label.clone(), variant_style(label), points))
-        })
-        .collect()
-}
-
-/// The x axis of the scale figures: M = N on a log scale, a tick at each
-/// measured size.
-fn size_axis(results: &Results) -> Axis {
-    Axis::log("jammers = Blue nodes, M = N (log scale)", Unit::Integer).with_marks(
-        symmetric_sizes(results)
-            .iter()
-            .map(|(_, m)| *m as f64)
-            .collect(),
-    )
-}
-
 /// Beyond the paper: the exact solve's wall time against the swarm size
 /// M = N (log–log), the factored form at every size and the joint form
 /// where it fits (median over the runs that solved it).
@@ -656,15 +562,9 @@ pub fn fig11_scale_exact(
     let fig = Figure::new(
         "Exact equilibrium solve time by swarm size",
         vec![Panel::Line(panel)],
-    );
-    render(
-        out,
-        name,
-        &Figure {
-            panel_size: (1200, 780),
-            ..fig
-        },
     )
+    .sized((1200, 780));
+    render(out, name, &fig)
 }
 
 /// Beyond the paper: training wall seconds per run and decision time per
@@ -755,42 +655,9 @@ pub fn fig13_scale_quality(
     let fig = Figure::new(
         "Exploitability by swarm size (exact; mean over seeds, band min–max)",
         vec![Panel::Line(panel)],
-    );
-    render(
-        out,
-        name,
-        &Figure {
-            panel_size: (1200, 780),
-            ..fig
-        },
     )
-}
-
-#[cfg(test)]
-mod tests {
-    use super::one_per_size;
-
-    #[test]
-    fn one_scenario_per_symmetric_size_the_line_one_first() {
-        let sizes = |v: &[(&str, usize, usize)]| {
-            v.iter()
-                .map(|&(s, m, n)| (s.to_string(), (m, n)))
-                .collect::<Vec<_>>()
-        };
-        let got = one_per_size(sizes(&[
-            ("3v3", 3, 3),
-            ("line-3v3", 3, 3),
-            ("line-4v4", 4, 4),
-            ("4v4", 4, 4),
-            ("line-10v6", 10, 6),
-            ("arc-12v12", 12, 12),
-        ]));
-        let want: Vec<(String, usize)> = [("line-3v3", 3), ("line-4v4", 4), ("arc-12v12", 12)]
-            .iter()
-            .map(|&(s, m)| (s.to_string(), m))
-            .collect();
-        assert_eq!(got, want);
-    }
+    .sized((1200, 780));
+    render(out, name, &fig)
 }
 
 /// Beyond the paper: the findings under each physics (SPEC §1.10), one
@@ -885,14 +752,8 @@ pub fn fig14_physics(
     let fig = Figure::new(
         "The findings under each physics (mean over seeds; whisker: 95 % bootstrap interval)",
         panels,
-    );
-    render(
-        out,
-        name,
-        &Figure {
-            cols: 2,
-            panel_size: (1300, 1100),
-            ..fig
-        },
     )
+    .sized((1300, 1100))
+    .in_cols(2);
+    render(out, name, &fig)
 }

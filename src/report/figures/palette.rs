@@ -2,7 +2,11 @@
 //! in every figure of every grid. Learners get colours (no greys); reference
 //! rows and lines (uniform-random Red, exact equilibrium, V*_0, bounds,
 //! quality levels) are grey or black, drawn dashed or dotted, and bars of
-//! reference rows are hatched.
+//! reference rows are hatched. A learner's colour and marker are named on
+//! its `learners!` line (`src/learn/mod.rs`); this file turns them into
+//! styles ([`learners`]).
+
+use crate::lp::LpMethod;
 
 /// How a line is stroked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,49 +81,67 @@ const fn reference(rgb: (u8, u8, u8), dash: Dash) -> Style {
     }
 }
 
-/// The learners of the report (its keys, `report::algorithm_keys`), each
-/// with its colour and marker; interior-point rows are dashed. M2DQN rows
-/// carry triangles, MAQL rows diamonds and crosses.
-pub const LEARNERS: [(&str, Style); 10] = [
-    ("m2ac", line((31, 119, 180), Dash::Solid, Marker::Circle)),
-    ("mmd", line((255, 127, 14), Dash::Solid, Marker::Square)),
-    ("lsvi", line((188, 189, 34), Dash::Solid, Marker::Plus)),
-    (
-        "m2dqn-ds",
-        line((44, 160, 44), Dash::Solid, Marker::Triangle),
-    ),
-    (
-        "m2dqn-ipm",
-        line((214, 39, 40), Dash::Dashed, Marker::Triangle),
-    ),
-    (
-        "maql-ds",
-        line((148, 103, 189), Dash::Solid, Marker::Diamond),
-    ),
-    (
-        "maql-ipm",
-        line((140, 86, 75), Dash::Dashed, Marker::Diamond),
-    ),
-    (
-        "m2dqn-native",
-        line((227, 119, 194), Dash::Solid, Marker::InvTriangle),
-    ),
-    (
-        "maql-native",
-        line((23, 190, 207), Dash::Solid, Marker::Cross),
-    ),
-    (
-        "m2dqn-factored",
-        line((0, 95, 95), Dash::Solid, Marker::Star),
-    ),
-];
+impl Marker {
+    /// The marker a `learners!` line names (`Circle`, `InvTriangle`).
+    pub fn named(name: &str) -> Option<Marker> {
+        Some(match name {
+            "None" => Marker::None,
+            "Circle" => Marker::Circle,
+            "Square" => Marker::Square,
+            "Triangle" => Marker::Triangle,
+            "InvTriangle" => Marker::InvTriangle,
+            "Diamond" => Marker::Diamond,
+            "Cross" => Marker::Cross,
+            "Plus" => Marker::Plus,
+            "Star" => Marker::Star,
+            _ => return None,
+        })
+    }
+}
 
-/// Colours for learners beyond [`LEARNERS`], picked by the key's name.
+/// Colours for learners whose `learners!` line names no style (in
+/// registration order) and for unknown keys (by the key's name).
 const EXTRA: [(u8, u8, u8); 4] = [(123, 0, 123), (181, 137, 0), (31, 31, 120), (90, 140, 0)];
 
-/// The style of a learner by its report key (`m2ac`, `maql-native`).
+/// Every learner of the report (its keys, `report::algorithm_keys`, the
+/// reference rows aside) with its style, in report order: the colour and
+/// marker its `learners!` line names for that variant (`style: [...]` in
+/// `src/learn/mod.rs`, one per variant in `learn::variants` order),
+/// dashed for the interior-point rows. A variant the line gives no style
+/// takes the next colour of [`EXTRA`] with circles.
+pub fn learners() -> &'static [(&'static str, Style)] {
+    static STYLES: std::sync::OnceLock<Vec<(&'static str, Style)>> = std::sync::OnceLock::new();
+    STYLES.get_or_init(|| {
+        let keys = crate::report::algorithm_keys();
+        let mut unstyled = 0;
+        crate::learn::variants()
+            .into_iter()
+            .filter(|v| !v.algorithm.is_reference())
+            .map(|v| {
+                let ipm = v.lp == LpMethod::Ipm && v.lp_solver.is_none();
+                let dash = if ipm { Dash::Dashed } else { Dash::Solid };
+                let named = v.style.and_then(|(rgb, m)| Some((rgb, Marker::named(m)?)));
+                let style = match named {
+                    Some((rgb, marker)) => {
+                        let [_, r, g, b] = rgb.to_be_bytes();
+                        line((r, g, b), dash, marker)
+                    }
+                    None => {
+                        unstyled += 1;
+                        line(EXTRA[(unstyled - 1) % EXTRA.len()], dash, Marker::Circle)
+                    }
+                };
+                let key = keys.iter().copied().find(|k| *k == v.key).unwrap_or("");
+                (key, style)
+            })
+            .collect()
+    })
+}
+
+/// The style of a learner by its report key (`m2ac`, `maql-native`);
+/// a key no learner has gets a colour of [`EXTRA`] picked by its name.
 pub fn learner(key: &str) -> Style {
-    if let Some((_, s)) = LEARNERS.iter().find(|(k, _)| *k == key) {
+    if let Some((_, s)) = learners().iter().find(|(k, _)| *k == key) {
         return *s;
     }
     let h = key
@@ -175,4 +197,21 @@ pub fn vstar() -> Style {
 /// A bound or threshold (the paper's 0.05 s, the 1 % level).
 pub fn bound() -> Style {
     reference((0, 0, 0), Dash::Dotted)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Marker;
+    use crate::learn::Algorithm;
+
+    /// A misspelt marker on a `learners!` line would fall back silently.
+    #[test]
+    fn every_marker_a_learners_line_names_exists() {
+        for a in Algorithm::ALL {
+            for (rgb, m) in a.styles() {
+                assert!(Marker::named(m).is_some(), "{a}: marker {m}");
+                assert!(*rgb <= 0xFF_FF_FF, "{a}: colour {rgb:#x}");
+            }
+        }
+    }
 }

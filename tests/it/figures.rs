@@ -226,7 +226,7 @@ fn legend_sample<'a>(els: &'a [El], label: &str) -> Option<Vec<&'a El>> {
 /// Every label the palette styles, with its style: learners, M2AC threads
 /// B0–B4, the uniform-random Red.
 fn styled_labels() -> Vec<(String, Style)> {
-    let mut v: Vec<(String, Style)> = palette::LEARNERS
+    let mut v: Vec<(String, Style)> = palette::learners()
         .iter()
         .map(|(k, s)| (algorithm_label(k), *s))
         .collect();
@@ -235,10 +235,51 @@ fn styled_labels() -> Vec<(String, Style)> {
     v
 }
 
+/// The learners' styles as they stood in a hand-kept palette table before
+/// they were named on the `learners!` lines: deriving them changed no
+/// committed figure.
+const STYLES_BEFORE_DERIVATION: [(&str, (u8, u8, u8), Dash, Marker); 10] = [
+    ("m2ac", (31, 119, 180), Dash::Solid, Marker::Circle),
+    ("mmd", (255, 127, 14), Dash::Solid, Marker::Square),
+    ("lsvi", (188, 189, 34), Dash::Solid, Marker::Plus),
+    ("m2dqn-ds", (44, 160, 44), Dash::Solid, Marker::Triangle),
+    ("m2dqn-ipm", (214, 39, 40), Dash::Dashed, Marker::Triangle),
+    ("maql-ds", (148, 103, 189), Dash::Solid, Marker::Diamond),
+    ("maql-ipm", (140, 86, 75), Dash::Dashed, Marker::Diamond),
+    (
+        "m2dqn-native",
+        (227, 119, 194),
+        Dash::Solid,
+        Marker::InvTriangle,
+    ),
+    ("maql-native", (23, 190, 207), Dash::Solid, Marker::Cross),
+    ("m2dqn-factored", (0, 95, 95), Dash::Solid, Marker::Star),
+];
+
+#[test]
+fn the_learners_keep_the_styles_they_had() {
+    for (key, rgb, dash, marker) in STYLES_BEFORE_DERIVATION {
+        let s = palette::learner(key);
+        assert_eq!(
+            (s.rgb, s.dash, s.marker, s.width, s.reference),
+            (rgb, dash, marker, 3, false),
+            "{key}"
+        );
+    }
+    // Every learner of the report has a style, and only those.
+    let learners: Vec<&str> = algorithm_keys()
+        .iter()
+        .copied()
+        .filter(|k| !uavcj::report::is_reference_key(k))
+        .collect();
+    let styled: Vec<&str> = palette::learners().iter().map(|(k, _)| *k).collect();
+    assert_eq!(styled, learners);
+}
+
 #[test]
 fn each_learner_has_one_colour_and_references_are_grey() {
     let mut seen = std::collections::BTreeSet::new();
-    for (k, s) in palette::LEARNERS {
+    for &(k, s) in palette::learners() {
         assert!(algorithm_keys().contains(&k), "{k} is not a report key");
         let (r, g, b) = s.rgb;
         assert!(
@@ -698,7 +739,7 @@ fn fig9_bars_are_the_median_of_every_sample() {
         .map(|(s, _)| s)
         .collect();
     let mut checked = 0;
-    for (key, style) in palette::LEARNERS {
+    for &(key, style) in palette::learners() {
         let mut bars: Vec<&El> = els
             .iter()
             .filter(|e| {

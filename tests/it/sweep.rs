@@ -1,6 +1,6 @@
 //! The sweep end to end through the binary on a tiny grid (2v2-toy, M2AC
 //! and MAQL): full run, resume, shards + merge, read-back of every table,
-//! and the bad-grid errors (kills and interrupts: tests/faults.rs). Plus a store round trip driven
+//! and the bad-grid errors (kills and interrupts: tests/it/faults.rs). Plus a store round trip driven
 //! by a learner that plays the exact equilibrium.
 
 use std::path::{Path, PathBuf};

@@ -489,7 +489,12 @@ fn a_stored_config_replays_bit_for_bit() {
     // `--print-config` lists every key (defaults too) and replays to the
     // same run id.
     let printed = resolved.print_toml();
-    for key in ["lp_form = \"factored\"", "replicate = 0", "lp = \"ds\"", "# lp_solver: not set"] {
+    for key in [
+        "# lp_form: not set, so the form the physics and size call for (factored)",
+        "replicate = 0",
+        "lp = \"ds\"",
+        "# lp_solver: not set",
+    ] {
         assert!(printed.contains(key), "{key}: {printed}");
     }
     let replay_printed = RunConfig::from_table(toml::from_str(&printed).unwrap(), "p.toml")

@@ -374,7 +374,7 @@ fn free_function_uses_the_method_backend() {
 #[test]
 fn an_interior_point_short_of_the_certificate_is_finished_by_crossover() {
     let g = fixture(include_str!(
-        "fixtures/clarabel-short-of-certificate-256x4.txt"
+        "../fixtures/clarabel-short-of-certificate-256x4.txt"
     ));
     assert_eq!(g.dim(), (256, 4));
     let ipm = solve_with(Backend::Clarabel, g.view());
@@ -397,7 +397,7 @@ fn an_interior_point_short_of_the_certificate_is_finished_by_crossover() {
 /// certified, and agrees with every backend.
 #[test]
 fn a_game_where_highs_ipm_ends_without_status_is_still_solved() {
-    let g = fixture(include_str!("fixtures/highs-ipm-unknown-status-27x3.txt"));
+    let g = fixture(include_str!("../fixtures/highs-ipm-unknown-status-27x3.txt"));
     assert_eq!(g.dim(), (27, 3));
     let reference = solve_with(Backend::Native, g.view());
     for &backend in Backend::compiled() {

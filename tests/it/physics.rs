@@ -11,8 +11,8 @@ use uavcj::game::Physics;
 use uavcj::game::{Game, State};
 use uavcj::learn::{Algorithm, NullObserver};
 use uavcj::lp::Backend;
-use uavcj::referee::joint::{self, PolicyTable};
-use uavcj::referee::product::{self, ProductPolicy};
+use uavcj::referee::joint;
+use uavcj::referee::product::ProductPolicy;
 use uavcj::referee::{self, LpForm, RedTable, Referee, factored};
 use uavcj::run::{self, RunConfig};
 use uavcj::store::Results;
@@ -208,12 +208,13 @@ fn assert_refuses<T: std::fmt::Debug>(what: &str, r: uavcj::Result<T>, needles: 
     }
 }
 
-/// Every part that assumes a sum over jammers refuses, naming `physics`.
+/// Every part that assumes a sum over jammers refuses, naming `physics`
+/// (product policies and Red's best response are judged under any physics:
+/// tests/it/partition.rs).
 #[test]
 fn additive_parts_refuse_other_physics() {
     for physics in ["outage", "rate"] {
         let g = game("3v3", physics);
-        let n = g.blue_count();
         assert_refuses(
             "factored solve",
             factored::solve_equilibrium(&g, Backend::Native),
@@ -223,29 +224,6 @@ fn additive_parts_refuse_other_physics() {
             "factored referee",
             Referee::solve(&g, LpForm::Factored),
             &["physics", "joint"],
-        );
-        let uniform_red =
-            ProductPolicy::from_fn(&g, |_| vec![1.0 / n as f64; g.red_count() * n]).unwrap();
-        let uniform_blue = PolicyTable::uniform(&g, n);
-        assert_refuses(
-            "product evaluate",
-            product::evaluate(&g, &uniform_red, &uniform_blue),
-            &["physics"],
-        );
-        assert_refuses(
-            "product Blue best response",
-            product::blue_best_response(&g, &uniform_red),
-            &["physics"],
-        );
-        assert_refuses(
-            "per-jammer Red best response",
-            product::red_best_response(&g, &uniform_blue),
-            &["physics"],
-        );
-        assert_refuses(
-            "per-jammer Blue exploitability",
-            referee::red_best_response_values(&g, LpForm::Factored, &uniform_blue),
-            &["physics"],
         );
         // Runs: the factored referee, the additive learners.
         let refuse_run = |algorithm: Algorithm, sets: &[&str], needles: &[&str]| {
@@ -264,7 +242,11 @@ fn additive_parts_refuse_other_physics() {
                 needles,
             );
         };
-        refuse_run(Algorithm::M2ac, &[], &["physics", "lp_form = \"joint\""]);
+        refuse_run(
+            Algorithm::M2ac,
+            &["lp_form=factored"],
+            &["physics", "lp_form = \"partition\""],
+        );
         refuse_run(Algorithm::Mmd, &["lp_form=joint"], &["physics", "MMD"]);
         refuse_run(Algorithm::Lsvi, &["lp_form=joint"], &["physics", "LSVI"]);
         refuse_run(

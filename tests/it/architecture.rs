@@ -261,31 +261,68 @@ fn a_cycle_is_found() {
     assert!(arrows[&Vec::new()].contains(&("store".into(), "report".into())));
 }
 
-/// The report's keys as they stood before they were derived from the
-/// learners' registration: deriving them changed no output.
-const KEYS_BEFORE_DERIVATION: [&str; 12] = [
-    "uniform",
-    "mpe",
-    "m2ac",
-    "mmd",
-    "lsvi",
-    "m2dqn-ds",
-    "m2dqn-ipm",
-    "maql-ds",
-    "maql-ipm",
-    "m2dqn-native",
-    "maql-native",
-    "m2dqn-factored",
-];
-
+/// The report's keys follow from the registration alone — the reference
+/// rows, the LP-free learners, then the joint-form LP learners per LP
+/// method, per solver named on its own (`native`), then the factored form,
+/// each group in `learners!` order — and every committed report lists its
+/// rows in that order, so deriving the keys changed no output.
 #[test]
-fn the_report_keys_come_from_the_registration_in_the_order_they_had() {
-    assert_eq!(uavcj::report::algorithm_keys(), &KEYS_BEFORE_DERIVATION[..]);
+fn the_report_keys_come_from_the_registration_in_the_order_reports_have() {
+    use uavcj::learn::Algorithm;
+    use uavcj::store::LearnerLpForm;
+    let all = Algorithm::ALL;
+    let names = |f: &dyn Fn(&Algorithm) -> bool| -> Vec<String> {
+        all.iter()
+            .filter(|a| f(a))
+            .map(|a| a.as_str().to_string())
+            .collect()
+    };
+    let joint = names(&|a| a.lp_forms().contains(&LearnerLpForm::Joint));
+    let mut expected = names(&|a| a.is_reference());
+    expected.extend(names(&|a| !a.is_reference() && !a.uses_lp()));
+    expected.extend(
+        joint
+            .iter()
+            .flat_map(|a| [format!("{a}-ds"), format!("{a}-ipm")]),
+    );
+    expected.extend(joint.iter().map(|a| format!("{a}-native")));
+    let factored = names(&|a| a.lp_forms().contains(&LearnerLpForm::Factored));
+    expected.extend(factored.iter().map(|a| format!("{a}-factored")));
+    let keys = uavcj::report::algorithm_keys();
+    assert_eq!(
+        keys,
+        &expected.iter().map(String::as_str).collect::<Vec<_>>()[..]
+    );
+    // Every committed quality table has its rows of a size in that order.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("results");
+    let mut checked = 0;
+    for grid in std::fs::read_dir(&root).unwrap() {
+        let Ok(text) = std::fs::read_to_string(grid.unwrap().path().join("quality.csv")) else {
+            continue;
+        };
+        let mut last: Option<(String, usize)> = None;
+        for line in text.lines().skip(1) {
+            let mut cols = line.split(',');
+            let (size, key) = (cols.next().unwrap(), cols.next().unwrap());
+            let rank = uavcj::report::key_rank(key);
+            assert!(rank < keys.len(), "{key} is not a report key");
+            if let Some((s, r)) = &last {
+                assert!(
+                    s != size || *r < rank,
+                    "{size}: {key} out of order in {line}"
+                );
+            }
+            last = Some((size.to_string(), rank));
+            checked += 1;
+        }
+    }
+    assert!(checked > 50, "{checked} rows");
 }
 
 /// A registered learner shows up everywhere learners are listed: the
 /// report's keys, the `run` help, the benchmarks' list and the palette; a
-/// new learner is one file and one registration line.
+/// new learner is one file and one registration line (the test-only
+/// learner `learn::toy` proves it, `src/lib.rs`).
 #[test]
 fn every_registered_learner_is_listed_everywhere() {
     use uavcj::learn::{Algorithm, variants};
@@ -314,15 +351,28 @@ fn every_registered_learner_is_listed_everywhere() {
             .filter(|k| *k == name || k.split_once('-').is_some_and(|(p, _)| p == name))
             .collect();
         assert!(!mine.is_empty(), "{name} has no report key");
-        assert_eq!(a.uses_lp(), mine.iter().all(|k| k.contains('-')), "{name}: {mine:?}");
-        assert!(long.contains(&format!("  {name} ")), "{name} is not in `run --help`");
+        assert_eq!(
+            a.uses_lp(),
+            mine.iter().all(|k| k.contains('-')),
+            "{name}: {mine:?}"
+        );
+        assert!(
+            long.contains(&format!("  {name} ")),
+            "{name} is not in `run --help`"
+        );
         assert!(short.contains(name), "{name} is not in `run -h`");
-        assert!(long.contains(a.about()), "{name}'s line is not in `run --help`");
+        assert!(
+            long.contains(a.about()),
+            "{name}'s line is not in `run --help`"
+        );
         if !a.is_reference() {
-            assert!(long.contains(&format!("{name}.<key>")), "{name}'s table is not in `run --help`");
+            assert!(
+                long.contains(&format!("{name}.<key>")),
+                "{name}'s table is not in `run --help`"
+            );
             for k in &mine {
                 assert!(
-                    palette::LEARNERS.iter().any(|(p, _)| p == k),
+                    palette::learners().iter().any(|(p, _)| p == k),
                     "{k} has no style in report/figures/palette.rs"
                 );
             }
@@ -340,4 +390,99 @@ fn every_registered_learner_is_listed_everywhere() {
         .filter(|k| !uavcj::report::is_reference_key(k))
         .collect();
     assert_eq!(benched, learners);
+}
+
+/// The places in `code` (Rust source) that name the crate's command-line
+/// module: `uavcj::cli` as a path, or `cli` inside a `use uavcj::{…}`
+/// group; comments and whitespace are ignored. Returns each hit's text.
+fn cli_imports(code: &str) -> Vec<String> {
+    let code: String = code
+        .lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n")
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .collect();
+    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let mut hits = Vec::new();
+    for (at, _) in code.match_indices("uavcj::") {
+        let rest = &code[at + "uavcj::".len()..];
+        if rest.starts_with("cli") && !rest["cli".len()..].starts_with(ident) {
+            hits.push(format!("uavcj::{}", &rest[..rest.len().min(40)]));
+        } else if let Some(group) = rest.strip_prefix('{') {
+            let (mut depth, mut item) = (0, String::new());
+            let mut items = Vec::new();
+            for c in group.chars() {
+                match c {
+                    '{' => depth += 1,
+                    '}' if depth == 0 => break,
+                    '}' => depth -= 1,
+                    ',' if depth == 0 => {
+                        items.push(std::mem::take(&mut item));
+                        continue;
+                    }
+                    _ => {}
+                }
+                item.push(c);
+            }
+            items.push(item);
+            for it in items {
+                if it == "cli" || it.starts_with("cli::") || it.starts_with("clias") {
+                    hits.push(format!("uavcj::{{{it}}}"));
+                }
+            }
+        }
+    }
+    hits
+}
+
+#[test]
+fn the_python_binding_never_imports_the_command_line() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("python/src");
+    let mut scanned = 0;
+    let mut stack = vec![dir];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).expect("read python/src") {
+            let path = entry.expect("dir entry").path();
+            if path.is_dir() {
+                stack.push(path);
+                continue;
+            }
+            if path.extension().is_none_or(|e| e != "rs") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).expect("read source");
+            scanned += 1;
+            let hits = cli_imports(&text);
+            assert!(
+                hits.is_empty(),
+                "{} imports the command line ({}); the binding binds library functions only",
+                path.display(),
+                hits.join(", ")
+            );
+        }
+    }
+    assert!(scanned > 0, "no Rust source found under python/src");
+}
+
+#[test]
+fn a_cli_import_is_found() {
+    for code in [
+        "use uavcj::cli::run::to_json;",
+        "fn f() { uavcj::cli::out(\"x\"); }",
+        "use uavcj::{game::Game, cli};",
+        "use uavcj::{\n    cli::sweep::SweepArgs,\n    referee,\n};",
+        "use uavcj::{cli as c};",
+    ] {
+        assert!(!cli_imports(code).is_empty(), "missed in {code:?}");
+    }
+    for code in [
+        "use uavcj::game::Game;",
+        "use uavcj::{client, game::cli};",
+        "// use uavcj::cli::out;",
+        "fn f() { uavcj::climate(); }",
+    ] {
+        assert!(cli_imports(code).is_empty(), "false hit in {code:?}");
+    }
 }

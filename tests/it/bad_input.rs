@@ -288,11 +288,12 @@ fn cases() -> Vec<Case> {
             "solve --scenario 3v3 --set snr_1km=0",
             &["snr_1km", "> 0"],
         ),
-        // Beyond the joint form no exact solve applies to another physics.
+        // The joint form named beyond its size is refused, naming it (the
+        // partition form solves this game: tests/it/partition.rs).
         case(
             &[],
-            "solve --scenario line-8v8 --set physics=outage",
-            &["physics", "8^8"],
+            "solve --scenario line-8v8 --set physics=outage --form joint",
+            &["joint", "8^8"],
         ),
         case(
             &[],
@@ -302,8 +303,8 @@ fn cases() -> Vec<Case> {
         // The parts that assume a sum over jammers refuse, naming `physics`.
         case(
             &[],
-            "run --scenario 2v2-toy --algorithm m2ac --set physics=outage",
-            &["physics", "factored", "lp_form = \"joint\""],
+            "run --scenario 2v2-toy --algorithm m2ac --set physics=outage --set lp_form=factored",
+            &["physics", "factored", "lp_form = \"partition\""],
         ),
         case(
             &[],
@@ -403,6 +404,14 @@ fn cases() -> Vec<Case> {
             "run --scenario line-8v8 --algorithm m2dqn",
             &["line-8v8", "8^8", "joint form", "m2dqn.lp_form"],
         ),
+        // Values the f32 networks cannot train with are refused up front.
+        case(&[], "run --scenario 3v3 --algorithm m2ac --set m2ac.value_scale=1e300", &["value_scale", "[1e-6, 1e6]"]),
+        case(&[], "run --scenario 3v3 --algorithm m2ac --set m2ac.value_scale=1e-300", &["value_scale", "[1e-6, 1e6]"]),
+        case(&[], "run --scenario 3v3 --algorithm m2ac --set m2ac.entropy_coef=1e300", &["entropy_coef", "[0, 1e3]"]),
+        case(&[], "run --scenario 3v3 --algorithm m2dqn --set m2dqn.value_scale=1e-300", &["value_scale", "[1e-6, 1e6]"]),
+        case(&[], "run --scenario 3v3 --algorithm m2dqn --set m2dqn.out_init_scale=1e300", &["out_init_scale", "[0, 1e3]"]),
+        // The native solver named for a joint solve wider than it takes.
+        case(&[], "solve --scenario line-2v9 --lp-solver native --form joint", &["lp_solver", "native", "N = 9"]),
         case(
             &[],
             "run --scenario 3v3 --algorithm m2dqn --set m2dqn.head=dense --set m2dqn.lp_form=factored",
