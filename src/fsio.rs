@@ -120,3 +120,17 @@ pub fn check_output_dir(what: &str, dir: &Path) -> Result<()> {
         )),
     }
 }
+
+/// Writes a line to standard error and ignores a failed write: progress and
+/// notes on a closed pipe (`uavcj sweep … 2>&1 | head -1`) must not panic
+/// or end a run whose results are still to be written.
+pub fn note_line(text: &str) {
+    note(&format!("{text}\n"));
+}
+
+/// [`note_line`] without the newline (a terminal's `\r` progress line).
+pub fn note(text: &str) {
+    use std::io::Write as _;
+    let mut err = std::io::stderr().lock();
+    let _ = err.write_all(text.as_bytes()).and_then(|()| err.flush());
+}

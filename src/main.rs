@@ -30,21 +30,21 @@ fn main() -> ExitCode {
             let sub = sub
                 .first()
                 .filter(|_| e.kind() != clap::error::ErrorKind::InvalidSubcommand);
-            eprintln!(
+            uavcj::fsio::note_line(&format!(
                 "{first} (see `uavcj {}--help`)",
                 sub.map_or(String::new(), |s| format!("{s} "))
-            );
+            ));
             return ExitCode::from(2);
         }
     };
     if cfg!(debug_assertions) && cli.trains() {
         // `cargo run -- sweep …` without --release: say so before any work.
         let args: Vec<String> = std::env::args().skip(1).collect();
-        eprintln!(
+        uavcj::fsio::note_line(&format!(
             "warning: this is an unoptimised debug build; training runs many times slower than \
              in the release build the budgets are set for. Use:\n  cargo run --release -- {}",
             args.join(" ")
-        );
+        ));
     }
     match uavcj::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -59,7 +59,7 @@ fn main() -> ExitCode {
                 }
                 source = cause.source();
             }
-            eprintln!("{message}");
+            uavcj::fsio::note_line(&format!("{message}"));
             ExitCode::from(if err.is_input() { 2 } else { 1 })
         }
     }

@@ -41,8 +41,8 @@ pub fn run(args: &FiguresArgs) -> Result<()> {
         .unwrap_or_else(|| args.results_dir.join("figures"));
     crate::fsio::check_output_dir(if args.out.is_some() { "--out" } else { "figures dir" }, &out)?;
     for note in report::figures::write_all(&results, &published, &out)? {
-        eprintln!("{note}");
+        crate::fsio::note_line(&format!("{note}"));
     }
-    eprintln!("figures in {}", out.display());
+    crate::fsio::note_line(&format!("figures in {}", out.display()));
     Ok(())
 }

@@ -59,10 +59,10 @@ pub fn merge_and_print(grid_dir: &Path) -> Result<MergeReport> {
 pub fn print_merge(report: &MergeReport) -> Result<()> {
     let grid_dir = &report.grid_dir;
     if report.merged == 0 {
-        eprintln!(
+        crate::fsio::note_line(&format!(
             "{}: no complete run to merge; the merged tables are left as they were",
             grid_dir.display()
-        );
+        ));
         return Ok(());
     }
     crate::cli::out(&format!(

@@ -42,6 +42,6 @@ pub fn run(args: &ReportArgs) -> Result<()> {
     results.require_runs(&args.results_dir)?;
     crate::fsio::check_output_dir("RESULTS_DIR", &args.results_dir)?;
     report::tables::write_report(&results, &published, &args.results_dir, None, &levels)?;
-    eprintln!("wrote {}", args.results_dir.join("report.md").display());
+    crate::fsio::note_line(&format!("wrote {}", args.results_dir.join("report.md").display()));
     Ok(())
 }

@@ -114,12 +114,12 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     };
     let outcome = executor::execute(&plan, started)?;
     let report = &outcome.runs;
-    eprintln!(
+    crate::fsio::note_line(&format!(
         "{} runs trained, {} already complete, {} failed",
         report.ran.len(),
         report.skipped.len(),
         report.failed.len()
-    );
+    ));
     let printed = match &outcome.merged {
         _ if n > 1 => crate::cli::out(&format!(
             "shard {k}/{n} done: runs in {}; combine the shards with `uavcj merge {}`\n",
@@ -130,24 +130,24 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         _ => Ok(()),
     };
     if outcome.reported {
-        eprintln!(
+        crate::fsio::note_line(&format!(
             "figures in {}, report in {}",
             grid_dir.join("figures").display(),
             grid_dir.join("report.md").display()
-        );
+        ));
         if let Some(dir) = figures_dir {
-            eprintln!("figures also in {}", dir.display());
+            crate::fsio::note_line(&format!("figures also in {}", dir.display()));
         }
     }
     if !report.failed.is_empty() {
         for (id, e) in &report.failed {
-            eprintln!("failed: {id}: {e}");
+            crate::fsio::note_line(&format!("failed: {id}: {e}"));
         }
-        eprintln!(
+        crate::fsio::note_line(&format!(
             "the failures are listed in {}; rerun the same command to retry them (complete \
              runs are kept)",
             outcome.failed_list.display()
-        );
+        ));
     }
     let failure = outcome.failure(&grid.name, runs.len());
     outcome.merged?;

@@ -69,9 +69,11 @@ pub struct Game {
     n: usize,
     steps: usize,
     actions: usize,
-    /// Positions at t = 0..=T: `red_pos[t][i]`, `blue_pos[t][j]`.
-    red_pos: Vec<Vec<Point>>,
-    blue_pos: Vec<Vec<Point>>,
+    /// Positions at t = 0..=T: `red_pos[t][i]`, `blue_pos[t][j]`. Shared
+    /// like the tables: a clone of a game (one per run of a grid) copies
+    /// only its scenario's endpoints and parameters.
+    red_pos: Arc<Vec<Vec<Point>>>,
+    blue_pos: Arc<Vec<Vec<Point>>>,
     /// c_t(i, j, b) (`jsr`) or e_t(i, j, b) (other physics) at index
     /// ((t·M + i)·N + j)·N + b. Shared: the runs of a grid on one game hold
     /// one copy of its largest table.
@@ -356,8 +358,8 @@ impl Game {
             n,
             steps,
             actions,
-            red_pos,
-            blue_pos,
+            red_pos: Arc::new(red_pos),
+            blue_pos: Arc::new(blue_pos),
             jam: Arc::new(jam),
             snr: Arc::new(snr),
         })

@@ -292,7 +292,7 @@ pub fn solve_equilibrium_reporting(game: &Game, backend: Backend) -> Result<Equi
         return solve_equilibrium(game, backend);
     }
     check_size(game)?;
-    eprintln!(
+    crate::fsio::note_line(&format!(
         "note: the exact solve of {} ({} joint Red actions, {} LPs with {}) needs about {:.1} GB \
          for its tables and roughly {:.0} s on an idle core (from benchmark medians: a loaded \
          machine takes several times longer; the progress below has the ETA as measured)",
@@ -302,7 +302,7 @@ pub fn solve_equilibrium_reporting(game: &Game, backend: Backend) -> Result<Equi
         backend.name(),
         bytes / 1e9,
         seconds
-    );
+    ));
     let terminal = std::io::stderr().is_terminal();
     let started = std::time::Instant::now();
     let mut last = 0.0;
@@ -315,13 +315,13 @@ pub fn solve_equilibrium_reporting(game: &Game, backend: Backend) -> Result<Equi
         let eta = elapsed / done as f64 * (total - done) as f64;
         let line = format!("exact solve: step {done}/{total}, {elapsed:.0} s, ~{eta:.0} s left");
         if terminal {
-            eprint!("\r{line}   ");
+            crate::fsio::note(&format!("\r{line}   "));
             if done == total {
-                eprintln!();
+                crate::fsio::note_line("");
             }
             let _ = std::io::stderr().flush();
         } else {
-            eprintln!("{line}");
+            crate::fsio::note_line(&format!("{line}"));
         }
     })?;
     Ok(eq)

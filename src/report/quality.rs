@@ -159,7 +159,11 @@ pub fn best_sustained(cps: &[Checkpoint]) -> f64 {
 pub fn last_third_trend(cps: &[Checkpoint]) -> (f64, f64) {
     let tail = cps.len().div_ceil(3).max(1).min(cps.len());
     let part = &cps[cps.len() - tail..];
-    (part[0].exploitability, part[part.len() - 1].exploitability)
+    match (part.first(), part.last()) {
+        (Some(a), Some(b)) => (a.exploitability, b.exploitability),
+        // A run stored without checkpoints has no trend.
+        _ => (f64::NAN, f64::NAN),
+    }
 }
 
 /// One cell of the table: every seed's time to a level, or why not.

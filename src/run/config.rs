@@ -9,6 +9,8 @@
 //! tables onto the defaults key by key (a partial `[m2ac.actor]` keeps the
 //! actor's other defaults), (3) deserialises with unknown keys refused.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::game::params::{ADDED_PARAM_KEYS, GAME_PARAM_KEYS, GameParams};
@@ -569,6 +571,17 @@ impl RunConfig {
     /// Builds the game and checks every value, naming `origin` (a file or
     /// flag) and the key in errors.
     pub fn resolve(&self, origin: &str) -> Result<ResolvedRun> {
+        self.resolve_shared(origin, &mut BTreeMap::new())
+    }
+
+    /// [`resolve`](Self::resolve) with the games already built: runs on one
+    /// game (the same tracks and parameters) share its tables, and the game
+    /// is built once, so a grid over seeds and learners holds one copy.
+    pub fn resolve_shared(
+        &self,
+        origin: &str,
+        games: &mut BTreeMap<String, Game>,
+    ) -> Result<ResolvedRun> {
         if self.seed > i64::MAX as u64 {
             return Err(Error::input(
                 format!("{origin}: key `seed`"),
@@ -616,7 +629,18 @@ impl RunConfig {
                 ));
             }
         }
-        let game = Game::with_origin(scenario, &format!("{origin}: scenario {}", self.scenario))?;
+        let key = toml::to_string(&scenario).ok();
+        let game = match key.as_ref().and_then(|k| games.get(k)) {
+            Some(game) => game.clone(),
+            None => {
+                let where_ = format!("{origin}: scenario {}", self.scenario);
+                let game = Game::with_origin(scenario, &where_)?;
+                if let Some(k) = key {
+                    games.insert(k, game.clone());
+                }
+                game
+            }
+        };
         // The joint form is needed only by the joint referee and the
         // learners that work over joint actions; both are sized first.
         let form = self.lp_form.unwrap_or_else(|| LpForm::for_game(&game));

@@ -520,17 +520,9 @@ fn expand_run(
         set_dotted(&mut table, &o.key, o.value.clone())?;
     }
     let config = RunConfig::from_table(table, &origin)?;
-    let mut resolved = config.resolve(&origin)?;
-    // Runs on one game (same tracks and parameters) share its tables:
-    // a grid over seeds and learners holds one copy, not one per run.
-    if let Ok(key) = toml::to_string(resolved.game.scenario()) {
-        match games.get(&key) {
-            Some(game) => resolved.game = game.clone(),
-            None => {
-                games.insert(key, resolved.game.clone());
-            }
-        }
-    }
+    // Runs on one game (same tracks and parameters) share it: a grid over
+    // seeds and learners builds and holds one copy, not one per run.
+    let resolved = config.resolve_shared(&origin, games)?;
     // Another physics is a different game: its rows always say so, so
     // that no table pools them with `jsr` rows (SPEC §1.10).
     let physics = resolved.game.physics();

@@ -183,7 +183,7 @@ impl Progress {
             let (stop, shared) = (Arc::clone(&stop), Arc::clone(&shared));
             std::thread::spawn(move || {
                 heartbeat_loop(&stop, every, || {
-                    eprint!("{}", heartbeat_text(&shared, start, total, total_weight, sweep));
+                    crate::fsio::note(&format!("{}", heartbeat_text(&shared, start, total, total_weight, sweep)));
                 });
             })
         });
@@ -254,11 +254,11 @@ impl Progress {
                     let _ = multi.println(line);
                 }
             }
-            None if !line.is_empty() => eprintln!(
+            None if !line.is_empty() => crate::fsio::note_line(&format!(
                 "[{:>7.0} s] {done}/{} {line}",
                 self.start.elapsed().as_secs_f64(),
                 self.total
-            ),
+            )),
             None => {}
         }
     }

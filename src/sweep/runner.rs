@@ -112,11 +112,11 @@ pub fn run_all(
         match store::grid_run_state(&runs_root.join(&r.ids.run_id)) {
             store::RunState::Complete if !force => report.skipped.push(r.ids.run_id.clone()),
             store::RunState::Broken(why) => {
-                eprintln!(
+                crate::fsio::note_line(&format!(
                     "warning: run {} is marked complete but {why}; it is not counted and is \
                      trained again",
                     r.ids.run_id
-                );
+                ));
                 pending.push(*r);
             }
             _ => pending.push(*r),

@@ -191,6 +191,42 @@ fn a_closed_stdout_pipe_ends_quietly() {
     quiet(&run(&print), true);
 }
 
+/// A training command whose stderr is a pipe already closed (`2>&1 | head
+/// -1` after the first line) gets no panic from its notes and progress: the
+/// runs, the merged tables and the log are written and it exits 0.
+#[test]
+fn a_closed_stderr_pipe_does_not_end_a_run() {
+    let (tmp, g) = setup(&grid("1, 2", ""));
+    let closed = || {
+        let mut fds = [0; 2];
+        assert_eq!(unsafe { libc::pipe2(fds.as_mut_ptr(), libc::O_CLOEXEC) }, 0);
+        unsafe { libc::close(fds[0]) };
+        Stdio::from(unsafe { OwnedFd::from_raw_fd(fds[1]) })
+    };
+    let run = |args: &[&str]| {
+        Command::new(BIN)
+            .args(args)
+            .current_dir(tmp.path())
+            .stdout(Stdio::null())
+            .stderr(closed())
+            .status()
+            .unwrap()
+    };
+    let status = run(&["sweep", "g.toml", "--out", "r", "--jobs", "1", "--no-report"]);
+    assert_eq!(status.code(), Some(0), "{status:?}");
+    assert_eq!(Results::load(&g).unwrap().runs.len(), 2);
+    assert_eq!(std::fs::read_to_string(g.join("sweeps.csv")).unwrap().lines().count(), 2);
+    // A second sweep notes that every run is complete, and merges.
+    assert_eq!(run(&["sweep", "g.toml", "--out", "r", "--jobs", "1"]).code(), Some(0));
+    let single = [
+        "run", "--scenario", "2v2-toy", "--algorithm", "uniform", "--set",
+        "eval.checkpoints=1", "--set", "eval.latency_episodes=1", "--set",
+        "eval.forecast_episodes=1", "--out", "single",
+    ];
+    assert_eq!(run(&single).code(), Some(0));
+    assert!(tmp.path().join("single").is_dir());
+}
+
 /// A scenario file of the given name, 2 jammers against 2 nodes.
 fn named_scenario(name: &str) -> String {
     format!(
