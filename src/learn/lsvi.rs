@@ -1,6 +1,8 @@
 //! LSVI — Nash least-squares value iteration on an additive critic shared
-//! across heads, with regret-matching stage solves: model-free, LP-free,
-//! and built for swarms (SPEC §3.5; least-squares value iteration for
+//! across heads, with regret-matching stage solves: sample-based planning
+//! on an exact additive feature map (the critic's form is the reward's own
+//! under `jsr`), from simulator resets, LP-free, built for swarms under the
+//! additive physics (SPEC §3.5; least-squares value iteration for
 //! finite-horizon Markov games after Xie, Chen, Wang, Yang, COLT 2020;
 //! predictive regret matching+ after Farina, Kroer, Sandholm, AAAI 2021).
 //!
