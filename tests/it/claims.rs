@@ -684,8 +684,26 @@ fn eval(e: &Expr, claim: &Claim, tables: &mut Tables) -> Result<f64, String> {
             let table = tables.get(file)?;
             let mut conds = if from.is_some() { Vec::new() } else { resolve(table, &claim.filter, file)? };
             conds.extend(resolve(table, extra, file)?);
+            // An aggregate of a column its own filter fixes (`episode=5;
+            // first(episode)`) proves only that a row exists, not a number.
+            if let Expr::Col(c) = inner.as_ref() {
+                let fixed = |cs: &[Cond]| cs.iter().any(|k| k.column == *c && k.op == Op::Eq);
+                if fixed(extra) || (from.is_none() && fixed(&claim.filter)) {
+                    return Err(format!("`{c}` is fixed by the filter: the annotation restates it"));
+                }
+            }
             let rows: Vec<&Vec<Cell>> = table.rows.iter().filter(|r| matches(r, &conds)).collect();
             if *agg == Agg::Count {
+                // A count may be 0 within a selection (`count(x where …)`),
+                // but a selection that matches nothing is a wrong filter.
+                if from.is_none() && !extra.is_empty() {
+                    let base = resolve(table, &claim.filter, file)?;
+                    if !table.rows.iter().any(|r| matches(r, &base)) {
+                        return Err(format!("no row of {file} matches the claim's filter"));
+                    }
+                } else if rows.is_empty() {
+                    return Err(format!("no row of {file} matches the filter"));
+                }
                 return Ok(rows.len() as f64);
             }
             if rows.is_empty() {
@@ -953,6 +971,12 @@ fn malformed_or_unsourced_claims_fail() {
         "1.0<!-- claim: results/table4/report.md; size=3v3; one(runs) -->",
         "no number here<!-- claim: results/table4/quality.csv; size=3v3, algorithm=m2ac; one(runs) -->",
         "1.0<!--claim results/table4/quality.csv; size=3v3; one(runs) -->",
+        // a count over a selection that matches nothing
+        "0<!-- claim: results/table4/quality.csv; size=9v9; count(runs) -->",
+        "0<!-- claim: results/table4/quality.csv; size=9v9; count(runs where runs>1) -->",
+        // an annotation that restates its filter
+        "5<!-- claim: results/table4/quality.csv; size=3v3, algorithm=m2ac, runs=5; one(runs) -->",
+        "2700<!-- claim: results/table4/curves.parquet; run_id~3v3__m2ac__seed3__, metric=exploitability, thread=null; one(episode where episode=2700) -->",
     ];
     for case in cases {
         let (_, failures) = check_snippet(&format!("{case}\n"));
@@ -973,8 +997,11 @@ fn malformed_or_unsourced_claims_fail() {
     let (_, f) = check_snippet("1.0<!-- claim: results/table4/quality.csv; size=3v3; iqm_lo(runs) -->\n");
     assert_eq!(f.len(), 1, "an interval without its name is refused");
     let ok = "3 seeds<!-- claim: results/table4/curves.parquet; run_id~3v3__m2ac__seed3__, metric=exploitability, thread=null; \
-              count(value where episode=2700) + one(seed from results/table4/runs.parquet where scenario=3v3, algorithm=m2ac, seed=3) \
+              count(value where episode=2700) + count(seed from results/table4/runs.parquet where scenario=3v3, algorithm=m2ac, seed<=3) \
               - abs(0 - 1) -->\n";
+    assert_eq!(check_snippet(ok), (1, vec![]));
+    // a count of 0 within a selection that has rows
+    let ok = "0<!-- claim: results/table4/curves.parquet; run_id~4v4__m2ac__, metric=exploitability, thread=null; count(value where value<0) -->\n";
     assert_eq!(check_snippet(ok), (1, vec![]));
 }
 
