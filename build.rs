@@ -17,7 +17,11 @@ fn git(args: &[&str]) -> Option<String> {
 
 fn main() {
     let mut commit = git(&["rev-parse", "--short=12", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    // `--no-optional-locks`: status must not refresh and rewrite the index,
+    // which would make the next cargo command rerun this script and
+    // rebuild the crate for nothing.
     let changed = git(&[
+        "--no-optional-locks",
         "status",
         "--porcelain",
         "--untracked-files=no",
@@ -33,13 +37,9 @@ fn main() {
     println!("cargo:rustc-env=UAVCJ_GIT_COMMIT={commit}");
     // Rebuild when HEAD moves: HEAD itself (checkout), the branch ref it
     // points to (commit) and packed refs. Worktrees keep these outside
-    // `.git`, so ask git where they live.
-    // The index changes when files are staged or committed (dirty state).
-    let mut watched = vec![
-        "HEAD".to_string(),
-        "packed-refs".to_string(),
-        "index".to_string(),
-    ];
+    // `.git`, so ask git where they live. The index is not watched: the
+    // dirty state changes only with the code (watched below) or HEAD.
+    let mut watched = vec!["HEAD".to_string(), "packed-refs".to_string()];
     if let Some(branch) = git(&["symbolic-ref", "-q", "HEAD"]) {
         watched.push(branch);
     }

@@ -680,6 +680,23 @@ fn eval(e: &Expr, claim: &Claim, tables: &mut Tables) -> Result<f64, String> {
         Expr::Abs(a) => eval(a, claim, tables)?.abs(),
         Expr::Bin(op, a, b) => arith(*op, eval(a, claim, tables)?, eval(b, claim, tables)?),
         Expr::Agg(agg, inner, from, extra, named) => {
+            // A condition's value in parentheses is an expression of its own
+            // (`value<(one(x from F where …))`): a threshold taken from the
+            // tables, never typed in.
+            let mut evaluated = Vec::with_capacity(extra.len());
+            for c in extra {
+                let mut c = c.clone();
+                if let Some(text) = c.value.strip_prefix('(').and_then(|v| v.strip_suffix(')')) {
+                    let mut p = Parser { s: text.trim().as_bytes(), pos: 0, in_agg: false };
+                    let e = p.expr()?;
+                    if p.peek().is_some() {
+                        return Err(format!("unexpected text in the threshold `{text}`"));
+                    }
+                    c.value = format!("{}", eval(&e, claim, tables)?);
+                }
+                evaluated.push(c);
+            }
+            let extra = &evaluated;
             let file = from.as_deref().unwrap_or(&claim.file);
             let table = tables.get(file)?;
             let mut conds = if from.is_some() { Vec::new() } else { resolve(table, &claim.filter, file)? };
@@ -999,6 +1016,10 @@ fn malformed_or_unsourced_claims_fail() {
     let ok = "3 seeds<!-- claim: results/table4/curves.parquet; run_id~3v3__m2ac__seed3__, metric=exploitability, thread=null; \
               count(value where episode=2700) + count(seed from results/table4/runs.parquet where scenario=3v3, algorithm=m2ac, seed<=3) \
               - abs(0 - 1) -->\n";
+    assert_eq!(check_snippet(ok), (1, vec![]));
+    // a threshold computed from the tables
+    let ok = "13<!-- claim: results/table4/curves.parquet; run_id~3v3__m2ac__, metric=exploitability, thread=null; \
+              count(value where value<(one(exploitability_mean from results/table4/quality.csv where size=3v3, algorithm=uniform))) -->\n";
     assert_eq!(check_snippet(ok), (1, vec![]));
     // a count of 0 within a selection that has rows
     let ok = "0<!-- claim: results/table4/curves.parquet; run_id~4v4__m2ac__, metric=exploitability, thread=null; count(value where value<0) -->\n";
