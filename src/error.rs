@@ -39,6 +39,10 @@ pub enum Error {
     #[error("{what}: {message}")]
     Internal { what: String, message: String },
 
+    /// A solve stopped by its caller ([`crate::referee::cancel`]).
+    #[error("cancelled")]
+    Cancelled,
+
     /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]
     Io {

@@ -132,6 +132,7 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<FactoredEquili
     let mut rounds = 0;
     let mut bound = 0.0;
     for t in (0..steps).rev() {
+        super::cancel::check()?;
         let next = values.row(t + 1).to_vec();
         let c_spread = Separable {
             m,

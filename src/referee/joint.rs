@@ -209,6 +209,7 @@ pub fn solve_equilibrium_with(
     let mut blue = vec![0.0; steps * n * n];
     let mut jam = Array2::zeros((actions, n));
     for t in (0..steps).rev() {
+        super::cancel::check()?;
         game.jam_matrix_into(t, &mut jam);
         let next = values.row(t + 1).to_vec();
         let solved: Vec<_> = (0..n)

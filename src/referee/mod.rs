@@ -15,6 +15,7 @@
 //! Which form solves and judges what is decided here, in one place
 //! ([`LpForm::for_game`], [`solve`]), and nowhere else.
 
+pub mod cancel;
 pub mod factored;
 pub mod joint;
 pub mod partition;

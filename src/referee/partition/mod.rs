@@ -134,6 +134,7 @@ pub fn solve_equilibrium(game: &Game, backend: Backend) -> Result<PartitionEquil
     let mut rounds = 0;
     let mut bound = 0.0;
     for t in (0..steps).rev() {
+        crate::referee::cancel::check()?;
         let next = values.row(t + 1).to_vec();
         let oracle = Oracle::new(game, t);
         let jam = jam_scale(game, t);
