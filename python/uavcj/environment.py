@@ -1,86 +1,116 @@
-"""The game as a PettingZoo ParallelEnv (SPEC §6).
+"""The game as a PettingZoo environment (needs the ``env`` extra:
+``pip install "uavcj[env]"``, i.e. pettingzoo and gymnasium).
 
 Agents ``red_0 … red_{M-1}`` pick a target (Discrete(N)) and ``blue`` picks
 the next cluster head (Discrete(N)). Every Red agent receives the reward r,
 Blue receives -r. An episode starts at s_0 = (0, initial_head), or at the
 (t, head) given by ``reset(options={"t": t, "head": h})``, and terminates
-at t = T (terminations True for every agent, never truncated). Every agent
-observes the same §1.3 features of the state (``Game.observe``).
+at t = T (terminations True for every agent, never truncated); every agent
+is alive throughout. Every agent observes the same features of the state
+(``Game.observe``); ``infos[agent]`` is ``{"t": t, "head": h}``.
 
 The game is deterministic: nothing here draws random numbers, so ``seed``
-only seeds the spaces' own samplers.
+only seeds the spaces' own samplers. An env pickles and deep-copies (its
+``Game`` is rebuilt from its scenario data and parameters), so it runs in
+SuperSuit's and Gymnasium's subprocess vector envs.
 """
 
 from __future__ import annotations
 
-import functools
+import operator
+import os
+from typing import Any, Optional, Union
 
 import numpy as np
 from gymnasium import spaces
-from pettingzoo import ParallelEnv
+from pettingzoo import AECEnv, ParallelEnv
+from pettingzoo.utils import parallel_to_aec
 
 from ._core import Game
 
+Scenario = Union[str, "os.PathLike[str]", Game]
 
-class UavcjParallelEnv(ParallelEnv):
-    metadata = {"name": "uavcj_v0", "render_modes": []}
 
-    def __init__(self, scenario: str = "3v3", render_mode=None, **params):
+def _option_index(options: dict[str, Any], key: str, default: int) -> int:
+    """An integer option: an int, a numpy integer, or a float with no fraction."""
+    value = options.get(key, default)
+    if isinstance(value, (float, np.floating)) and float(value).is_integer():
+        return int(value)
+    try:
+        return operator.index(value)
+    except TypeError:
+        raise TypeError(
+            f"options[{key!r}] must be an int, got {type(value).__name__} {value!r}"
+        ) from None
+
+
+class UavcjParallelEnv(ParallelEnv):  # type: ignore[misc]
+    """The game of a scenario (a built-in name, a TOML path or a ``Game``)
+    as a PettingZoo ParallelEnv; ``params`` are the game's keys."""
+
+    metadata = {"name": "uavcj_v0", "render_modes": [], "is_parallelizable": True}
+
+    def __init__(self, scenario: Scenario = "3v3", render_mode: Optional[str] = None, **params: Any):
         if render_mode is not None:
             raise ValueError(f"render_mode {render_mode!r}: this env does not render")
         self.render_mode = None
-        self.game = Game(scenario, **params)
-        m, n = self.game.red_count, self.game.blue_count
+        self.game = scenario if isinstance(scenario, Game) and not params else Game(scenario, **params)
+        m, n, steps = self.game.red_count, self.game.blue_count, self.game.steps
         self.possible_agents = [f"red_{i}" for i in range(m)] + ["blue"]
-        self.agents = []
+        self.agents: list[str] = []
         self.t, self.head = 0, self.game.initial_head
+        # Every state's observation, read by step (t ≤ T, every head).
+        t_all, h_all = np.divmod(np.arange((steps + 1) * n), n)
+        self._obs_table = self.game.observe_batch(t_all, h_all).reshape(steps + 1, n, -1)
+        self._obs_table.setflags(write=False)
         # Each feature's range over every state (positions move; the
         # connectivity entries and t/T lie in [0, 1]).
-        every = np.stack(
-            [self.game.observe(t, h) for t in range(self.game.steps + 1) for h in range(n)]
-        )
-        self._obs_space = spaces.Box(
+        every = self._obs_table.reshape(-1, self.game.obs_dim)
+        obs_space = spaces.Box(
             low=np.minimum(every.min(axis=0), 0.0).astype(np.float32),
             high=np.maximum(every.max(axis=0), 1.0).astype(np.float32),
             dtype=np.float32,
         )
-        self._seed = None
+        # One space object per agent, so that seeding one seeds only it.
+        self.observation_spaces = {a: spaces.Box(obs_space.low, obs_space.high, dtype=np.float32) for a in self.possible_agents}
+        self.action_spaces = {a: spaces.Discrete(n) for a in self.possible_agents}
+        self._state_space = obs_space
 
-    @functools.lru_cache(maxsize=None)
-    def observation_space(self, agent):
+    def observation_space(self, agent: str) -> spaces.Box:
         self._check_agent(agent)
-        return self._obs_space
+        return self.observation_spaces[agent]
 
-    @functools.lru_cache(maxsize=None)
-    def action_space(self, agent):
+    def action_space(self, agent: str) -> spaces.Discrete:
         self._check_agent(agent)
-        return spaces.Discrete(self.game.blue_count)
+        return self.action_spaces[agent]
 
     @property
-    def state_space(self):
-        return self._obs_space
+    def state_space(self) -> spaces.Box:
+        return self._state_space
 
-    def _check_agent(self, agent):
-        if agent not in self.possible_agents:
+    def _check_agent(self, agent: str) -> None:
+        if agent not in self.action_spaces:
             raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")
 
-    def _observations(self):
-        obs = self.game.observe(self.t, self.head)
+    def _observations(self) -> dict[str, np.ndarray]:
+        obs = self._obs_table[self.t, self.head]
         return {a: obs.copy() for a in self.possible_agents}
 
-    def _infos(self):
+    def _infos(self) -> dict[str, dict[str, int]]:
         return {a: {"t": self.t, "head": self.head} for a in self.possible_agents}
 
-    def reset(self, seed=None, options=None):
-        """Starts at s_0, or at options["t"], options["head"] (other keys are ignored)."""
+    def reset(
+        self, seed: Optional[int] = None, options: Optional[dict[str, Any]] = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, int]]]:
+        """Starts at s_0, or at options["t"], options["head"] (integers;
+        other keys are ignored, as PettingZoo's wrappers may pass their own)."""
         if seed is not None:
-            self._seed = seed
             for i, agent in enumerate(self.possible_agents):
-                self.action_space(agent).seed(seed + i)
-                self.observation_space(agent).seed(seed)
+                self.action_spaces[agent].seed(seed + i)
+                self.observation_spaces[agent].seed(seed + i)
         options = options or {}
-        t = int(options.get("t", 0))
-        head = int(options.get("head", self.game.initial_head))
+        t = _option_index(options, "t", 0)
+        head = _option_index(options, "head", self.game.initial_head)
         if not 0 <= t < self.game.steps:
             raise ValueError(f"options['t'] = {t}: expected 0 <= t < T = {self.game.steps}")
         if not 0 <= head < self.game.blue_count:
@@ -91,16 +121,30 @@ class UavcjParallelEnv(ParallelEnv):
         self.agents = self.possible_agents[:]
         return self._observations(), self._infos()
 
-    def step(self, actions):
+    def step(self, actions: dict[str, Any]) -> tuple[
+        dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict[str, int]]
+    ]:
         if not self.agents:
             raise RuntimeError("the episode has ended: call reset()")
+        unknown = [a for a in actions if a not in self.action_spaces]
+        if unknown:
+            raise ValueError(f"actions for unknown agents {unknown}; the agents are {self.possible_agents}")
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ValueError(f"no action for {missing}: every live agent acts each step")
+        n = self.game.blue_count
+        for agent in self.agents:
+            action = actions[agent]
+            # A plain int in range is in the space; anything else is asked.
+            if type(action) is int and 0 <= action < n:
+                continue
+            if isinstance(action, (bool, np.bool_)) or not self.action_spaces[agent].contains(action):
+                raise ValueError(
+                    f"action {action!r} of {agent} is not in its action space "
+                    f"{self.action_spaces[agent]} (an integer 0 <= a < N)"
+                )
         targets = [int(actions[a]) for a in self.possible_agents[:-1]]
-        reward, self.t, self.head, done = self.game.step(
-            self.t, self.head, targets, int(actions["blue"])
-        )
+        reward, self.t, self.head, done = self.game.step(self.t, self.head, targets, int(actions["blue"]))
         agents = self.possible_agents
         rewards = {a: (-reward if a == "blue" else reward) for a in agents}
         terminations = {a: done for a in agents}
@@ -110,16 +154,23 @@ class UavcjParallelEnv(ParallelEnv):
             self.agents = []
         return observations, rewards, terminations, truncations, infos
 
-    def state(self):
-        return self.game.observe(self.t, self.head)
+    def state(self) -> np.ndarray:
+        return self._obs_table[self.t, self.head].copy()
 
-    def render(self):
+    def render(self) -> None:
         return None
 
-    def close(self):
+    def close(self) -> None:
         pass
 
 
-def parallel_env(scenario: str = "3v3", **params) -> UavcjParallelEnv:
-    """The game of ``scenario`` (a built-in name or a TOML path) as a ParallelEnv."""
+def parallel_env(scenario: Scenario = "3v3", **params: Any) -> UavcjParallelEnv:
+    """The game of ``scenario`` (a built-in name, a TOML path or a ``Game``)
+    as a PettingZoo ParallelEnv; ``params`` are the game's keys."""
     return UavcjParallelEnv(scenario, **params)
+
+
+def env(scenario: Scenario = "3v3", **params: Any) -> AECEnv:
+    """The same game as a PettingZoo AECEnv (agents act in turn, ``red_0``
+    first and ``blue`` last; the step happens when ``blue`` has acted)."""
+    return parallel_to_aec(parallel_env(scenario, **params))
