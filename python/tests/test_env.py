@@ -75,3 +75,52 @@ def test_parameters_reach_the_env():
     _, move0, _, _, _ = base.step({"red_0": 0, "red_1": 0, "blue": 0})
     assert move["red_0"] - move0["red_0"] == pytest.approx(9.5)
     assert env.game.params["switch_cost"] == 10.0 and stay["red_0"] > 0
+
+
+@pytest.mark.parametrize("scenario", ["2v2-toy", "3v3"])
+def test_aec_api(scenario):
+    from pettingzoo.test import api_test
+
+    env = uavcj.env(scenario)
+    api_test(env, num_cycles=200)
+
+
+def test_aec_env_plays_the_same_game():
+    aec, par = uavcj.env("3v3"), uavcj.parallel_env("3v3")
+    aec.reset(seed=0)
+    par.reset(seed=0)
+    actions = {"red_0": 2, "red_1": 0, "red_2": 1, "blue": 2}
+    for agent in aec.agent_iter(max_iter=len(actions)):
+        aec.step(actions[agent])
+    _, rewards, _, _, _ = par.step(actions)
+    assert aec.rewards == pytest.approx(rewards)
+
+
+def test_batched_steps_equal_single_steps():
+    g = uavcj.Game("3v3", switch_cost=1.5)
+    rng = np.random.default_rng(0)
+    b = 1000
+    t = rng.integers(0, g.steps, b)
+    head = rng.integers(0, 3, b).astype(np.int32)
+    targets = rng.integers(0, 3, (b, 3))
+    nxt = rng.integers(0, 3, b).astype(np.uint8)
+    reward, t2, head2, done = g.step_batch(t, head, targets, nxt)
+    assert reward.dtype == np.float64 and t2.dtype == np.int64 and done.dtype == np.bool_
+    for k in range(0, b, 37):
+        assert (reward[k], t2[k], head2[k], done[k]) == g.step(t[k], head[k], targets[k], nxt[k])
+    obs = g.observe_batch(t2, head2)
+    assert obs.shape == (b, g.obs_dim) and obs.dtype == np.float32
+    for k in range(0, b, 37):
+        np.testing.assert_array_equal(obs[k], g.observe(t2[k], head2[k]))
+    # Lists work; bad entries name the argument and the index.
+    assert g.step_batch([0], [0], [[0, 1, 2]], [1])[0][0] == g.step(0, 0, [0, 1, 2], 1)[0]
+    with pytest.raises(ValueError, match=r"`targets`\[5\] = 3"):
+        bad = targets.copy()
+        bad[5, 1] = 3
+        g.step_batch(t, head, bad, nxt)
+    with pytest.raises(ValueError, match=r"`t`\[0\] = 50"):
+        g.step_batch([50], [0], [[0, 1, 2]], [0])
+    with pytest.raises(TypeError, match="`b` must be an integer array"):
+        g.step_batch(t, head, targets, nxt + 0.5)
+    with pytest.raises(ValueError, match="shapes"):
+        g.step_batch(t, head, targets[:, :2], nxt)

@@ -174,3 +174,40 @@ def test_the_equilibrium_support_is_judged_as_a_joint_policy():
     assert marginals["exploitability"] > 0.01 * s["value_s0"]
     with pytest.raises(ValueError, match="support"):
         uavcj.judge("line-6v6", s["red_support"][:3], physics="outage")
+
+
+def test_marginals_are_named_and_an_equilibrium_only_under_jsr():
+    jsr = uavcj.solve("line-6v6")
+    assert jsr["physics"] == "jsr" and jsr["red_marginals_are_equilibrium"]
+    got = uavcj.judge("line-6v6", jsr["red_marginals"], jsr["blue_strategy"])
+    assert got["form"] == "product" and abs(got["exploitability"]) <= 1e-9 * jsr["value_s0"]
+    outage = uavcj.solve("line-6v6", physics="outage")
+    assert not outage["red_marginals_are_equilibrium"]
+    # Every joint action's probability in the support adds up to the marginals.
+    s = outage["red_support"][0][outage["initial_head"]]
+    marginals = np.zeros((6, 6))
+    for action in s:
+        for i, k in enumerate(action["targets"]):
+            marginals[i, k] += action["probability"]
+    np.testing.assert_allclose(marginals, outage["red_marginals"][0, outage["initial_head"]], atol=1e-9)
+    assert "red_strategy" not in outage  # marginals are never called Red's strategy
+    for doc in [uavcj.solve.__doc__, uavcj.judge.__doc__]:
+        assert "marginals" in doc
+    assert "only under\n``physics='jsr'``" in uavcj.solve.__doc__ or "only under ``physics='jsr'``" in uavcj.solve.__doc__
+
+
+def test_a_game_or_env_is_judged_with_its_own_parameters():
+    g = uavcj.Game("3v3", gamma=0.9, switch_cost=2.0)
+    red, blue = uniform(g.steps, g.blue_count, g.red_count)
+    want = uavcj.judge("3v3", red, blue, gamma=0.9, switch_cost=2.0)
+    assert uavcj.judge(g, red, blue) == want
+    env = uavcj.parallel_env(g)
+    assert env.game == g
+    assert uavcj.judge(env, red, blue) == want
+    assert uavcj.judge(uavcj.env(g), red, blue) == want  # through PettingZoo's AEC wrappers
+    assert uavcj.evaluate(env, red, blue) == pytest.approx(want["j"], rel=1e-12)
+    assert uavcj.solve(g)["value_s0"] == pytest.approx(want["value_s0"], rel=1e-12)
+    with pytest.raises(TypeError, match="carries its parameters; gamma"):
+        uavcj.judge(g, red, blue, gamma=0.5)
+    with pytest.raises(TypeError, match="carries its parameters"):
+        uavcj.solve(env, switch_cost=1.0)
