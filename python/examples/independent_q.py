@@ -24,17 +24,19 @@ import math
 import time
 
 import numpy as np
+import numpy.typing as npt
 
 import uavcj
 
 
-def softmax(z):
+def softmax(z: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     e = np.exp(z - z.max(axis=-1, keepdims=True))
-    return e / e.sum(axis=-1, keepdims=True)
+    out: npt.NDArray[np.float64] = e / e.sum(axis=-1, keepdims=True)
+    return out
 
 
-def main():
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def main() -> None:
+    p = argparse.ArgumentParser(description=(__doc__ or "").split("\n")[0])
     p.add_argument("--scenario", default="3v3")
     p.add_argument("--episodes", type=int, default=25000)
     p.add_argument("--seed", type=int, default=0)
@@ -50,20 +52,20 @@ def main():
 
     # Tables as nested lists (pure Python is faster than numpy on rows of N).
     # Row T is the terminal step: its values stay 0.
-    q_red = [[[[0.0] * N for _ in range(M)] for _ in range(N)] for _ in range(T + 1)]
-    q_blue = [[[0.0] * N for _ in range(N)] for _ in range(T + 1)]
+    q_red: list[list[list[list[float]]]] = [[[[0.0] * N for _ in range(M)] for _ in range(N)] for _ in range(T + 1)]
+    q_blue: list[list[list[float]]] = [[[0.0] * N for _ in range(N)] for _ in range(T + 1)]
     n_red = [[[[0] * N for _ in range(M)] for _ in range(N)] for _ in range(T)]
     n_blue = [[[0] * N for _ in range(N)] for _ in range(T)]
     avg_red = np.zeros((T, N, M, N))
     avg_blue = np.zeros((T, N, N))
 
-    def boltzmann(q, scale):
+    def boltzmann(q: list[float], scale: float) -> list[float]:
         top = max(q) if scale > 0 else min(q)
         e = [math.exp((v - top) * scale) for v in q]
         z = sum(e)
         return [v / z for v in e]
 
-    def draw(p, u):
+    def draw(p: list[float], u: float) -> int:
         acc = 0.0
         for k, pk in enumerate(p):
             acc += pk
@@ -111,11 +113,11 @@ def main():
             t, h, pis, mu = t2, h2, pis2, mu2
             steps += 1
     seconds = time.perf_counter() - started
-    q_red, q_blue = np.array(q_red), np.array(q_blue)
+    q_red_array, q_blue_array = np.array(q_red), np.array(q_blue)
 
     # States never visited while averaging keep the final softmax.
-    final_red = softmax(q_red[:T] / args.tau1)
-    final_blue = softmax(-q_blue[:T] / args.tau1)
+    final_red = softmax(q_red_array[:T] / args.tau1)
+    final_blue = softmax(-q_blue_array[:T] / args.tau1)
     seen = avg_blue.sum(axis=-1, keepdims=True) > 0
     red = np.where(seen[..., None], avg_red / np.maximum(avg_red.sum(-1, keepdims=True), 1e-300), final_red)
     blue = np.where(seen, avg_blue / np.maximum(avg_blue.sum(-1, keepdims=True), 1e-300), final_blue)
