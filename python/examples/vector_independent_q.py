@@ -20,7 +20,12 @@ The judged policies are the visit-weighted averages of pi over the second
 half of training; ``uavcj.judge`` is given the training ``Game`` itself, so
 both use one set of parameters.
 
-    python python/examples/vector_independent_q.py --scenario 3v3 --envs 8 --cpus 2 --steps 20000
+    python python/examples/vector_independent_q.py --scenario 3v3 --envs 4 --cpus 2 --steps 2000
+
+The defaults run in seconds and learn little (SuperSuit's vector env costs
+milliseconds per step, far more than the game); ``--envs 8 --steps 20000``
+learns more in a couple of minutes. ``batched_independent_q.py`` trains
+on ``Game.step_batch`` instead, orders of magnitude faster.
 """
 
 from __future__ import annotations
@@ -97,9 +102,9 @@ def learn(vec: Any, game: uavcj.Game, args: argparse.Namespace) -> tuple[Array, 
 def main() -> None:
     p = argparse.ArgumentParser(description=(__doc__ or "").split("\n")[0])
     p.add_argument("--scenario", default="3v3")
-    p.add_argument("--envs", type=int, default=8, help="copies of the env")
+    p.add_argument("--envs", type=int, default=4, help="copies of the env")
     p.add_argument("--cpus", type=int, default=2, help="worker processes (0: all in this one)")
-    p.add_argument("--steps", type=int, default=20000, help="steps of the vector env")
+    p.add_argument("--steps", type=int, default=2000, help="steps of the vector env")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--tau0", type=float, default=2.0)
     p.add_argument("--tau1", type=float, default=0.05)
