@@ -105,3 +105,14 @@ def test_envs_are_collected():
     del env
     gc.collect()
     assert ref() is None
+
+
+def test_large_envs_compute_observations_instead_of_keeping_a_table():
+    env = uavcj.parallel_env("line-48v48")  # (T+1)·N·obs_dim float32s: 45 MB
+    assert env._obs_table is None
+    obs, _ = env.reset(options={"t": 3, "head": 5})
+    np.testing.assert_array_equal(obs["blue"], env.game.observe(3, 5))
+    twin = pickle.loads(pickle.dumps(env))
+    np.testing.assert_array_equal(twin.state(), env.state())
+    small = pickle.loads(pickle.dumps(uavcj.parallel_env("3v3")))
+    assert small._obs_table is not None and not small._obs_table.flags.writeable

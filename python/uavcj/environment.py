@@ -44,6 +44,34 @@ def _option_index(options: dict[str, Any], key: str, default: int) -> int:
         ) from None
 
 
+# Observation tables up to this size are kept (step reads them); beyond,
+# every observation is computed when asked (line-64v64's would be 110 MB).
+OBS_TABLE_MAX_BYTES = 32 << 20
+
+
+def _observations(game: Game) -> tuple[Optional[np.ndarray], np.ndarray, np.ndarray]:
+    """Every state's observation as a read-only (T+1, N, obs_dim) table, or
+    None when larger than OBS_TABLE_MAX_BYTES, and each feature's range
+    over every state (positions move; the connectivity entries and t/T lie
+    in [0, 1])."""
+    n = game.blue_count
+    heads = np.arange(n)
+    keep = (game.steps + 1) * n * game.obs_dim * 4 <= OBS_TABLE_MAX_BYTES
+    rows = []
+    low = np.zeros(game.obs_dim, dtype=np.float32)
+    high = np.ones(game.obs_dim, dtype=np.float32)
+    for t in range(game.steps + 1):
+        obs = game.observe_batch(np.full(n, t), heads)
+        np.minimum(low, obs.min(axis=0), out=low)
+        np.maximum(high, obs.max(axis=0), out=high)
+        if keep:
+            rows.append(obs)
+    table = np.stack(rows) if keep else None
+    if table is not None:
+        table.setflags(write=False)
+    return table, low, high
+
+
 class UavcjParallelEnv(ParallelEnv):  # type: ignore[misc]
     """The game of a scenario (a built-in name, a TOML path or a ``Game``)
     as a PettingZoo ParallelEnv; ``params`` are the game's keys."""
@@ -59,18 +87,9 @@ class UavcjParallelEnv(ParallelEnv):  # type: ignore[misc]
         self.possible_agents = [f"red_{i}" for i in range(m)] + ["blue"]
         self.agents: list[str] = []
         self.t, self.head = 0, self.game.initial_head
-        # Every state's observation, read by step (t ≤ T, every head).
-        t_all, h_all = np.divmod(np.arange((steps + 1) * n), n)
-        self._obs_table = self.game.observe_batch(t_all, h_all).reshape(steps + 1, n, -1)
-        self._obs_table.setflags(write=False)
-        # Each feature's range over every state (positions move; the
-        # connectivity entries and t/T lie in [0, 1]).
-        every = self._obs_table.reshape(-1, self.game.obs_dim)
-        obs_space = spaces.Box(
-            low=np.minimum(every.min(axis=0), 0.0).astype(np.float32),
-            high=np.maximum(every.max(axis=0), 1.0).astype(np.float32),
-            dtype=np.float32,
-        )
+        table, low, high = _observations(self.game)
+        self._obs_table = table
+        obs_space = spaces.Box(low=low, high=high, dtype=np.float32)
         # One space object per agent, so that seeding one seeds only it.
         self.observation_spaces = {a: spaces.Box(obs_space.low, obs_space.high, dtype=np.float32) for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(n) for a in self.possible_agents}
@@ -92,9 +111,24 @@ class UavcjParallelEnv(ParallelEnv):  # type: ignore[misc]
         if agent not in self.action_spaces:
             raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")
 
+    def _observation(self) -> np.ndarray:
+        if self._obs_table is not None:
+            return self._obs_table[self.t, self.head].copy()
+        return self.game.observe(self.t, self.head)
+
     def _observations(self) -> dict[str, np.ndarray]:
-        obs = self._obs_table[self.t, self.head]
+        obs = self._observation()
         return {a: obs.copy() for a in self.possible_agents}
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The observation table is rebuilt from the game, not pickled.
+        state = self.__dict__.copy()
+        state["_obs_table"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._obs_table = _observations(self.game)[0]
 
     def _infos(self) -> dict[str, dict[str, int]]:
         return {a: {"t": self.t, "head": self.head} for a in self.possible_agents}
@@ -155,7 +189,7 @@ class UavcjParallelEnv(ParallelEnv):  # type: ignore[misc]
         return observations, rewards, terminations, truncations, infos
 
     def state(self) -> np.ndarray:
-        return self._obs_table[self.t, self.head].copy()
+        return self._observation()
 
     def render(self) -> None:
         return None
