@@ -135,10 +135,12 @@ fn game_of(v: &Bound<'_, PyAny>) -> PyResult<Option<Arc<Cached>>> {
 /// `Game` rebuilt from its pickled scenario data.
 #[pyfunction]
 pub fn _game_from_scenario(py: Python<'_>, data: &str, origin: String) -> PyResult<PyGame> {
-    let scenario: Scenario = serde_json::from_str(data)
-        .map_err(|e| PyValueError::new_err(format!("a pickled uavcj.Game: {e}")))?;
-    Ok(PyGame {
-        cached: from_scenario(py, scenario, origin)?,
+    guarded(|| {
+        let scenario: Scenario = serde_json::from_str(data)
+            .map_err(|e| PyValueError::new_err(format!("a pickled uavcj.Game: {e}")))?;
+        Ok(PyGame {
+            cached: from_scenario(py, scenario, origin)?,
+        })
     })
 }
 
@@ -249,9 +251,11 @@ impl PyGame {
     /// The game parameters as a dict.
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let json = serde_json::to_value(self.game().params())
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        crate::referee::json_to_py(py, &json)
+        guarded(|| {
+            let json = serde_json::to_value(self.game().params())
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            crate::referee::json_to_py(py, &json)
+        })
     }
 
     /// The features of state (t, head), t ≤ T, as float32 (length
@@ -437,13 +441,15 @@ impl PyGame {
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let py = slf.py();
-        let rebuild = py.import("uavcj._core")?.getattr("_game_from_scenario")?;
-        let c = &slf.get().cached;
-        PyTuple::new(
-            py,
-            [rebuild, PyTuple::new(py, [c.key.clone(), c.origin.clone()])?.into_any()],
-        )
+        guarded(|| {
+            let py = slf.py();
+            let rebuild = py.import("uavcj._core")?.getattr("_game_from_scenario")?;
+            let c = &slf.get().cached;
+            PyTuple::new(
+                py,
+                [rebuild, PyTuple::new(py, [c.key.clone(), c.origin.clone()])?.into_any()],
+            )
+        })
     }
 
     /// A Game is immutable: copies are the Game itself.
