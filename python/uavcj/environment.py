@@ -111,14 +111,33 @@ class UavcjParallelEnv(ParallelEnv):  # type: ignore[misc]
         if agent not in self.action_spaces:
             raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")
 
+    def _check_keys(self, actions: dict[str, Any]) -> None:
+        unknown = [a for a in actions if a not in self.action_spaces]
+        if unknown:
+            raise ValueError(f"actions for unknown agents {unknown}; the agents are {self.possible_agents}")
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise ValueError(f"no action for {missing}: every live agent acts each step")
+
+    def _check_action(self, agent: str, action: Any) -> None:
+        space = self.action_spaces[agent]
+        if isinstance(action, (bool, np.bool_)) or not space.contains(action):
+            raise ValueError(
+                f"action {action!r} of {agent} is not in its action space {space} "
+                "(an integer 0 <= a < N)"
+            )
+
     def _observation(self) -> np.ndarray:
         if self._obs_table is not None:
             return self._obs_table[self.t, self.head].copy()
         return self.game.observe(self.t, self.head)
 
     def _observations(self) -> dict[str, np.ndarray]:
-        obs = self._observation()
-        return {a: obs.copy() for a in self.possible_agents}
+        if self._obs_table is not None:
+            row = self._obs_table[self.t, self.head]
+        else:
+            row = self.game.observe(self.t, self.head)
+        return {a: row.copy() for a in self.possible_agents}
 
     def __getstate__(self) -> dict[str, Any]:
         # The observation table is rebuilt from the game, not pickled.
@@ -160,29 +179,24 @@ class UavcjParallelEnv(ParallelEnv):  # type: ignore[misc]
     ]:
         if not self.agents:
             raise RuntimeError("the episode has ended: call reset()")
-        unknown = [a for a in actions if a not in self.action_spaces]
-        if unknown:
-            raise ValueError(f"actions for unknown agents {unknown}; the agents are {self.possible_agents}")
-        missing = [a for a in self.agents if a not in actions]
-        if missing:
-            raise ValueError(f"no action for {missing}: every live agent acts each step")
+        # Every agent is alive until the end, so exactly the agents' keys
+        # are expected.
+        if len(actions) != len(self.agents) or not all(a in actions for a in self.agents):
+            self._check_keys(actions)
         n = self.game.blue_count
+        picked = []
         for agent in self.agents:
             action = actions[agent]
             # A plain int in range is in the space; anything else is asked.
-            if type(action) is int and 0 <= action < n:
-                continue
-            if isinstance(action, (bool, np.bool_)) or not self.action_spaces[agent].contains(action):
-                raise ValueError(
-                    f"action {action!r} of {agent} is not in its action space "
-                    f"{self.action_spaces[agent]} (an integer 0 <= a < N)"
-                )
-        targets = [int(actions[a]) for a in self.possible_agents[:-1]]
-        reward, self.t, self.head, done = self.game.step(self.t, self.head, targets, int(actions["blue"]))
+            if not (type(action) is int and 0 <= action < n):
+                self._check_action(agent, action)
+            picked.append(int(action))
+        reward, self.t, self.head, done = self.game.step(self.t, self.head, picked[:-1], picked[-1])
         agents = self.possible_agents
-        rewards = {a: (-reward if a == "blue" else reward) for a in agents}
-        terminations = {a: done for a in agents}
-        truncations = {a: False for a in agents}
+        rewards = dict.fromkeys(agents, reward)
+        rewards["blue"] = -reward
+        terminations = dict.fromkeys(agents, done)
+        truncations = dict.fromkeys(agents, False)
         observations, infos = self._observations(), self._infos()
         if done:
             self.agents = []
