@@ -58,10 +58,10 @@ except ImportError as e:
     assert out.stdout.split() == ["True", "ImportError", "True"], out.stdout
 
 
-def test_examples_type_check_strictly():
+def test_the_package_and_examples_type_check_strictly():
     pytest.importorskip("mypy")
     out = subprocess.run(
-        [sys.executable, "-m", "mypy", "--strict", "--no-incremental", str(REPO / "python" / "examples")],
+        [sys.executable, "-m", "mypy", "--strict", "--no-incremental", str(REPO / "python" / "examples"), "-p", "uavcj"],
         capture_output=True, text=True, timeout=600,
     )
     assert out.returncode == 0, out.stdout + out.stderr

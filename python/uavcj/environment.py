@@ -23,8 +23,8 @@ from typing import Any, Optional, Union
 
 import numpy as np
 from gymnasium import spaces
-from pettingzoo import AECEnv, ParallelEnv
-from pettingzoo.utils import parallel_to_aec
+from pettingzoo import AECEnv, ParallelEnv  # type: ignore[import-untyped]
+from pettingzoo.utils import parallel_to_aec  # type: ignore[import-untyped]
 
 from ._core import Game
 
@@ -129,7 +129,8 @@ class UavcjParallelEnv(ParallelEnv):  # type: ignore[misc]
 
     def _observation(self) -> np.ndarray:
         if self._obs_table is not None:
-            return self._obs_table[self.t, self.head].copy()
+            row: np.ndarray = self._obs_table[self.t, self.head].copy()
+            return row
         return self.game.observe(self.t, self.head)
 
     def _observations(self) -> dict[str, np.ndarray]:
