@@ -60,11 +60,12 @@ except ImportError as e:
 
 def test_the_package_and_examples_type_check_strictly():
     pytest.importorskip("mypy")
-    out = subprocess.run(
-        [sys.executable, "-m", "mypy", "--strict", "--no-incremental", str(REPO / "python" / "examples"), "-p", "uavcj"],
-        capture_output=True, text=True, timeout=600,
-    )
-    assert out.returncode == 0, out.stdout + out.stderr
+    for what in [[str(REPO / "python" / "examples")], ["-p", "uavcj"]]:
+        out = subprocess.run(
+            [sys.executable, "-m", "mypy", "--strict", "--no-incremental", *what],
+            capture_output=True, text=True, timeout=600,
+        )
+        assert out.returncode == 0, out.stdout + out.stderr
 
 
 def test_the_stubs_match_the_extension_module():
