@@ -133,9 +133,7 @@ pub fn int_arg(function: &str, name: &str, v: &Bound<'_, PyAny>) -> PyResult<i64
     }
     let index = v.py().import("operator")?.call_method1("index", (v,))?;
     index.extract::<i64>().map_err(|_| {
-        PyValueError::new_err(format!(
-            "{function}(): `{name}` = {index} is out of range"
-        ))
+        PyValueError::new_err(format!("{function}(): `{name}` = {index} is out of range"))
     })
 }
 
@@ -148,7 +146,10 @@ pub fn float_arg(function: &str, name: &str, v: &Bound<'_, PyAny>) -> PyResult<f
             type_name(v)
         ))
     };
-    if v.is_instance_of::<PyBool>() || v.is_instance_of::<PyString>() || v.is_instance_of::<PyBytes>() {
+    if v.is_instance_of::<PyBool>()
+        || v.is_instance_of::<PyString>()
+        || v.is_instance_of::<PyBytes>()
+    {
         return Err(wrong());
     }
     if !v.hasattr("__float__")? && !v.hasattr("__index__")? {

@@ -96,9 +96,7 @@ pub fn resolve(
     spec.check_exists()?;
     let values = args::game_params(function, params)?;
     let text = spec.text().to_string();
-    let scenario = guarded(|| {
-        uavcj::game::scenario_with_values(&text, &values).map_err(to_py)
-    })?;
+    let scenario = guarded(|| uavcj::game::scenario_with_values(&text, &values).map_err(to_py))?;
     from_scenario(py, scenario, uavcj::game::Game::spec_origin(&text))
 }
 
@@ -268,7 +266,10 @@ impl PyGame {
         head: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
         guarded(|| {
-            let s = self.state(int_arg("Game.observe", "t", t)?, int_arg("Game.observe", "head", head)?)?;
+            let s = self.state(
+                int_arg("Game.observe", "t", t)?,
+                int_arg("Game.observe", "head", head)?,
+            )?;
             let mut out = vec![0.0f32; self.game().obs_dim()];
             self.game().observe_into(s, &mut out);
             Ok(PyArray1::from_vec(py, out))
@@ -343,7 +344,9 @@ impl PyGame {
             for (name, v) in [("t", t), ("head", head), ("targets", targets), ("b", b)] {
                 int_array(name, v)?;
             }
-            let one = |name: &str, v: &Bound<'py, PyAny>| -> PyResult<PyArrayLike1<'py, i64, AllowTypeChange>> {
+            let one = |name: &str,
+                       v: &Bound<'py, PyAny>|
+             -> PyResult<PyArrayLike1<'py, i64, AllowTypeChange>> {
                 v.extract().map_err(|_| {
                     PyValueError::new_err(format!(
                         "Game.step_batch(): `{name}` must be one-dimensional, got {}",
@@ -352,18 +355,31 @@ impl PyGame {
                 })
             };
             let (t, head, b) = (one("t", t)?, one("head", head)?, one("b", b)?);
-            let targets: PyArrayLike2<'py, i64, AllowTypeChange> = targets.extract().map_err(|_| {
-                PyValueError::new_err("Game.step_batch(): `targets` must have shape (B, M)")
-            })?;
-            let (t, head, b, targets) = (t.as_array(), head.as_array(), b.as_array(), targets.as_array());
+            let targets: PyArrayLike2<'py, i64, AllowTypeChange> =
+                targets.extract().map_err(|_| {
+                    PyValueError::new_err("Game.step_batch(): `targets` must have shape (B, M)")
+                })?;
+            let (t, head, b, targets) = (
+                t.as_array(),
+                head.as_array(),
+                b.as_array(),
+                targets.as_array(),
+            );
             let game = self.game();
-            let (steps, m, n) = (game.steps() as i64, game.red_count(), game.blue_count() as i64);
+            let (steps, m, n) = (
+                game.steps() as i64,
+                game.red_count(),
+                game.blue_count() as i64,
+            );
             let batch = t.len();
             if head.len() != batch || b.len() != batch || targets.shape() != [batch, m] {
                 return Err(PyValueError::new_err(format!(
                     "Game.step_batch(): shapes t {:?}, head {:?}, targets {:?}, b {:?}; expected \
                      (B,), (B,), (B, M = {m}), (B,)",
-                    t.shape(), head.shape(), targets.shape(), b.shape()
+                    t.shape(),
+                    head.shape(),
+                    targets.shape(),
+                    b.shape()
                 )));
             }
             let bad = |name: &str, k: usize, v: i64, range: String| {
@@ -382,7 +398,12 @@ impl PyGame {
                     return Err(bad("b", k, b[k], format!("0 ≤ b < N = {n}")));
                 }
                 if let Some(&x) = targets.row(k).iter().find(|x| !(0..n).contains(*x)) {
-                    return Err(bad("targets", k, x, format!("every target in 0 ≤ target < N = {n}")));
+                    return Err(bad(
+                        "targets",
+                        k,
+                        x,
+                        format!("every target in 0 ≤ target < N = {n}"),
+                    ));
                 }
             }
             let mut reward = Vec::with_capacity(batch);
@@ -394,7 +415,10 @@ impl PyGame {
                 for (p, &x) in picked.iter_mut().zip(targets.row(k)) {
                     *p = x as usize;
                 }
-                let s = State { t: t[k] as usize, head: head[k] as usize };
+                let s = State {
+                    t: t[k] as usize,
+                    head: head[k] as usize,
+                };
                 let step = game.step_targets(s, &picked, b[k] as usize);
                 reward.push(step.reward);
                 next_t.push(step.next.t as i64);
@@ -428,7 +452,9 @@ impl PyGame {
             let head: PyArrayLike1<'py, i64, AllowTypeChange> = head.extract()?;
             let (t, head) = (t.as_array(), head.as_array());
             if t.len() != head.len() {
-                return Err(PyValueError::new_err("Game.observe_batch(): `t` and `head` differ in length"));
+                return Err(PyValueError::new_err(
+                    "Game.observe_batch(): `t` and `head` differ in length",
+                ));
             }
             let d = self.game().obs_dim();
             let mut out = vec![0.0f32; t.len() * d];
@@ -447,7 +473,10 @@ impl PyGame {
             let c = &slf.get().cached;
             PyTuple::new(
                 py,
-                [rebuild, PyTuple::new(py, [c.key.clone(), c.origin.clone()])?.into_any()],
+                [
+                    rebuild,
+                    PyTuple::new(py, [c.key.clone(), c.origin.clone()])?.into_any(),
+                ],
             )
         })
     }

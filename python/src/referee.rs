@@ -84,9 +84,7 @@ fn check_rows(name: &str, shape: &[usize], data: &mut [f64], rows: Rows) -> PyRe
         let why = match bad {
             Some(j) => Some(format!("entry {j} is {}", row[j])),
             None if rows.normalize && sum <= 0.0 => Some("it sums to 0".to_string()),
-            None if !rows.normalize && (sum - 1.0).abs() > tol => {
-                Some(format!("it sums to {sum}"))
-            }
+            None if !rows.normalize && (sum - 1.0).abs() > tol => Some(format!("it sums to {sum}")),
             None => None,
         };
         if let Some(why) = why {
@@ -190,23 +188,28 @@ fn support_table(game: &uavcj::game::Game, obj: &Bound<'_, PyAny>) -> PyResult<R
     for (ti, step) in steps.iter().enumerate() {
         let heads: Vec<Bound<'_, PyAny>> = step.try_iter()?.collect::<PyResult<_>>()?;
         if heads.len() != n {
-            return Err(bad(format!("step {ti} has {} heads, the game has N = {n}", heads.len())));
+            return Err(bad(format!(
+                "step {ti} has {} heads, the game has N = {n}",
+                heads.len()
+            )));
         }
         for (h, head) in heads.iter().enumerate() {
             let mut state = Vec::new();
             for action in head.try_iter()? {
                 let action = action?;
                 let at = |key: &str| {
-                    action
-                        .get_item(key)
-                        .map_err(|_| bad(format!("a joint action at (t={ti}, h={h}) has no `{key}`")))
+                    action.get_item(key).map_err(|_| {
+                        bad(format!("a joint action at (t={ti}, h={h}) has no `{key}`"))
+                    })
                 };
                 let targets: Vec<usize> = at("targets")?.extract().map_err(|_| {
-                    bad(format!("`targets` at (t={ti}, h={h}) is not a list of node indices"))
+                    bad(format!(
+                        "`targets` at (t={ti}, h={h}) is not a list of node indices"
+                    ))
                 })?;
-                let p: f64 = at("probability")?
-                    .extract()
-                    .map_err(|_| bad(format!("`probability` at (t={ti}, h={h}) is not a number")))?;
+                let p: f64 = at("probability")?.extract().map_err(|_| {
+                    bad(format!("`probability` at (t={ti}, h={h}) is not a number"))
+                })?;
                 state.push((targets, p));
             }
             rows.push(state);
@@ -219,7 +222,11 @@ fn support_table(game: &uavcj::game::Game, obj: &Bound<'_, PyAny>) -> PyResult<R
 }
 
 /// Blue's array (T, N, N) as a policy table.
-fn blue_table(game: &uavcj::game::Game, obj: &Bound<'_, PyAny>, rows: Rows) -> PyResult<PolicyTable> {
+fn blue_table(
+    game: &uavcj::game::Game,
+    obj: &Bound<'_, PyAny>,
+    rows: Rows,
+) -> PyResult<PolicyTable> {
     let (t, n) = (game.steps(), game.blue_count());
     let (shape, mut data) = float_array("blue", obj)?;
     if shape != [t, n, n] {

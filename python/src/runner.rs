@@ -42,7 +42,9 @@ fn pool() -> PyResult<Arc<rayon::ThreadPool>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .thread_name(|i| format!("uavcj-{i}"))
         .build()
-        .map_err(|e| PyRuntimeError::new_err(format!("uavcj: cannot start its thread pool: {e}")))?;
+        .map_err(|e| {
+            PyRuntimeError::new_err(format!("uavcj: cannot start its thread pool: {e}"))
+        })?;
     let pool = Arc::new(pool);
     *slot = Some((pid, pool.clone()));
     Ok(pool)
@@ -65,11 +67,13 @@ impl Done {
     fn wait(&self, timeout: Option<Duration>) -> bool {
         let guard = self.flag.lock().unwrap_or_else(|p| p.into_inner());
         match timeout {
-            Some(d) => *self
-                .changed
-                .wait_timeout_while(guard, d, |done| !*done)
-                .unwrap_or_else(|p| p.into_inner())
-                .0,
+            Some(d) => {
+                *self
+                    .changed
+                    .wait_timeout_while(guard, d, |done| !*done)
+                    .unwrap_or_else(|p| p.into_inner())
+                    .0
+            }
             None => *self
                 .changed
                 .wait_while(guard, |done| !*done)

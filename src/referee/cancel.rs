@@ -35,5 +35,9 @@ pub fn check() -> Result<()> {
             .as_ref()
             .is_some_and(|f| f.load(Ordering::Relaxed))
     });
-    if cancelled { Err(Error::Cancelled) } else { Ok(()) }
+    if cancelled {
+        Err(Error::Cancelled)
+    } else {
+        Ok(())
+    }
 }
