@@ -3,6 +3,7 @@ and the referee without the optional PettingZoo extra."""
 
 import importlib.metadata
 import pathlib
+import os
 import subprocess
 import sys
 
@@ -58,8 +59,16 @@ except ImportError as e:
     assert out.stdout.split() == ["True", "ImportError", "True"], out.stdout
 
 
+def _needs_mypy() -> None:
+    # CI installs mypy: there a missing mypy fails instead of skipping.
+    if os.environ.get("CI"):
+        import mypy  # noqa: F401
+    else:
+        pytest.importorskip("mypy")
+
+
 def test_the_package_and_examples_type_check_strictly():
-    pytest.importorskip("mypy")
+    _needs_mypy()
     for what in [[str(REPO / "python" / "examples")], ["-p", "uavcj"]]:
         out = subprocess.run(
             [sys.executable, "-m", "mypy", "--strict", "--no-incremental", *what],
@@ -69,7 +78,7 @@ def test_the_package_and_examples_type_check_strictly():
 
 
 def test_the_stubs_match_the_extension_module():
-    pytest.importorskip("mypy")
+    _needs_mypy()
     out = subprocess.run(
         [sys.executable, "-m", "mypy.stubtest", "uavcj._core"],
         capture_output=True, text=True, timeout=600,
