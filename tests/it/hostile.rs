@@ -135,24 +135,26 @@ fn a_merge_without_a_complete_run_keeps_the_merged_tables() {
     assert!(before == after, "the merged tables changed");
 }
 
+/// The write end of a pipe whose read end is already closed.
+fn closed_pipe() -> Stdio {
+    let mut fds = [0; 2];
+    // CLOEXEC: no other test's child keeps the read end open.
+    assert_eq!(unsafe { libc::pipe2(fds.as_mut_ptr(), libc::O_CLOEXEC) }, 0);
+    unsafe { libc::close(fds[0]) };
+    Stdio::from(unsafe { OwnedFd::from_raw_fd(fds[1]) })
+}
+
 /// A command whose stdout is a pipe already closed (`| head -1` after the
 /// first line) ends quietly: exit 0, or killed by SIGPIPE as `cat` is, and
 /// never a panic. A sweep or run that trains finishes and exits 0.
 #[test]
 fn a_closed_stdout_pipe_ends_quietly() {
     let (tmp, g) = setup(&grid("1, 2", ""));
-    let closed = || {
-        let mut fds = [0; 2];
-        // CLOEXEC: no other test's child keeps the read end open.
-        assert_eq!(unsafe { libc::pipe2(fds.as_mut_ptr(), libc::O_CLOEXEC) }, 0);
-        unsafe { libc::close(fds[0]) };
-        Stdio::from(unsafe { OwnedFd::from_raw_fd(fds[1]) })
-    };
     let run = |args: &[&str]| {
         Command::new(BIN)
             .args(args)
             .current_dir(tmp.path())
-            .stdout(closed())
+            .stdout(closed_pipe())
             .stderr(Stdio::piped())
             .output()
             .unwrap()
@@ -197,18 +199,12 @@ fn a_closed_stdout_pipe_ends_quietly() {
 #[test]
 fn a_closed_stderr_pipe_does_not_end_a_run() {
     let (tmp, g) = setup(&grid("1, 2", ""));
-    let closed = || {
-        let mut fds = [0; 2];
-        assert_eq!(unsafe { libc::pipe2(fds.as_mut_ptr(), libc::O_CLOEXEC) }, 0);
-        unsafe { libc::close(fds[0]) };
-        Stdio::from(unsafe { OwnedFd::from_raw_fd(fds[1]) })
-    };
     let run = |args: &[&str]| {
         Command::new(BIN)
             .args(args)
             .current_dir(tmp.path())
             .stdout(Stdio::null())
-            .stderr(closed())
+            .stderr(closed_pipe())
             .status()
             .unwrap()
     };
