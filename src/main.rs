@@ -59,7 +59,7 @@ fn main() -> ExitCode {
                 }
                 source = cause.source();
             }
-            uavcj::fsio::note_line(&format!("{message}"));
+            uavcj::fsio::note_line(&message);
             ExitCode::from(if err.is_input() { 2 } else { 1 })
         }
     }

@@ -322,7 +322,7 @@ pub fn solve_equilibrium_reporting(game: &Game, backend: Backend) -> Result<Equi
             }
             let _ = std::io::stderr().flush();
         } else {
-            crate::fsio::note_line(&format!("{line}"));
+            crate::fsio::note_line(&line);
         }
     })?;
     Ok(eq)
