@@ -288,10 +288,10 @@ macro_rules! learners {
 
 learners! {
     m2ac => M2ac(M2acConfig), reference: false, lp: [], style: [0x1F77B4 Circle], "Minimax actor–critic (the paper's method; no LP).";
-    m2dqn => M2dqn(M2dqnConfig), reference: false, lp: [Joint, Factored], style: [0x2CA02C Triangle, 0xD62728 Triangle, 0xE377C2 InvTriangle, 0x005F5F Star], "Minimax DQN, LP in the loop.";
-    maql => Maql(MaqlConfig), reference: false, lp: [Joint], style: [0x9467BD Diamond, 0x8C564B Diamond, 0x17BECF Cross], "Tabular minimax-Q, LP in the loop.";
-    mmd => Mmd(MmdConfig), reference: false, lp: [], style: [0xFF7F0E Square], "Magnetic mirror descent actor–critic (LP-free self-play).";
-    lsvi => Lsvi(LsviConfig), reference: false, lp: [], style: [0xBCBD22 Plus], "Least-squares value iteration on an additive critic, regret-matching stage solves (LP-free, for swarms).";
+    m2dqn => M2dqn(M2dqnConfig), reference: false, lp: [Joint, Factored], style: [0x5E3C99 Triangle, 0xCC79A7 InvTriangle, 0x8B4513 Star, 0x005F5F Diamond], "Minimax DQN, LP in the loop.";
+    maql => Maql(MaqlConfig), reference: false, lp: [Joint], style: [0x332288 Diamond, 0x8C564B Square, 0x999933 Cross], "Tabular minimax-Q, LP in the loop.";
+    mmd => Mmd(MmdConfig), reference: false, lp: [], style: [0xD55E00 Square], "Magnetic mirror descent actor–critic (LP-free self-play).";
+    lsvi => Lsvi(LsviConfig), reference: false, lp: [], style: [0x1A9850 Plus], "Least-squares value iteration on an additive critic, regret-matching stage solves (LP-free, for swarms).";
     #[cfg(test)]
     toy => Toy(ToyConfig), reference: false, lp: [], style: [], "A learner of the tests: uniform play, no training.";
     uniform => Uniform(UniformConfig), reference: true, lp: [], style: [], "Reference: uniform-random play on both sides.";

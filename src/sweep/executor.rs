@@ -145,6 +145,7 @@ pub fn execute(plan: &SweepPlan, started: SystemTime) -> Result<SweepOutcome> {
     let _lock = super::lock::acquire(&grid_dir, k, n)?;
     claim_grid_dir(&grid_dir, plan.grid_file, plan.replace_grid)?;
     runner::write_run_list(&grid_dir, &plan.grid.runs)?;
+    let reference_start = super::reference::cpu_seconds();
     if let Ok(text) = std::fs::read_to_string(plan.grid_file) {
         crate::store::write_text_atomic(&grid_dir.join("grid.toml"), &text)?;
     }
@@ -172,6 +173,7 @@ pub fn execute(plan: &SweepPlan, started: SystemTime) -> Result<SweepOutcome> {
     } else {
         merge_and_report(plan, &grid_dir, &mut reported).map(Some)
     };
+    let reference_end = super::reference::cpu_seconds();
     // The sweep's own duration, training to report, beside its results.
     let logged = super::log::append(
         &super::log::path(&grid_dir, k, n),
@@ -185,6 +187,7 @@ pub fn execute(plan: &SweepPlan, started: SystemTime) -> Result<SweepOutcome> {
             failed: report.failed.len(),
             jobs: plan.jobs,
             shard: format!("{k}/{n}"),
+            reference_cpu_seconds: (reference_start, reference_end),
         },
     );
     Ok(SweepOutcome {

@@ -1,7 +1,9 @@
 //! The sweep log: every sweep of a grid dir appends one row to
 //! `DIR/<name>/sweeps.csv` (start and end in UTC, wall seconds, the runs it
-//! trained, skipped and failed, jobs, shard, the build and the machine), so
-//! how long a grid takes has a committed answer.
+//! trained, skipped and failed, jobs, shard, the build and the machine, and
+//! the reference workload's CPU seconds at its start and end), so how long a
+//! grid takes has a committed answer, and times of sweeps run on other days
+//! compare through their reference seconds ([`super::reference`]).
 
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
@@ -12,7 +14,13 @@ use crate::Result;
 pub const SWEEP_LOG: &str = "sweeps.csv";
 
 const HEADER: &str = "started_utc,ended_utc,wall_seconds,runs_in_grid,runs_in_shard,trained,\
-skipped,failed,jobs,shard,git_commit,crate_version,cpu_model,cpu_cores";
+skipped,failed,jobs,shard,git_commit,crate_version,cpu_model,cpu_cores,\
+reference_cpu_seconds_start,reference_cpu_seconds_end";
+
+/// The header before the reference workload's two columns: a log under it
+/// gets them, empty in its old rows.
+const HEADER_BEFORE_REFERENCE: &str = "started_utc,ended_utc,wall_seconds,runs_in_grid,\
+runs_in_shard,trained,skipped,failed,jobs,shard,git_commit,crate_version,cpu_model,cpu_cores";
 
 /// One sweep, as logged.
 #[derive(Debug, Clone)]
@@ -27,6 +35,9 @@ pub struct SweepEntry {
     pub jobs: usize,
     /// `K/N`, or `1/1` unsharded.
     pub shard: String,
+    /// The reference workload's CPU seconds at the start and the end (None
+    /// where it could not be timed).
+    pub reference_cpu_seconds: (Option<f64>, Option<f64>),
 }
 
 /// `2026-12-17T11:33:20Z` for a time after 1970.
@@ -62,6 +73,11 @@ fn field(s: &str) -> String {
     }
 }
 
+/// Seconds to three decimals, empty when unknown.
+fn seconds(s: Option<f64>) -> String {
+    s.map_or(String::new(), |v| format!("{v:.3}"))
+}
+
 /// The log of shard `k` of `n` in a grid dir: [`SWEEP_LOG`] unsharded,
 /// `sweeps-K-of-N.csv` per shard (shards run at once and never share one).
 pub fn path(grid_dir: &Path, k: usize, n: usize) -> PathBuf {
@@ -92,6 +108,13 @@ fn existing_text(path: &Path) -> Result<String> {
     if !text.ends_with('\n') {
         text.push('\n');
     }
+    if text.lines().next() == Some(HEADER_BEFORE_REFERENCE) {
+        text = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| if i == 0 { format!("{HEADER}\n") } else { format!("{l},,\n") })
+            .collect();
+    }
     Ok(text)
 }
 
@@ -118,6 +141,8 @@ pub fn append(path: &Path, entry: &SweepEntry) -> Result<()> {
         env!("CARGO_PKG_VERSION").to_string(),
         crate::store::cpu_model(),
         crate::store::cpu_cores().to_string(),
+        seconds(entry.reference_cpu_seconds.0),
+        seconds(entry.reference_cpu_seconds.1),
     ]
     .map(|f| field(&f))
     .join(",");
@@ -143,6 +168,7 @@ mod tests {
             failed: 0,
             jobs: 1,
             shard: "1/1".into(),
+            reference_cpu_seconds: (Some(0.5), None),
         }
     }
 
@@ -168,6 +194,24 @@ mod tests {
             assert_eq!(&lines[1..3], &old_rows, "{name}");
             assert!(lines[3].starts_with("2026-12-17T11:33:20Z,"), "{name}: {now}");
         }
+    }
+
+    /// A log from before the reference workload gets its two columns, empty
+    /// in the old rows; the new row has both (an unknown one empty).
+    #[test]
+    fn an_old_log_gets_the_reference_columns() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sweeps.csv");
+        let old = "2026-12-17T12:31:00Z,2026-12-17T14:01:02Z,5401.1,150,150,150,0,0,2,1/1,abc,0.1.0,cpu,2";
+        std::fs::write(&path, format!("{HEADER_BEFORE_REFERENCE}\n{old}\n")).unwrap();
+        append(&path, &entry()).unwrap();
+        let now = std::fs::read_to_string(&path).unwrap();
+        let lines: Vec<&str> = now.lines().collect();
+        assert_eq!(lines[0], HEADER);
+        assert_eq!(lines[1], format!("{old},,"));
+        assert!(lines[2].ends_with(",0.500,"), "{}", lines[2]);
+        let columns = HEADER.split(',').count();
+        assert!(lines.iter().all(|l| l.split(',').count() == columns), "{now}");
     }
 
     #[test]

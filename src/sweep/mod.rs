@@ -31,6 +31,7 @@ pub mod log;
 pub mod merge;
 pub mod preview;
 pub mod progress;
+pub mod reference;
 pub mod runner;
 pub mod signals;
 

@@ -3,7 +3,11 @@
 //! into a temp dir): one colour per learner from the palette, legends that
 //! cover no data and show each series' dash and marker, coinciding curves
 //! named, integer axes without ".0", labelled log axes with a tick at each
-//! measured size, panels in size order, and the statistics the text quotes.
+//! measured size, panels in size order, and the statistics the text quotes;
+//! and on the committed SVGs too: each states a print width (3.5 or 7 in)
+//! at which its text is ≥ 7 pt, its colours stay apart under deuteranopia
+//! and protanopia, every IQM line has its interval band, and it is what the
+//! code draws from the committed tables (not stale).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -238,27 +242,24 @@ fn styled_labels() -> Vec<(String, Style)> {
 /// The learners' styles as they stood in a hand-kept palette table before
 /// they were named on the `learners!` lines: deriving them changed no
 /// committed figure.
-const STYLES_BEFORE_DERIVATION: [(&str, (u8, u8, u8), Dash, Marker); 10] = [
-    ("m2ac", (31, 119, 180), Dash::Solid, Marker::Circle),
-    ("mmd", (255, 127, 14), Dash::Solid, Marker::Square),
-    ("lsvi", (188, 189, 34), Dash::Solid, Marker::Plus),
-    ("m2dqn-ds", (44, 160, 44), Dash::Solid, Marker::Triangle),
-    ("m2dqn-ipm", (214, 39, 40), Dash::Dashed, Marker::Triangle),
-    ("maql-ds", (148, 103, 189), Dash::Solid, Marker::Diamond),
-    ("maql-ipm", (140, 86, 75), Dash::Dashed, Marker::Diamond),
-    (
-        "m2dqn-native",
-        (227, 119, 194),
-        Dash::Solid,
-        Marker::InvTriangle,
-    ),
-    ("maql-native", (23, 190, 207), Dash::Solid, Marker::Cross),
-    ("m2dqn-factored", (0, 95, 95), Dash::Solid, Marker::Star),
+/// The print palette, as the `learners!` lines name it: checked against
+/// the derivation, so a change to either shows here.
+const STYLES: [(&str, (u8, u8, u8), Dash, Marker); 10] = [
+    ("m2ac", (0x1F, 0x77, 0xB4), Dash::Solid, Marker::Circle),
+    ("mmd", (0xD5, 0x5E, 0x00), Dash::Solid, Marker::Square),
+    ("lsvi", (0x1A, 0x98, 0x50), Dash::Solid, Marker::Plus),
+    ("m2dqn-ds", (0x5E, 0x3C, 0x99), Dash::Solid, Marker::Triangle),
+    ("m2dqn-ipm", (0xCC, 0x79, 0xA7), Dash::Dashed, Marker::InvTriangle),
+    ("maql-ds", (0x33, 0x22, 0x88), Dash::Solid, Marker::Diamond),
+    ("maql-ipm", (0x8C, 0x56, 0x4B), Dash::Dashed, Marker::Square),
+    ("m2dqn-native", (0x8B, 0x45, 0x13), Dash::Solid, Marker::Star),
+    ("maql-native", (0x99, 0x99, 0x33), Dash::Solid, Marker::Cross),
+    ("m2dqn-factored", (0x00, 0x5F, 0x5F), Dash::Solid, Marker::Diamond),
 ];
 
 #[test]
-fn the_learners_keep_the_styles_they_had() {
-    for (key, rgb, dash, marker) in STYLES_BEFORE_DERIVATION {
+fn the_learners_have_the_print_palette() {
+    for (key, rgb, dash, marker) in STYLES {
         let s = palette::learner(key);
         assert_eq!(
             (s.rgb, s.dash, s.marker, s.width, s.reference),
@@ -274,6 +275,19 @@ fn the_learners_keep_the_styles_they_had() {
         .collect();
     let styled: Vec<&str> = palette::learners().iter().map(|(k, _)| *k).collect();
     assert_eq!(styled, learners);
+    // The pairs a reader compares differ in marker too.
+    for (a, b) in [
+        ("m2dqn-ds", "m2dqn-ipm"),
+        ("maql-ds", "maql-ipm"),
+        ("mmd", "lsvi"),
+        ("m2dqn-native", "maql-native"),
+    ] {
+        assert_ne!(
+            palette::learner(a).marker,
+            palette::learner(b).marker,
+            "{a} and {b} share a marker"
+        );
+    }
 }
 
 #[test]
@@ -531,9 +545,10 @@ fn panels_are_in_size_order_and_a_grid_beyond_four() {
         let results = uavcj::report::load(&dir).expect("load");
         let scenarios: std::collections::BTreeSet<String> =
             results.runs.iter().map(|r| r.scenario.clone()).collect();
+        let scenario_of = |t: &str| t.split_once(": ").map_or(t, |(s, _)| s).to_string();
         let mut titles: Vec<(i64, i64, String)> = texts(els)
-            .filter(|t| scenarios.contains(&t.text))
-            .map(|t| (t.num("y") as i64, t.num("x") as i64, t.text.clone()))
+            .filter(|t| scenarios.contains(&scenario_of(&t.text)))
+            .map(|t| (t.num("y") as i64, t.num("x") as i64, scenario_of(&t.text)))
             .collect();
         titles.sort();
         let keys: Vec<(usize, usize)> = titles.iter().map(|t| size_key(&t.2)).collect();
@@ -614,7 +629,7 @@ fn coinciding_curves_are_named() {
 }
 
 #[test]
-fn fig9_shows_the_median_with_p5_p99_whiskers_and_hatched_references() {
+fn fig9_shows_the_median_with_p5_p99_whiskers_and_grey_references() {
     let mut n = 0;
     each_figure(|grid, name, els| {
         if !name.starts_with("fig9") {
@@ -625,10 +640,12 @@ fn fig9_shows_the_median_with_p5_p99_whiskers_and_hatched_references() {
             has_text(els, "median, whisker p5–p99"),
             "{grid}/{name}: statistic not said"
         );
+        assert!(
+            !els.iter().any(|e| e.tag == "rect" && e.num("height") > 60.0 && e.num("width") < 60.0),
+            "{grid}/{name}: a bar on the log axis"
+        );
         for label in ["uniform-random Red (reference)", "MPE lookup (reference)"] {
             if let Some(s) = legend_sample(els, label) {
-                // Hatched: a white patch, its outline and the hatch strokes.
-                assert!(s.len() >= 4, "{grid}/{name}: {label} is not hatched");
                 assert!(
                     s.iter().filter_map(|e| e.color()).all(|c| {
                         let v = u32::from_str_radix(c.trim_start_matches('#'), 16).unwrap_or(1);
@@ -652,8 +669,12 @@ fn fig10_has_the_texts_statistic_clock_and_levels() {
         }
         n += 1;
         assert!(
-            has_text(els, "mean over seeds"),
+            has_text(els, "IQM over") && has_text(els, "with its 95 % bootstrap band"),
             "{grid}/{name}: statistic not said"
+        );
+        assert!(
+            has_text(els, "seeds per learner and size"),
+            "{grid}/{name}: n not said"
         );
         assert!(
             has_text(els, "training CPU seconds"),
@@ -713,7 +734,7 @@ fn seconds(label: &str) -> Option<f64> {
 }
 
 #[test]
-fn fig9_bars_are_the_median_of_every_sample() {
+fn fig9_marks_the_median_of_every_sample() {
     use uavcj::report::algorithm_key;
     use uavcj::report::select::{decision_samples_s, is_default_axes};
     let dir = grids()
@@ -740,14 +761,21 @@ fn fig9_bars_are_the_median_of_every_sample() {
         .collect();
     let mut checked = 0;
     for &(key, style) in palette::learners() {
+        // The median bars: 24 px horizontal strokes in the learner's colour
+        // (the whisker caps are 10 px, a star's arms 20).
         let mut bars: Vec<&El> = els
             .iter()
             .filter(|e| {
-                e.tag == "rect" && e.color() == Some(style.hex().as_str()) && e.num("width") >= 8.0
+                let p = e.points();
+                e.tag == "polyline"
+                    && e.color() == Some(style.hex().as_str())
+                    && p.len() == 2
+                    && p[0].1 == p[1].1
+                    && ((p[1].0 - p[0].0).abs() - 24.0).abs() < 0.5
             })
             .filter(|e| !boxes.iter().any(|bx| inside(bx, e.points()[0])))
             .collect();
-        bars.sort_by(|a, b| a.num("x").total_cmp(&b.num("x")));
+        bars.sort_by(|a, b| a.points()[0].0.total_cmp(&b.points()[0].0));
         let sizes: Vec<&String> = order
             .iter()
             .filter(|s| {
@@ -776,19 +804,19 @@ fn fig9_bars_are_the_median_of_every_sample() {
                 .collect();
             let samples = decision_samples_s(&results, &runs);
             let median = uavcj::stats::quantile(&samples, 0.5);
-            let drawn = value(bar.num("y"));
+            let drawn = value(bar.points()[0].1);
             assert!(
                 (drawn / median).log10().abs() < 0.03,
-                "{key} {s}: bar top {drawn:.3e} s, median {median:.3e} s"
+                "{key} {s}: median bar at {drawn:.3e} s, median {median:.3e} s"
             );
             checked += 1;
         }
     }
-    assert!(checked >= 20, "{checked} bars checked");
+    assert!(checked >= 20, "{checked} medians checked");
 }
 
 #[test]
-fn fig10_prints_m2acs_mean_end_exploitability_the_text_quotes() {
+fn fig10_prints_m2acs_end_exploitability_at_its_iqm() {
     use uavcj::report::quality::checkpoints;
     let dir = grids()
         .iter()
@@ -813,10 +841,361 @@ fn fig10_prints_m2acs_mean_end_exploitability_the_text_quotes() {
                     .map(|c| 100.0 * c.exploitability)
             })
             .collect();
-        let want = format!("end {:.1} %", uavcj::stats::mean(&ends));
+        let want = format!("end {:.1} %", uavcj::stats::iqm(&ends));
         assert!(
             texts(els).any(|t| t.text == want),
             "{size}: no {want} at M2AC's end point"
         );
+    }
+}
+
+// ------------------------------------------------------------ print size
+
+/// (stated width in inches, smallest text in points at that width) of an
+/// SVG: its `<svg width="7in" viewBox="0 0 W H">` and every `font-size`.
+fn print_size(els: &[El]) -> Result<(f64, f64), String> {
+    let svg = els.first().filter(|e| e.tag == "svg").ok_or("no <svg> element first")?;
+    let w = svg.attrs.get("width").ok_or("no width")?;
+    let inches: f64 = w
+        .strip_suffix("in")
+        .ok_or_else(|| format!("width {w:?} is not in inches"))?
+        .parse()
+        .map_err(|_| format!("width {w:?}"))?;
+    let view = svg.attrs.get("viewBox").ok_or("no viewBox")?;
+    let px: f64 = view
+        .split_whitespace()
+        .nth(2)
+        .and_then(|v| v.parse().ok())
+        .ok_or_else(|| format!("viewBox {view:?}"))?;
+    let smallest = texts(els)
+        .map(|t| t.num("font-size"))
+        .fold(f64::INFINITY, f64::min);
+    if !smallest.is_finite() {
+        return Err("no text with a font-size".into());
+    }
+    Ok((inches, smallest * inches * 72.0 / px))
+}
+
+fn assert_print_legible(what: &str, els: &[El]) {
+    let (inches, smallest) = print_size(els).unwrap_or_else(|e| panic!("{what}: {e}"));
+    assert!(
+        inches == 3.5 || inches == 7.0,
+        "{what}: stated width {inches} in, not a column (3.5 in) or a page (7 in)"
+    );
+    assert!(
+        smallest >= 7.0 - 1e-9,
+        "{what}: its smallest text is {smallest:.2} pt at {inches} in (at least 7 pt)"
+    );
+}
+
+/// Every committed SVG: each grid's `results/*/figures/` and the report's
+/// own `figures/`.
+fn committed_svgs() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut dirs = vec![root.join("figures")];
+    for d in std::fs::read_dir(root.join("results")).expect("results/").flatten() {
+        dirs.push(d.path().join("figures"));
+    }
+    let mut out = Vec::new();
+    for d in dirs {
+        let Ok(files) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        out.extend(
+            files
+                .flatten()
+                .map(|f| f.path())
+                .filter(|p| p.extension().is_some_and(|x| x == "svg")),
+        );
+    }
+    out.sort();
+    assert!(!out.is_empty(), "no committed SVG");
+    out
+}
+
+#[test]
+fn every_committed_svg_is_legible_at_its_print_width() {
+    for p in committed_svgs() {
+        let svg = std::fs::read_to_string(&p).expect("svg");
+        assert_print_legible(&p.display().to_string(), &parse_svg(&svg));
+    }
+}
+
+#[test]
+fn every_figure_drawn_is_legible_at_its_print_width() {
+    each_figure(|grid, name, els| assert_print_legible(&format!("{grid}/{name}"), els));
+}
+
+#[test]
+fn the_print_check_fails_a_page_wide_figure_with_small_text() {
+    let svg = r#"<svg width="7in" height="3in" viewBox="0 0 2800 1200" xmlns="http://www.w3.org/2000/svg">
+<text x="1" y="1" font-size="20">tick</text>
+</svg>"#;
+    // 20 px of 2800 px across 7 in: 20 * 7 * 72 / 2800 = 3.6 pt.
+    let (inches, smallest) = print_size(&parse_svg(svg)).expect("parsed");
+    assert_eq!(inches, 7.0);
+    assert!((smallest - 3.6).abs() < 1e-9);
+    let px_sized = r#"<svg width="1400" height="600" viewBox="0 0 1400 600"><text font-size="30">x</text></svg>"#;
+    assert!(print_size(&parse_svg(px_sized)).is_err());
+}
+
+// ------------------------------------------------------------ colour vision
+
+/// sRGB channel to linear light.
+fn linear(c: u8) -> f64 {
+    let c = c as f64 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// WCAG contrast ratio of a colour on white.
+fn contrast_on_white(rgb: (u8, u8, u8)) -> f64 {
+    let (r, g, b) = (linear(rgb.0), linear(rgb.1), linear(rgb.2));
+    let l = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+    1.05 / (l + 0.05)
+}
+
+/// Machado, Oliveira and Fernandes (2009) at severity 1, on linear RGB.
+const DEUTERANOPIA: [[f64; 3]; 3] = [
+    [0.367322, 0.860646, -0.227968],
+    [0.280085, 0.672501, 0.047413],
+    [-0.011820, 0.042940, 0.968881],
+];
+const PROTANOPIA: [[f64; 3]; 3] = [
+    [0.152286, 1.052583, -0.204868],
+    [0.114503, 0.786281, 0.099216],
+    [-0.003882, -0.048116, 1.051998],
+];
+
+/// CIELAB (D65) of linear RGB.
+fn lab([r, g, b]: [f64; 3]) -> [f64; 3] {
+    let x = (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.95047;
+    let y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+    let z = (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.08883;
+    let f = |t: f64| {
+        if t > 0.008856 {
+            t.cbrt()
+        } else {
+            7.787 * t + 16.0 / 116.0
+        }
+    };
+    let (fx, fy, fz) = (f(x), f(y), f(z));
+    [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+}
+
+/// The colour as seen with normal vision, deuteranopia and protanopia.
+fn views(rgb: (u8, u8, u8)) -> [[f64; 3]; 3] {
+    let l = [linear(rgb.0), linear(rgb.1), linear(rgb.2)];
+    let sim = |m: &[[f64; 3]; 3]| {
+        let mut o = [0.0; 3];
+        for (i, row) in m.iter().enumerate() {
+            o[i] = (row[0] * l[0] + row[1] * l[1] + row[2] * l[2]).clamp(0.0, 1.0);
+        }
+        o
+    };
+    [lab(l), lab(sim(&DEUTERANOPIA)), lab(sim(&PROTANOPIA))]
+}
+
+/// The smallest CIELAB ΔE between two colours over the three views.
+fn delta_e(a: (u8, u8, u8), b: (u8, u8, u8)) -> f64 {
+    let (va, vb) = (views(a), views(b));
+    (0..3)
+        .map(|i| {
+            (0..3)
+                .map(|k| (va[i][k] - vb[i][k]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Apart enough to tell at a glance (ΔE 2.3 is a just-noticeable one).
+const MIN_DELTA_E: f64 = 10.0;
+
+fn rgb_of(hex: &str) -> Option<(u8, u8, u8)> {
+    let v = u32::from_str_radix(hex.strip_prefix('#')?, 16).ok()?;
+    Some(((v >> 16) as u8, (v >> 8) as u8, v as u8))
+}
+
+fn is_grey((r, g, b): (u8, u8, u8)) -> bool {
+    r == g && g == b
+}
+
+#[test]
+fn the_colour_vision_check_tells_red_from_green_only_with_normal_vision() {
+    // Pure red and a green of its lightness: far apart to normal vision,
+    // near under deuteranopia, which the check must catch.
+    let (red, green) = ((0xD6, 0x27, 0x28), (0x2C, 0xA0, 0x2C));
+    let [n_red, d_red, _] = views(red);
+    let [n_green, d_green, _] = views(green);
+    let dist = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    assert!(dist(n_red, n_green) > 80.0);
+    assert!(dist(d_red, d_green) < dist(n_red, n_green) / 3.0);
+    // White on white has contrast 1, black 21.
+    assert!((contrast_on_white((255, 255, 255)) - 1.0).abs() < 1e-9);
+    assert!((contrast_on_white((0, 0, 0)) - 21.0).abs() < 1e-9);
+}
+
+#[test]
+fn every_colour_has_three_to_one_contrast_on_white() {
+    let mut all: Vec<(String, Style)> = palette::learners()
+        .iter()
+        .map(|(k, s)| (k.to_string(), *s))
+        .collect();
+    all.extend((0..5).map(|n| (format!("thread B{n}"), palette::thread(n))));
+    all.extend([
+        ("uniform".to_string(), palette::uniform()),
+        ("mpe".to_string(), palette::mpe()),
+        ("V*".to_string(), palette::vstar()),
+        ("bound".to_string(), palette::bound()),
+    ]);
+    for (what, s) in all {
+        let c = contrast_on_white(s.rgb);
+        assert!(c >= 3.0, "{what} {}: contrast {c:.2}:1 on white", s.hex());
+    }
+}
+
+#[test]
+fn learner_and_thread_colours_stay_apart_under_colour_blindness() {
+    let mut all: Vec<(String, (u8, u8, u8))> = palette::learners()
+        .iter()
+        .map(|(k, s)| (k.to_string(), s.rgb))
+        .collect();
+    all.extend((0..5).map(|n| (format!("thread B{n}"), palette::thread(n).rgb)));
+    let refs = [palette::uniform(), palette::mpe(), palette::vstar()];
+    for (i, (a, ca)) in all.iter().enumerate() {
+        for (b, cb) in &all[i + 1..] {
+            let d = delta_e(*ca, *cb);
+            assert!(d >= MIN_DELTA_E, "{a} and {b}: ΔE {d:.1}");
+        }
+        for r in refs {
+            let d = delta_e(*ca, r.rgb);
+            assert!(d >= MIN_DELTA_E, "{a} and reference {}: ΔE {d:.1}", r.hex());
+        }
+    }
+}
+
+/// The colours of a figure's legend samples (greys and white aside).
+fn legend_colours(els: &[El]) -> Vec<(u8, u8, u8)> {
+    let boxes = legend_boxes(els);
+    let mut out: Vec<(u8, u8, u8)> = els
+        .iter()
+        .filter(|e| e.tag != "text")
+        .filter(|e| e.points().first().is_some_and(|p| boxes.iter().any(|b| inside(b, *p))))
+        .filter_map(|e| e.color().and_then(rgb_of))
+        .filter(|c| *c != (255, 255, 255))
+        .collect();
+    out.sort();
+    out.dedup();
+    out
+}
+
+fn assert_colours_apart(what: &str, els: &[El]) {
+    let colours = legend_colours(els);
+    for (i, a) in colours.iter().enumerate() {
+        for b in &colours[i + 1..] {
+            if is_grey(*a) && is_grey(*b) {
+                continue; // reference lines: told apart by their dash
+            }
+            let d = delta_e(*a, *b);
+            assert!(
+                d >= MIN_DELTA_E,
+                "{what}: legend colours {a:?} and {b:?} are ΔE {d:.1} apart under colour blindness"
+            );
+        }
+    }
+}
+
+#[test]
+fn no_figure_has_colours_a_colour_blind_reader_cannot_tell_apart() {
+    each_figure(|grid, name, els| assert_colours_apart(&format!("{grid}/{name}"), els));
+    for p in committed_svgs() {
+        let svg = std::fs::read_to_string(&p).expect("svg");
+        assert_colours_apart(&p.display().to_string(), &parse_svg(&svg));
+    }
+}
+
+/// Every line of the IQM figures (10, 12, 13) carries its interval: a band
+/// polygon in its colour.
+#[test]
+fn every_iqm_line_is_drawn_with_its_interval() {
+    let mut checked = 0;
+    each_figure(|grid, name, els| {
+        if !["fig10", "fig12", "fig13"].iter().any(|f| name.starts_with(f)) {
+            return;
+        }
+        let boxes = legend_boxes(els);
+        let bands: std::collections::BTreeSet<&str> = els
+            .iter()
+            .filter(|e| e.tag == "polygon" && e.attrs.get("opacity").is_some_and(|o| o != "1"))
+            .filter_map(|e| e.attrs.get("fill").map(String::as_str))
+            .collect();
+        for &(key, style) in palette::learners() {
+            let hex = style.hex();
+            let drawn = els.iter().any(|e| {
+                e.tag == "polyline"
+                    && e.color() == Some(hex.as_str())
+                    && e.points().len() > 2
+                    && !boxes.iter().any(|b| inside(b, e.points()[0]))
+            });
+            if drawn {
+                assert!(
+                    bands.contains(hex.as_str()),
+                    "{grid}/{name}: {key} is drawn without its interval band"
+                );
+                checked += 1;
+            }
+        }
+    });
+    assert!(checked > 0, "no IQM line checked");
+}
+
+/// The committed figures are what the code draws from the committed tables
+/// (`uavcj figures results/<grid>` regenerates them).
+#[test]
+fn committed_figures_are_the_ones_the_tables_draw() {
+    for g in grids() {
+        let committed = g.dir.join("figures");
+        let mut names: Vec<String> = std::fs::read_dir(&committed)
+            .expect("figures/")
+            .flatten()
+            .map(|f| f.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "svg"))
+            .map(|p| p.file_stem().expect("stem").to_string_lossy().to_string())
+            .collect();
+        names.sort();
+        let drawn: Vec<String> = g.figures.keys().cloned().collect();
+        assert_eq!(names, drawn, "{}: committed figures differ", committed.display());
+    }
+    // The report's figures/ are results/table4's.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for f in std::fs::read_dir(root.join("figures")).expect("figures/").flatten() {
+        let p = f.path();
+        let twin = root.join("results/table4/figures").join(p.file_name().expect("name"));
+        assert!(
+            std::fs::read(&p).ok() == std::fs::read(&twin).ok(),
+            "{} is not results/table4's",
+            p.display()
+        );
+    }
+    let tmp = std::env::temp_dir().join(format!("uavcj-figures-test-{}", std::process::id()));
+    for g in grids() {
+        let grid = g.dir.file_name().expect("name");
+        for name in g.figures.keys() {
+            let file = format!("{name}.svg");
+            let fresh = std::fs::read_to_string(tmp.join(grid).join(&file)).expect("fresh svg");
+            let committed = std::fs::read_to_string(g.dir.join("figures").join(&file)).expect("svg");
+            assert!(
+                fresh == committed,
+                "{}/figures/{file} is stale: `uavcj figures {}` draws it differently",
+                g.dir.display(),
+                g.dir.display()
+            );
+        }
     }
 }

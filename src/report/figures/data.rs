@@ -320,20 +320,25 @@ fn values_panel(
                 ),
             }
         },
-        x: Axis::new("discounted return from s₀ (weighted JSR)", Unit::Plain),
+        x: Axis::new("return from s₀", Unit::Plain),
         rows,
     }
 }
 
 /// The exploitability-vs-training-time panel of one size, with the
-/// statistic and clock of the report's tables: per learner (reference rows
-/// aside) the mean over seeds at each checkpoint of exploitability in % of
-/// V*_0 against the mean training CPU seconds (wall seconds where a run has
-/// no CPU clock); a diamond on the 1 % line where every seed reached 1 %
+/// clock of the report's tables: per learner (reference rows aside) the IQM
+/// over seeds at each checkpoint of exploitability in % of V*_0, banded by
+/// its 95 % bootstrap interval, against the mean training CPU seconds (wall
+/// seconds where a run has no CPU clock), its seed counts in `seeds`; a
+/// diamond on the 1 % line where every seed reached 1 %
 /// for good, at the IQM of their CPU seconds (the time-to-quality table's
 /// cell); the uniform-random Red and the 1 % level as lines. None when no
 /// run of the size has training-time checkpoints.
-pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<LinePanel> {
+pub(crate) fn quality_time_panel(
+    results: &Results,
+    scenario: &str,
+    seeds: &mut Vec<usize>,
+) -> Option<LinePanel> {
     use crate::report::quality::{Cell, Checkpoint, cell, checkpoints};
     use crate::stats::iqm;
     let learners: Vec<&str> = crate::report::algorithm_keys()
@@ -371,11 +376,12 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
             Unit::Seconds,
         ),
         Axis::log(
-            "exploitability, % of V*₀ (log; < 0.1 % at 0.1 %)",
+            "exploitability, % of V*₀ (log scale)",
             Unit::Percent,
         )
-        .with_floor(0.1),
+        .with_floor(super::FLOOR_PCT),
     );
+    let mut counts = Vec::new();
     for key in learners {
         let curves = curves_of(key);
         let Some(len) = curves.iter().map(Vec::len).min() else {
@@ -388,14 +394,16 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
             let y: Vec<f64> = curves.iter().map(|c| 100.0 * c[k].exploitability).collect();
             let xm = mean(&x);
             if xm > 0.0 {
-                points.push((xm, mean(&y)));
+                let (m, lo, hi) = iqm_band(&y, &format!("{scenario}/{key}/{k}"));
+                points.push((xm, m, lo, hi));
             }
         }
         if points.is_empty() {
             continue;
         }
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut s = Line::plain(crate::report::algorithm_label(key), style, points);
+        counts.push(curves.len());
+        let mut s = Line::band(crate::report::algorithm_label(key), style, points);
         s.mark_last = true;
         // M2AC's end point is the number the text quotes.
         if key == "m2ac" {
@@ -408,7 +416,7 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
             if t.iter().all(|v| v.is_finite() && *v > 0.0) {
                 panel.dots.push(Dot {
                     label: format!(
-                        "1 % for good, every seed (IQM {} s, as in the tables)",
+                        "1 % for good, every seed (IQM {} s)",
                         if cpu { "CPU" } else { "wall" }
                     ),
                     style: style
@@ -422,6 +430,8 @@ pub(crate) fn quality_time_panel(results: &Results, scenario: &str) -> Option<Li
     if panel.series.is_empty() {
         return None;
     }
+    panel.title = scenario.to_string();
+    *seeds = counts;
     if let Some(u) = runs_of(results, scenario, "uniform").first() {
         panel.hlines.push(HLine {
             label: "uniform-random Red".into(),
@@ -491,25 +501,96 @@ pub(crate) fn variant_style(label: &str) -> palette::Style {
     palette::variant(&key, axes)
 }
 
-/// One line per learner variant over the symmetric sizes: `f` maps a
-/// cell's runs to per-run values; the band is their min–max.
-pub(crate) fn variant_bands(results: &Results, f: &dyn Fn(&[&RunRecord]) -> Vec<f64>) -> Vec<Line> {
+/// IQM of `v` and the 95 % bootstrap interval of the IQM (the IQM at both
+/// ends below [`BOOTSTRAP_MIN_RUNS`](crate::stats::BOOTSTRAP_MIN_RUNS)
+/// values); `name` seeds the resampling.
+pub(crate) fn iqm_band(v: &[f64], name: &str) -> (f64, f64, f64) {
+    let m = crate::stats::iqm(v);
+    let (lo, hi) = crate::stats::bootstrap_ci_of(&[v], name, crate::stats::iqm).unwrap_or((m, m));
+    (m, lo, hi)
+}
+
+/// "n = 5" or "n = 3–5": the per-point counts of a line, for its legend.
+pub(crate) fn n_text(counts: &[usize]) -> String {
+    let lo = counts.iter().copied().min().unwrap_or(0);
+    let hi = counts.iter().copied().max().unwrap_or(0);
+    if lo == hi {
+        format!("n = {lo}")
+    } else {
+        format!("n = {lo}–{hi}")
+    }
+}
+
+/// The physics of the results' runs, `jsr`, `outage`, `rate` first.
+pub(crate) fn physics_in(results: &Results) -> Vec<String> {
+    let mut v: Vec<String> = results.runs.iter().map(|r| r.physics.clone()).collect();
+    v.sort_by_key(|p| {
+        let rank = ["jsr", "outage", "rate"].iter().position(|x| x == p);
+        (rank.unwrap_or(3), p.clone())
+    });
+    v.dedup();
+    v
+}
+
+/// A variant label without its `physics=…` axis (a panel per physics names
+/// it): `M2AC (physics=rate)` → `M2AC`, `M2AC (physics=rate, seed=2)` →
+/// `M2AC (seed=2)`.
+pub(crate) fn without_physics(label: &str) -> String {
+    let Some((base, rest)) = label.split_once(" (") else {
+        return label.to_string();
+    };
+    let axes: Vec<&str> = rest
+        .trim_end_matches(')')
+        .split(", ")
+        .filter(|a| !a.starts_with("physics="))
+        .collect();
+    if axes.is_empty() {
+        base.to_string()
+    } else {
+        format!("{base} ({})", axes.join(", "))
+    }
+}
+
+/// One line per learner variant over the symmetric sizes, of the runs under
+/// `physics` (every run: None): `f` maps a cell's runs to per-run values;
+/// the line is their IQM, the band its 95 % bootstrap interval, the legend
+/// names n.
+pub(crate) fn variant_bands(
+    results: &Results,
+    physics: Option<&str>,
+    f: &dyn Fn(&[&RunRecord]) -> Vec<f64>,
+) -> Vec<Line> {
     let sizes = symmetric_sizes(results);
     scale::variants(results)
         .iter()
         .filter_map(|label| {
+            let mut counts = Vec::new();
             let points: Vec<(f64, f64, f64, f64)> = sizes
                 .iter()
                 .filter_map(|(s, m)| {
-                    let v = f(&scale::runs_of(results, s, label));
+                    let runs: Vec<&RunRecord> = scale::runs_of(results, s, label)
+                        .into_iter()
+                        .filter(|r| physics.is_none_or(|p| r.physics == p))
+                        .collect();
+                    let v = f(&runs);
                     (!v.is_empty()).then(|| {
-                        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-                        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                        (*m as f64, mean(&v), lo, hi)
+                        counts.push(v.len());
+                        let (y, lo, hi) = iqm_band(&v, &format!("{label}/{s}"));
+                        (*m as f64, y, lo, hi)
                     })
                 })
                 .collect();
-            (!points.is_empty()).then(|| Line::band(label.clone(), variant_style(label), points))
+            let shown = match physics {
+                Some(_) => without_physics(label),
+                None => label.clone(),
+            };
+            (!points.is_empty()).then(|| {
+                Line::band(
+                    format!("{shown} ({})", n_text(&counts)),
+                    variant_style(&shown),
+                    points,
+                )
+            })
         })
         .collect()
 }

@@ -1,6 +1,8 @@
 //! Figures 3–9 (the paper's) and 10–14 (beyond it) from stored tables, one
-//! function per figure, each written as PNG and SVG. A figure whose data is
-//! absent (no 4v4 runs, no M2DQN run) is skipped with a note, not an error.
+//! function per figure, each written as PNG and SVG for a stated print
+//! width (a 3.5 in column or a 7 in page; text ≥ 7 pt at that width). A
+//! figure whose data is absent (no 4v4 runs, no M2DQN run) is skipped with
+//! a note, not an error.
 //!
 //! - `data`: selecting the runs and series a figure shows;
 //! - `draw`: the plotting engine, one file per kind of panel (plotters);
@@ -142,7 +144,7 @@ pub fn fig3_training(
         "",
         Axis::new("training episode (per thread for M2AC)", Unit::Integer),
         Axis::new(
-            "exact evaluation return J(s₀) (weighted JSR, discounted)",
+            "exact return J(s₀), discounted",
             Unit::Plain,
         ),
     );
@@ -155,7 +157,7 @@ pub fn fig3_training(
         ),
         vec![Panel::Line(panel)],
     )
-    .sized((1300, 800));
+    .single();
     render(out, name, &fig)
 }
 
@@ -197,11 +199,10 @@ pub fn fig4_policy(
         }
         m[j][k] = mean(v);
     }
-    let width = (maps.len() as u32 * 560 + 170).max(1800);
     let plot = Heatmaps {
-        size: (width, 720),
         title: format!(
-            "Fig. 4: M2AC jamming policy at s₀, 3v3 (P(Red jammer → Blue target), {})",
+            "Fig. 4: M2AC jamming policy at s₀, 3v3, per Blue action Bn (Blue node n is the \
+             cluster head): P(Red jammer → Blue target), {}",
             seeds_text(&runs).replace(", band min–max", "")
         ),
         maps: maps.into_iter().collect(),
@@ -228,7 +229,7 @@ pub fn fig5_critic(
         "(a) critic loss",
         Axis::new("training episode (per thread)", Unit::Integer),
         Axis::log(
-            "critic loss, mean squared TD error (log scale)",
+            "critic loss, mean sq. TD error (log)",
             Unit::Plain,
         ),
     );
@@ -343,8 +344,7 @@ pub fn fig6_forecast(
             run.seed
         ),
         panels,
-    )
-    .sized((760, 620));
+    );
     render(out, name, &fig)
 }
 
@@ -359,7 +359,7 @@ fn decision_figure(results: &Results, sizes: &[&str], title: &str) -> Option<Fig
     if panels.is_empty() {
         return None;
     }
-    Some(Figure::new(title, panels).sized((1000, 640)).in_cols(2))
+    Some(Figure::new(title, panels).in_cols(2))
 }
 
 /// Fig. 7: per-step return of each thread's policy, their minimum (M2AC's
@@ -407,23 +407,32 @@ pub fn fig10_quality_time(
     name: &str,
 ) -> Result<FigureNote> {
     let sizes = scenarios_by_size(results, results.runs.iter());
+    let mut seeds = Vec::new();
     let panels: Vec<Panel> = sizes
         .iter()
-        .filter_map(|s| quality_time_panel(results, s))
+        .filter_map(|s| {
+            let mut n = Vec::new();
+            let p = quality_time_panel(results, s, &mut n);
+            seeds.extend(n);
+            p
+        })
         .map(Panel::Line)
         .collect();
     if panels.is_empty() {
         return skipped(name, "no runs with training-time checkpoints");
     }
     let fig = Figure::new(
-        "Exploitability against training time (mean over seeds; ● end of training)",
+        format!(
+            "Exploitability against training time (IQM over {} seeds per learner and size, with \
+             its 95 % bootstrap band; ● end of training; below {FLOOR_PCT} % drawn at {FLOOR_PCT} %)",
+            n_text(&seeds).trim_start_matches("n = ")
+        ),
         panels,
-    )
-    .sized((820, 600));
+    );
     render(out, name, &fig)
 }
 
-/// A reference row's bar: its legend and its style (grey, hatched).
+/// A reference row's slot in Fig. 9: its legend and its style (grey).
 fn reference_bar(key: &str) -> (String, palette::Style) {
     match key {
         "uniform" => ("uniform-random Red (reference)".into(), palette::uniform()),
@@ -438,10 +447,10 @@ fn reference_bar(key: &str) -> (String, palette::Style) {
     }
 }
 
-/// Fig. 9: decision time per algorithm and size (grouped bars: median,
-/// whiskers p5–p99, a diamond at the mean; log scale) with the paper's
-/// decision bound (0.05 s, from the published numbers). Reference rows are
-/// hatched grey.
+/// Fig. 9: decision time per algorithm and size (grouped markers at the
+/// median, whiskers p5–p99, a diamond at the mean; log scale) with the
+/// paper's decision bound (0.05 s, from the published numbers). Reference
+/// rows are grey.
 pub fn fig9_decision_time(
     results: &Results,
     published: &Published,
@@ -470,7 +479,7 @@ pub fn fig9_decision_time(
         return skipped(name, "no runs with decision times");
     }
     let plot = Bars {
-        title: "Fig. 9: decision time per call (median, whisker p5–p99, ◇ mean; every sample of every seed)"
+        title: "Fig. 9: decision time per call (marker: median, whisker p5–p99, ◇ mean; every sample of every seed)"
             .into(),
         sizes,
         keys: keys
@@ -563,12 +572,32 @@ pub fn fig11_scale_exact(
         "Exact equilibrium solve time by swarm size",
         vec![Panel::Line(panel)],
     )
-    .sized((1200, 780));
+    .single();
     render(out, name, &fig)
 }
 
+/// The panels of a scale figure: one per physics where the results hold
+/// several (titled by it), else one; `panel` draws one from its physics.
+fn per_physics(results: &Results, panel: &dyn Fn(Option<&str>) -> Vec<Panel>) -> Vec<Panel> {
+    let physics = physics_in(results);
+    if physics.len() < 2 {
+        return panel(None);
+    }
+    physics.iter().flat_map(|p| panel(Some(p))).collect()
+}
+
+/// A panel title under a physics: "outage: training".
+fn under(physics: Option<&str>, title: &str) -> String {
+    match physics {
+        Some(p) => format!("{p}: {title}"),
+        None => title.to_string(),
+    }
+}
+
 /// Beyond the paper: training wall seconds per run and decision time per
-/// call against the swarm size (log–log), one line per learner variant.
+/// call against the swarm size (log–log), one line per learner variant
+/// (IQM over seeds, band its 95 % bootstrap interval), a pair of panels per
+/// physics.
 pub fn fig12_scale_cost(
     results: &Results,
     _published: &Published,
@@ -578,42 +607,57 @@ pub fn fig12_scale_cost(
     if !scale::applies(results) {
         return skipped(name, NOT_SCALING);
     }
-    let train = variant_bands(results, &|runs| {
+    let train_s = |runs: &[&RunRecord]| -> Vec<f64> {
         runs.iter()
             .map(|r| r.train_seconds)
             .filter(|v| *v > 0.0)
             .collect()
-    });
-    let decide = variant_bands(results, &|runs| {
+    };
+    let decide_s = |runs: &[&RunRecord]| -> Vec<f64> {
         runs.iter()
             .map(|r| r.decision_latency_mean_us * 1e-6)
             .filter(|v| *v > 0.0)
             .collect()
-    });
-    if train.is_empty() {
-        return skipped(name, "no learner runs");
-    }
-    let panel = |title: &str, y: &str, lines: Vec<Line>| {
+    };
+    let panel = |title: String, y: &str, lines: Vec<Line>| {
         let mut p = LinePanel::new(title, size_axis(results), Axis::log(y, Unit::Seconds));
         p.series = lines;
         Panel::Line(p)
     };
-    let fig = Figure::new(
-        "Training and decision cost by swarm size (mean over seeds, band min–max)",
+    let panels = per_physics(results, &|physics| {
+        let train = variant_bands(results, physics, &train_s);
+        if train.is_empty() {
+            return vec![];
+        }
         vec![
-            panel("training", "training wall time per run (log scale)", train),
             panel(
-                "decision",
-                "mean decision time per call (log scale)",
-                decide,
+                under(physics, "training"),
+                "training wall time per run (log scale)",
+                train,
             ),
-        ],
-    );
+            panel(
+                under(physics, "decision"),
+                "mean decision time per call (log scale)",
+                variant_bands(results, physics, &decide_s),
+            ),
+        ]
+    });
+    if panels.is_empty() {
+        return skipped(name, "no learner runs");
+    }
+    let fig = Figure::new(
+        "Training and decision cost by swarm size (IQM over seeds, band: its 95 % bootstrap \
+         interval)",
+        panels,
+    )
+    .in_cols(2);
     render(out, name, &fig)
 }
 
 /// Beyond the paper: exploitability of each learner's decision policy (% of
-/// V*_0, exact) against the swarm size, with the uniform-random Red.
+/// V*_0, exact; log scale) against the swarm size, with the uniform-random
+/// Red; IQM over seeds with its 95 % bootstrap interval, a panel per
+/// physics.
 pub fn fig13_scale_quality(
     results: &Results,
     _published: &Published,
@@ -623,42 +667,60 @@ pub fn fig13_scale_quality(
     if !scale::applies(results) {
         return skipped(name, NOT_SCALING);
     }
-    let mut lines = variant_bands(results, &|runs| scale::exploitability_pct(runs));
-    if lines.is_empty() {
+    let panels = per_physics(results, &|physics| {
+        let mut lines = variant_bands(results, physics, &|runs| scale::exploitability_pct(runs));
+        if lines.is_empty() {
+            return vec![];
+        }
+        let uniform: Vec<(f64, f64)> = symmetric_sizes(results)
+            .iter()
+            .filter_map(|(s, m)| {
+                let u: Vec<&RunRecord> = results
+                    .runs
+                    .iter()
+                    .filter(|r| &r.scenario == s && r.algorithm == "uniform")
+                    .filter(|r| physics.is_none_or(|p| r.physics == p))
+                    .collect();
+                let v = scale::exploitability_pct(&u);
+                (!v.is_empty()).then(|| (*m as f64, mean(&v)))
+            })
+            .collect();
+        if !uniform.is_empty() {
+            lines.push(Line::plain(
+                "uniform-random Red (exact, no seeds)",
+                palette::uniform().marked(Marker::Circle),
+                uniform,
+            ));
+        }
+        let mut panel = LinePanel::new(
+            under(physics, "decision policy against Blue's best response"),
+            size_axis(results),
+            Axis::log(
+                "exploitability, % of V*₀ (log scale)",
+                Unit::Percent,
+            )
+            .with_floor(FLOOR_PCT),
+        );
+        panel.series = lines;
+        vec![Panel::Line(panel)]
+    });
+    if panels.is_empty() {
         return skipped(name, "no learner runs");
     }
-    let uniform: Vec<(f64, f64)> = symmetric_sizes(results)
-        .iter()
-        .filter_map(|(s, m)| {
-            let u: Vec<&RunRecord> = results
-                .runs
-                .iter()
-                .filter(|r| &r.scenario == s && r.algorithm == "uniform")
-                .collect();
-            let v = scale::exploitability_pct(&u);
-            (!v.is_empty()).then(|| (*m as f64, mean(&v)))
-        })
-        .collect();
-    if !uniform.is_empty() {
-        lines.push(Line::plain(
-            "uniform-random Red",
-            palette::uniform().marked(Marker::Circle),
-            uniform,
-        ));
-    }
-    let mut panel = LinePanel::new(
-        "decision policy against Blue's best response",
-        size_axis(results),
-        Axis::new("exploitability, % of V*₀", Unit::Percent),
-    );
-    panel.series = lines;
     let fig = Figure::new(
-        "Exploitability by swarm size (exact; mean over seeds, band min–max)",
-        vec![Panel::Line(panel)],
-    )
-    .sized((1200, 780));
+        format!(
+            "Exploitability by swarm size (exact; IQM over seeds with its 95 % bootstrap band; \
+             below {FLOOR_PCT} % drawn at {FLOOR_PCT} %)"
+        ),
+        panels,
+    );
+    let fig = if fig.panels.len() == 1 { fig.single() } else { fig.in_cols(2) };
     render(out, name, &fig)
 }
+
+/// The floor of the log exploitability axes (% of V*_0): values below it
+/// are drawn at it, and the axis says so.
+pub(crate) const FLOOR_PCT: f64 = 0.001;
 
 /// Beyond the paper: the findings under each physics (SPEC §1.10), one
 /// panel per finding, one row per scenario and physics, the whisker the
@@ -683,6 +745,7 @@ pub fn fig14_physics(
         hi: scale * e.ci.map_or(e.value, |c| c.1),
     };
     let (mut m2ac, mut fastest, mut lp_free, mut decide) = (vec![], vec![], vec![], vec![]);
+    let mut seeds = Vec::new();
     for s in &scenarios {
         for v in &variants {
             let at = format!("{s} · {}", v.label());
@@ -694,21 +757,28 @@ pub fn fig14_physics(
                     .find(|c| c.label == label)
                     .map_or(palette::uniform(), |c| palette::learner(&c.key))
             };
+            // The learner; its number of seeds goes to the title.
+            let mut named = |label: &str| {
+                if let Some(c) = cells.iter().find(|c| c.label == label) {
+                    seeds.push(physics::runs_of(results, v, s, &c.key).len());
+                }
+                label.to_string()
+            };
             if let Some(e) = &f.m2ac_pct {
-                m2ac.push(row(format!("{at}: M2AC"), style_of("M2AC"), e, 1.0));
+                m2ac.push(row(format!("{at}: {}", named("M2AC")), style_of("M2AC"), e, 1.0));
                 if let Some(u) = f.uniform_pct {
                     let e = Estimate { value: u, ci: None };
                     m2ac.push(row(format!("{at}: uniform"), palette::uniform(), &e, 1.0));
                 }
             }
             if let Some((who, e)) = &f.fastest_to_1pct {
-                fastest.push(row(format!("{at}: {who}"), style_of(who), e, 1.0));
+                fastest.push(row(format!("{at}: {}", named(who)), style_of(who), e, 1.0));
             }
             if let Some((who, e)) = &f.best_lp_free {
-                lp_free.push(row(format!("{at}: {who}"), style_of(who), e, 1.0));
+                lp_free.push(row(format!("{at}: {}", named(who)), style_of(who), e, 1.0));
             }
             for (who, e) in &f.decision_us {
-                decide.push(row(format!("{at}: {who}"), style_of(who), e, 1e-6));
+                decide.push(row(format!("{at}: {}", named(who)), style_of(who), e, 1e-6));
             }
         }
     }
@@ -750,10 +820,13 @@ pub fn fig14_physics(
         return skipped(name, "no learner runs");
     }
     let fig = Figure::new(
-        "The findings under each physics (mean over seeds; whisker: 95 % bootstrap interval)",
+        format!(
+            "The findings under each physics (mean over {} seeds per row; whisker: 95 % \
+             bootstrap interval)",
+            n_text(&seeds).trim_start_matches("n = ")
+        ),
         panels,
     )
-    .sized((1300, 1100))
-    .in_cols(2);
+    .in_cols(1);
     render(out, name, &fig)
 }

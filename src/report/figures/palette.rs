@@ -1,8 +1,10 @@
 //! One style per learner, per M2AC thread and per reference line, the same
 //! in every figure of every grid. Learners get colours (no greys); reference
 //! rows and lines (uniform-random Red, exact equilibrium, V*_0, bounds,
-//! quality levels) are grey or black, drawn dashed or dotted, and bars of
-//! reference rows are hatched. A learner's colour and marker are named on
+//! quality levels) are grey or black, drawn dashed or dotted. Every colour
+//! has at least 3:1 contrast on white, and the colours of one figure stay
+//! apart under deuteranopia and protanopia (tests/it/figures.rs checks
+//! both on every SVG). A learner's colour and marker are named on
 //! its `learners!` line (`src/learn/mod.rs`); this file turns them into
 //! styles ([`learners`]).
 
@@ -158,15 +160,17 @@ pub fn variant(key: &str, has_axes: bool) -> Style {
     if has_axes { s.dashed(Dash::Dotted) } else { s }
 }
 
-/// M2AC's thread n (Blue action Bn): colours none of the learners of the
-/// thread figures (M2AC, M2DQN-ds, M2DQN-ipm) use, one marker each.
+/// M2AC's thread n (Blue action Bn): a scheme of their own, a blue ramp
+/// from dark to light (M2AC's hue), one marker each; every step ≥ 3:1 on
+/// white and apart from every learner and reference colour under
+/// deuteranopia and protanopia (tests/it/figures.rs).
 pub fn thread(n: i64) -> Style {
     const T: [((u8, u8, u8), Marker); 5] = [
-        ((230, 159, 0), Marker::Circle),
-        ((204, 121, 167), Marker::Square),
-        ((86, 180, 233), Marker::Triangle),
-        ((153, 79, 0), Marker::Diamond),
-        ((213, 94, 0), Marker::InvTriangle),
+        ((0, 0, 94), Marker::Circle),
+        ((0, 0, 148), Marker::Square),
+        ((0, 0, 201), Marker::Triangle),
+        ((0, 0, 255), Marker::Diamond),
+        ((80, 80, 255), Marker::InvTriangle),
     ];
     let i = usize::try_from(n).unwrap_or(0) % T.len();
     let (rgb, marker) = T[i];
@@ -185,7 +189,7 @@ pub fn uniform() -> Style {
 pub fn mpe() -> Style {
     Style {
         width: 7,
-        ..reference((190, 190, 190), Dash::Solid)
+        ..reference((120, 120, 120), Dash::Solid)
     }
 }
 

@@ -109,6 +109,14 @@ impl Axis {
 
     /// The tick positions (plot space) for a range (plot space).
     pub(crate) fn ticks(&self, lo: f64, hi: f64) -> Vec<f64> {
+        self.ticks_max(lo, hi, 8)
+    }
+
+    /// The tick positions (plot space) for a range (plot space), at most
+    /// about `max` of them (what fits the panel's pixels): every k-th decade
+    /// on a long log axis; within less than a decade, round values.
+    pub(crate) fn ticks_max(&self, lo: f64, hi: f64, max: usize) -> Vec<f64> {
+        let max = max.max(2);
         let eps = 1e-9 * (hi - lo).abs().max(1e-12);
         if self.log {
             if !self.marks.is_empty() {
@@ -122,35 +130,71 @@ impl Axis {
             let decades: Vec<f64> = ((lo - eps).ceil() as i64..=(hi + eps).floor() as i64)
                 .map(|k| k as f64)
                 .collect();
+            if decades.len() > max {
+                let every = decades.len().div_ceil(max) as i64;
+                return decades
+                    .into_iter()
+                    .filter(|d| (*d as i64).rem_euclid(every) == 0)
+                    .collect();
+            }
             if decades.len() >= 3 {
                 return decades;
             }
-            let mut v = Vec::new();
-            for k in (lo.floor() as i64)..=(hi.ceil() as i64) {
-                for m in [1.0f64, 2.0, 5.0] {
-                    let t = k as f64 + m.log10();
-                    if t >= lo - eps && t <= hi + eps {
-                        v.push(t);
+            // Within a decade or two: 1-2-5 (or 1-5) steps, as many as fit.
+            let multiples = |ms: &[f64]| -> Vec<f64> {
+                let mut v = Vec::new();
+                for k in (lo.floor() as i64)..=(hi.ceil() as i64) {
+                    for m in ms {
+                        let t = k as f64 + m.log10();
+                        if t >= lo - eps && t <= hi + eps {
+                            v.push(t);
+                        }
                     }
                 }
+                v
+            };
+            let v = multiples(&[1.0, 2.0, 5.0]);
+            if (2..=max).contains(&v.len()) {
+                return v;
             }
-            return v;
+            if decades.len() >= 2 {
+                return decades;
+            }
+            let v = multiples(&[1.0, 5.0]);
+            if (2..=max).contains(&v.len()) {
+                return v;
+            }
+            // Less than a decade: round values, placed on the log scale.
+            let linear = Axis {
+                log: false,
+                unit: Unit::Plain,
+                ..self.clone()
+            };
+            return linear
+                .ticks_max(10f64.powf(lo), 10f64.powf(hi), max.min(5))
+                .into_iter()
+                .filter(|x| *x > 0.0)
+                .map(f64::log10)
+                .collect();
         }
         if !self.marks.is_empty() {
             return self.marks.clone();
         }
-        // The 1, 2, 2.5 or 5 × 10^k step giving closest to six ticks.
-        let raw = (hi - lo) / 6.0;
+        // The 1, 2, 2.5 or 5 × 10^k step giving closest to six ticks (fewer
+        // where the panel holds fewer).
+        let want = max.min(6) as f64;
+        let raw = (hi - lo) / want;
         let mag = 10f64.powf(raw.log10().floor());
         let mut step = [1.0, 2.0, 2.5, 5.0, 10.0]
             .iter()
             .map(|m| m * mag)
+            .filter(|m| (hi - lo) / m <= max as f64 + 1.0)
             .min_by(|a, b| {
-                ((hi - lo) / a - 6.0)
+                ((hi - lo) / a - want)
                     .abs()
-                    .total_cmp(&((hi - lo) / b - 6.0).abs())
+                    .total_cmp(&((hi - lo) / b - want).abs())
             })
-            .unwrap_or(mag);
+            .unwrap_or(10.0 * mag);
         if self.unit == Unit::Integer {
             step = step.max(1.0).round();
         }

@@ -1,12 +1,15 @@
-//! Grouped bars (Fig. 9): per size a group of bars, one per learner, with
-//! quantile whiskers and a mean marker on a log axis, and a bound line.
+//! Grouped quantile markers (Fig. 9): per size a group of slots, one per
+//! learner, each a marker at the median with a p5–p99 whisker and a
+//! diamond at the mean, on a log axis (no bars: a bar's height on a log
+//! axis would depend on where the axis starts), and a bound line.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{
-    Axis, DrawResult, Entry, Plot, Unit, draw_legend, format_seconds, legend_width, light_mesh,
-    mark, patch, pixels, stroke, ticked, title_strip,
+    Axis, DrawResult, Entry, Plot, TICK_PT, Unit, Width, draw_legend, em_px, format_seconds,
+    legend_columns, legend_height, light_mesh, mark, pixels, pt, stroke, ticked,
+    title_height, title_strip, y_label_px,
 };
 use crate::report::figures::palette::{self, Dash, Marker, Style};
 
@@ -31,12 +34,6 @@ pub(crate) struct Bars {
 }
 
 impl Bars {
-    /// Pixels per bar: 42, narrower when there are many.
-    fn bar_px(&self) -> u32 {
-        let bars = (self.sizes.len() * self.keys.len()).max(1) as u32;
-        (2200 / bars).clamp(18, 42)
-    }
-
     fn entries(&self) -> Vec<Entry> {
         let mut e: Vec<Entry> = self
             .keys
@@ -44,7 +41,6 @@ impl Bars {
             .map(|(label, style)| Entry {
                 label: label.clone(),
                 style: *style,
-                patch: true,
             })
             .collect();
         e.push(Entry {
@@ -56,32 +52,37 @@ impl Bars {
                 width: 2,
                 reference: true,
             },
-            patch: false,
         });
         e.push(Entry {
             label: format!("paper's bound {}", format_seconds(self.bound_s)),
             style: palette::bound(),
-            patch: false,
         });
         e
     }
 }
 
+/// Pixels of the bar chart itself (the legend goes below it).
+const CHART_H: u32 = 760;
+
 impl Plot for Bars {
+    fn width(&self) -> Width {
+        Width::Double
+    }
+
     fn size(&self) -> (u32, u32) {
-        let w = self.sizes.len() as u32 * (self.keys.len() as u32 * self.bar_px() + 60) + 140;
-        let w = w.max(1100);
-        (w + legend_width(&self.entries()), 900)
+        let w = self.width().px();
+        let e = self.entries();
+        let legend = legend_height(&e, &[], w, legend_columns(&e, w));
+        (w, title_height(&self.title, w) + CHART_H + legend)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
         DB::ErrorType: 'static,
     {
-        let body = title_strip(root, &self.title, 26)?;
+        let body = title_strip(root, &self.title)?;
         let entries = self.entries();
-        let (bw, _) = body.dim_in_pixel();
-        let (area, legend) = body.split_horizontally(bw - legend_width(&entries));
+        let (area, legend) = body.split_vertically(CHART_H);
         let all = self.values.iter().flatten().flatten();
         let lo = all
             .clone()
@@ -97,10 +98,11 @@ impl Plot for Bars {
         let (y0, y1) = (lo.log10() - 0.45, hi.log10() + 0.3);
         let yt = axis.ticks(y0, y1);
         let ng = self.sizes.len() as f64;
+        let ylab = yt.iter().map(|t| axis.label(*t).chars().count()).max().unwrap_or(4);
         let mut chart = ChartBuilder::on(&area)
             .margin(15)
-            .x_label_area_size(60)
-            .y_label_area_size(120)
+            .x_label_area_size((3.2 * em_px(pt(TICK_PT))) as u32)
+            .y_label_area_size(y_label_px(ylab, true))
             .build_cartesian_2d(
                 ticked(
                     -0.5..ng - 0.5,
@@ -119,7 +121,7 @@ impl Plot for Bars {
                 String::new()
             }
         };
-        light_mesh(&mut chart, 20, 21)
+        light_mesh(&mut chart)
             .x_label_formatter(&fx)
             .y_label_formatter(&fy)
             .x_desc("swarm size")
@@ -129,30 +131,38 @@ impl Plot for Bars {
         let px = pixels(&chart, &area);
         let nk = self.keys.len() as f64;
         let width = 0.84 / nk;
-        let whisker = BLACK.stroke_width(2);
         let mean_style = entries[entries.len() - 2].style;
         for (k, (_, style)) in self.keys.iter().enumerate() {
+            let whisker = super::rgb(style).stroke_width(3);
+            let median = if style.marker == Marker::None {
+                style.marked(Marker::Circle)
+            } else {
+                *style
+            };
             for (g, row) in self.values.iter().enumerate() {
                 let Some(b) = row[k] else { continue };
-                let x0 = g as f64 - 0.42 + k as f64 * width;
-                let (xa, xb) = (x0 + 0.1 * width, x0 + 0.9 * width);
-                patch(&area, px(xa, y0), px(xb, b.median.max(lo).log10()), style)?;
-                let xm = (xa + xb) / 2.0;
+                let xm = g as f64 - 0.42 + (k as f64 + 0.5) * width;
                 let (l, h) = (px(xm, b.p5.max(lo).log10()), px(xm, b.p99.log10()));
                 area.draw(&PathElement::new(vec![l, h], whisker))?;
+                for end in [l, h] {
+                    area.draw(&PathElement::new(
+                        vec![(end.0 - 5, end.1), (end.0 + 5, end.1)],
+                        whisker,
+                    ))?;
+                }
+                // The median: a bar across the slot (24 px) under the marker.
+                let m = px(xm, b.median.max(lo).log10());
                 area.draw(&PathElement::new(
-                    vec![(l.0 - 6, l.1), (l.0 + 6, l.1)],
+                    vec![(m.0 - 12, m.1), (m.0 + 12, m.1)],
                     whisker,
                 ))?;
-                area.draw(&PathElement::new(
-                    vec![(h.0 - 6, h.1), (h.0 + 6, h.1)],
-                    whisker,
-                ))?;
-                mark(&area, px(xm, b.mean.max(lo).log10()), &mean_style, 6)?;
+                mark(&area, m, &median, 8)?;
+                mark(&area, px(xm, b.mean.max(lo).log10()), &mean_style, 5)?;
             }
         }
         let y = self.bound_s.log10();
         stroke(&area, vec![px(-0.5, y), px(ng - 0.5, y)], &palette::bound())?;
-        draw_legend(&legend, &entries, &[], 1)
+        let (w, _) = legend.dim_in_pixel();
+        draw_legend(&legend, &entries, &[], legend_columns(&entries, w))
     }
 }

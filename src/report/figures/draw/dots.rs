@@ -6,8 +6,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::{
-    Axis, DrawResult, Unit, format_seconds, light_mesh, mark, panel_chart, pixels, range_of, rgb,
-    text, ticked, trimmed,
+    Axis, DrawResult, MIN_PT, TICK_PT, Unit, em_px, format_seconds, light_mesh, mark, panel_chart,
+    pixels, pt, range_of, rgb, text, text_px, ticked, trimmed,
 };
 use crate::report::figures::palette::{Marker, Style};
 
@@ -27,6 +27,15 @@ pub(crate) struct DotPanel {
     pub(crate) rows: Vec<DotRow>,
 }
 
+impl DotPanel {
+    /// Pixels a panel needs for its rows (each a value label over a dot),
+    /// caption and x axis.
+    pub(crate) fn needed_height(&self) -> u32 {
+        let row = 1.9 * em_px(pt(MIN_PT));
+        (self.rows.len() as f64 * row + 9.0 * em_px(pt(TICK_PT))) as u32
+    }
+}
+
 /// Draws a dot panel into `area`, the first row at the top.
 pub(crate) fn draw_dot_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -43,18 +52,21 @@ where
         p.x.log,
     );
     let span = x1 - x0;
-    let (x0, x1) = (x0 - 0.05 * span, x1 + 0.05 * span);
-    let xt = p.x.ticks(x0, x1);
+    let (x0, x1) = (x0 - 0.05 * span, x1 + 0.3 * span);
+    let (w, _) = area.dim_in_pixel();
     let labw = p
         .rows
         .iter()
         .map(|r| r.label.chars().count())
         .max()
-        .unwrap_or(10) as u32;
+        .unwrap_or(10);
+    let y_px = text_px(labw, pt(TICK_PT)) + 24;
+    let xt = p.x.ticks_max(x0, x1, (w.saturating_sub(y_px + 40) / 95) as usize);
     let mut chart = panel_chart(
         area,
         &p.title,
-        30 + 9 * labw,
+        y_px,
+        true,
         ticked(x0..x1, xt),
         ticked(-0.5..n as f64 - 0.5, (0..n).map(|i| i as f64).collect()),
     )?;
@@ -69,7 +81,7 @@ where
             String::new()
         }
     };
-    light_mesh(&mut chart, 17, 20)
+    light_mesh(&mut chart)
         .x_desc(p.x.desc.as_str())
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
@@ -88,14 +100,15 @@ where
             r.style
         };
         mark(area, px(t(r.mean), y), &m, 8)?;
-        let value = text(17, &BLACK, HPos::Center, VPos::Bottom);
-        let at = px(t(r.mean), y);
+        // The value right of the whisker, so rows sit close.
+        let value = text(pt(MIN_PT), &BLACK, HPos::Left, VPos::Center);
+        let at = (b.0.max(px(t(r.mean), y).0) + 12, b.1);
         let text = if p.x.unit == Unit::Seconds {
             format_seconds(r.mean)
         } else {
             trimmed(r.mean)
         };
-        area.draw(&Text::new(text, (at.0, at.1 - 12), value))?;
+        area.draw(&Text::new(text, at, value))?;
     }
     Ok(())
 }

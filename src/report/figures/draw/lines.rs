@@ -6,8 +6,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::{
-    Axis, DrawResult, Unit, format_seconds, light_mesh, mark, panel_chart, pixels, range_of, rgb,
-    stroke, text, ticked, trimmed,
+    Axis, DrawResult, MIN_PT, Unit, format_seconds, light_mesh, mark, panel_chart, pixels, pt,
+    range_of, rgb, stroke, text, ticked, trimmed, y_label_px,
 };
 use crate::report::figures::palette::{Dash, Style};
 
@@ -81,6 +81,10 @@ pub(crate) struct LinePanel {
     pub(crate) series: Vec<Line>,
     pub(crate) hlines: Vec<HLine>,
     pub(crate) dots: Vec<Dot>,
+    /// Whether the panel titles its own axes (false: the figure titles
+    /// them once for all its panels).
+    pub(crate) own_x_desc: bool,
+    pub(crate) own_y_desc: bool,
 }
 
 impl LinePanel {
@@ -92,6 +96,8 @@ impl LinePanel {
             series: vec![],
             hlines: vec![],
             dots: vec![],
+            own_x_desc: true,
+            own_y_desc: true,
         }
     }
 
@@ -222,32 +228,38 @@ where
     let tx = |v: f64| p.x.t(v);
     let ty = |v: f64| p.y.t(v);
     let ((x0, x1), (y0, y1)) = p.ranges();
-    let xt = p.x.ticks(x0, x1);
-    let yt = p.y.ticks(y0, y1);
+    let (w, h) = area.dim_in_pixel();
+    let yt = p.y.ticks_max(y0, y1, (h.saturating_sub(120) / 45) as usize);
     let ylab = yt
         .iter()
         .map(|t| p.y.label(*t).chars().count())
         .max()
-        .unwrap_or(3) as u32;
+        .unwrap_or(3);
+    let y_px = y_label_px(ylab, p.own_y_desc);
+    let xt = p.x.ticks_max(x0, x1, (w.saturating_sub(y_px + 40) / 95) as usize);
     let mut chart = panel_chart(
         area,
         &p.title,
-        60 + 10 * ylab,
+        y_px,
+        p.own_x_desc,
         ticked(x0..x1, xt),
         ticked(y0..y1, yt),
     )?;
     let (xa, ya) = (p.x.clone(), p.y.clone());
     let fx = move |v: &f64| xa.label(*v);
     let fy = move |v: &f64| ya.label(*v);
-    light_mesh(&mut chart, 18, 20)
-        .x_desc(p.x.desc.as_str())
-        .y_desc(p.y.desc.as_str())
+    let desc = |own: bool, d: &str| if own { d.to_string() } else { String::new() };
+    light_mesh(&mut chart)
+        .x_desc(desc(p.own_x_desc, &p.x.desc))
+        .y_desc(desc(p.own_y_desc, &p.y.desc))
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
         .draw()?;
     let px = pixels(&chart, area);
     for s in &p.series {
-        if s.spread == Spread::Band && s.points.iter().any(|q| q.2 < q.3) {
+        // Drawn even where it has no width (seeds that agree): the band is
+        // how a reader knows the line has an interval.
+        if s.spread == Spread::Band && s.points.len() > 1 {
             let upper = s.points.iter().filter_map(|q| Some(px(tx(q.0)?, ty(q.3)?)));
             let lower = s
                 .points
@@ -339,8 +351,8 @@ where
         if let (Some(x), Some(y)) = (tx(q.0), ty(q.1)) {
             let (a, b) = px(x, y);
             let c = rgb(&s.style);
-            let style = text(18, &c, HPos::Right, VPos::Bottom);
-            area.draw(&Text::new(value, (a - 4, b - 12), style))?;
+            let style = text(pt(MIN_PT), &c, HPos::Right, VPos::Top);
+            area.draw(&Text::new(value, (a - 6, b + 12), style))?;
         }
     }
     Ok(())

@@ -1,6 +1,5 @@
-//! Strokes: a polyline in a style's dash, a style's marker, a filled (or,
-//! for a reference row, hatched) patch. Every line, legend sample and
-//! marker of the figures is drawn here.
+//! Strokes: a polyline in a style's dash and a style's marker. Every line,
+//! legend sample and marker of the figures is drawn here.
 
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
@@ -122,52 +121,6 @@ where
                 area.draw(&PathElement::new(poly(vec![(-a, -b), (a, b)]), line))?;
             }
         }
-    }
-    Ok(())
-}
-
-/// Draws a filled patch (a bar or a legend patch), hatched for a reference
-/// row, with a thin outline.
-pub(crate) fn patch<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    (x0, y0): (i32, i32),
-    (x1, y1): (i32, i32),
-    s: &Style,
-) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
-    let (x0, x1) = (x0.min(x1), x0.max(x1));
-    let (y0, y1) = (y0.min(y1), y0.max(y1));
-    let c = rgb(s);
-    if s.reference {
-        area.draw(&Rectangle::new([(x0, y0), (x1, y1)], WHITE.filled()))?;
-        // Diagonal hatching, clipped to the rectangle by hand.
-        let step = 7;
-        let (w, h) = (x1 - x0, y1 - y0);
-        let mut k = -h;
-        while k < w {
-            let (mut ax, mut ay) = (x0 + k, y1);
-            let (mut bx, mut by) = (x0 + k + h, y0);
-            if ax < x0 {
-                ay -= x0 - ax;
-                ax = x0;
-            }
-            if bx > x1 {
-                by += bx - x1;
-                bx = x1;
-            }
-            if ax <= bx {
-                area.draw(&PathElement::new(
-                    vec![(ax, ay), (bx, by)],
-                    c.stroke_width(2),
-                ))?;
-            }
-            k += step;
-        }
-        area.draw(&Rectangle::new([(x0, y0), (x1, y1)], c.stroke_width(2)))?;
-    } else {
-        area.draw(&Rectangle::new([(x0, y0), (x1, y1)], c.filled()))?;
     }
     Ok(())
 }
