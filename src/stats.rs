@@ -140,8 +140,76 @@ pub fn probability_less(x: &[f64], y: &[f64]) -> f64 {
     wins / (x.len() * y.len()) as f64
 }
 
+/// Least-squares slope of y on x; None without two distinct x.
+pub fn ols_slope(points: &[(f64, f64)]) -> Option<f64> {
+    let n = points.len() as f64;
+    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (points.len() >= 2 && sxx > 1e-12).then(|| sxy / sxx)
+}
+
+/// The exponent b of y ∝ x^b: the least-squares slope of ln y on ln x over
+/// every value of every stratum (`(x, values at x)`, e.g. a swarm size and
+/// its runs' seconds), with a 95 % stratified-bootstrap interval (values
+/// resampled within each stratum; `name` seeds it). None without two
+/// positive x; no interval when a stratum has fewer than
+/// [`BOOTSTRAP_MIN_RUNS`] values.
+pub fn loglog_slope(strata: &[(f64, Vec<f64>)], name: &str) -> Option<(f64, Option<(f64, f64)>)> {
+    let strata: Vec<(f64, Vec<f64>)> = strata
+        .iter()
+        .filter(|(x, _)| *x > 0.0)
+        .map(|(x, v)| (x.ln(), v.iter().filter(|y| **y > 0.0).map(|y| y.ln()).collect()))
+        .filter(|(_, v): &(f64, Vec<f64>)| !v.is_empty())
+        .collect();
+    let points = |s: &[(f64, Vec<f64>)]| -> Vec<(f64, f64)> {
+        s.iter().flat_map(|(x, v)| v.iter().map(move |y| (*x, *y))).collect()
+    };
+    let slope = ols_slope(&points(&strata))?;
+    if strata.iter().any(|(_, v)| v.len() < BOOTSTRAP_MIN_RUNS) {
+        return Some((slope, None));
+    }
+    let mut rng: Rng64 = rng_stream(0, &format!("bootstrap/slope/{name}"));
+    let mut sample: Vec<(f64, f64)> = Vec::new();
+    let slopes: Vec<f64> = (0..BOOTSTRAP_REPS)
+        .filter_map(|_| {
+            sample.clear();
+            for (x, v) in &strata {
+                for _ in 0..v.len() {
+                    sample.push((*x, v[rng.random_range(0..v.len())]));
+                }
+            }
+            ols_slope(&sample)
+        })
+        .collect();
+    Some((slope, Some((quantile(&slopes, 0.025), quantile(&slopes, 0.975)))))
+}
+
 #[cfg(test)]
 mod tests {
+    /// y = 3 x² exactly: slope 2, and every resample gives 2.
+    #[test]
+    fn a_power_law_has_its_exponent_as_log_log_slope() {
+        let strata: Vec<(f64, Vec<f64>)> =
+            [2.0, 4.0, 8.0].iter().map(|&x| (x, vec![3.0 * x * x; 3])).collect();
+        let (b, ci) = loglog_slope(&strata, "t").expect("slope");
+        assert!((b - 2.0).abs() < 1e-12, "{b}");
+        let (lo, hi) = ci.expect("interval");
+        assert!((lo - 2.0).abs() < 1e-9 && (hi - 2.0).abs() < 1e-9);
+        // Spread within sizes widens the interval around the fitted slope.
+        let noisy: Vec<(f64, Vec<f64>)> = [2.0, 4.0, 8.0]
+            .iter()
+            .map(|&x| (x, vec![2.0 * x, 3.0 * x, 4.5 * x]))
+            .collect();
+        let (b, ci) = loglog_slope(&noisy, "t").expect("slope");
+        let (lo, hi) = ci.expect("interval");
+        assert!((b - 1.0).abs() < 1e-12 && lo < b && b < hi, "{b} [{lo}, {hi}]");
+        // One size is no slope; one value per size no interval.
+        assert!(loglog_slope(&strata[..1], "t").is_none());
+        let single: Vec<(f64, Vec<f64>)> = strata.iter().map(|(x, v)| (*x, v[..1].to_vec())).collect();
+        assert!(loglog_slope(&single, "t").expect("slope").1.is_none());
+    }
     use super::*;
 
     #[test]

@@ -28,6 +28,11 @@ pub struct ReportArgs {
     /// of V*_0, comma-separated.
     #[arg(long, value_name = "LIST", default_value = "uniform,10,5,3,1")]
     pub levels: String,
+
+    /// Also draw RESULTS_DIR/figures/ and list them in report.md, as a
+    /// sweep's report does.
+    #[arg(long)]
+    pub figures: bool,
 }
 
 /// Reads every table first (a missing or corrupt one is an input error,
@@ -41,7 +46,15 @@ pub fn run(args: &ReportArgs) -> Result<()> {
     let results = report::load(&args.results_dir)?;
     results.require_runs(&args.results_dir)?;
     crate::fsio::check_output_dir("RESULTS_DIR", &args.results_dir)?;
-    report::tables::write_report(&results, &published, &args.results_dir, None, &levels)?;
+    let notes = match args.figures {
+        true => Some(report::figures::write_all(
+            &results,
+            &published,
+            &args.results_dir.join("figures"),
+        )?),
+        false => None,
+    };
+    report::tables::write_report(&results, &published, &args.results_dir, notes.as_deref(), &levels)?;
     crate::fsio::note_line(&format!("wrote {}", args.results_dir.join("report.md").display()));
     Ok(())
 }

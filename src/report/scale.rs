@@ -36,6 +36,88 @@ pub fn sizes(results: &Results) -> Vec<(String, (usize, usize))> {
     v
 }
 
+/// One scenario per symmetric size (M = N), ascending: the generated
+/// `line-MvN` where there is one (a line through two layouts of one size,
+/// the paper's 4v4 and line-4v4, would zigzag at that size).
+pub fn symmetric_sizes(results: &Results) -> Vec<(String, usize)> {
+    one_per_size(sizes(results))
+}
+
+/// [`symmetric_sizes`] of scenarios in size order.
+pub fn one_per_size(sizes: Vec<(String, (usize, usize))>) -> Vec<(String, usize)> {
+    let mut out: Vec<(String, usize)> = Vec::new();
+    for (s, (m, n)) in sizes {
+        if m != n {
+            continue;
+        }
+        match out.last_mut() {
+            Some(last) if last.1 == m => {
+                if s.starts_with("line-") && !last.0.starts_with("line-") {
+                    *last = (s, m);
+                }
+            }
+            _ => out.push((s, m)),
+        }
+    }
+    out
+}
+
+/// The exponent of a cost ∝ M^b over the symmetric sizes, from `value` of
+/// each run `keep` selects (per size: its runs' values), with its 95 %
+/// bootstrap interval ([`crate::stats::loglog_slope`]).
+pub fn slope(
+    results: &Results,
+    keep: &dyn Fn(&RunRecord) -> bool,
+    value: &dyn Fn(&RunRecord) -> Option<f64>,
+    name: &str,
+) -> Option<Slope> {
+    let strata: Vec<(f64, Vec<f64>)> = symmetric_sizes(results)
+        .into_iter()
+        .map(|(s, m)| {
+            let v: Vec<f64> = results
+                .runs
+                .iter()
+                .filter(|r| r.scenario == s && keep(r))
+                .filter_map(value)
+                .filter(|v| *v > 0.0)
+                .collect();
+            (m as f64, v)
+        })
+        .filter(|(_, v)| !v.is_empty())
+        .collect();
+    let (b, ci) = crate::stats::loglog_slope(&strata, name)?;
+    Some(Slope {
+        slope: b,
+        ci,
+        sizes: strata.len(),
+        runs: strata.iter().map(|(_, v)| v.len()).sum(),
+        m_range: (
+            strata.first().map_or(0.0, |s| s.0),
+            strata.last().map_or(0.0, |s| s.0),
+        ),
+    })
+}
+
+/// A fitted log–log slope.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slope {
+    pub slope: f64,
+    pub ci: Option<(f64, f64)>,
+    pub sizes: usize,
+    pub runs: usize,
+    pub m_range: (f64, f64),
+}
+
+impl Slope {
+    /// `2.31 [2.10, 2.52]`, or the slope alone without an interval.
+    pub fn text(&self) -> String {
+        match self.ci {
+            Some((lo, hi)) => format!("{:.2} [{lo:.2}, {hi:.2}]", self.slope),
+            None => format!("{:.2}", self.slope),
+        }
+    }
+}
+
 /// Whether the results are a scaling study (module doc).
 pub fn applies(results: &Results) -> bool {
     let s = sizes(results);
@@ -270,6 +352,7 @@ pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Resu
             }
         },
     );
+    slopes_table(md, csvs, results, &variants);
     csvs.push((
         "scale.csv".into(),
         csv(
@@ -286,6 +369,76 @@ pub fn section(md: &mut String, csvs: &mut Vec<(String, String)>, results: &Resu
                 "exact_seconds_factored",
                 "exact_seconds_joint",
             ],
+            &rows,
+        ),
+    ));
+}
+
+/// The log–log slopes of the section: the exact solve per form, and each
+/// variant's training and decision time, in the text and `scale_slopes.csv`.
+fn slopes_table(
+    md: &mut String,
+    csvs: &mut Vec<(String, String)>,
+    results: &Results,
+    variants: &[String],
+) {
+    let mut found: Vec<(String, String, Slope)> = Vec::new();
+    for form in ["factored", "joint", "partition"] {
+        let keep = |r: &RunRecord| r.lp_form == form;
+        if let Some(s) = slope(results, &keep, &|r| r.exact_seconds, &format!("exact/{form}")) {
+            found.push(("exact_solve_seconds".into(), format!("{form} form"), s));
+        }
+    }
+    for label in variants {
+        let keep = |r: &RunRecord| variant(r) == *label;
+        let train = |r: &RunRecord| Some(r.train_seconds);
+        let decide = |r: &RunRecord| Some(r.decision_latency_mean_us);
+        if let Some(s) = slope(results, &keep, &train, &format!("train/{label}")) {
+            found.push(("train_seconds".into(), label.clone(), s));
+        }
+        if let Some(s) = slope(results, &keep, &decide, &format!("decision/{label}")) {
+            found.push(("decision_us".into(), label.clone(), s));
+        }
+    }
+    if found.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "Log–log slopes: b in cost ∝ M^b over the symmetric sizes M = N, least squares on \
+         every run's ln cost against ln M, with the 95 % bootstrap interval (runs resampled \
+         within each size; none where a size has fewer than three runs).\n\n\
+         | cost | of | b [95 % interval] | sizes | M | runs |\n|---|---|---|---|---|---|"
+    );
+    let mut rows = Vec::new();
+    for (quantity, of, s) in &found {
+        let _ = writeln!(
+            md,
+            "| {quantity} | {of} | {} | {} | {}–{} | {} |",
+            s.text(),
+            s.sizes,
+            s.m_range.0,
+            s.m_range.1,
+            s.runs
+        );
+        let (lo, hi) = s.ci.map_or((String::new(), String::new()), |(l, h)| (l.to_string(), h.to_string()));
+        rows.push(vec![
+            quantity.clone(),
+            of.clone(),
+            s.slope.to_string(),
+            lo,
+            hi,
+            s.sizes.to_string(),
+            s.m_range.0.to_string(),
+            s.m_range.1.to_string(),
+            s.runs.to_string(),
+        ]);
+    }
+    md.push('\n');
+    csvs.push((
+        "scale_slopes.csv".into(),
+        csv(
+            &["cost", "of", "slope", "slope_lo", "slope_hi", "sizes", "m_min", "m_max", "runs"],
             &rows,
         ),
     ));

@@ -461,30 +461,10 @@ mod default_axes_tests {
     }
 }
 
-/// The symmetric sizes (M = N) of a scaling study, ascending.
+/// The symmetric sizes (M = N) of a scaling study, ascending, one
+/// scenario each.
 pub(crate) fn symmetric_sizes(results: &Results) -> Vec<(String, usize)> {
-    one_per_size(scale::sizes(results))
-}
-
-/// One scenario per symmetric size, from scenarios in size order: the
-/// generated `line-MvN` where there is one (a line through two layouts of
-/// one size, the paper's 4v4 and line-4v4, would zigzag at that size).
-pub(crate) fn one_per_size(sizes: Vec<(String, (usize, usize))>) -> Vec<(String, usize)> {
-    let mut out: Vec<(String, usize)> = Vec::new();
-    for (s, (m, n)) in sizes {
-        if m != n {
-            continue;
-        }
-        match out.last_mut() {
-            Some(last) if last.1 == m => {
-                if s.starts_with("line-") && !last.0.starts_with("line-") {
-                    *last = (s, m);
-                }
-            }
-            _ => out.push((s, m)),
-        }
-    }
-    out
+    scale::symmetric_sizes(results)
 }
 
 /// The style of a scale variant label (`M2DQN-native`, `M2DQN-native
@@ -551,20 +531,33 @@ pub(crate) fn without_physics(label: &str) -> String {
     }
 }
 
+/// One learner variant's line of a scale figure, before its label: the
+/// variant as the panel names it, its seed counts and, if fitted, its
+/// log–log slope ("2.41 [2.33, 2.48]").
+pub(crate) struct VariantLine {
+    pub(crate) line: Line,
+    pub(crate) shown: String,
+    pub(crate) n: String,
+    pub(crate) slope: Option<String>,
+}
+
 /// One line per learner variant over the symmetric sizes, of the runs under
 /// `physics` (every run: None): `f` maps a cell's runs to per-run values;
-/// the line is their IQM, the band its 95 % bootstrap interval, the legend
-/// names n.
+/// the line is their IQM, the band its 95 % bootstrap interval, labelled
+/// "variant (n = …)"; given `slope_of` (`train`, `decision`), the log–log
+/// slope b of value ∝ M^b with its interval, the report's fit of that cost.
 pub(crate) fn variant_bands(
     results: &Results,
     physics: Option<&str>,
     f: &dyn Fn(&[&RunRecord]) -> Vec<f64>,
-) -> Vec<Line> {
+    slope_of: Option<&str>,
+) -> Vec<VariantLine> {
     let sizes = symmetric_sizes(results);
     scale::variants(results)
         .iter()
         .filter_map(|label| {
             let mut counts = Vec::new();
+            let mut strata: Vec<(f64, Vec<f64>)> = Vec::new();
             let points: Vec<(f64, f64, f64, f64)> = sizes
                 .iter()
                 .filter_map(|(s, m)| {
@@ -575,6 +568,7 @@ pub(crate) fn variant_bands(
                     let v = f(&runs);
                     (!v.is_empty()).then(|| {
                         counts.push(v.len());
+                        strata.push((*m as f64, v.clone()));
                         let (y, lo, hi) = iqm_band(&v, &format!("{label}/{s}"));
                         (*m as f64, y, lo, hi)
                     })
@@ -584,12 +578,18 @@ pub(crate) fn variant_bands(
                 Some(_) => without_physics(label),
                 None => label.clone(),
             };
-            (!points.is_empty()).then(|| {
-                Line::band(
-                    format!("{shown} ({})", n_text(&counts)),
-                    variant_style(&shown),
-                    points,
-                )
+            let slope = slope_of
+                .and_then(|q| crate::stats::loglog_slope(&strata, &format!("{q}/{label}")))
+                .map(|(b, ci)| match ci {
+                    Some((lo, hi)) => format!("{b:.2} [{lo:.2}, {hi:.2}]"),
+                    None => format!("{b:.2}"),
+                });
+            let n = n_text(&counts);
+            (!points.is_empty()).then(|| VariantLine {
+                line: Line::band(format!("{shown} ({n})"), variant_style(&shown), points),
+                shown,
+                n,
+                slope,
             })
         })
         .collect()
@@ -608,7 +608,7 @@ pub(crate) fn size_axis(results: &Results) -> Axis {
 
 #[cfg(test)]
 mod tests {
-    use super::one_per_size;
+    use crate::report::scale::one_per_size;
 
     #[test]
     fn one_scenario_per_symmetric_size_the_line_one_first() {

@@ -527,8 +527,9 @@ fn decision_stat(results: &Results, runs: &[&RunRecord]) -> Option<BarStat> {
 const NOT_SCALING: &str = "not a scaling study (fewer than 3 sizes, none beyond 5v5)";
 
 /// Beyond the paper: the exact solve's wall time against the swarm size
-/// M = N (log–log), the factored form at every size and the joint form
-/// where it fits (median over the runs that solved it).
+/// M = N (log–log), per form the runs were judged in (factored, joint where
+/// it fits, partition): the median over the runs that solved it, and the
+/// fitted slope with its interval in the legend.
 pub fn fig11_scale_exact(
     results: &Results,
     _published: &Published,
@@ -545,6 +546,7 @@ pub fn fig11_scale_exact(
             palette::vstar().dashed(Dash::Solid).marked(Marker::Circle),
         ),
         ("joint", palette::uniform().marked(Marker::Square)),
+        ("partition", palette::vstar().marked(Marker::Triangle)),
     ];
     let lines: Vec<Line> = styles
         .iter()
@@ -556,7 +558,10 @@ pub fn fig11_scale_exact(
                     (t > 0.0).then_some((*m as f64, t))
                 })
                 .collect();
-            (!points.is_empty()).then(|| Line::plain(format!("{form} form"), *style, points))
+            let keep = |r: &RunRecord| r.lp_form == *form;
+            let slope = scale::slope(results, &keep, &|r| r.exact_seconds, &format!("exact/{form}"))
+                .map_or(String::new(), |s| format!(" (slope {})", s.text()));
+            (!points.is_empty()).then(|| Line::plain(format!("{form} form{slope}"), *style, points))
         })
         .collect();
     if lines.is_empty() {
@@ -625,20 +630,51 @@ pub fn fig12_scale_cost(
         Panel::Line(p)
     };
     let panels = per_physics(results, &|physics| {
-        let train = variant_bands(results, physics, &train_s);
+        let train = variant_bands(results, physics, &train_s, Some("train"));
         if train.is_empty() {
             return vec![];
         }
+        let decide = variant_bands(results, physics, &decide_s, Some("decision"));
+        // One legend entry per variant, naming both slopes.
+        let label = |v: &VariantLine| {
+            let of = |lines: &[VariantLine]| {
+                lines
+                    .iter()
+                    .find(|o| o.shown == v.shown)
+                    .and_then(|o| o.slope.clone())
+                    .unwrap_or_else(|| "—".into())
+            };
+            format!(
+                "{} ({}; slope b: training {}, decision {})",
+                v.shown,
+                v.n,
+                of(&train),
+                of(&decide)
+            )
+        };
+        let relabel = |lines: &[VariantLine]| -> Vec<Line> {
+            lines
+                .iter()
+                .map(|v| Line {
+                    label: label(v),
+                    style: v.line.style,
+                    points: v.line.points.clone(),
+                    spread: v.line.spread,
+                    mark_last: v.line.mark_last,
+                    label_last: v.line.label_last,
+                })
+                .collect()
+        };
         vec![
             panel(
                 under(physics, "training"),
                 "training wall time per run (log scale)",
-                train,
+                relabel(&train),
             ),
             panel(
                 under(physics, "decision"),
                 "mean decision time per call (log scale)",
-                variant_bands(results, physics, &decide_s),
+                relabel(&decide),
             ),
         ]
     });
@@ -647,7 +683,7 @@ pub fn fig12_scale_cost(
     }
     let fig = Figure::new(
         "Training and decision cost by swarm size (IQM over seeds, band: its 95 % bootstrap \
-         interval)",
+         interval; slope b: cost ∝ M^b, fitted to every run)",
         panels,
     )
     .in_cols(2);
@@ -668,7 +704,11 @@ pub fn fig13_scale_quality(
         return skipped(name, NOT_SCALING);
     }
     let panels = per_physics(results, &|physics| {
-        let mut lines = variant_bands(results, physics, &|runs| scale::exploitability_pct(runs));
+        let mut lines: Vec<Line> =
+            variant_bands(results, physics, &|runs| scale::exploitability_pct(runs), None)
+                .into_iter()
+                .map(|v| v.line)
+                .collect();
         if lines.is_empty() {
             return vec![];
         }
