@@ -644,8 +644,10 @@ pub fn fig12_scale_cost(
                     .and_then(|o| o.slope.clone())
                     .unwrap_or_else(|| "—".into())
             };
+            // A panel per physics: the slopes are that physics'.
+            let under = physics.map_or(String::new(), |p| format!(" under {p}"));
             format!(
-                "{} ({}; slope b: training {}, decision {})",
+                "{}{under} ({}; slope b: training {}, decision {})",
                 v.shown,
                 v.n,
                 of(&train),
