@@ -152,8 +152,9 @@ pub fn fig3_training(
     panel.hlines.extend(vstar_line(&seeds));
     let fig = Figure::new(
         format!(
-            "Fig. 3: training of 3v3 UAVs-CJ, exact evaluation return ({})",
-            seeds_text(&m2ac_or(&m2ac, &seeds))
+            "Fig. 3: training of 3v3 UAVs-CJ, exact evaluation return ({}){}",
+            seeds_text(&m2ac_or(&m2ac, &seeds)),
+            scope(results)
         ),
         vec![Panel::Line(panel)],
     )
@@ -202,8 +203,9 @@ pub fn fig4_policy(
     let plot = Heatmaps {
         title: format!(
             "Fig. 4: M2AC jamming policy at s₀, 3v3, per Blue action Bn (Blue node n is the \
-             cluster head): P(Red jammer → Blue target), {}",
-            seeds_text(&runs).replace(", band min–max", "")
+             cluster head): P(Red jammer → Blue target), {}{}",
+            seeds_text(&runs).replace(", band min–max", ""),
+            scope(results)
         ),
         maps: maps.into_iter().collect(),
     };
@@ -258,7 +260,11 @@ pub fn fig5_critic(
         .collect();
     value.hlines.extend(vstar_line(&runs));
     let fig = Figure::new(
-        format!("Fig. 5: M2AC critic training, 3v3 ({})", seeds_text(&runs)),
+        format!(
+            "Fig. 5: M2AC critic training, 3v3 ({}){}",
+            seeds_text(&runs),
+            scope(results)
+        ),
         vec![Panel::Line(loss), Panel::Line(value)],
     );
     render(out, name, &fig)
@@ -340,8 +346,9 @@ pub fn fig6_forecast(
         .collect();
     let fig = Figure::new(
         format!(
-            "Fig. 6: critic forecast vs actual return, 3v3 (seed {}, {episodes} sampled episodes)",
-            run.seed
+            "Fig. 6: critic forecast vs actual return, 3v3 (seed {}, {episodes} sampled episodes){}",
+            run.seed,
+            scope(results)
         ),
         panels,
     );
@@ -350,16 +357,47 @@ pub fn fig6_forecast(
 
 /// Figs. 7–8 for some sizes: per size a row of two panels, the per-step
 /// return (one seed) and the values at s₀ (every seed).
-fn decision_figure(results: &Results, sizes: &[&str], title: &str) -> Option<Figure> {
-    let panels: Vec<Panel> = sizes
+/// `label` (e.g. "Fig. 8") names the sizes it draws.
+fn decision_figure(results: &Results, sizes: &[&str], label: &str) -> Option<Figure> {
+    let drawn: Vec<(&str, (LinePanel, DotPanel))> = sizes
         .iter()
-        .filter_map(|s| decision_panels(results, s))
-        .flat_map(|(l, d)| [Panel::Line(l), Panel::Dots(d)])
+        .filter_map(|s| Some((*s, decision_panels(results, s)?)))
         .collect();
-    if panels.is_empty() {
+    if drawn.is_empty() {
         return None;
     }
+    let names: Vec<&str> = drawn.iter().map(|(s, _)| *s).collect();
+    let title = format!(
+        "{label}: decision result{} of {} UAVs-CJ{}",
+        if names.len() > 1 { "s" } else { "" },
+        names.join(" and "),
+        scope(results)
+    );
+    let panels = drawn
+        .into_iter()
+        .flat_map(|(_, (l, d))| [Panel::Line(l), Panel::Dots(d)])
+        .collect();
     Some(Figure::new(title, panels).in_cols(2))
+}
+
+/// For results that compare physics (fig14 has them all): the physics the
+/// paper's figures draw, the runs without grid axes, named in their titles.
+fn scope(results: &Results) -> String {
+    if !crate::report::physics::applies(results) {
+        return String::new();
+    }
+    results
+        .runs
+        .iter()
+        .find(|r| is_default_axes(&r.axes))
+        .map_or(String::new(), |r| {
+            let alpha = if r.alpha == 2.0 {
+                String::new()
+            } else {
+                format!(", α = {}", r.alpha)
+            };
+            format!(" — {}{alpha} runs only", r.physics)
+        })
 }
 
 /// Fig. 7: per-step return of each thread's policy, their minimum (M2AC's
@@ -373,7 +411,7 @@ pub fn fig7_decision(
     out: &Path,
     name: &str,
 ) -> Result<FigureNote> {
-    match decision_figure(results, &["3v3"], "Fig. 7: decision result of 3v3 UAVs-CJ") {
+    match decision_figure(results, &["3v3"], "Fig. 7") {
         Some(fig) => render(out, name, &fig),
         None => skipped(name, "no 3v3 decision-reward rows"),
     }
@@ -386,11 +424,7 @@ pub fn fig8_decision(
     out: &Path,
     name: &str,
 ) -> Result<FigureNote> {
-    match decision_figure(
-        results,
-        &["4v4", "5v5"],
-        "Fig. 8: decision results of 4v4 and 5v5 UAVs-CJ",
-    ) {
+    match decision_figure(results, &["4v4", "5v5"], "Fig. 8") {
         Some(fig) => render(out, name, &fig),
         None => skipped(name, "no 4v4 or 5v5 decision-reward rows"),
     }
@@ -424,8 +458,9 @@ pub fn fig10_quality_time(
     let fig = Figure::new(
         format!(
             "Exploitability against training time (IQM over {} seeds per learner and size, with \
-             its 95 % bootstrap band; ● end of training; below {FLOOR_PCT} % drawn at {FLOOR_PCT} %)",
-            n_text(&seeds).trim_start_matches("n = ")
+             its 95 % bootstrap band; ● end of training; below {FLOOR_PCT} % drawn at {FLOOR_PCT} %){}",
+            n_text(&seeds).trim_start_matches("n = "),
+            scope(results)
         ),
         panels,
     );
@@ -479,8 +514,11 @@ pub fn fig9_decision_time(
         return skipped(name, "no runs with decision times");
     }
     let plot = Bars {
-        title: "Fig. 9: decision time per call (marker: median, whisker p5–p99, ◇ mean; every sample of every seed)"
-            .into(),
+        title: format!(
+            "Fig. 9: decision time per call (marker: median, whisker p5–p99, ◇ mean; every \
+             sample of every seed){}",
+            scope(results)
+        ),
         sizes,
         keys: keys
             .iter()
