@@ -19,7 +19,7 @@ use palette::{Dash, Marker};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::report::select::{decision_samples_s, is_default_axes};
+use crate::report::select::is_default_axes;
 use crate::report::{Published, algorithm_keys, algorithm_label, is_reference_key, scale};
 use crate::stats::mean;
 use crate::store::metric;
@@ -380,26 +380,6 @@ fn decision_figure(results: &Results, sizes: &[&str], label: &str) -> Option<Fig
     Some(Figure::new(title, panels).in_cols(2))
 }
 
-/// For results that compare physics (fig14 has them all): the physics the
-/// paper's figures draw, the runs without grid axes, named in their titles.
-fn scope(results: &Results) -> String {
-    if !crate::report::physics::applies(results) {
-        return String::new();
-    }
-    results
-        .runs
-        .iter()
-        .find(|r| is_default_axes(&r.axes))
-        .map_or(String::new(), |r| {
-            let alpha = if r.alpha == 2.0 {
-                String::new()
-            } else {
-                format!(", α = {}", r.alpha)
-            };
-            format!(" — {}{alpha} runs only", r.physics)
-        })
-}
-
 /// Fig. 7: per-step return of each thread's policy, their minimum (M2AC's
 /// decision), M2DQN's MPE policy, the exact equilibrium and M2AC's decision
 /// against the equilibrium Blue (3v3, one seed), beside the values at s₀:
@@ -533,34 +513,6 @@ pub fn fig9_decision_time(
     render(out, name, &plot)
 }
 
-/// Median, p5, p99 and mean decision seconds of `runs`: from every stored
-/// sample, else from the runs' own p50 / p99 / mean (no p5: the whisker
-/// starts at the median).
-fn decision_stat(results: &Results, runs: &[&RunRecord]) -> Option<BarStat> {
-    use crate::stats::quantile;
-    let samples = decision_samples_s(results, runs);
-    if !samples.is_empty() {
-        return Some(BarStat {
-            p5: quantile(&samples, 0.05),
-            median: quantile(&samples, 0.5),
-            p99: quantile(&samples, 0.99),
-            mean: mean(&samples),
-        });
-    }
-    if runs.is_empty() {
-        return None;
-    }
-    let of =
-        |f: &dyn Fn(&RunRecord) -> f64| mean(&runs.iter().map(|r| f(r) * 1e-6).collect::<Vec<_>>());
-    let median = of(&|r| r.decision_latency_p50_us);
-    Some(BarStat {
-        p5: median,
-        median,
-        p99: of(&|r| r.decision_latency_p99_us),
-        mean: of(&|r| r.decision_latency_mean_us),
-    })
-}
-
 /// Why a scale figure is skipped.
 const NOT_SCALING: &str = "not a scaling study (fewer than 3 sizes, none beyond 5v5)";
 
@@ -617,24 +569,6 @@ pub fn fig11_scale_exact(
     )
     .single();
     render(out, name, &fig)
-}
-
-/// The panels of a scale figure: one per physics where the results hold
-/// several (titled by it), else one; `panel` draws one from its physics.
-fn per_physics(results: &Results, panel: &dyn Fn(Option<&str>) -> Vec<Panel>) -> Vec<Panel> {
-    let physics = physics_in(results);
-    if physics.len() < 2 {
-        return panel(None);
-    }
-    physics.iter().flat_map(|p| panel(Some(p))).collect()
-}
-
-/// A panel title under a physics: "outage: training".
-fn under(physics: Option<&str>, title: &str) -> String {
-    match physics {
-        Some(p) => format!("{p}: {title}"),
-        None => title.to_string(),
-    }
 }
 
 /// Beyond the paper: training wall seconds per run and decision time per
